@@ -1,0 +1,20 @@
+// Interface numbers shared by every program. src/render/mod.rs mirrors them as Rust constants
+// and a test (tests/unit.rs, bindings_match_glsl) checks that the two agree.
+#ifndef BINDINGS_GLSL
+#define BINDINGS_GLSL
+
+#define BINDING_STAGE0_TEXTURE 0
+#define BINDING_ENV_CUBE 1
+
+// Vertex inputs: clip-space position, then the (s, t, r, q) of texture-shader stages 0..3.
+#define LOCATION_POSITION 0
+#define LOCATION_TEXCOORD0 1
+
+// Specialization constant ids.
+#define SPEC_NORMAL_FORMAT 0
+
+// Values of SPEC_NORMAL_FORMAT.
+#define NORMAL_FORMAT_RGB8_EXPAND 0
+#define NORMAL_FORMAT_SIGNED_HILO16 1
+
+#endif

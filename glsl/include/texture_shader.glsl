@@ -1,0 +1,26 @@
+// Decode and dot-product helpers of NV_texture_shader, in the order of operations that the CPU
+// model (src/model/stages.rs) mirrors in f32.
+#ifndef TEXTURE_SHADER_GLSL
+#define TEXTURE_SHADER_GLSL
+
+// EXPAND_NORMAL_NV mapping of an all-unsigned RGBA texel (NV_texture_shader 3.8.13.1.14):
+// 2c - 1 per component; 0 is not representable in 8 bits.
+vec3 expand_normal(vec3 c) {
+    return 2.0 * c - 1.0;
+}
+
+// Signed HILO dot-product operand (NV_texture_shader 3.8.13.1.14, revision of 2001-03-29): the
+// third component is rebuilt from the *filtered* (hi, lo), clamped at the rim of the unit disc.
+vec3 signed_hilo_normal(vec2 hilo) {
+    return vec3(hilo, sqrt(max(0.0, 1.0 - hilo.x * hilo.x - hilo.y * hilo.y)));
+}
+
+// DOT_PRODUCT_REFLECT_CUBE_MAP_NV (3.8.13.1.18): R = 2 (N.E)/(N.N) N - E, with N the three
+// DOT_PRODUCT results and E the q coordinates of stages 1..3. Neither N nor E is normalized:
+// R is homogeneous of degree 0 in N and degree 1 in E.
+vec3 reflect_cube_dir(vec3 n, vec3 e) {
+    float k = 2.0 * dot(n, e) / dot(n, n);
+    return k * n - e;
+}
+
+#endif

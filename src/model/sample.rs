@@ -1,0 +1,236 @@
+//! Texel sampling by the Vulkan rules ("Texel Filtering", "Wrapping Operation", "Cube Map Face
+//! Selection", "Cube Map Edge Handling"). Filter weights are explicit inputs, so the verifier
+//! can evaluate the extremes that subTexelPrecisionBits allows.
+
+use crate::texture::{CubeMap, Texture2d};
+
+/// One axis of a linear footprint: texel i0 and i0 + 1 with weight `frac` on i0 + 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    pub i0: i64,
+    pub frac: f64,
+}
+
+impl Axis {
+    /// u = coord * size - 0.5; i0 = floor(u); frac = u - i0 (Vulkan "Texel Filtering").
+    pub fn linear(coord: f64, size: u32) -> Self {
+        let u = coord * f64::from(size) - 0.5;
+        let i0 = u.floor();
+        Self { i0: i0 as i64, frac: u - i0 }
+    }
+
+    /// The weight snapped down and up to `bits` fractional bits: an implementation may snap
+    /// either way (subTexelPrecisionBits).
+    pub fn snapped(self, bits: u32, up: bool) -> Self {
+        let scale = f64::from(1u32 << bits);
+        let f = self.frac * scale;
+        let frac = if up { f.ceil() } else { f.floor() } / scale;
+        Self { i0: self.i0, frac }
+    }
+}
+
+fn repeat(i: i64, size: u32) -> u32 {
+    i.rem_euclid(i64::from(size)) as u32
+}
+
+fn clamp_to_edge(i: i64, size: u32) -> u32 {
+    i.clamp(0, i64::from(size) - 1) as u32
+}
+
+fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
+    [0, 1, 2, 3].map(|c| a[c] + (b[c] - a[c]) * t)
+}
+
+/// Bilinear fetch of a REPEAT-addressed 2D texture.
+pub fn texture2d_linear(tex: &Texture2d, s: Axis, t: Axis) -> [f64; 4] {
+    let (x0, x1) = (repeat(s.i0, tex.width), repeat(s.i0 + 1, tex.width));
+    let (y0, y1) = (repeat(t.i0, tex.height), repeat(t.i0 + 1, tex.height));
+    let top = lerp4(tex.texel(x0, y0), tex.texel(x1, y0), s.frac);
+    let bottom = lerp4(tex.texel(x0, y1), tex.texel(x1, y1), s.frac);
+    lerp4(top, bottom, t.frac)
+}
+
+/// Nearest fetch of a REPEAT-addressed 2D texture: texel floor(coord * size).
+pub fn texture2d_nearest(tex: &Texture2d, s: f64, t: f64) -> [f64; 4] {
+    let x = repeat((s * f64::from(tex.width)).floor() as i64, tex.width);
+    let y = repeat((t * f64::from(tex.height)).floor() as i64, tex.height);
+    tex.texel(x, y)
+}
+
+/// Face of direction r: the largest |component|, ties z > y > x as Vulkan recommends and
+/// lavapipe does; the sign bit picks the face, so -0.0 selects the negative one (lavapipe).
+pub fn select_face(r: [f64; 3]) -> usize {
+    let [ax, ay, az] = r.map(f64::abs);
+    let (axis, value) = if az >= ax && az >= ay {
+        (2, r[2])
+    } else if ay >= ax {
+        (1, r[1])
+    } else {
+        (0, r[0])
+    };
+    2 * axis + usize::from(value.is_sign_negative())
+}
+
+/// Every face whose major component lies within `relative_error` of the largest one: the faces
+/// a conformant implementation may pick, given the direction's own error (CTS
+/// getPossibleCubeFaces does the same). Always includes `select_face(r)`.
+pub fn candidate_faces(r: [f64; 3], relative_error: f64) -> Vec<usize> {
+    let mags = r.map(f64::abs);
+    let max = mags.iter().copied().fold(0.0, f64::max);
+    let mut faces = vec![select_face(r)];
+    for axis in 0..3 {
+        if mags[axis] < max * (1.0 - 2.0 * relative_error) {
+            continue;
+        }
+        // The sign can only be in doubt when the component itself is within its error of 0.
+        let sign_in_doubt = mags[axis] <= max * relative_error;
+        for face in [2 * axis, 2 * axis + 1] {
+            let sign_matches = (face % 2 == 1) == r[axis].is_sign_negative();
+            if (sign_matches || sign_in_doubt) && !faces.contains(&face) {
+                faces.push(face);
+            }
+        }
+    }
+    faces
+}
+
+/// (sc, tc, |ma|) of r on `face`, from the table in "Cube Map Face Selection".
+pub fn face_components(face: usize, r: [f64; 3]) -> (f64, f64, f64) {
+    let [x, y, z] = r;
+    match face {
+        0 => (-z, -y, x.abs()),
+        1 => (z, -y, x.abs()),
+        2 => (x, z, y.abs()),
+        3 => (x, -z, y.abs()),
+        4 => (x, -y, z.abs()),
+        _ => (-x, -y, z.abs()),
+    }
+}
+
+/// Whether r points to the side of `face` (its major component has the face's sign or is 0).
+pub fn major_sign_matches(face: usize, r: [f64; 3]) -> bool {
+    let v = r[face / 2];
+    if face % 2 == 0 {
+        v >= 0.0
+    } else {
+        v <= 0.0
+    }
+}
+
+/// Face coordinates s = (sc/|ma| + 1)/2, t = (tc/|ma| + 1)/2.
+pub fn face_coords(face: usize, r: [f64; 3]) -> [f64; 2] {
+    let (sc, tc, ma) = face_components(face, r);
+    [0.5 * sc / ma + 0.5, 0.5 * tc / ma + 0.5]
+}
+
+/// The 3D axes of a face: direction = ma * MAJOR + sc * S + tc * T (inverse of the table).
+fn face_axes(face: usize) -> ([i64; 3], [i64; 3], [i64; 3]) {
+    match face {
+        0 => ([1, 0, 0], [0, 0, -1], [0, -1, 0]),
+        1 => ([-1, 0, 0], [0, 0, 1], [0, -1, 0]),
+        2 => ([0, 1, 0], [1, 0, 0], [0, 0, 1]),
+        3 => ([0, -1, 0], [1, 0, 0], [0, 0, -1]),
+        4 => ([0, 0, 1], [1, 0, 0], [0, -1, 0]),
+        _ => ([0, 0, -1], [-1, 0, 0], [0, -1, 0]),
+    }
+}
+
+/// Where texel (i, j) of `face`, possibly one texel off the face, lies: the texel of the
+/// adjacent face that shares its edge (Vulkan "Cube Map Edge Handling"), or `None` for a texel
+/// off both axes (a corner).
+fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32, u32)> {
+    let n = i64::from(size);
+    let inside = |v: i64| (0..n).contains(&v);
+    match (inside(i), inside(j)) {
+        (true, true) => return Some((face, i as u32, j as u32)),
+        (false, false) => return None,
+        _ => {}
+    }
+    // Doubled integer coordinates of the texel centre on the cube [-n, n]^3; an off-face texel
+    // is pulled back onto the edge, and the major coordinate steps one texel inwards, which
+    // lands on the neighbouring face's edge texel.
+    let (major, s_axis, t_axis) = face_axes(face);
+    let sc = (2 * i + 1 - n).clamp(-n, n);
+    let tc = (2 * j + 1 - n).clamp(-n, n);
+    let p: [i64; 3] = std::array::from_fn(|k| (n - 1) * major[k] + sc * s_axis[k] + tc * t_axis[k]);
+    let axis = (0..3).find(|&k| p[k].abs() == n).expect("an off-face texel reaches the edge");
+    let new_face = 2 * axis + usize::from(p[axis] < 0);
+    let (_, ns, nt) = face_axes(new_face);
+    let dot = |a: [i64; 3]| a[0] * p[0] + a[1] * p[1] + a[2] * p[2];
+    let (si, ti) = (dot(ns), dot(nt));
+    Some((new_face, ((si + n - 1) / 2) as u32, ((ti + n - 1) / 2) as u32))
+}
+
+/// A seamless bilinear cube fetch. The second value is true when the footprint needed a corner
+/// texel, which Vulkan only recommends (average of the other three) and the CTS accepts as
+/// anything.
+pub fn cube_linear(cube: &CubeMap, face: usize, s: Axis, t: Axis) -> ([f64; 4], bool) {
+    let taps = [(0, 0), (1, 0), (0, 1), (1, 1)]
+        .map(|(di, dj)| cube_texel(face, s.i0 + di, t.i0 + dj, cube.size));
+    let known: Vec<[f64; 4]> =
+        taps.iter().flatten().map(|&(f, x, y)| cube.texel(f, x, y)).collect();
+    let corner = known.len() < 4;
+    let average = |v: &[[f64; 4]]| {
+        let k = v.len() as f64;
+        [0, 1, 2, 3].map(|c| v.iter().map(|t| t[c]).sum::<f64>() / k)
+    };
+    let texels = taps.map(|tap| match tap {
+        Some((f, x, y)) => cube.texel(f, x, y),
+        None => average(&known),
+    });
+    let top = lerp4(texels[0], texels[1], s.frac);
+    let bottom = lerp4(texels[2], texels[3], s.frac);
+    (lerp4(top, bottom, t.frac), corner)
+}
+
+/// NEAREST cube fetch: CLAMP_TO_EDGE on the selected face ("Cube Map Edge Handling").
+pub fn cube_nearest(cube: &CubeMap, face: usize, st: [f64; 2]) -> [f64; 4] {
+    let n = cube.size;
+    let x = clamp_to_edge((st[0] * f64::from(n)).floor() as i64, n);
+    let y = clamp_to_edge((st[1] * f64::from(n)).floor() as i64, n);
+    cube.texel(face, x, y)
+}
+
+/// The per-channel range of every texel a fetch may read when its face coordinates lie in
+/// `s_range` x `t_range` on `face`: a filtered value lies between the smallest and largest
+/// texel of its footprint (CTS isLinearRangeValid's fast bound). The flag is set when a
+/// footprint reaches a cube corner, where the result is unconstrained.
+pub fn cube_range(
+    cube: &CubeMap,
+    face: usize,
+    s_range: [f64; 2],
+    t_range: [f64; 2],
+    filter: crate::model::Filter,
+) -> ([f64; 4], [f64; 4], bool) {
+    let n = f64::from(cube.size);
+    let (i0, i1, j0, j1) = match filter {
+        crate::model::Filter::Linear => (
+            (s_range[0] * n - 0.5).floor() as i64,
+            (s_range[1] * n - 0.5).floor() as i64 + 1,
+            (t_range[0] * n - 0.5).floor() as i64,
+            (t_range[1] * n - 0.5).floor() as i64 + 1,
+        ),
+        crate::model::Filter::Nearest => {
+            let clamp = |v: f64| clamp_to_edge((v * n).floor() as i64, cube.size) as i64;
+            (clamp(s_range[0]), clamp(s_range[1]), clamp(t_range[0]), clamp(t_range[1]))
+        }
+    };
+    let mut lo = [f64::INFINITY; 4];
+    let mut hi = [f64::NEG_INFINITY; 4];
+    let mut corner = false;
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            match cube_texel(face, i, j, cube.size) {
+                Some((f, x, y)) => {
+                    let t = cube.texel(f, x, y);
+                    for k in 0..4 {
+                        lo[k] = lo[k].min(t[k]);
+                        hi[k] = hi[k].max(t[k]);
+                    }
+                }
+                None => corner = true,
+            }
+        }
+    }
+    (lo, hi, corner)
+}

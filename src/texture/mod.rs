@@ -1,0 +1,294 @@
+//! CPU-side texel images: procedural height fields, normal maps in the two encodings the
+//! scenes use, and cube maps (procedural, or six PNG files).
+
+use std::path::Path;
+
+use anyhow::{bail, ensure, Context as _, Result};
+use glam::DVec3;
+
+/// Texel formats the textures are stored in; the same enum tells the GPU path which
+/// `VkFormat` to create and the CPU model how to decode a texel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TexelFormat {
+    /// R8G8B8A8_UNORM: c / 255 (Vulkan "Conversion from Normalized Fixed-Point to Floating-Point").
+    Rgba8Unorm,
+    /// R16G16_SNORM: max(c / 32767, -1).
+    Rg16Snorm,
+}
+
+impl TexelFormat {
+    pub fn bytes_per_texel(self) -> usize {
+        4
+    }
+
+    /// One step of the stored code, in decoded units: what a filtered result may be rounded
+    /// by when the implementation filters at the format's own precision.
+    pub fn step(self) -> f64 {
+        match self {
+            TexelFormat::Rgba8Unorm => 1.0 / 255.0,
+            TexelFormat::Rg16Snorm => 1.0 / 32767.0,
+        }
+    }
+
+    pub fn vk_format(self) -> ash::vk::Format {
+        match self {
+            TexelFormat::Rgba8Unorm => ash::vk::Format::R8G8B8A8_UNORM,
+            TexelFormat::Rg16Snorm => ash::vk::Format::R16G16_SNORM,
+        }
+    }
+
+    /// The texel at byte offset `at` as four floats, unused channels (0, 0, 1) as Vulkan's
+    /// "Conversion to RGBA" fills them.
+    pub fn decode(self, bytes: &[u8], at: usize) -> [f64; 4] {
+        match self {
+            TexelFormat::Rgba8Unorm => {
+                let c = &bytes[at..at + 4];
+                [0, 1, 2, 3].map(|i| f64::from(c[i]) / 255.0)
+            }
+            TexelFormat::Rg16Snorm => {
+                let hi = i16::from_le_bytes([bytes[at], bytes[at + 1]]);
+                let lo = i16::from_le_bytes([bytes[at + 2], bytes[at + 3]]);
+                let snorm = |c: i16| (f64::from(c) / 32767.0).max(-1.0);
+                [snorm(hi), snorm(lo), 0.0, 1.0]
+            }
+        }
+    }
+}
+
+/// A 2D texel image, tightly packed rows.
+#[derive(Clone, Debug)]
+pub struct Texture2d {
+    pub width: u32,
+    pub height: u32,
+    pub format: TexelFormat,
+    pub bytes: Vec<u8>,
+}
+
+impl Texture2d {
+    pub fn texel(&self, x: u32, y: u32) -> [f64; 4] {
+        let at = (y as usize * self.width as usize + x as usize) * self.format.bytes_per_texel();
+        self.format.decode(&self.bytes, at)
+    }
+}
+
+/// A height field in [0, 1]-ish units on a periodic grid (the normal maps are sampled REPEAT).
+#[derive(Clone, Debug)]
+pub struct HeightField {
+    pub size: u32,
+    pub h: Vec<f64>,
+}
+
+impl HeightField {
+    /// Bumps, dimples and ripples at seeded random places; periodic in both directions so the
+    /// REPEAT-sampled normal map has no seam.
+    pub fn procedural(size: u32, seed: u64) -> Self {
+        let mut rng = fastrand::Rng::with_seed(seed);
+        let n = size as usize;
+        let mut h = vec![0.0; n * n];
+        let features: Vec<(f64, f64, f64, f64, u8)> = (0..24)
+            .map(|i| {
+                let kind = (i % 3) as u8;
+                (rng.f64(), rng.f64(), 0.04 + 0.08 * rng.f64(), 0.5 + 0.5 * rng.f64(), kind)
+            })
+            .collect();
+        for y in 0..n {
+            for x in 0..n {
+                let (u, v) = ((x as f64 + 0.5) / n as f64, (y as f64 + 0.5) / n as f64);
+                let mut sum = 0.0;
+                for &(cx, cy, radius, amp, kind) in &features {
+                    // Shortest periodic offset, so features wrap across the edges.
+                    let dx = (u - cx + 0.5).rem_euclid(1.0) - 0.5;
+                    let dy = (v - cy + 0.5).rem_euclid(1.0) - 0.5;
+                    let d2 = (dx * dx + dy * dy) / (radius * radius);
+                    sum += match kind {
+                        0 => amp * (-d2).exp(),
+                        1 => -amp * (-d2).exp(),
+                        _ => amp * 0.5 * (d2.sqrt() * 6.0).cos() * (-d2 * 0.25).exp(),
+                    };
+                }
+                h[y * n + x] = sum;
+            }
+        }
+        Self { size, h }
+    }
+
+    fn at(&self, x: i64, y: i64) -> f64 {
+        let n = self.size as i64;
+        self.h[(y.rem_euclid(n) * n + x.rem_euclid(n)) as usize]
+    }
+
+    /// Unit normals by central differences (periodic), n = normalize(-s dh/dx, -s dh/dy, 1)
+    /// with dh in height units per texel times `size`, so `bump_scale` does not depend on the
+    /// resolution. z > 0 always: the normals are a tangent-space hemisphere.
+    pub fn normals(&self, bump_scale: f64) -> Vec<DVec3> {
+        let n = self.size as i64;
+        let k = bump_scale * self.size as f64 / 2.0 / 32.0;
+        let mut out = Vec::with_capacity((n * n) as usize);
+        for y in 0..n {
+            for x in 0..n {
+                let dx = self.at(x + 1, y) - self.at(x - 1, y);
+                let dy = self.at(x, y + 1) - self.at(x, y - 1);
+                out.push(DVec3::new(-k * dx, -k * dy, 1.0).normalize());
+            }
+        }
+        out
+    }
+}
+
+/// The two normal-map encodings of the true-reflective program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NormalFormat {
+    /// RGB8 in R8G8B8A8_UNORM, decoded with EXPAND_NORMAL (2c - 1).
+    Rgb8,
+    /// Signed HILO16 in R16G16_SNORM, z = sqrt(max(0, 1 - hi^2 - lo^2)) on the filtered (hi, lo).
+    Hilo16,
+}
+
+impl NormalFormat {
+    pub const ALL: [NormalFormat; 2] = [NormalFormat::Rgb8, NormalFormat::Hilo16];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalFormat::Rgb8 => "rgb8",
+            NormalFormat::Hilo16 => "hilo16",
+        }
+    }
+
+    pub fn texel_format(self) -> TexelFormat {
+        match self {
+            NormalFormat::Rgb8 => TexelFormat::Rgba8Unorm,
+            NormalFormat::Hilo16 => TexelFormat::Rg16Snorm,
+        }
+    }
+
+    /// Encodes unit normals; RGB8 rounds (n + 1) * 127.5 to nearest, HILO16 rounds n * 32767.
+    pub fn encode(self, size: u32, normals: &[DVec3]) -> Texture2d {
+        let mut bytes = Vec::with_capacity(normals.len() * 4);
+        for n in normals {
+            match self {
+                NormalFormat::Rgb8 => {
+                    let c = |v: f64| ((v + 1.0) * 127.5).round().clamp(0.0, 255.0) as u8;
+                    bytes.extend_from_slice(&[c(n.x), c(n.y), c(n.z), 255]);
+                }
+                NormalFormat::Hilo16 => {
+                    let c = |v: f64| (v * 32767.0).round().clamp(-32767.0, 32767.0) as i16;
+                    bytes.extend_from_slice(&c(n.x).to_le_bytes());
+                    bytes.extend_from_slice(&c(n.y).to_le_bytes());
+                }
+            }
+        }
+        Texture2d { width: size, height: size, format: self.texel_format(), bytes }
+    }
+}
+
+/// Cube faces in Vulkan layer order: +X, -X, +Y, -Y, +Z, -Z.
+pub const FACE_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
+
+/// A cube map of six square RGBA8 faces in Vulkan layer order.
+#[derive(Clone, Debug)]
+pub struct CubeMap {
+    pub size: u32,
+    pub faces: [Vec<u8>; 6],
+}
+
+/// The direction through face coordinates (sc, tc) in [-1, 1] of `face`: the inverse of the
+/// table in Vulkan "Cube Map Face Selection" (+X: sc = -rz, tc = -ry; ...).
+pub fn face_direction(face: usize, sc: f64, tc: f64) -> DVec3 {
+    match face {
+        0 => DVec3::new(1.0, -tc, -sc),
+        1 => DVec3::new(-1.0, -tc, sc),
+        2 => DVec3::new(sc, 1.0, tc),
+        3 => DVec3::new(sc, -1.0, -tc),
+        4 => DVec3::new(sc, -tc, 1.0),
+        _ => DVec3::new(-sc, -tc, -1.0),
+    }
+}
+
+impl CubeMap {
+    /// Every face tells itself apart: its own base colour, brightness ramps along s (red-ish)
+    /// and t (green-ish) so a flipped or rotated face shows, a grid every size/8 texels, and a
+    /// bright light lobe around one direction so the reflection has a highlight to follow.
+    pub fn procedural(size: u32) -> Self {
+        const BASE: [[f64; 3]; 6] = [
+            [0.80, 0.25, 0.20],
+            [0.20, 0.70, 0.75],
+            [0.30, 0.75, 0.25],
+            [0.70, 0.25, 0.70],
+            [0.25, 0.35, 0.85],
+            [0.85, 0.75, 0.20],
+        ];
+        let light = DVec3::new(0.4, 0.8, 0.45).normalize();
+        let grid = (size / 8).max(1);
+        let faces = std::array::from_fn(|face| {
+            let mut bytes = Vec::with_capacity((size * size * 4) as usize);
+            for y in 0..size {
+                for x in 0..size {
+                    let s = (x as f64 + 0.5) / size as f64;
+                    let t = (y as f64 + 0.5) / size as f64;
+                    let d = face_direction(face, 2.0 * s - 1.0, 2.0 * t - 1.0).normalize();
+                    let base = BASE[face];
+                    let ramp = [0.55 + 0.45 * s, 0.55 + 0.45 * t, 0.8];
+                    let on_grid = x % grid == 0 || y % grid == 0;
+                    let lobe = d.dot(light).max(0.0).powi(24);
+                    let mut rgb = [0u8; 3];
+                    for c in 0..3 {
+                        let v = base[c] * ramp[c] * if on_grid { 0.45 } else { 1.0 } + lobe;
+                        rgb[c] = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                    }
+                    bytes.extend_from_slice(&[rgb[0], rgb[1], rgb[2], 255]);
+                }
+            }
+            bytes
+        });
+        Self { size, faces }
+    }
+
+    /// Six PNG files named by `pattern` with `{face}` replaced by px, nx, py, ny, pz, nz.
+    pub fn from_pngs(pattern: &str) -> Result<Self> {
+        ensure!(
+            pattern.contains("{face}"),
+            "cube-map pattern {pattern:?} needs a {{face}} placeholder (px nx py ny pz nz)"
+        );
+        let mut faces: Vec<Vec<u8>> = Vec::new();
+        let mut size = None;
+        for name in FACE_NAMES {
+            let path = pattern.replace("{face}", name);
+            let img = load_png_rgba8(Path::new(&path))?;
+            let (w, h) = img.dimensions();
+            ensure!(w == h, "cube face {path}: {w}x{h} is not square; every face must be square");
+            match size {
+                None => size = Some(w),
+                Some(s) if s != w => {
+                    bail!("cube face {path} is {w}x{w} but the +X face is {s}x{s}; all six must match")
+                }
+                Some(_) => {}
+            }
+            faces.push(img.into_raw());
+        }
+        let size = size.expect("six faces were read");
+        let faces: [Vec<u8>; 6] = faces.try_into().expect("six faces");
+        Ok(Self { size, faces })
+    }
+
+    pub fn texel(&self, face: usize, x: u32, y: u32) -> [f64; 4] {
+        let at = ((y * self.size + x) * 4) as usize;
+        TexelFormat::Rgba8Unorm.decode(&self.faces[face], at)
+    }
+}
+
+/// Reads a PNG as RGBA8, with an error that names the file and what is wrong with it.
+pub fn load_png_rgba8(path: &Path) -> Result<image::RgbaImage> {
+    let reader = image::ImageReader::open(path)
+        .with_context(|| format!("cannot open {}", path.display()))?
+        .with_guessed_format()
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    ensure!(
+        reader.format() == Some(image::ImageFormat::Png),
+        "{} is not a PNG file (only PNG textures are supported)",
+        path.display()
+    );
+    let img = reader
+        .decode()
+        .with_context(|| format!("{} is not a valid PNG (truncated or corrupt?)", path.display()))?;
+    Ok(img.to_rgba8())
+}

@@ -1,0 +1,271 @@
+//! Buffers and images through gpu-allocator, staging uploads, samplers. Each object is a
+//! non-Copy struct with a consuming `destroy(self, ctx)`, so its whole life reads in one place.
+
+use anyhow::{ensure, Context as _, Result};
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
+use gpu_allocator::MemoryLocation;
+
+use super::context::Context;
+use super::sync::{image_barrier, pipeline_barrier};
+
+pub struct Buffer {
+    pub buffer: vk::Buffer,
+    pub size: u64,
+    allocation: Allocation,
+}
+
+impl Buffer {
+    pub fn new(
+        ctx: &Context,
+        name: &str,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+    ) -> Result<Self> {
+        let device = &ctx.device;
+        let info = vk::BufferCreateInfo::default()
+            .size(size)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let buffer = unsafe { device.create_buffer(&info, None) }
+            .with_context(|| format!("vkCreateBuffer {name}"))?;
+        let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
+        let allocation = ctx
+            .allocator
+            .lock()
+            .expect("allocator lock")
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location,
+                linear: true,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .with_context(|| format!("allocate {size} bytes for {name}"))?;
+        unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) }
+            .with_context(|| format!("vkBindBufferMemory {name}"))?;
+        Ok(Self { buffer, size, allocation })
+    }
+
+    /// A host-visible buffer filled with `bytes`.
+    pub fn with_data(
+        ctx: &Context,
+        name: &str,
+        bytes: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Self> {
+        let mut buffer =
+            Self::new(ctx, name, bytes.len() as u64, usage, MemoryLocation::CpuToGpu)?;
+        buffer.mapped_mut()?[..bytes.len()].copy_from_slice(bytes);
+        Ok(buffer)
+    }
+
+    /// The mapped bytes; gpu-allocator maps host-visible memory persistently and picks
+    /// HOST_COHERENT memory for CpuToGpu and GpuToCpu, so no flush or invalidate is needed.
+    pub fn mapped(&self) -> Result<&[u8]> {
+        self.allocation.mapped_slice().context("buffer memory is not host-visible")
+    }
+
+    pub fn mapped_mut(&mut self) -> Result<&mut [u8]> {
+        self.allocation.mapped_slice_mut().context("buffer memory is not host-visible")
+    }
+
+    pub fn destroy(self, ctx: &Context) {
+        unsafe { ctx.device.destroy_buffer(self.buffer, None) };
+        // A failed free only means the allocator already lost track; its leak report shows it.
+        let _ = ctx.allocator.lock().expect("allocator lock").free(self.allocation);
+    }
+}
+
+/// A 2D image or a cube (6 layers) with one mip level and a view over all its layers.
+pub struct Image {
+    pub image: vk::Image,
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    pub layers: u32,
+    pub aspect: vk::ImageAspectFlags,
+    allocation: Allocation,
+}
+
+impl Image {
+    pub fn new(
+        ctx: &Context,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        cube: bool,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        let device = &ctx.device;
+        let layers = if cube { 6 } else { 1 };
+        let aspect = if format == vk::Format::D32_SFLOAT {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        let info = vk::ImageCreateInfo::default()
+            .flags(if cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { Default::default() })
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+            .mip_levels(1)
+            .array_layers(layers)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        let image = unsafe { device.create_image(&info, None) }
+            .with_context(|| format!("vkCreateImage {name} {format:?} {extent:?}"))?;
+        let requirements = unsafe { device.get_image_memory_requirements(image) };
+        let allocation = ctx
+            .allocator
+            .lock()
+            .expect("allocator lock")
+            .allocate(&AllocationCreateDesc {
+                name,
+                requirements,
+                location: MemoryLocation::GpuOnly,
+                linear: false,
+                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+            })
+            .with_context(|| format!("allocate memory for image {name}"))?;
+        unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) }
+            .with_context(|| format!("vkBindImageMemory {name}"))?;
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(image)
+            .view_type(if cube { vk::ImageViewType::CUBE } else { vk::ImageViewType::TYPE_2D })
+            .format(format)
+            .subresource_range(
+                vk::ImageSubresourceRange::default()
+                    .aspect_mask(aspect)
+                    .level_count(1)
+                    .layer_count(layers),
+            );
+        let view = unsafe { device.create_image_view(&view_info, None) }
+            .with_context(|| format!("vkCreateImageView {name}"))?;
+        Ok(Self { image, view, format, extent, layers, aspect, allocation })
+    }
+
+    /// A sampled image filled from `layers` (one tightly packed byte slice per array layer, in
+    /// Vulkan layer order), left in SHADER_READ_ONLY_OPTIMAL.
+    pub fn sampled_with_data(
+        ctx: &Context,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        layers: &[&[u8]],
+    ) -> Result<Self> {
+        let cube = layers.len() == 6;
+        ensure!(cube || layers.len() == 1, "{name}: an image has 1 layer or 6 (a cube)");
+        let layer_bytes = layers[0].len();
+        ensure!(layers.iter().all(|l| l.len() == layer_bytes), "{name}: layers differ in size");
+        let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+        let image = Self::new(ctx, name, format, extent, cube, usage)?;
+        let staging = Buffer::with_data(
+            ctx,
+            &format!("{name} staging"),
+            &layers.concat(),
+            vk::BufferUsageFlags::TRANSFER_SRC,
+        )?;
+        let regions: Vec<vk::BufferImageCopy> = (0..layers.len())
+            .map(|layer| {
+                vk::BufferImageCopy::default()
+                    .buffer_offset((layer * layer_bytes) as u64)
+                    .image_subresource(
+                        vk::ImageSubresourceLayers::default()
+                            .aspect_mask(vk::ImageAspectFlags::COLOR)
+                            .base_array_layer(layer as u32)
+                            .layer_count(1),
+                    )
+                    .image_extent(vk::Extent3D {
+                        width: extent.width,
+                        height: extent.height,
+                        depth: 1,
+                    })
+            })
+            .collect();
+        let device = &ctx.device;
+        let submitted = ctx.one_time_submit(|cmd| {
+            // Nothing to wait for: the old contents are discarded (UNDEFINED).
+            let to_dst = image_barrier(
+                image.image,
+                image.aspect,
+                image.layers,
+                (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE, vk::ImageLayout::UNDEFINED),
+                (
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_WRITE,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                ),
+            );
+            pipeline_barrier(device, cmd, &[], &[to_dst]);
+            unsafe {
+                device.cmd_copy_buffer_to_image(
+                    cmd,
+                    staging.buffer,
+                    image.image,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &regions,
+                )
+            };
+            // Copy writes -> fragment-shader sampled reads (read-after-write).
+            let to_read = image_barrier(
+                image.image,
+                image.aspect,
+                image.layers,
+                (
+                    vk::PipelineStageFlags2::COPY,
+                    vk::AccessFlags2::TRANSFER_WRITE,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                ),
+                (
+                    vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                    vk::AccessFlags2::SHADER_SAMPLED_READ,
+                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                ),
+            );
+            pipeline_barrier(device, cmd, &[], &[to_read]);
+        });
+        staging.destroy(ctx);
+        match submitted {
+            Ok(()) => Ok(image),
+            Err(e) => {
+                image.destroy(ctx);
+                Err(e.context(format!("upload {name}")))
+            }
+        }
+    }
+
+    pub fn destroy(self, ctx: &Context) {
+        unsafe {
+            ctx.device.destroy_image_view(self.view, None);
+            ctx.device.destroy_image(self.image, None);
+        }
+        let _ = ctx.allocator.lock().expect("allocator lock").free(self.allocation);
+    }
+}
+
+/// Texel filtering of a sampler; addressing is REPEAT for 2D maps. Cube images ignore the
+/// address mode (Vulkan "Wrapping Operation": cube maps are seamless unless
+/// VK_EXT_non_seamless_cube_map), so one sampler serves both.
+pub fn create_sampler(ctx: &Context, filter: vk::Filter) -> Result<vk::Sampler> {
+    let mipmap = if filter == vk::Filter::LINEAR {
+        vk::SamplerMipmapMode::LINEAR
+    } else {
+        vk::SamplerMipmapMode::NEAREST
+    };
+    // One mip level and min == mag filter: the LOD cannot change the result, so the implicit
+    // derivatives of a dependent fetch (NV_texture_shader's "proprietary" LOD) do not matter.
+    let info = vk::SamplerCreateInfo::default()
+        .mag_filter(filter)
+        .min_filter(filter)
+        .mipmap_mode(mipmap)
+        .address_mode_u(vk::SamplerAddressMode::REPEAT)
+        .address_mode_v(vk::SamplerAddressMode::REPEAT)
+        .address_mode_w(vk::SamplerAddressMode::REPEAT)
+        .max_lod(0.0);
+    unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
+}

@@ -1,0 +1,10 @@
+//! The explicit Vulkan layer. It knows nothing about scenes: it makes a device, moves bytes in
+//! and out of buffers and images, and records barriers and timestamps.
+
+pub mod context;
+pub mod memory;
+pub mod shaders;
+pub mod sync;
+pub mod timing;
+
+pub use context::{Context, ContextOptions, DeviceInfo};

@@ -1,0 +1,25 @@
+//! SPIR-V compiled by build.rs from glsl/, embedded in the binary.
+
+use anyhow::{Context as _, Result};
+use ash::vk;
+
+use super::context::Context;
+
+macro_rules! spirv {
+    ($file:literal) => {
+        include_bytes!(concat!(env!("OUT_DIR"), "/", $file, ".spv"))
+    };
+}
+
+pub const TEXTURE_SHADER_VERT: &[u8] = spirv!("texture_shader.vert");
+pub const REFLECT_FRAG: &[u8] = spirv!("reflect.frag");
+
+/// A shader module from embedded SPIR-V. `read_spv` also fixes the 4-byte alignment that a
+/// `&[u8]` from `include_bytes!` does not guarantee.
+pub fn create_module(ctx: &Context, name: &str, bytes: &[u8]) -> Result<vk::ShaderModule> {
+    let words = ash::util::read_spv(&mut std::io::Cursor::new(bytes))
+        .with_context(|| format!("{name}: embedded SPIR-V is malformed"))?;
+    let info = vk::ShaderModuleCreateInfo::default().code(&words);
+    unsafe { ctx.device.create_shader_module(&info, None) }
+        .with_context(|| format!("vkCreateShaderModule {name}"))
+}

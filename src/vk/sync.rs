@@ -1,0 +1,56 @@
+//! synchronization2 barrier helpers. Each call site spells out both halves of the dependency:
+//! source stage/access/layout -> destination stage/access/layout, and names the hazard.
+
+use ash::vk;
+
+/// One image barrier over `layers` array layers of the colour or depth aspect.
+#[allow(clippy::too_many_arguments)]
+pub fn image_barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    layers: u32,
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+) -> vk::ImageMemoryBarrier2<'static> {
+    vk::ImageMemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .old_layout(src.2)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+        .new_layout(dst.2)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(
+            vk::ImageSubresourceRange::default()
+                .aspect_mask(aspect)
+                .level_count(1)
+                .layer_count(layers),
+        )
+}
+
+/// A global memory barrier (no layout), e.g. transfer writes -> host reads before read-back.
+pub fn memory_barrier(
+    src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+) -> vk::MemoryBarrier2<'static> {
+    vk::MemoryBarrier2::default()
+        .src_stage_mask(src.0)
+        .src_access_mask(src.1)
+        .dst_stage_mask(dst.0)
+        .dst_access_mask(dst.1)
+}
+
+/// Records `vkCmdPipelineBarrier2` with the given barriers.
+pub fn pipeline_barrier(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    memory: &[vk::MemoryBarrier2<'_>],
+    images: &[vk::ImageMemoryBarrier2<'_>],
+) {
+    let dependency = vk::DependencyInfo::default()
+        .memory_barriers(memory)
+        .image_memory_barriers(images);
+    unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
+}
