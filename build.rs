@@ -17,7 +17,12 @@ fn main() {
     let mut sources: Vec<PathBuf> = std::fs::read_dir(glsl)
         .expect("glsl/ exists")
         .map(|e| e.expect("readable glsl/ entry").path())
-        .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("vert" | "frag")))
+        .filter(|p| {
+            matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("vert" | "frag")
+            )
+        })
         .collect();
     sources.sort();
 
@@ -30,7 +35,10 @@ fn main() {
         };
         let text = std::fs::read_to_string(path).expect("readable shader source");
         let mut options = shaderc::CompileOptions::new().expect("shaderc options");
-        options.set_target_env(shaderc::TargetEnv::Vulkan, shaderc::EnvVersion::Vulkan1_3 as u32);
+        options.set_target_env(
+            shaderc::TargetEnv::Vulkan,
+            shaderc::EnvVersion::Vulkan1_3 as u32,
+        );
         options.set_optimization_level(shaderc::OptimizationLevel::Performance);
         let include_root = include_dir.clone();
         options.set_include_callback(move |name, _kind, _from, _depth| {

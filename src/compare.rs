@@ -63,14 +63,26 @@ pub fn compare(
     mut candidates: impl FnMut(u32, u32) -> Vec<Expect>,
 ) -> Comparison {
     assert_eq!(result.len(), reference.len(), "images of different sizes");
-    assert_eq!(result.len(), (width * height * 4) as usize, "image size does not match");
-    let mut out = Comparison { width, height, mask: vec![0; result.len()], ..Default::default() };
+    assert_eq!(
+        result.len(),
+        (width * height * 4) as usize,
+        "image size does not match"
+    );
+    let mut out = Comparison {
+        width,
+        height,
+        mask: vec![0; result.len()],
+        ..Default::default()
+    };
     let mut sum = 0u64;
     for y in 0..height {
         for x in 0..width {
             let at = ((y * width + x) * 4) as usize;
             let (res, reference) = (&result[at..at + 4], &reference[at..at + 4]);
-            let err = (0..4).map(|c| res[c].abs_diff(reference[c])).max().unwrap_or(0);
+            let err = (0..4)
+                .map(|c| res[c].abs_diff(reference[c]))
+                .max()
+                .unwrap_or(0);
             out.max_error = out.max_error.max(err);
             sum += u64::from(err);
             let colour: [u8; 4] = if err <= tol.lsb {
@@ -79,7 +91,9 @@ pub fn compare(
                 let outcomes = candidates(x, y);
                 let accepted = outcomes.iter().find(|e| match e {
                     Expect::Any => true,
-                    Expect::Range { lo, hi } => (0..4).all(|c| within(res[c], lo[c], hi[c], tol.lsb)),
+                    Expect::Range { lo, hi } => {
+                        (0..4).all(|c| within(res[c], lo[c], hi[c], tol.lsb))
+                    }
                 });
                 match accepted {
                     Some(Expect::Any) => {

@@ -53,7 +53,10 @@ impl Prepared {
 
 /// Checks a requested image size against the device, naming the limit.
 pub fn check_size(width: u32, height: u32, info: &vk::DeviceInfo) -> Result<()> {
-    ensure!(width > 0 && height > 0, "image size {width}x{height}: both sides must be at least 1");
+    ensure!(
+        width > 0 && height > 0,
+        "image size {width}x{height}: both sides must be at least 1"
+    );
     let max = info.max_image_dimension_2d;
     ensure!(
         width <= max && height <= max,
@@ -90,7 +93,11 @@ pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a>
         p.scene.height,
         p.scene.program,
         p.scene.normal_format,
-        Textures { stage0: &p.normal_map, cube: &p.cube, filter: p.filter },
+        Textures {
+            stage0: &p.normal_map,
+            cube: &p.cube,
+            filter: p.filter,
+        },
         Precision::for_device(info.sub_pixel_precision_bits, info.sub_texel_precision_bits),
         CLEAR.map(f64::from),
     )

@@ -11,7 +11,10 @@ use reflectbump::texture::NormalFormat;
 use reflectbump::vk::{Context, ContextOptions};
 
 #[derive(Parser)]
-#[command(version, about = "Texture-shader reflective bump mapping on Vulkan, checked against a CPU model")]
+#[command(
+    version,
+    about = "Texture-shader reflective bump mapping on Vulkan, checked against a CPU model"
+)]
 struct Cli {
     /// Enable VK_LAYER_KHRONOS_validation (package vulkan-validationlayers).
     #[arg(long, global = true)]
@@ -59,7 +62,10 @@ fn parse_format(s: &str) -> Result<NormalFormat, String> {
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("size {s:?} is not WxH with positive integers, e.g. 512x512");
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
     if w == 0 || h == 0 {
         return Err(format!("size {s:?}: width and height must be at least 1"));
     }
@@ -79,7 +85,9 @@ fn run(cli: &Cli) -> Result<bool> {
         Command::Devices => {
             let devices = reflectbump::vk::context::list_devices(cli.validation)?;
             if devices.is_empty() {
-                bail!(reflectbump::vk::context::SetupError::NoDevice("  (none)".into()));
+                bail!(reflectbump::vk::context::SetupError::NoDevice(
+                    "  (none)".into()
+                ));
             }
             for (verdict, info) in devices {
                 println!("{verdict}");
@@ -100,14 +108,25 @@ fn run(cli: &Cli) -> Result<bool> {
             }
             Ok(true)
         }
-        Command::Render { scene, format, size, out } => {
+        Command::Render {
+            scene,
+            format,
+            size,
+            out,
+        } => {
             let kind = SceneKind::parse(scene)?;
             let ctx = context(cli)?;
             let scene = Scene::preset(kind, *format, size.0, size.1);
             let prepared = reflectbump::Prepared::new(&scene);
             let frame = reflectbump::render(&ctx, &prepared)?;
             reflectbump::report::write_png(out, frame.width, frame.height, &frame.rgba)?;
-            println!("{} -> {} ({:.3} GPU ms on {})", scene.name(), out.display(), frame.gpu_ms, ctx.info.name);
+            println!(
+                "{} -> {} ({:.3} GPU ms on {})",
+                scene.name(),
+                out.display(),
+                frame.gpu_ms,
+                ctx.info.name
+            );
             Ok(ctx.message_count() == 0)
         }
         Command::Conform { out, size } => {

@@ -39,6 +39,10 @@ impl Program {
     };
 
     pub fn describe(&self) -> String {
-        self.stages.iter().map(|s| s.gl_name()).collect::<Vec<_>>().join("; ")
+        self.stages
+            .iter()
+            .map(|s| s.gl_name())
+            .collect::<Vec<_>>()
+            .join("; ")
     }
 }

@@ -115,7 +115,11 @@ pub fn shade<T: Real>(
     tc: &[[f64; 4]; 4],
     choice: &SampleChoice,
 ) -> StageValues {
-    debug_assert_eq!(*program, Program::TRUE_REFLECTIVE, "the model implements only this program");
+    debug_assert_eq!(
+        *program,
+        Program::TRUE_REFLECTIVE,
+        "the model implements only this program"
+    );
     debug_assert!(matches!(program.stages[3], Stage::DotProductReflectCubeMap));
     // Stage 0, TEXTURE_2D; q0 = 1 in every scene, so s/q, t/q = s, t.
     let (s, t) = (tc[0][0], tc[0][1]);
@@ -183,7 +187,11 @@ pub struct Precision {
 
 impl Precision {
     pub fn for_device(sub_pixel_bits: u32, sub_texel_bits: u32) -> Self {
-        Self { sub_pixel_bits, sub_texel_bits, direction_relative_error: direction_error() }
+        Self {
+            sub_pixel_bits,
+            sub_texel_bits,
+            direction_relative_error: direction_error(),
+        }
     }
 }
 
@@ -233,7 +241,15 @@ impl<'a> ModelFrame<'a> {
         // An edge within one sub-pixel unit of a pixel centre may fall either way: the two
         // vertices of an edge each round by up to half a unit when snapped.
         let edge_epsilon = 2f64.powi(-(precision.sub_pixel_bits as i32));
-        let raster = Raster::new(vertices, indices, width, height, precision.sub_pixel_bits, true, edge_epsilon);
+        let raster = Raster::new(
+            vertices,
+            indices,
+            width,
+            height,
+            precision.sub_pixel_bits,
+            true,
+            edge_epsilon,
+        );
         let mut reference = Vec::with_capacity((width * height * 4) as usize);
         let mut truth = Vec::with_capacity((width * height * 4) as usize);
         for y in 0..height {
@@ -241,8 +257,20 @@ impl<'a> ModelFrame<'a> {
                 let (r, t) = match raster.at(x, y).nominal {
                     Some(f) => {
                         let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
-                        let c32 = shade::<f32>(&program, format, &textures, &tc, &SampleChoice::default());
-                        let c64 = shade::<f64>(&program, format, &textures, &tc, &SampleChoice::default());
+                        let c32 = shade::<f32>(
+                            &program,
+                            format,
+                            &textures,
+                            &tc,
+                            &SampleChoice::default(),
+                        );
+                        let c64 = shade::<f64>(
+                            &program,
+                            format,
+                            &textures,
+                            &tc,
+                            &SampleChoice::default(),
+                        );
                         (c32.color, c64.color)
                     }
                     None => (clear, clear),
@@ -251,14 +279,32 @@ impl<'a> ModelFrame<'a> {
                 truth.extend_from_slice(&to_unorm8(t));
             }
         }
-        Self { width, height, reference, truth, clear, raster, vertices, program, format, textures, precision }
+        Self {
+            width,
+            height,
+            reference,
+            truth,
+            clear,
+            raster,
+            vertices,
+            program,
+            format,
+            textures,
+            precision,
+        }
     }
 
     /// The stage values of the fragment this model keeps at (x, y), if any.
     pub fn stages_at(&self, x: u32, y: u32) -> Option<StageValues> {
         let f = self.raster.at(x, y).nominal?;
         let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
-        Some(shade::<f32>(&self.program, self.format, &self.textures, &tc, &SampleChoice::default()))
+        Some(shade::<f32>(
+            &self.program,
+            self.format,
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
     }
 
     /// Every outcome a conformant implementation may produce at (x, y): one per candidate
@@ -268,7 +314,10 @@ impl<'a> ModelFrame<'a> {
         let cov = self.raster.at(x, y);
         let mut out = Vec::new();
         if cov.background_possible {
-            out.push(Expect::Range { lo: self.clear, hi: self.clear });
+            out.push(Expect::Range {
+                lo: self.clear,
+                hi: self.clear,
+            });
         }
         for f in cov.nominal.iter().chain(&cov.alternatives) {
             out.push(self.fragment_outcome(f, x, y));
@@ -322,7 +371,10 @@ impl<'a> ModelFrame<'a> {
                 }
             }
             Filter::Nearest => {
-                let (ds, dt) = (delta(0) / f64::from(tex0.width), delta(1) / f64::from(tex0.height));
+                let (ds, dt) = (
+                    delta(0) / f64::from(tex0.width),
+                    delta(1) / f64::from(tex0.height),
+                );
                 for (s, t) in [(-ds, -dt), (-ds, dt), (ds, -dt), (ds, dt)] {
                     widen(sample::texture2d_nearest(tex0, tc[0][0] + s, tc[0][1] + t));
                 }
@@ -340,7 +392,11 @@ impl<'a> ModelFrame<'a> {
         for corner in 0..(1u32 << channels) {
             let mut texel = texel_lo;
             for k in 0..channels {
-                texel[k] = if corner & (1 << k) != 0 { texel_hi[k] + step } else { texel_lo[k] - step };
+                texel[k] = if corner & (1 << k) != 0 {
+                    texel_hi[k] + step
+                } else {
+                    texel_lo[k] - step
+                };
             }
             let n = decode_normal::<f32>(self.format, texel);
             let row = |i: usize| [tc[i][0] as f32, tc[i][1] as f32, tc[i][2] as f32];
@@ -369,7 +425,11 @@ impl<'a> ModelFrame<'a> {
             for r in &directions {
                 let (sc, tc_, ma) = sample::face_components(face, *r);
                 let on_side = sample::major_sign_matches(face, *r) && ma > 0.0;
-                let st = if on_side { [0.5 * sc / ma + 0.5, 0.5 * tc_ / ma + 0.5] } else { [f64::NAN; 2] };
+                let st = if on_side {
+                    [0.5 * sc / ma + 0.5, 0.5 * tc_ / ma + 0.5]
+                } else {
+                    [f64::NAN; 2]
+                };
                 for (range, v) in [(&mut s_range, st[0]), (&mut t_range, st[1])] {
                     if v.is_nan() {
                         // Behind this face's plane: the box reaches the whole face.
@@ -380,8 +440,13 @@ impl<'a> ModelFrame<'a> {
                     }
                 }
             }
-            let (c_lo, c_hi, corner) =
-                sample::cube_range(self.textures.cube, face, s_range, t_range, self.textures.filter);
+            let (c_lo, c_hi, corner) = sample::cube_range(
+                self.textures.cube,
+                face,
+                s_range,
+                t_range,
+                self.textures.filter,
+            );
             any |= corner;
             for k in 0..4 {
                 lo[k] = lo[k].min(c_lo[k]);

@@ -91,7 +91,10 @@ impl Raster {
                 let (xd, yd, zd) = (x / w, y / w, z / w);
                 let xf = (xd * 0.5 + 0.5) * width as f32;
                 let yf = (yd * 0.5 + 0.5) * height as f32;
-                let p = [snap(f64::from(xf), sub_pixel_bits), snap(f64::from(yf), sub_pixel_bits)];
+                let p = [
+                    snap(f64::from(xf), sub_pixel_bits),
+                    snap(f64::from(yf), sub_pixel_bits),
+                ];
                 (p, f64::from(zd), 1.0 / f64::from(w))
             })
             .collect();
@@ -182,7 +185,12 @@ impl Raster {
                 }
             })
             .collect();
-        Self { width, height, triangles, pixels }
+        Self {
+            width,
+            height,
+            triangles,
+            pixels,
+        }
     }
 
     pub fn at(&self, x: u32, y: u32) -> &PixelCoverage {
@@ -215,7 +223,14 @@ impl ScreenTriangle {
         }
         let bary = persp.map(|v| v / sum);
         let depth = lambda[0] * self.z[0] + lambda[1] * self.z[1] + lambda[2] * self.z[2];
-        Some(Fragment { triangle: index, bary, lambda, depth, covered, edge_distance: distance })
+        Some(Fragment {
+            triangle: index,
+            bary,
+            lambda,
+            depth,
+            covered,
+            edge_distance: distance,
+        })
     }
 }
 

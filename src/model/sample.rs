@@ -16,7 +16,10 @@ impl Axis {
     pub fn linear(coord: f64, size: u32) -> Self {
         let u = coord * f64::from(size) - 0.5;
         let i0 = u.floor();
-        Self { i0: i0 as i64, frac: u - i0 }
+        Self {
+            i0: i0 as i64,
+            frac: u - i0,
+        }
     }
 
     /// The weight snapped down and up to `bits` fractional bits: an implementation may snap
@@ -153,12 +156,18 @@ fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32, u32
     let sc = (2 * i + 1 - n).clamp(-n, n);
     let tc = (2 * j + 1 - n).clamp(-n, n);
     let p: [i64; 3] = std::array::from_fn(|k| (n - 1) * major[k] + sc * s_axis[k] + tc * t_axis[k]);
-    let axis = (0..3).find(|&k| p[k].abs() == n).expect("an off-face texel reaches the edge");
+    let axis = (0..3)
+        .find(|&k| p[k].abs() == n)
+        .expect("an off-face texel reaches the edge");
     let new_face = 2 * axis + usize::from(p[axis] < 0);
     let (_, ns, nt) = face_axes(new_face);
     let dot = |a: [i64; 3]| a[0] * p[0] + a[1] * p[1] + a[2] * p[2];
     let (si, ti) = (dot(ns), dot(nt));
-    Some((new_face, ((si + n - 1) / 2) as u32, ((ti + n - 1) / 2) as u32))
+    Some((
+        new_face,
+        ((si + n - 1) / 2) as u32,
+        ((ti + n - 1) / 2) as u32,
+    ))
 }
 
 /// A seamless bilinear cube fetch. The second value is true when the footprint needed a corner
@@ -167,8 +176,11 @@ fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32, u32
 pub fn cube_linear(cube: &CubeMap, face: usize, s: Axis, t: Axis) -> ([f64; 4], bool) {
     let taps = [(0, 0), (1, 0), (0, 1), (1, 1)]
         .map(|(di, dj)| cube_texel(face, s.i0 + di, t.i0 + dj, cube.size));
-    let known: Vec<[f64; 4]> =
-        taps.iter().flatten().map(|&(f, x, y)| cube.texel(f, x, y)).collect();
+    let known: Vec<[f64; 4]> = taps
+        .iter()
+        .flatten()
+        .map(|&(f, x, y)| cube.texel(f, x, y))
+        .collect();
     let corner = known.len() < 4;
     let average = |v: &[[f64; 4]]| {
         let k = v.len() as f64;
@@ -212,7 +224,12 @@ pub fn cube_range(
         ),
         crate::model::Filter::Nearest => {
             let clamp = |v: f64| clamp_to_edge((v * n).floor() as i64, cube.size) as i64;
-            (clamp(s_range[0]), clamp(s_range[1]), clamp(t_range[0]), clamp(t_range[1]))
+            (
+                clamp(s_range[0]),
+                clamp(s_range[1]),
+                clamp(t_range[0]),
+                clamp(t_range[1]),
+            )
         }
     };
     let mut lo = [f64::INFINITY; 4];

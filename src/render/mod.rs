@@ -54,14 +54,20 @@ fn as_bytes<T: Copy>(v: &[T]) -> &[u8] {
 
 pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
     let device = &ctx.device;
-    let extent = vk::Extent2D { width: input.width, height: input.height };
+    let extent = vk::Extent2D {
+        width: input.width,
+        height: input.height,
+    };
 
     // Textures of stages 0 and 3; the cube's six layers go in Vulkan order +X -X +Y -Y +Z -Z.
     let stage0 = Image::sampled_with_data(
         ctx,
         "stage0 normal map",
         input.stage0.format.vk_format(),
-        vk::Extent2D { width: input.stage0.width, height: input.stage0.height },
+        vk::Extent2D {
+            width: input.stage0.width,
+            height: input.stage0.height,
+        },
         &[&input.stage0.bytes],
     )?;
     let faces: Vec<&[u8]> = input.cube.faces.iter().map(Vec::as_slice).collect();
@@ -69,7 +75,10 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         ctx,
         "stage3 environment cube",
         vk::Format::R8G8B8A8_UNORM,
-        vk::Extent2D { width: input.cube.size, height: input.cube.size },
+        vk::Extent2D {
+            width: input.cube.size,
+            height: input.cube.size,
+        },
         &faces,
     )?;
     let sampler = create_sampler(
@@ -97,7 +106,9 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         let sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
             .descriptor_count(2)];
-        let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(1)
+            .pool_sizes(&sizes);
         unsafe { device.create_descriptor_pool(&info, None) }.context("vkCreateDescriptorPool")?
     };
     let set = {
@@ -138,7 +149,8 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
 
     // The program's GLSL, specialised to the normal format (the one switch the program has).
     let pipeline = {
-        let vert = shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
+        let vert =
+            shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
         let frag = shaders::create_module(ctx, "reflect.frag", shaders::REFLECT_FRAG)?;
         let format_value: i32 = match input.normal_format {
             NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
@@ -205,7 +217,8 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             .depth_compare_op(vk::CompareOp::LESS);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let blend =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         let color_formats = [COLOR_FORMAT];
@@ -224,15 +237,16 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             .dynamic_state(&dynamic)
             .layout(pipeline_layout)
             .push_next(&mut rendering);
-        let created = unsafe {
-            device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-        };
+        let created =
+            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
         // The modules are only needed while the pipeline is created.
         unsafe {
             device.destroy_shader_module(vert, None);
             device.destroy_shader_module(frag, None);
         }
-        created.map_err(|(_, e)| e).context("vkCreateGraphicsPipelines")?[0]
+        created
+            .map_err(|(_, e)| e)
+            .context("vkCreateGraphicsPipelines")?[0]
     };
 
     let color = Image::new(
@@ -251,10 +265,18 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         false,
         vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
     )?;
-    let vertex_buffer =
-        Buffer::with_data(ctx, "vertices", as_bytes(input.vertices), vk::BufferUsageFlags::VERTEX_BUFFER)?;
-    let index_buffer =
-        Buffer::with_data(ctx, "indices", as_bytes(input.indices), vk::BufferUsageFlags::INDEX_BUFFER)?;
+    let vertex_buffer = Buffer::with_data(
+        ctx,
+        "vertices",
+        as_bytes(input.vertices),
+        vk::BufferUsageFlags::VERTEX_BUFFER,
+    )?;
+    let index_buffer = Buffer::with_data(
+        ctx,
+        "indices",
+        as_bytes(input.indices),
+        vk::BufferUsageFlags::INDEX_BUFFER,
+    )?;
     let readback = Buffer::new(
         ctx,
         "readback",
@@ -271,7 +293,11 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             color.image,
             color.aspect,
             1,
-            (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE, vk::ImageLayout::UNDEFINED),
+            (
+                vk::PipelineStageFlags2::NONE,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED,
+            ),
             (
                 vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
                 vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
@@ -282,7 +308,11 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             depth.image,
             depth.aspect,
             1,
-            (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE, vk::ImageLayout::UNDEFINED),
+            (
+                vk::PipelineStageFlags2::NONE,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED,
+            ),
             (
                 vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
                     | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
@@ -300,14 +330,21 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: [r, g, b, a] } })];
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: [r, g, b, a],
+                },
+            })];
         let depth_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
             .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue { depth: 1.0, stencil: 0 },
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
             });
         let rendering = vk::RenderingInfo::default()
             .render_area(extent.into())
@@ -365,7 +402,11 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
                     .aspect_mask(vk::ImageAspectFlags::COLOR)
                     .layer_count(1),
             )
-            .image_extent(vk::Extent3D { width: input.width, height: input.height, depth: 1 });
+            .image_extent(vk::Extent3D {
+                width: input.width,
+                height: input.height,
+                depth: 1,
+            });
         unsafe {
             device.cmd_copy_image_to_buffer(
                 cmd,
@@ -378,7 +419,10 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         // Copy writes -> host reads: the host may read the buffer only after this (Vulkan
         // "Host Write Ordering Guarantees" covers the other direction only).
         let to_host = memory_barrier(
-            (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_WRITE),
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
             (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
         );
         pipeline_barrier(device, cmd, &[to_host], &[]);

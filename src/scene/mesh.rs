@@ -23,7 +23,12 @@ impl Mesh {
     /// Its frame is the identity, so the normal map is an object-space one (`dot_product_reflect`).
     pub fn quad(side: f64) -> Self {
         let h = side / 2.0;
-        let corners = [(-h, -h, 0.0, 0.0), (h, -h, 1.0, 0.0), (h, h, 1.0, 1.0), (-h, h, 0.0, 1.0)];
+        let corners = [
+            (-h, -h, 0.0, 0.0),
+            (h, -h, 1.0, 0.0),
+            (h, h, 1.0, 1.0),
+            (-h, h, 0.0, 1.0),
+        ];
         let vertices = corners
             .iter()
             .map(|&(x, y, u, v)| MeshVertex {
@@ -34,7 +39,10 @@ impl Mesh {
                 uv: DVec2::new(u, v),
             })
             .collect();
-        Self { vertices, indices: vec![0, 1, 2, 0, 2, 3] }
+        Self {
+            vertices,
+            indices: vec![0, 1, 2, 0, 2, 3],
+        }
     }
 
     /// The SDK torus (bump_reflect_local_light.cpp): core radius `core`, tube radius `tube`,
@@ -50,7 +58,8 @@ impl Mesh {
                 let rho = TAU * f64::from(j) / f64::from(rho_segments);
                 let (st, ct) = theta.sin_cos();
                 let (sr, cr) = rho.sin_cos();
-                let position = DVec3::new((core + tube * cr) * ct, (core + tube * cr) * st, tube * sr);
+                let position =
+                    DVec3::new((core + tube * cr) * ct, (core + tube * cr) * st, tube * sr);
                 let tangent = DVec3::new(-st, ct, 0.0);
                 let binormal = DVec3::new(-ct * sr, -st * sr, cr);
                 vertices.push(MeshVertex {

@@ -52,7 +52,10 @@ impl SceneKind {
             Some(k) => Ok(k),
             None => {
                 let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
-                bail!("unknown scene {name:?}; the scenes are: {}", names.join(", "))
+                bail!(
+                    "unknown scene {name:?}; the scenes are: {}",
+                    names.join(", ")
+                )
             }
         }
     }
@@ -68,7 +71,11 @@ pub struct Camera {
 
 impl Default for Camera {
     fn default() -> Self {
-        Self { fov_y_degrees: 40.0, near: 0.1, far: 20.0 }
+        Self {
+            fov_y_degrees: 40.0,
+            near: 0.1,
+            far: 20.0,
+        }
     }
 }
 
@@ -186,7 +193,9 @@ impl Scene {
     /// S = [T B N] as columns; on the quad S = I (an object-space normal map).
     pub fn vertices(&self, mesh: &Mesh) -> Vec<Vertex> {
         let modelview = self.placement.modelview();
-        let projection = self.camera.projection(f64::from(self.width) / f64::from(self.height));
+        let projection = self
+            .camera
+            .projection(f64::from(self.width) / f64::from(self.height));
         let normal_matrix = self.normal_matrix();
         mesh.vertices
             .iter()
@@ -194,15 +203,34 @@ impl Scene {
                 let eye = modelview * v.position.extend(1.0);
                 let clip = projection * eye;
                 let e = -eye.truncate();
-                let texel_matrix = normal_matrix * DMat3::from_cols(v.tangent, v.binormal, v.normal);
+                let texel_matrix =
+                    normal_matrix * DMat3::from_cols(v.tangent, v.binormal, v.normal);
                 let row = |i: usize| texel_matrix.row(i);
                 let tc = [
                     [v.uv.x as f32, v.uv.y as f32, 0.0, 1.0],
-                    [row(0).x as f32, row(0).y as f32, row(0).z as f32, e.x as f32],
-                    [row(1).x as f32, row(1).y as f32, row(1).z as f32, e.y as f32],
-                    [row(2).x as f32, row(2).y as f32, row(2).z as f32, e.z as f32],
+                    [
+                        row(0).x as f32,
+                        row(0).y as f32,
+                        row(0).z as f32,
+                        e.x as f32,
+                    ],
+                    [
+                        row(1).x as f32,
+                        row(1).y as f32,
+                        row(1).z as f32,
+                        e.y as f32,
+                    ],
+                    [
+                        row(2).x as f32,
+                        row(2).y as f32,
+                        row(2).z as f32,
+                        e.z as f32,
+                    ],
                 ];
-                Vertex { clip: clip.as_vec4().to_array(), tc }
+                Vertex {
+                    clip: clip.as_vec4().to_array(),
+                    tc,
+                }
             })
             .collect()
     }

@@ -88,7 +88,13 @@ impl HeightField {
         let features: Vec<(f64, f64, f64, f64, u8)> = (0..24)
             .map(|i| {
                 let kind = (i % 3) as u8;
-                (rng.f64(), rng.f64(), 0.04 + 0.08 * rng.f64(), 0.5 + 0.5 * rng.f64(), kind)
+                (
+                    rng.f64(),
+                    rng.f64(),
+                    0.04 + 0.08 * rng.f64(),
+                    0.5 + 0.5 * rng.f64(),
+                    kind,
+                )
             })
             .collect();
         for y in 0..n {
@@ -177,7 +183,12 @@ impl NormalFormat {
                 }
             }
         }
-        Texture2d { width: size, height: size, format: self.texel_format(), bytes }
+        Texture2d {
+            width: size,
+            height: size,
+            format: self.texel_format(),
+            bytes,
+        }
     }
 }
 
@@ -255,7 +266,10 @@ impl CubeMap {
             let path = pattern.replace("{face}", name);
             let img = load_png_rgba8(Path::new(&path))?;
             let (w, h) = img.dimensions();
-            ensure!(w == h, "cube face {path}: {w}x{h} is not square; every face must be square");
+            ensure!(
+                w == h,
+                "cube face {path}: {w}x{h} is not square; every face must be square"
+            );
             match size {
                 None => size = Some(w),
                 Some(s) if s != w => {
@@ -287,8 +301,11 @@ pub fn load_png_rgba8(path: &Path) -> Result<image::RgbaImage> {
         "{} is not a PNG file (only PNG textures are supported)",
         path.display()
     );
-    let img = reader
-        .decode()
-        .with_context(|| format!("{} is not a valid PNG (truncated or corrupt?)", path.display()))?;
+    let img = reader.decode().with_context(|| {
+        format!(
+            "{} is not a valid PNG (truncated or corrupt?)",
+            path.display()
+        )
+    })?;
     Ok(img.to_rgba8())
 }

@@ -170,7 +170,8 @@ const REQUIRED_FORMATS: &[(vk::Format, vk::FormatFeatureFlags)] = &[
 impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self> {
         // Loading at run time lets one binary run on lavapipe and on any installed driver.
-        let entry = unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
+        let entry =
+            unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
 
         let messages = Arc::new(MessageCounter::default());
 
@@ -188,7 +189,11 @@ impl Context {
             let app = vk::ApplicationInfo::default()
                 .application_name(c"reflectbump")
                 .api_version(vk::API_VERSION_1_3);
-            let layers = if options.validation { vec![VALIDATION_LAYER.as_ptr()] } else { vec![] };
+            let layers = if options.validation {
+                vec![VALIDATION_LAYER.as_ptr()]
+            } else {
+                vec![]
+            };
             let extensions = if options.validation {
                 vec![ash::ext::debug_utils::NAME.as_ptr()]
             } else {
@@ -319,7 +324,8 @@ impl Context {
             unsafe { device.end_command_buffer(cmd) }.context("vkEndCommandBuffer")?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
-            unsafe { device.queue_submit2(self.queue, &submit, fence) }.context("vkQueueSubmit2")?;
+            unsafe { device.queue_submit2(self.queue, &submit, fence) }
+                .context("vkQueueSubmit2")?;
             unsafe { device.wait_for_fences(&[fence], true, u64::MAX) }.context("vkWaitForFences")
         })();
         unsafe {
@@ -381,7 +387,9 @@ fn reject_reason(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<Str
     for (format, needed) in REQUIRED_FORMATS {
         let fp = unsafe { instance.get_physical_device_format_properties(pd, *format) };
         if !fp.optimal_tiling_features.contains(*needed) {
-            return Some(format!("format {format:?} lacks {needed:?} with optimal tiling"));
+            return Some(format!(
+                "format {format:?} lacks {needed:?} with optimal tiling"
+            ));
         }
     }
     None
@@ -430,13 +438,21 @@ fn pick_physical_device(
                 best = Some((rank, index));
             }
         }
-        verdicts.push(DeviceVerdict { index, name, device_type: props.device_type, rejected });
+        verdicts.push(DeviceVerdict {
+            index,
+            name,
+            device_type: props.device_type,
+            rejected,
+        });
     }
     match best {
         Some((_, index)) => {
             let pd = devices[index];
             let family = graphics_queue_family(instance, pd).expect("checked in reject_reason");
-            for v in verdicts.iter_mut().filter(|v| v.rejected.is_none() && v.index != index) {
+            for v in verdicts
+                .iter_mut()
+                .filter(|v| v.rejected.is_none() && v.index != index)
+            {
                 v.rejected = Some(format!("device [{index}] is preferred"));
             }
             Ok((pd, family, verdicts))
@@ -462,7 +478,9 @@ pub fn list_devices(validation: bool) -> Result<Vec<(DeviceVerdict, Option<Devic
     let result = (|| {
         let devices = unsafe { instance.enumerate_physical_devices() }
             .context("vkEnumeratePhysicalDevices")?;
-        let chosen = pick_physical_device(&instance, None).ok().map(|(pd, _, _)| pd);
+        let chosen = pick_physical_device(&instance, None)
+            .ok()
+            .map(|(pd, _, _)| pd);
         let mut out = Vec::new();
         for (index, &pd) in devices.iter().enumerate() {
             let props = unsafe { instance.get_physical_device_properties(pd) };
@@ -475,7 +493,15 @@ pub fn list_devices(validation: bool) -> Result<Vec<(DeviceVerdict, Option<Devic
                 rejected = Some("another device is preferred".into());
             }
             let info = graphics_queue_family(&instance, pd).map(|q| device_info(&instance, pd, q));
-            out.push((DeviceVerdict { index, name, device_type: props.device_type, rejected }, info));
+            out.push((
+                DeviceVerdict {
+                    index,
+                    name,
+                    device_type: props.device_type,
+                    rejected,
+                },
+                info,
+            ));
         }
         Ok(out)
     })();

@@ -45,7 +45,11 @@ impl Buffer {
             .with_context(|| format!("allocate {size} bytes for {name}"))?;
         unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) }
             .with_context(|| format!("vkBindBufferMemory {name}"))?;
-        Ok(Self { buffer, size, allocation })
+        Ok(Self {
+            buffer,
+            size,
+            allocation,
+        })
     }
 
     /// A host-visible buffer filled with `bytes`.
@@ -55,8 +59,13 @@ impl Buffer {
         bytes: &[u8],
         usage: vk::BufferUsageFlags,
     ) -> Result<Self> {
-        let mut buffer =
-            Self::new(ctx, name, bytes.len() as u64, usage, MemoryLocation::CpuToGpu)?;
+        let mut buffer = Self::new(
+            ctx,
+            name,
+            bytes.len() as u64,
+            usage,
+            MemoryLocation::CpuToGpu,
+        )?;
         buffer.mapped_mut()?[..bytes.len()].copy_from_slice(bytes);
         Ok(buffer)
     }
@@ -64,17 +73,25 @@ impl Buffer {
     /// The mapped bytes; gpu-allocator maps host-visible memory persistently and picks
     /// HOST_COHERENT memory for CpuToGpu and GpuToCpu, so no flush or invalidate is needed.
     pub fn mapped(&self) -> Result<&[u8]> {
-        self.allocation.mapped_slice().context("buffer memory is not host-visible")
+        self.allocation
+            .mapped_slice()
+            .context("buffer memory is not host-visible")
     }
 
     pub fn mapped_mut(&mut self) -> Result<&mut [u8]> {
-        self.allocation.mapped_slice_mut().context("buffer memory is not host-visible")
+        self.allocation
+            .mapped_slice_mut()
+            .context("buffer memory is not host-visible")
     }
 
     pub fn destroy(self, ctx: &Context) {
         unsafe { ctx.device.destroy_buffer(self.buffer, None) };
         // A failed free only means the allocator already lost track; its leak report shows it.
-        let _ = ctx.allocator.lock().expect("allocator lock").free(self.allocation);
+        let _ = ctx
+            .allocator
+            .lock()
+            .expect("allocator lock")
+            .free(self.allocation);
     }
 }
 
@@ -106,10 +123,18 @@ impl Image {
             vk::ImageAspectFlags::COLOR
         };
         let info = vk::ImageCreateInfo::default()
-            .flags(if cube { vk::ImageCreateFlags::CUBE_COMPATIBLE } else { Default::default() })
+            .flags(if cube {
+                vk::ImageCreateFlags::CUBE_COMPATIBLE
+            } else {
+                Default::default()
+            })
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
-            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+            .extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })
             .mip_levels(1)
             .array_layers(layers)
             .samples(vk::SampleCountFlags::TYPE_1)
@@ -136,7 +161,11 @@ impl Image {
             .with_context(|| format!("vkBindImageMemory {name}"))?;
         let view_info = vk::ImageViewCreateInfo::default()
             .image(image)
-            .view_type(if cube { vk::ImageViewType::CUBE } else { vk::ImageViewType::TYPE_2D })
+            .view_type(if cube {
+                vk::ImageViewType::CUBE
+            } else {
+                vk::ImageViewType::TYPE_2D
+            })
             .format(format)
             .subresource_range(
                 vk::ImageSubresourceRange::default()
@@ -146,7 +175,15 @@ impl Image {
             );
         let view = unsafe { device.create_image_view(&view_info, None) }
             .with_context(|| format!("vkCreateImageView {name}"))?;
-        Ok(Self { image, view, format, extent, layers, aspect, allocation })
+        Ok(Self {
+            image,
+            view,
+            format,
+            extent,
+            layers,
+            aspect,
+            allocation,
+        })
     }
 
     /// A sampled image filled from `layers` (one tightly packed byte slice per array layer, in
@@ -159,9 +196,15 @@ impl Image {
         layers: &[&[u8]],
     ) -> Result<Self> {
         let cube = layers.len() == 6;
-        ensure!(cube || layers.len() == 1, "{name}: an image has 1 layer or 6 (a cube)");
+        ensure!(
+            cube || layers.len() == 1,
+            "{name}: an image has 1 layer or 6 (a cube)"
+        );
         let layer_bytes = layers[0].len();
-        ensure!(layers.iter().all(|l| l.len() == layer_bytes), "{name}: layers differ in size");
+        ensure!(
+            layers.iter().all(|l| l.len() == layer_bytes),
+            "{name}: layers differ in size"
+        );
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
         let image = Self::new(ctx, name, format, extent, cube, usage)?;
         let staging = Buffer::with_data(
@@ -194,7 +237,11 @@ impl Image {
                 image.image,
                 image.aspect,
                 image.layers,
-                (vk::PipelineStageFlags2::NONE, vk::AccessFlags2::NONE, vk::ImageLayout::UNDEFINED),
+                (
+                    vk::PipelineStageFlags2::NONE,
+                    vk::AccessFlags2::NONE,
+                    vk::ImageLayout::UNDEFINED,
+                ),
                 (
                     vk::PipelineStageFlags2::COPY,
                     vk::AccessFlags2::TRANSFER_WRITE,
@@ -244,7 +291,11 @@ impl Image {
             ctx.device.destroy_image_view(self.view, None);
             ctx.device.destroy_image(self.image, None);
         }
-        let _ = ctx.allocator.lock().expect("allocator lock").free(self.allocation);
+        let _ = ctx
+            .allocator
+            .lock()
+            .expect("allocator lock")
+            .free(self.allocation);
     }
 }
 

@@ -57,7 +57,11 @@ impl TimestampPair {
         }
         .context("vkGetQueryPoolResults (timestamps)")?;
         let bits = ctx.info.timestamp_valid_bits;
-        let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
+        let mask = if bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << bits) - 1
+        };
         // Wrapping difference: the counter may overflow once between the two writes.
         let delta = (ticks[1] & mask).wrapping_sub(ticks[0] & mask) & mask;
         Ok(delta as f64 * f64::from(ctx.info.timestamp_period_ns) * 1e-6)
