@@ -5,6 +5,7 @@
 //   stage 2 DOT_PRODUCT                n'.y = (s2, t2, r2) . n
 //   stage 3 DOT_PRODUCT_REFLECT_CUBE_MAP  e = (q1, q2, q3); cube fetch at R(n', e)
 #include "bindings.glsl"
+#include "stage_inputs.glsl"
 #include "texture_shader.glsl"
 
 layout(constant_id = SPEC_NORMAL_FORMAT) const int normal_format = NORMAL_FORMAT_RGB8_EXPAND;
@@ -12,12 +13,6 @@ layout(constant_id = SPEC_NORMAL_FORMAT) const int normal_format = NORMAL_FORMAT
 layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D normal_map;
 layout(binding = BINDING_ENV_CUBE) uniform samplerCube env_cube;
 
-layout(location = 0) in vec4 tc0;
-layout(location = 1) in vec4 tc1;
-layout(location = 2) in vec4 tc2;
-layout(location = 3) in vec4 tc3;
-
-layout(location = 0) out vec4 out_color;
 
 void main() {
     // Stage 0: q of stage 0 is 1 in every scene, so the projective s/q, t/q is the identity.

@@ -18,21 +18,33 @@ pub mod vk;
 use anyhow::{ensure, Result};
 
 use compare::{Comparison, OUTPUT_ROUNDING};
-use model::{Filter, ModelFrame, Precision, Textures};
+use model::{Filter, Geometry, ModelFrame, Params, Precision, Textures};
+use program::Technique;
+use render::{
+    Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
+};
 use scene::{Mesh, Scene, Vertex};
 use texture::{CubeMap, Texture2d};
+use vk::memory::Address;
 
 /// The clear colour, a neutral grey that no cube face uses.
 pub const CLEAR: [f32; 4] = [0.25, 0.25, 0.25, 1.0];
 
-/// A scene turned into the data both paths read: per-vertex texture coordinates and textures.
+/// A scene turned into the data both paths read: per-vertex texture coordinates and the
+/// textures of the technique's stages.
 #[derive(Clone)]
 pub struct Prepared {
     pub scene: Scene,
     pub mesh: Mesh,
     pub vertices: Vec<Vertex>,
-    pub normal_map: Texture2d,
-    pub cube: CubeMap,
+    /// Stage 0's map: normal map (reflect), DSDT (offset), (ds, dt, 1) (dot-texture-2d).
+    pub stage0: Option<Texture2d>,
+    /// DSDT_MAG's mag (offset techniques).
+    pub mag: Option<Texture2d>,
+    /// The environment cube (reflect, per-vertex).
+    pub cube: Option<CubeMap>,
+    /// The 2D environment map (offset, dot-texture-2d): a sphere map of the same cube.
+    pub env: Option<Texture2d>,
     pub filter: Filter,
 }
 
@@ -40,13 +52,35 @@ impl Prepared {
     pub fn new(scene: &Scene) -> Self {
         let mesh = scene.mesh();
         let vertices = scene.vertices(&mesh);
+        let cube = scene.cube_map();
+        let env = || Some(texture::sphere_map(&cube, scene.env_map_size));
+        let (stage0, mag, env, cube) = match scene.technique {
+            Technique::Reflect => (Some(scene.normal_map()), None, None, Some(cube.clone())),
+            Technique::PerVertex => (None, None, None, Some(cube.clone())),
+            Technique::Offset | Technique::OffsetScale => {
+                (Some(scene.dsdt_map()), Some(scene.mag_map()), env(), None)
+            }
+            Technique::DotTexture2d => (Some(scene.dsdt_one_map()), None, env(), None),
+        };
         Self {
             scene: scene.clone(),
             vertices,
             mesh,
-            normal_map: scene.normal_map(),
-            cube: scene.cube_map(),
+            stage0,
+            mag,
+            cube,
+            env,
             filter: Filter::Linear,
+        }
+    }
+
+    fn params(&self) -> Params {
+        Params {
+            technique: self.scene.technique,
+            normal_format: self.scene.normal_format,
+            offset_matrix: self.scene.offset_matrix.column_major(),
+            mag_scale: self.scene.mag_scale as f32,
+            mag_bias: self.scene.mag_bias as f32,
         }
     }
 }
@@ -68,6 +102,27 @@ pub fn check_size(width: u32, height: u32, info: &vk::DeviceInfo) -> Result<()> 
 /// Draws the prepared scene on the GPU.
 pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
     check_size(p.scene.width, p.scene.height, &ctx.info)?;
+    let mut textures = Vec::new();
+    let mut bind = |binding, texture, address| {
+        textures.push(Bound {
+            binding,
+            texture,
+            address,
+        })
+    };
+    if let Some(t) = &p.stage0 {
+        bind(BINDING_STAGE0_TEXTURE, TextureRef::D2(t), Address::Repeat);
+    }
+    if let Some(t) = &p.mag {
+        bind(BINDING_MAG, TextureRef::D2(t), Address::Repeat);
+    }
+    if let Some(c) = &p.cube {
+        bind(BINDING_ENV_CUBE, TextureRef::Cube(c), Address::ClampToEdge);
+    }
+    if let Some(t) = &p.env {
+        bind(BINDING_ENV_2D, TextureRef::D2(t), Address::ClampToEdge);
+    }
+    let params = p.params();
     render::draw(
         ctx,
         &render::DrawInput {
@@ -75,10 +130,16 @@ pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
             height: p.scene.height,
             vertices: &p.vertices,
             indices: &p.mesh.indices,
-            stage0: &p.normal_map,
-            cube: &p.cube,
+            technique: p.scene.technique,
             normal_format: p.scene.normal_format,
+            textures,
+            offset: render::OffsetState {
+                matrix: params.offset_matrix,
+                mag_scale: params.mag_scale,
+                mag_bias: params.mag_bias,
+            },
             filter: p.filter,
+            cull_back: p.scene.cull_back_faces(),
             clear: CLEAR,
         },
     )
@@ -87,15 +148,19 @@ pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
 /// Runs the CPU model over the prepared scene with the device's precision limits.
 pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a> {
     ModelFrame::new(
-        &p.vertices,
-        &p.mesh.indices,
-        p.scene.width,
-        p.scene.height,
-        p.scene.program,
-        p.scene.normal_format,
+        Geometry {
+            vertices: &p.vertices,
+            indices: &p.mesh.indices,
+            width: p.scene.width,
+            height: p.scene.height,
+            cull_back: p.scene.cull_back_faces(),
+        },
+        p.params(),
         Textures {
-            stage0: &p.normal_map,
-            cube: &p.cube,
+            stage0: p.stage0.as_ref(),
+            mag: p.mag.as_ref(),
+            cube: p.cube.as_ref(),
+            env: p.env.as_ref(),
             filter: p.filter,
         },
         Precision::for_device(info.sub_pixel_precision_bits, info.sub_texel_precision_bits),
@@ -113,6 +178,27 @@ pub fn check(model: &ModelFrame, frame: &render::Frame) -> Comparison {
         OUTPUT_ROUNDING,
         |x, y| model.candidates(x, y),
     )
+}
+
+/// Every built-in scene x technique (x normal format, where the technique has one).
+pub fn conformance_scenes(width: u32, height: u32) -> Vec<Scene> {
+    let mut out = Vec::new();
+    for kind in scene::SceneKind::ALL {
+        for &technique in kind.techniques() {
+            let formats: &[texture::NormalFormat] = if technique.uses_normal_format() {
+                &texture::NormalFormat::ALL
+            } else {
+                &[texture::NormalFormat::Rgb8]
+            };
+            for &format in formats {
+                out.push(
+                    Scene::new(kind, technique, format, width, height)
+                        .expect("valid by construction"),
+                );
+            }
+        }
+    }
+    out
 }
 
 /// One conformance case's outcome.

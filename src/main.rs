@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context as _, Result};
 use clap::{Parser, Subcommand};
 
+use reflectbump::program::Technique;
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
 use reflectbump::vk::{Context, ContextOptions};
@@ -32,8 +33,11 @@ enum Command {
     Devices,
     /// Render one scene to a PNG.
     Render {
-        /// quad or torus.
+        /// quad, sphere, torus or patch.
         scene: String,
+        /// per-vertex, offset, offset-scale, dot-texture-2d or reflect.
+        #[arg(long, default_value = "reflect")]
+        technique: String,
         #[arg(long, default_value = "rgb8", value_parser = parse_format)]
         format: NormalFormat,
         /// Image size, WxH.
@@ -110,13 +114,15 @@ fn run(cli: &Cli) -> Result<bool> {
         }
         Command::Render {
             scene,
+            technique,
             format,
             size,
             out,
         } => {
             let kind = SceneKind::parse(scene)?;
+            let technique = Technique::parse(technique)?;
+            let scene = Scene::new(kind, technique, *format, size.0, size.1)?;
             let ctx = context(cli)?;
-            let scene = Scene::preset(kind, *format, size.0, size.1);
             let prepared = reflectbump::Prepared::new(&scene);
             let frame = reflectbump::render(&ctx, &prepared)?;
             reflectbump::report::write_png(out, frame.width, frame.height, &frame.rgba)?;
@@ -133,15 +139,14 @@ fn run(cli: &Cli) -> Result<bool> {
             let ctx = context(cli)?;
             println!("device: {} ({})", ctx.info.name, ctx.info.driver_info);
             let mut all_passed = true;
-            for kind in SceneKind::ALL {
-                for format in NormalFormat::ALL {
-                    let scene = Scene::preset(kind, format, size.0, size.1);
+            for scene in reflectbump::conformance_scenes(size.0, size.1) {
+                {
                     let outcome = reflectbump::run_case(&ctx, &scene)
                         .with_context(|| format!("case {}", scene.name()))?;
                     let c = &outcome.comparison;
                     let verdict = if c.passed() { "Pass" } else { "Fail" };
                     println!(
-                        "{verdict:4} {:14} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} \
+                        "{verdict:4} {:24} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} \
                          (corner {:3}) f32_vs_f64 {:3} gpu_ms {:.3}",
                         outcome.name,
                         c.max_error,

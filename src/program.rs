@@ -1,45 +1,116 @@
-//! The texture-shader program a scene declares. Only the NV_texture_shader operations the
-//! scenes use are here; the GLSL and the CPU model implement exactly these.
+//! The texture-shader programs the scenes declare: one per technique of the paper. Only the
+//! NV_texture_shader operations these use exist here; the GLSL and the CPU model implement
+//! exactly these programs.
+
+use anyhow::{bail, Result};
 
 /// NV_texture_shader shader operations (section 3.8.13.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Stage {
     /// TEXTURE_2D: fetch the 2D texture at (s/q, t/q).
     Texture2d,
+    /// TEXTURE_CUBE_MAP_ARB: cube fetch at (s, t, r); q ignored.
+    TextureCubeMap,
     /// DOT_PRODUCT_NV: (s, t, r) . map(stage 0 result).
     DotProduct,
     /// DOT_PRODUCT_REFLECT_CUBE_MAP_NV: R = 2 (N.E)/(N.N) N - E; cube fetch at R.
     DotProductReflectCubeMap,
+    /// OFFSET_TEXTURE_2D_NV: fetch at (s, t) + A (ds, dt), A = [a1 a3; a2 a4].
+    OffsetTexture2d,
+    /// OFFSET_TEXTURE_2D_SCALE_NV: the same, RGB scaled by clamp(bias + scale * mag, 0, 1).
+    OffsetTexture2dScale,
+    /// DOT_PRODUCT_TEXTURE_2D_NV: fetch at (dot(i-1), dot(i)).
+    DotProductTexture2d,
 }
 
 impl Stage {
     pub fn gl_name(self) -> &'static str {
         match self {
             Stage::Texture2d => "TEXTURE_2D",
+            Stage::TextureCubeMap => "TEXTURE_CUBE_MAP_ARB",
             Stage::DotProduct => "DOT_PRODUCT_NV",
             Stage::DotProductReflectCubeMap => "DOT_PRODUCT_REFLECT_CUBE_MAP_NV",
+            Stage::OffsetTexture2d => "OFFSET_TEXTURE_2D_NV",
+            Stage::OffsetTexture2dScale => "OFFSET_TEXTURE_2D_SCALE_NV",
+            Stage::DotProductTexture2d => "DOT_PRODUCT_TEXTURE_2D_NV",
         }
     }
 }
 
+/// The paper's four ways to make a bumpy surface reflective (the offset one in two variants).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Program {
-    pub stages: [Stage; 4],
+pub enum Technique {
+    /// Per-vertex reflection mapping: r = u - 2n(n.u) per vertex, interpolated, cube fetch.
+    PerVertex,
+    /// Offset ("EMBM") bump mapping with a constant 2x2 matrix on a 2D environment map.
+    Offset,
+    /// Offset bump mapping with the DSDT_MAG luminance scale.
+    OffsetScale,
+    /// The per-vertex 2x2 texel matrix through DOT_PRODUCT + DOT_PRODUCT_TEXTURE_2D.
+    DotTexture2d,
+    /// True reflective bump mapping: normal map, 3x3 texel matrix, per-fragment reflection.
+    Reflect,
 }
 
-impl Program {
-    /// The paper's "basic shader configuration" for true reflective bump mapping.
-    pub const TRUE_REFLECTIVE: Program = Program {
-        stages: [
-            Stage::Texture2d,
-            Stage::DotProduct,
-            Stage::DotProduct,
-            Stage::DotProductReflectCubeMap,
-        ],
-    };
+impl Technique {
+    pub const ALL: [Technique; 5] = [
+        Technique::PerVertex,
+        Technique::Offset,
+        Technique::OffsetScale,
+        Technique::DotTexture2d,
+        Technique::Reflect,
+    ];
 
-    pub fn describe(&self) -> String {
-        self.stages
+    pub fn name(self) -> &'static str {
+        match self {
+            Technique::PerVertex => "per-vertex",
+            Technique::Offset => "offset",
+            Technique::OffsetScale => "offset-scale",
+            Technique::DotTexture2d => "dot-texture-2d",
+            Technique::Reflect => "reflect",
+        }
+    }
+
+    pub fn parse(name: &str) -> Result<Self> {
+        match Self::ALL.into_iter().find(|t| t.name() == name) {
+            Some(t) => Ok(t),
+            None => {
+                let names: Vec<&str> = Self::ALL.iter().map(|t| t.name()).collect();
+                bail!(
+                    "unknown technique {name:?}; the techniques are: {}",
+                    names.join(", ")
+                )
+            }
+        }
+    }
+
+    /// The texture-shader program, stage 0 first.
+    pub fn stages(self) -> &'static [Stage] {
+        match self {
+            Technique::PerVertex => &[Stage::TextureCubeMap],
+            Technique::Offset => &[Stage::Texture2d, Stage::OffsetTexture2d],
+            Technique::OffsetScale => &[Stage::Texture2d, Stage::OffsetTexture2dScale],
+            Technique::DotTexture2d => &[
+                Stage::Texture2d,
+                Stage::DotProduct,
+                Stage::DotProductTexture2d,
+            ],
+            Technique::Reflect => &[
+                Stage::Texture2d,
+                Stage::DotProduct,
+                Stage::DotProduct,
+                Stage::DotProductReflectCubeMap,
+            ],
+        }
+    }
+
+    /// Whether stage 0 fetches a normal map whose encoding (RGB8 / HILO16) is a choice.
+    pub fn uses_normal_format(self) -> bool {
+        self == Technique::Reflect
+    }
+
+    pub fn describe(self) -> String {
+        self.stages()
             .iter()
             .map(|s| s.gl_name())
             .collect::<Vec<_>>()

@@ -3,8 +3,11 @@
 #ifndef BINDINGS_GLSL
 #define BINDINGS_GLSL
 
+// Descriptor bindings of set 0; a program's layout holds only those it samples.
 #define BINDING_STAGE0_TEXTURE 0
 #define BINDING_ENV_CUBE 1
+#define BINDING_ENV_2D 2
+#define BINDING_MAG 3
 
 // Vertex inputs: clip-space position, then the (s, t, r, q) of texture-shader stages 0..3.
 #define LOCATION_POSITION 0
@@ -12,6 +15,7 @@
 
 // Specialization constant ids.
 #define SPEC_NORMAL_FORMAT 0
+#define SPEC_OFFSET_SCALE 1
 
 // Values of SPEC_NORMAL_FORMAT.
 #define NORMAL_FORMAT_RGB8_EXPAND 0

@@ -23,4 +23,15 @@ vec3 reflect_cube_dir(vec3 n, vec3 e) {
     return k * n - e;
 }
 
+// OFFSET_TEXTURE_2D_NV (3.8.13.1.8): (s', t') = (s, t) + A (ds, dt), A = [a1 a3; a2 a4] given
+// column-major as (a1, a2, a3, a4), which is exactly GLSL's mat2 constructor order.
+vec2 offset_coords(vec2 st, vec4 a, vec2 dsdt) {
+    return st + mat2(a.xy, a.zw) * dsdt;
+}
+
+// OFFSET_TEXTURE_2D_SCALE_NV (3.8.13.1.9): RGB factor clamp(bias + scale * mag, 0, 1).
+float offset_scale(float mag, float scale, float bias) {
+    return clamp(bias + scale * mag, 0.0, 1.0);
+}
+
 #endif

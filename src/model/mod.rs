@@ -1,34 +1,20 @@
 //! The CPU texture-shader model: the scene's own program, per fragment. It never touches Vulkan.
 //!
-//! The stage arithmetic is generic over the float type: `f32` mirrors the GLSL's order of
-//! operations (the reference image), `f64` is the truth. Sampling is done in f64 with explicit
-//! filter weights, so the verifier can evaluate the weight extremes an implementation may use.
+//! The stage arithmetic ([`stages`]) is generic over the float type: `f32` mirrors the GLSL's
+//! order of operations (the reference image), `f64` is the truth. Sampling ([`sample`]) is done
+//! in f64 with explicit filter weights, so the verifier can evaluate the weight extremes an
+//! implementation may use.
 
 pub mod raster;
 pub mod sample;
+pub mod stages;
 
-use num_traits::Float;
-
-use crate::program::{Program, Stage};
+use crate::program::Technique;
 use crate::scene::Vertex;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
-use raster::{interpolate, Fragment, Raster};
-use sample::Axis;
-
-/// The float types the stage arithmetic runs in.
-pub trait Real: Float + From<f32> + Into<f64> + std::fmt::Debug {
-    fn of(v: f64) -> Self;
-}
-impl Real for f32 {
-    fn of(v: f64) -> Self {
-        v as f32
-    }
-}
-impl Real for f64 {
-    fn of(v: f64) -> Self {
-        v
-    }
-}
+use raster::{interpolate, Fragment, Raster, ScreenTriangle};
+use sample::{Axis, Wrap};
+pub use stages::{decode_normal, reflect_cube_dir, Real};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Filter {
@@ -45,126 +31,191 @@ impl Filter {
     }
 }
 
-/// What the model reads: the textures of the scene's stages and how they are filtered.
+/// The textures the program's stages fetch; which ones are present depends on the technique.
+#[derive(Clone, Copy)]
 pub struct Textures<'a> {
-    pub stage0: &'a Texture2d,
-    pub cube: &'a CubeMap,
+    /// Stage 0's 2D map (normal map, DSDT, or (ds, dt, 1)); REPEAT.
+    pub stage0: Option<&'a Texture2d>,
+    /// The MAG channel of DSDT_MAG, sampled with stage 0's coordinates; REPEAT.
+    pub mag: Option<&'a Texture2d>,
+    pub cube: Option<&'a CubeMap>,
+    /// The 2D environment map of the offset techniques; CLAMP_TO_EDGE.
+    pub env: Option<&'a Texture2d>,
     pub filter: Filter,
 }
 
-/// Filter footprints fixed by the caller instead of computed from the coordinates; `None`
-/// means "as the coordinates give them".
+/// The program's constant state: what glTexEnv set in 2001, push constants here.
+#[derive(Clone, Copy, Debug)]
+pub struct Params {
+    pub technique: Technique,
+    pub normal_format: NormalFormat,
+    /// OFFSET_TEXTURE_MATRIX_NV (a1, a2, a3, a4).
+    pub offset_matrix: [f32; 4],
+    pub mag_scale: f32,
+    pub mag_bias: f32,
+}
+
+/// Filter footprints fixed by the caller instead of computed from the coordinates.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SampleChoice {
     pub stage0: Option<(Axis, Axis)>,
-    pub face: Option<usize>,
-    pub cube: Option<(Axis, Axis)>,
 }
 
-/// Every intermediate value of the true-reflective program at one fragment.
-#[derive(Clone, Copy, Debug)]
+/// Every intermediate value of a program at one fragment; the fields a technique does not
+/// compute stay zero.
+#[derive(Clone, Copy, Debug, Default)]
 pub struct StageValues {
     /// The filtered stage-0 texel.
     pub texel: [f64; 4],
-    /// The decoded normal-map normal n.
+    /// The decoded stage-0 operand (normal, or (ds, dt, 1)).
     pub n: [f64; 3],
-    /// n' = the three DOT_PRODUCT results.
+    /// The DOT_PRODUCT results.
     pub n_prime: [f64; 3],
     /// e = (q1, q2, q3).
     pub e: [f64; 3],
-    /// R, the cube-map direction.
+    /// The cube-map direction (reflect, per-vertex).
     pub r: [f64; 3],
+    /// The dependent 2D coordinates (offset, dot-texture-2d).
+    pub st_prime: [f64; 2],
+    /// The OFFSET_TEXTURE_2D_SCALE factor.
+    pub scale: f64,
     pub face: usize,
     pub face_st: [f64; 2],
     pub color: [f64; 4],
-    /// The seamless footprint needed a cube corner texel.
+    /// The seamless cube footprint needed a corner texel.
     pub corner: bool,
 }
 
-fn dot<T: Real>(a: [T; 3], b: [T; 3]) -> T {
-    // GLSL dot, left to right; the spec allows any summation order, which the tolerance covers.
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Stage 0's dot-product operand: EXPAND_NORMAL for RGB8, the rebuilt z for signed HILO16.
-pub fn decode_normal<T: Real>(format: NormalFormat, texel: [f64; 4]) -> [T; 3] {
-    let c = texel.map(T::of);
-    let one = T::one();
-    let two = one + one;
-    match format {
-        NormalFormat::Rgb8 => [two * c[0] - one, two * c[1] - one, two * c[2] - one],
-        NormalFormat::Hilo16 => {
-            let (hi, lo) = (c[0], c[1]);
-            [hi, lo, (one - hi * hi - lo * lo).max(T::zero()).sqrt()]
+fn fetch_2d(
+    tex: &Texture2d,
+    wrap: Wrap,
+    filter: Filter,
+    st: [f64; 2],
+    fixed: Option<(Axis, Axis)>,
+) -> [f64; 4] {
+    match filter {
+        Filter::Linear => {
+            let (sa, ta) = fixed.unwrap_or((
+                Axis::linear(st[0], tex.width),
+                Axis::linear(st[1], tex.height),
+            ));
+            sample::texture2d_linear(tex, wrap, sa, ta)
         }
+        Filter::Nearest => sample::texture2d_nearest(tex, wrap, st[0], st[1]),
     }
 }
 
-/// DOT_PRODUCT_REFLECT_CUBE_MAP_NV, as glsl/include/texture_shader.glsl writes it.
-pub fn reflect_cube_dir<T: Real>(n: [T; 3], e: [T; 3]) -> [T; 3] {
-    let two = T::one() + T::one();
-    let k = two * dot(n, e) / dot(n, n);
-    [k * n[0] - e[0], k * n[1] - e[1], k * n[2] - e[2]]
+/// TEXTURE_CUBE_MAP at direction r: (colour, face, face coordinates, corner).
+fn fetch_cube(cube: &CubeMap, filter: Filter, r: [f64; 3]) -> ([f64; 4], usize, [f64; 2], bool) {
+    let face = sample::select_face(r);
+    let st = sample::face_coords(face, r);
+    let (color, corner) = match filter {
+        Filter::Linear => sample::cube_linear(
+            cube,
+            face,
+            Axis::linear(st[0], cube.size),
+            Axis::linear(st[1], cube.size),
+        ),
+        Filter::Nearest => (sample::cube_nearest(cube, face, st), false),
+    };
+    (color, face, st, corner)
 }
 
-/// Runs the scene's program on one fragment's interpolated texture coordinates.
+/// The stage-0 operand of the 2D techniques: (ds, dt) or (ds, dt, 1), signed, as filtered.
+fn signed_operand<T: Real>(texel: [f64; 4]) -> [T; 3] {
+    [T::of(texel[0]), T::of(texel[1]), T::of(texel[2])]
+}
+
+fn present<'a, T>(t: Option<&'a T>, what: &str) -> &'a T {
+    t.unwrap_or_else(|| panic!("the program needs the {what} texture; Prepared provides it"))
+}
+
+/// Runs the program on one fragment's interpolated texture coordinates.
 pub fn shade<T: Real>(
-    program: &Program,
-    format: NormalFormat,
+    params: &Params,
     tex: &Textures,
     tc: &[[f64; 4]; 4],
     choice: &SampleChoice,
 ) -> StageValues {
-    debug_assert_eq!(
-        *program,
-        Program::TRUE_REFLECTIVE,
-        "the model implements only this program"
-    );
-    debug_assert!(matches!(program.stages[3], Stage::DotProductReflectCubeMap));
-    // Stage 0, TEXTURE_2D; q0 = 1 in every scene, so s/q, t/q = s, t.
-    let (s, t) = (tc[0][0], tc[0][1]);
-    let texel = match tex.filter {
-        Filter::Linear => {
-            let (sa, ta) = choice.stage0.unwrap_or((
-                Axis::linear(s, tex.stage0.width),
-                Axis::linear(t, tex.stage0.height),
-            ));
-            sample::texture2d_linear(tex.stage0, sa, ta)
-        }
-        Filter::Nearest => sample::texture2d_nearest(tex.stage0, s, t),
-    };
-    let n = decode_normal::<T>(format, texel);
-
-    // Stages 1..3: DOT_PRODUCT rows and the q coordinates.
-    let row = |i: usize| [T::of(tc[i][0]), T::of(tc[i][1]), T::of(tc[i][2])];
-    let n_prime = [dot(row(1), n), dot(row(2), n), dot(row(3), n)];
-    let e = [T::of(tc[1][3]), T::of(tc[2][3]), T::of(tc[3][3])];
-    let r = reflect_cube_dir(n_prime, e);
-
-    let r64 = r.map(Into::into);
-    let face = choice.face.unwrap_or_else(|| sample::select_face(r64));
-    let face_st = sample::face_coords(face, r64);
-    let (color, corner) = match tex.filter {
-        Filter::Linear => {
-            let (sa, ta) = choice.cube.unwrap_or((
-                Axis::linear(face_st[0], tex.cube.size),
-                Axis::linear(face_st[1], tex.cube.size),
-            ));
-            sample::cube_linear(tex.cube, face, sa, ta)
-        }
-        Filter::Nearest => (sample::cube_nearest(tex.cube, face, face_st), false),
-    };
-    StageValues {
-        texel,
-        n: n.map(Into::into),
-        n_prime: n_prime.map(Into::into),
-        e: e.map(Into::into),
-        r: r64,
-        face,
-        face_st,
-        color,
-        corner,
+    let mut v = StageValues::default();
+    // Stage 0 is a TEXTURE_2D fetch in every program but per-vertex; q0 = 1, so s/q = s.
+    let st0 = [tc[0][0], tc[0][1]];
+    if params.technique != Technique::PerVertex {
+        v.texel = fetch_2d(
+            present(tex.stage0, "stage-0"),
+            Wrap::Repeat,
+            tex.filter,
+            st0,
+            choice.stage0,
+        );
     }
+    let to64 = |a: [T; 3]| a.map(Into::into);
+    match params.technique {
+        Technique::Reflect => {
+            let n = decode_normal::<T>(params.normal_format, v.texel);
+            let n_prime = [
+                stages::dot_product(tc[1], n),
+                stages::dot_product(tc[2], n),
+                stages::dot_product(tc[3], n),
+            ];
+            let e = [T::of(tc[1][3]), T::of(tc[2][3]), T::of(tc[3][3])];
+            let r = reflect_cube_dir(n_prime, e);
+            (v.n, v.n_prime, v.e, v.r) = (to64(n), to64(n_prime), to64(e), to64(r));
+            (v.color, v.face, v.face_st, v.corner) =
+                fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
+        }
+        Technique::PerVertex => {
+            v.r = [tc[0][0], tc[0][1], tc[0][2]].map(|c| T::of(c).into());
+            (v.color, v.face, v.face_st, v.corner) =
+                fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
+        }
+        Technique::Offset | Technique::OffsetScale => {
+            let op = signed_operand::<T>(v.texel);
+            let st =
+                stages::offset_coords([tc[1][0], tc[1][1]], params.offset_matrix, [op[0], op[1]]);
+            v.n = to64(op);
+            v.st_prime = st.map(Into::into);
+            v.color = fetch_2d(
+                present(tex.env, "environment"),
+                Wrap::ClampToEdge,
+                tex.filter,
+                v.st_prime,
+                None,
+            );
+            if params.technique == Technique::OffsetScale {
+                let mag = fetch_2d(
+                    present(tex.mag, "mag"),
+                    Wrap::Repeat,
+                    tex.filter,
+                    st0,
+                    choice.stage0,
+                )[0];
+                let scale = stages::offset_scale(T::of(mag), params.mag_scale, params.mag_bias);
+                v.scale = scale.into();
+                for c in 0..3 {
+                    v.color[c] = (T::of(v.color[c]) * scale).into();
+                }
+            }
+        }
+        Technique::DotTexture2d => {
+            let op = signed_operand::<T>(v.texel);
+            let d = [
+                stages::dot_product(tc[1], op),
+                stages::dot_product(tc[2], op),
+            ];
+            v.n = to64(op);
+            v.n_prime = [d[0].into(), d[1].into(), 0.0];
+            v.st_prime = [v.n_prime[0], v.n_prime[1]];
+            v.color = fetch_2d(
+                present(tex.env, "environment"),
+                Wrap::ClampToEdge,
+                tex.filter,
+                v.st_prime,
+                None,
+            );
+        }
+    }
+    v
 }
 
 /// A colour range a conformant implementation may produce at a pixel, or anything.
@@ -181,8 +232,8 @@ pub struct Precision {
     pub sub_pixel_bits: u32,
     /// subTexelPrecisionBits: filter weights may snap to this many fractional bits either way.
     pub sub_texel_bits: u32,
-    /// Relative error of the reflection direction from fp32 arithmetic (see `direction_error`).
-    pub direction_relative_error: f64,
+    /// Relative error of a dependent coordinate from fp32 arithmetic (see `coordinate_error`).
+    pub coordinate_relative_error: f64,
 }
 
 impl Precision {
@@ -190,18 +241,18 @@ impl Precision {
         Self {
             sub_pixel_bits,
             sub_texel_bits,
-            direction_relative_error: direction_error(),
+            coordinate_relative_error: coordinate_error(),
         }
     }
 }
 
-/// Relative error budget of R in fp32: the decode (2 ops), three dot products (5 ops each,
-/// any order), the reflect formula (two dots, a multiply, a 2.5 ULP division, a multiply and a
-/// subtract) - about 20 rounding steps of 2^-24 each, 2^-19.7, rounded up to 2^-18 to cover the
-/// cancellation between k n and e at moderate conditioning. Within that band the face and the
-/// face coordinates are both in doubt (Vulkan "Cube Map Face Selection": ties are
-/// implementation-defined).
-pub fn direction_error() -> f64 {
+/// Relative error budget of a dependent coordinate in fp32. The longest chain, R: the decode
+/// (2 ops), three dot products (5 ops each, any order), the reflect formula (two dots, a
+/// multiply, a 2.5 ULP division, a multiply and a subtract) - about 20 rounding steps of
+/// 2^-24, 2^-19.7, rounded up to 2^-18 to cover the cancellation between k n and e at moderate
+/// conditioning. Within that band the face and the face coordinates are in doubt (Vulkan
+/// "Cube Map Face Selection": ties are implementation-defined).
+pub fn coordinate_error() -> f64 {
     2f64.powi(-18)
 }
 
@@ -215,8 +266,7 @@ pub struct ModelFrame<'a> {
     pub clear: [f64; 4],
     raster: Raster,
     vertices: &'a [Vertex],
-    program: Program,
-    format: NormalFormat,
+    params: Params,
     textures: Textures<'a>,
     precision: Precision,
 }
@@ -225,19 +275,30 @@ pub fn to_unorm8(c: [f64; 4]) -> [u8; 4] {
     c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
 }
 
+/// The geometry a frame is drawn from.
+pub struct Geometry<'a> {
+    pub vertices: &'a [Vertex],
+    pub indices: &'a [u32],
+    pub width: u32,
+    pub height: u32,
+    pub cull_back: bool,
+}
+
 impl<'a> ModelFrame<'a> {
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
-        vertices: &'a [Vertex],
-        indices: &[u32],
-        width: u32,
-        height: u32,
-        program: Program,
-        format: NormalFormat,
+        geometry: Geometry<'a>,
+        params: Params,
         textures: Textures<'a>,
         precision: Precision,
         clear: [f64; 4],
     ) -> Self {
+        let Geometry {
+            vertices,
+            indices,
+            width,
+            height,
+            cull_back,
+        } = geometry;
         // An edge within one sub-pixel unit of a pixel centre may fall either way: the two
         // vertices of an edge each round by up to half a unit when snapped.
         let edge_epsilon = 2f64.powi(-(precision.sub_pixel_bits as i32));
@@ -247,7 +308,7 @@ impl<'a> ModelFrame<'a> {
             width,
             height,
             precision.sub_pixel_bits,
-            true,
+            cull_back,
             edge_epsilon,
         );
         let mut reference = Vec::with_capacity((width * height * 4) as usize);
@@ -257,21 +318,11 @@ impl<'a> ModelFrame<'a> {
                 let (r, t) = match raster.at(x, y).nominal {
                     Some(f) => {
                         let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
-                        let c32 = shade::<f32>(
-                            &program,
-                            format,
-                            &textures,
-                            &tc,
-                            &SampleChoice::default(),
-                        );
-                        let c64 = shade::<f64>(
-                            &program,
-                            format,
-                            &textures,
-                            &tc,
-                            &SampleChoice::default(),
-                        );
-                        (c32.color, c64.color)
+                        let none = SampleChoice::default();
+                        (
+                            shade::<f32>(&params, &textures, &tc, &none).color,
+                            shade::<f64>(&params, &textures, &tc, &none).color,
+                        )
                     }
                     None => (clear, clear),
                 };
@@ -287,8 +338,7 @@ impl<'a> ModelFrame<'a> {
             clear,
             raster,
             vertices,
-            program,
-            format,
+            params,
             textures,
             precision,
         }
@@ -299,8 +349,7 @@ impl<'a> ModelFrame<'a> {
         let f = self.raster.at(x, y).nominal?;
         let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
         Some(shade::<f32>(
-            &self.program,
-            self.format,
+            &self.params,
             &self.textures,
             &tc,
             &SampleChoice::default(),
@@ -309,7 +358,7 @@ impl<'a> ModelFrame<'a> {
 
     /// Every outcome a conformant implementation may produce at (x, y): one per candidate
     /// fragment (either triangle near an edge), plus the clear colour where coverage is in
-    /// doubt. Each outcome is the hull over the filter-weight extremes and candidate faces.
+    /// doubt.
     pub fn candidates(&self, x: u32, y: u32) -> Vec<Expect> {
         let cov = self.raster.at(x, y);
         let mut out = Vec::new();
@@ -325,91 +374,191 @@ impl<'a> ModelFrame<'a> {
         out
     }
 
+    /// The texture coordinates at the pixel centre and at the four corners of a square of one
+    /// sub-pixel unit around it: where an implementation may evaluate the attributes, given
+    /// that its vertices may snap differently.
+    fn jittered_coordinates(
+        &self,
+        tri: &ScreenTriangle,
+        f: &Fragment,
+        x: u32,
+        y: u32,
+    ) -> Vec<[[f64; 4]; 4]> {
+        let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+        let u = 2f64.powi(-(self.precision.sub_pixel_bits as i32));
+        let mut out = vec![interpolate(self.vertices, tri, f.bary)];
+        for (dx, dy) in [(-u, -u), (u, -u), (-u, u), (u, u)] {
+            if let Some(g) = tri.fragment_at(f.triangle, px + dx, py + dy) {
+                out.push(interpolate(self.vertices, tri, g.bary));
+            }
+        }
+        out
+    }
+
+    /// The per-channel range of stage 0's filtered texel (and of MAG) over the weight extremes
+    /// and evaluation points, widened by one step of the texture format: a filtered texel may
+    /// be rounded to the format's precision (lavapipe's 8-bit filter path is;
+    /// CTS LookupPrecision::colorThreshold).
+    fn stage0_box(&self, tex: &Texture2d, tcs: &[[[f64; 4]; 4]]) -> ([f64; 4], [f64; 4]) {
+        let bits = self.precision.sub_texel_bits;
+        let mut lo = [f64::INFINITY; 4];
+        let mut hi = [f64::NEG_INFINITY; 4];
+        for tc in tcs {
+            let (s, t) = (tc[0][0], tc[0][1]);
+            // fp32 interpolation: 4 ULP of the coordinate.
+            let ulp = |c: f64| 4.0 * f64::from(f32::EPSILON) * c.abs().max(1.0);
+            let values: Vec<[f64; 4]> = match self.textures.filter {
+                Filter::Linear => {
+                    let axes = |c: f64, size: u32| {
+                        [
+                            Axis::linear(c - ulp(c), size).snapped(bits, false),
+                            Axis::linear(c + ulp(c), size).snapped(bits, true),
+                        ]
+                    };
+                    let (sa, ta) = (axes(s, tex.width), axes(t, tex.height));
+                    sa.iter()
+                        .flat_map(|&a| ta.iter().map(move |&b| (a, b)))
+                        .map(|(a, b)| sample::texture2d_linear(tex, Wrap::Repeat, a, b))
+                        .collect()
+                }
+                Filter::Nearest => [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)]
+                    .iter()
+                    .map(|&(a, b)| {
+                        sample::texture2d_nearest(tex, Wrap::Repeat, s + a * ulp(s), t + b * ulp(t))
+                    })
+                    .collect(),
+            };
+            for v in values {
+                for k in 0..4 {
+                    lo[k] = lo[k].min(v[k]);
+                    hi[k] = hi[k].max(v[k]);
+                }
+            }
+        }
+        let step = tex.format.step();
+        (lo.map(|v| v - step), hi.map(|v| v + step))
+    }
+
     fn fragment_outcome(&self, f: &Fragment, x: u32, y: u32) -> Expect {
         let tri = &self.raster.triangles[f.triangle];
-        let tc = interpolate(self.vertices, tri, f.bary);
-        // How far stage-0 coordinates move when the evaluation point moves by one sub-pixel
-        // unit (vertex snapping) plus 4 ULP of fp32 interpolation, in texels.
-        let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
-        let at = |dx: f64, dy: f64| {
-            tri.fragment_at(f.triangle, px + dx, py + dy)
-                .map(|g| interpolate(self.vertices, tri, g.bary)[0])
-                .unwrap_or(tc[0])
+        let tcs = self.jittered_coordinates(tri, f, x, y);
+        let p = &self.params;
+        // The corners of stage 0's texel box in the channels the program reads: the dependent
+        // coordinates are smooth in the texel, and over a box this small their linearisation
+        // error is second order in the box size.
+        let corners = |tex: &Texture2d, channels: usize| {
+            let (lo, hi) = self.stage0_box(tex, &tcs);
+            (0..(1u32 << channels))
+                .map(|corner| {
+                    let mut texel = lo;
+                    for k in 0..channels {
+                        if corner & (1 << k) != 0 {
+                            texel[k] = hi[k];
+                        }
+                    }
+                    texel
+                })
+                .collect::<Vec<_>>()
         };
-        let (ddx, ddy) = (at(1.0, 0.0), at(0.0, 1.0));
-        let unit = 2f64.powi(-(self.precision.sub_pixel_bits as i32));
-        let delta = |c: usize| {
-            let slope = (ddx[c] - tc[0][c]).abs() + (ddy[c] - tc[0][c]).abs();
-            slope * unit + 4.0 * f64::from(f32::EPSILON) * tc[0][c].abs().max(1.0)
-        };
-        let bits = self.precision.sub_texel_bits;
-        let tex0 = self.textures.stage0;
-        let axes = |coord: f64, d: f64, size: u32| {
-            [
-                Axis::linear(coord - d, size).snapped(bits, false),
-                Axis::linear(coord + d, size).snapped(bits, true),
-            ]
-        };
-
-        // Stage 0: the filtered texel's range over the weight extremes, widened by one step of
-        // the texture format (a filtered 8-bit texel may itself be rounded to 8 bits, as
-        // lavapipe's fixed-point path does; CTS LookupPrecision::colorThreshold).
-        let mut texel_lo = [f64::INFINITY; 4];
-        let mut texel_hi = [f64::NEG_INFINITY; 4];
-        let mut widen = |v: [f64; 4]| {
-            for k in 0..4 {
-                texel_lo[k] = texel_lo[k].min(v[k]);
-                texel_hi[k] = texel_hi[k].max(v[k]);
-            }
-        };
-        match self.textures.filter {
-            Filter::Linear => {
-                for sa in axes(tc[0][0], delta(0), tex0.width) {
-                    for ta in axes(tc[0][1], delta(1), tex0.height) {
-                        widen(sample::texture2d_linear(tex0, sa, ta));
+        match p.technique {
+            Technique::Reflect => {
+                let channels = match p.normal_format {
+                    NormalFormat::Rgb8 => 3,
+                    NormalFormat::Hilo16 => 2,
+                };
+                let mut directions = Vec::new();
+                for texel in corners(present(self.textures.stage0, "stage-0"), channels) {
+                    let n = decode_normal::<f32>(p.normal_format, texel);
+                    for tc in &tcs {
+                        let n_prime = [
+                            stages::dot_product(tc[1], n),
+                            stages::dot_product(tc[2], n),
+                            stages::dot_product(tc[3], n),
+                        ];
+                        let e = [tc[1][3] as f32, tc[2][3] as f32, tc[3][3] as f32];
+                        directions.push(reflect_cube_dir(n_prime, e).map(f64::from));
                     }
                 }
+                self.cube_outcome(&directions)
             }
-            Filter::Nearest => {
-                let (ds, dt) = (
-                    delta(0) / f64::from(tex0.width),
-                    delta(1) / f64::from(tex0.height),
-                );
-                for (s, t) in [(-ds, -dt), (-ds, dt), (ds, -dt), (ds, dt)] {
-                    widen(sample::texture2d_nearest(tex0, tc[0][0] + s, tc[0][1] + t));
+            Technique::PerVertex => {
+                let directions: Vec<[f64; 3]> = tcs
+                    .iter()
+                    .map(|tc| [tc[0][0], tc[0][1], tc[0][2]])
+                    .collect();
+                self.cube_outcome(&directions)
+            }
+            Technique::Offset | Technique::OffsetScale => {
+                let mut coords = Vec::new();
+                for texel in corners(present(self.textures.stage0, "stage-0"), 2) {
+                    for tc in &tcs {
+                        let d = [texel[0] as f32, texel[1] as f32];
+                        coords.push(
+                            stages::offset_coords([tc[1][0], tc[1][1]], p.offset_matrix, d)
+                                .map(f64::from),
+                        );
+                    }
                 }
+                let (mut lo, mut hi) = self.env_range(&coords);
+                if p.technique == Technique::OffsetScale {
+                    // The scale is monotone in mag, and every factor is >= 0.
+                    let (mlo, mhi) = self.stage0_box(present(self.textures.mag, "mag"), &tcs);
+                    let slo = stages::offset_scale(mlo[0], p.mag_scale, p.mag_bias);
+                    let shi = stages::offset_scale(mhi[0], p.mag_scale, p.mag_bias);
+                    for c in 0..3 {
+                        lo[c] *= slo;
+                        hi[c] *= shi;
+                    }
+                }
+                Expect::Range { lo, hi }
+            }
+            Technique::DotTexture2d => {
+                let mut coords = Vec::new();
+                for texel in corners(present(self.textures.stage0, "stage-0"), 3) {
+                    let op = signed_operand::<f32>(texel);
+                    for tc in &tcs {
+                        coords.push(
+                            [
+                                stages::dot_product(tc[1], op),
+                                stages::dot_product(tc[2], op),
+                            ]
+                            .map(f64::from),
+                        );
+                    }
+                }
+                let (lo, hi) = self.env_range(&coords);
+                Expect::Range { lo, hi }
             }
         }
-        let step = tex0.format.step();
-        let channels = match self.format {
-            NormalFormat::Rgb8 => 3,
-            NormalFormat::Hilo16 => 2,
-        };
+    }
 
-        // R at every corner of the texel box: R is smooth, and over a box this small its
-        // linearisation error is second order in the box size.
-        let mut directions = Vec::with_capacity(1 << channels);
-        for corner in 0..(1u32 << channels) {
-            let mut texel = texel_lo;
-            for k in 0..channels {
-                texel[k] = if corner & (1 << k) != 0 {
-                    texel_hi[k] + step
-                } else {
-                    texel_lo[k] - step
-                };
-            }
-            let n = decode_normal::<f32>(self.format, texel);
-            let row = |i: usize| [tc[i][0] as f32, tc[i][1] as f32, tc[i][2] as f32];
-            let n_prime = [dot(row(1), n), dot(row(2), n), dot(row(3), n)];
-            let e = [tc[1][3] as f32, tc[2][3] as f32, tc[3][3] as f32];
-            directions.push(reflect_cube_dir(n_prime, e).map(f64::from));
+    /// The colour range of 2D environment fetches at any of `coords`, widened by their fp32
+    /// error.
+    fn env_range(&self, coords: &[[f64; 2]]) -> ([f64; 4], [f64; 4]) {
+        let err = self.precision.coordinate_relative_error;
+        let mut s = [f64::INFINITY, f64::NEG_INFINITY];
+        let mut t = [f64::INFINITY, f64::NEG_INFINITY];
+        for c in coords {
+            let e = err * c[0].abs().max(c[1].abs()).max(1.0);
+            s = [s[0].min(c[0] - e), s[1].max(c[0] + e)];
+            t = [t[0].min(c[1] - e), t[1].max(c[1] + e)];
         }
+        sample::texture2d_range(
+            present(self.textures.env, "environment"),
+            Wrap::ClampToEdge,
+            self.textures.filter,
+            s,
+            t,
+        )
+    }
 
-        // Every face some direction of the box may select, and on each face the range of face
-        // coordinates the box covers, widened by the fp32 error of R.
-        let err = self.precision.direction_relative_error;
+    /// The colour range of cube fetches at any of `directions`: every face one of them may
+    /// select, and on each face the range of face coordinates they cover.
+    fn cube_outcome(&self, directions: &[[f64; 3]]) -> Expect {
+        let err = self.precision.coordinate_relative_error;
+        let cube = present(self.textures.cube, "cube");
         let mut faces: Vec<usize> = Vec::new();
-        for r in &directions {
+        for r in directions {
             for f in sample::candidate_faces(*r, err) {
                 if !faces.contains(&f) {
                     faces.push(f);
@@ -422,31 +571,22 @@ impl<'a> ModelFrame<'a> {
         for face in faces {
             let mut s_range = [f64::INFINITY, f64::NEG_INFINITY];
             let mut t_range = [f64::INFINITY, f64::NEG_INFINITY];
-            for r in &directions {
-                let (sc, tc_, ma) = sample::face_components(face, *r);
+            for r in directions {
+                let (sc, tc, ma) = sample::face_components(face, *r);
                 let on_side = sample::major_sign_matches(face, *r) && ma > 0.0;
-                let st = if on_side {
-                    [0.5 * sc / ma + 0.5, 0.5 * tc_ / ma + 0.5]
-                } else {
-                    [f64::NAN; 2]
-                };
-                for (range, v) in [(&mut s_range, st[0]), (&mut t_range, st[1])] {
-                    if v.is_nan() {
-                        // Behind this face's plane: the box reaches the whole face.
-                        *range = [0.0, 1.0];
-                    } else {
+                for (range, c) in [(&mut s_range, sc), (&mut t_range, tc)] {
+                    if on_side {
+                        let v = 0.5 * c / ma + 0.5;
                         range[0] = range[0].min((v - err).max(0.0));
                         range[1] = range[1].max((v + err).min(1.0));
+                    } else {
+                        // Behind this face's plane: the set reaches the whole face.
+                        *range = [0.0, 1.0];
                     }
                 }
             }
-            let (c_lo, c_hi, corner) = sample::cube_range(
-                self.textures.cube,
-                face,
-                s_range,
-                t_range,
-                self.textures.filter,
-            );
+            let (c_lo, c_hi, corner) =
+                sample::cube_range(cube, face, s_range, t_range, self.textures.filter);
             any |= corner;
             for k in 0..4 {
                 lo[k] = lo[k].min(c_lo[k]);

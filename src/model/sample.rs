@@ -32,8 +32,22 @@ impl Axis {
     }
 }
 
-fn repeat(i: i64, size: u32) -> u32 {
-    i.rem_euclid(i64::from(size)) as u32
+/// Sampler address modes of the 2D maps ("Wrapping Operation").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wrap {
+    /// The normal, DSDT and MAG maps tile over the surface.
+    Repeat,
+    /// The 2D environment map, as in the offset_bump_mapping demo.
+    ClampToEdge,
+}
+
+impl Wrap {
+    fn texel(self, i: i64, size: u32) -> u32 {
+        match self {
+            Wrap::Repeat => i.rem_euclid(i64::from(size)) as u32,
+            Wrap::ClampToEdge => clamp_to_edge(i, size),
+        }
+    }
 }
 
 fn clamp_to_edge(i: i64, size: u32) -> u32 {
@@ -44,20 +58,59 @@ fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
     [0, 1, 2, 3].map(|c| a[c] + (b[c] - a[c]) * t)
 }
 
-/// Bilinear fetch of a REPEAT-addressed 2D texture.
-pub fn texture2d_linear(tex: &Texture2d, s: Axis, t: Axis) -> [f64; 4] {
-    let (x0, x1) = (repeat(s.i0, tex.width), repeat(s.i0 + 1, tex.width));
-    let (y0, y1) = (repeat(t.i0, tex.height), repeat(t.i0 + 1, tex.height));
+/// Bilinear fetch of a 2D texture.
+pub fn texture2d_linear(tex: &Texture2d, wrap: Wrap, s: Axis, t: Axis) -> [f64; 4] {
+    let (x0, x1) = (wrap.texel(s.i0, tex.width), wrap.texel(s.i0 + 1, tex.width));
+    let (y0, y1) = (
+        wrap.texel(t.i0, tex.height),
+        wrap.texel(t.i0 + 1, tex.height),
+    );
     let top = lerp4(tex.texel(x0, y0), tex.texel(x1, y0), s.frac);
     let bottom = lerp4(tex.texel(x0, y1), tex.texel(x1, y1), s.frac);
     lerp4(top, bottom, t.frac)
 }
 
-/// Nearest fetch of a REPEAT-addressed 2D texture: texel floor(coord * size).
-pub fn texture2d_nearest(tex: &Texture2d, s: f64, t: f64) -> [f64; 4] {
-    let x = repeat((s * f64::from(tex.width)).floor() as i64, tex.width);
-    let y = repeat((t * f64::from(tex.height)).floor() as i64, tex.height);
+/// Nearest fetch of a 2D texture: texel floor(coord * size).
+pub fn texture2d_nearest(tex: &Texture2d, wrap: Wrap, s: f64, t: f64) -> [f64; 4] {
+    let x = wrap.texel((s * f64::from(tex.width)).floor() as i64, tex.width);
+    let y = wrap.texel((t * f64::from(tex.height)).floor() as i64, tex.height);
     tex.texel(x, y)
+}
+
+/// The per-channel range of every texel a 2D fetch may read when its coordinates lie in
+/// `s_range` x `t_range` (CTS isLinearRangeValid's fast bound, as for the cube).
+pub fn texture2d_range(
+    tex: &Texture2d,
+    wrap: Wrap,
+    filter: crate::model::Filter,
+    s_range: [f64; 2],
+    t_range: [f64; 2],
+) -> ([f64; 4], [f64; 4]) {
+    let (w, h) = (f64::from(tex.width), f64::from(tex.height));
+    let span = |r: [f64; 2], n: f64| match filter {
+        crate::model::Filter::Linear => (
+            (r[0] * n - 0.5).floor() as i64,
+            (r[1] * n - 0.5).floor() as i64 + 1,
+        ),
+        crate::model::Filter::Nearest => ((r[0] * n).floor() as i64, (r[1] * n).floor() as i64),
+    };
+    let (i0, i1) = span(s_range, w);
+    let (j0, j1) = span(t_range, h);
+    let mut lo = [f64::INFINITY; 4];
+    let mut hi = [f64::NEG_INFINITY; 4];
+    // A range wider than the texture covers all of it.
+    let i1 = i1.min(i0 + i64::from(tex.width));
+    let j1 = j1.min(j0 + i64::from(tex.height));
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            let t = tex.texel(wrap.texel(i, tex.width), wrap.texel(j, tex.height));
+            for k in 0..4 {
+                lo[k] = lo[k].min(t[k]);
+                hi[k] = hi[k].max(t[k]);
+            }
+        }
+    }
+    (lo, hi)
 }
 
 /// Face of direction r: the largest |component|, ties z > y > x as Vulkan recommends and

@@ -7,9 +7,10 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use crate::model::Filter;
+use crate::program::Technique;
 use crate::scene::Vertex;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
-use crate::vk::memory::{create_sampler, Buffer, Image};
+use crate::vk::memory::{create_sampler, Address, Buffer, Image};
 use crate::vk::shaders;
 use crate::vk::sync::{image_barrier, memory_barrier, pipeline_barrier};
 use crate::vk::timing::TimestampPair;
@@ -18,14 +19,40 @@ use crate::vk::Context;
 // Mirrors glsl/include/bindings.glsl; tests/unit.rs checks that they agree.
 pub const BINDING_STAGE0_TEXTURE: u32 = 0;
 pub const BINDING_ENV_CUBE: u32 = 1;
+pub const BINDING_ENV_2D: u32 = 2;
+pub const BINDING_MAG: u32 = 3;
 pub const LOCATION_POSITION: u32 = 0;
 pub const LOCATION_TEXCOORD0: u32 = 1;
 pub const SPEC_NORMAL_FORMAT: u32 = 0;
+pub const SPEC_OFFSET_SCALE: u32 = 1;
 pub const NORMAL_FORMAT_RGB8_EXPAND: i32 = 0;
 pub const NORMAL_FORMAT_SIGNED_HILO16: i32 = 1;
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// A texture a stage samples, and where.
+#[derive(Clone, Copy)]
+pub enum TextureRef<'a> {
+    D2(&'a Texture2d),
+    Cube(&'a CubeMap),
+}
+
+#[derive(Clone, Copy)]
+pub struct Bound<'a> {
+    pub binding: u32,
+    pub texture: TextureRef<'a>,
+    pub address: Address,
+}
+
+/// The glTexEnv state of the offset stage, as the push-constant block of glsl/offset.frag.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OffsetState {
+    pub matrix: [f32; 4],
+    pub mag_scale: f32,
+    pub mag_bias: f32,
+}
 
 /// Everything one draw needs; plain data, no Vulkan handles.
 pub struct DrawInput<'a> {
@@ -33,11 +60,46 @@ pub struct DrawInput<'a> {
     pub height: u32,
     pub vertices: &'a [Vertex],
     pub indices: &'a [u32],
-    pub stage0: &'a Texture2d,
-    pub cube: &'a CubeMap,
+    pub technique: Technique,
     pub normal_format: NormalFormat,
+    pub textures: Vec<Bound<'a>>,
+    pub offset: OffsetState,
     pub filter: Filter,
+    pub cull_back: bool,
     pub clear: [f32; 4],
+}
+
+/// The fragment program of a technique: its SPIR-V and specialization constants.
+fn fragment_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
+    match input.technique {
+        Technique::Reflect => {
+            let format = match input.normal_format {
+                NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
+                NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
+            };
+            (
+                "reflect.frag",
+                shaders::REFLECT_FRAG,
+                vec![(SPEC_NORMAL_FORMAT, format)],
+            )
+        }
+        Technique::PerVertex => ("per_vertex.frag", shaders::PER_VERTEX_FRAG, vec![]),
+        Technique::Offset => (
+            "offset.frag",
+            shaders::OFFSET_FRAG,
+            vec![(SPEC_OFFSET_SCALE, 0)],
+        ),
+        Technique::OffsetScale => (
+            "offset.frag",
+            shaders::OFFSET_FRAG,
+            vec![(SPEC_OFFSET_SCALE, 1)],
+        ),
+        Technique::DotTexture2d => ("dot_texture_2d.frag", shaders::DOT_TEXTURE_2D_FRAG, vec![]),
+    }
+}
+
+fn uses_push_constants(t: Technique) -> bool {
+    matches!(t, Technique::Offset | Technique::OffsetScale)
 }
 
 pub struct Frame {
@@ -59,45 +121,57 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         height: input.height,
     };
 
-    // Textures of stages 0 and 3; the cube's six layers go in Vulkan order +X -X +Y -Y +Z -Z.
-    let stage0 = Image::sampled_with_data(
-        ctx,
-        "stage0 normal map",
-        input.stage0.format.vk_format(),
-        vk::Extent2D {
-            width: input.stage0.width,
-            height: input.stage0.height,
-        },
-        &[&input.stage0.bytes],
-    )?;
-    let faces: Vec<&[u8]> = input.cube.faces.iter().map(Vec::as_slice).collect();
-    let cube = Image::sampled_with_data(
-        ctx,
-        "stage3 environment cube",
-        vk::Format::R8G8B8A8_UNORM,
-        vk::Extent2D {
-            width: input.cube.size,
-            height: input.cube.size,
-        },
-        &faces,
-    )?;
-    let sampler = create_sampler(
-        ctx,
-        match input.filter {
+    // The stages' textures, each with its own sampler (filter and address mode); a cube's six
+    // layers go in Vulkan order +X -X +Y -Y +Z -Z.
+    let mut images = Vec::new();
+    let mut samplers = Vec::new();
+    for bound in &input.textures {
+        let image = match bound.texture {
+            TextureRef::D2(t) => Image::sampled_with_data(
+                ctx,
+                &format!("binding {} 2D", bound.binding),
+                t.format.vk_format(),
+                vk::Extent2D {
+                    width: t.width,
+                    height: t.height,
+                },
+                &[&t.bytes],
+            )?,
+            TextureRef::Cube(c) => {
+                let faces: Vec<&[u8]> = c.faces.iter().map(Vec::as_slice).collect();
+                Image::sampled_with_data(
+                    ctx,
+                    &format!("binding {} cube", bound.binding),
+                    vk::Format::R8G8B8A8_UNORM,
+                    vk::Extent2D {
+                        width: c.size,
+                        height: c.size,
+                    },
+                    &faces,
+                )?
+            }
+        };
+        images.push(image);
+        let filter = match input.filter {
             Filter::Linear => vk::Filter::LINEAR,
             Filter::Nearest => vk::Filter::NEAREST,
-        },
-    )?;
+        };
+        samplers.push(create_sampler(ctx, filter, bound.address)?);
+    }
 
-    // One set: the stage-0 texture and the cube, both read in the fragment stage.
+    // One set with the program's textures, all read in the fragment stage.
     let set_layout = {
-        let bindings = [BINDING_STAGE0_TEXTURE, BINDING_ENV_CUBE].map(|binding| {
-            vk::DescriptorSetLayoutBinding::default()
-                .binding(binding)
-                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                .descriptor_count(1)
-                .stage_flags(vk::ShaderStageFlags::FRAGMENT)
-        });
+        let bindings: Vec<_> = input
+            .textures
+            .iter()
+            .map(|b| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(b.binding)
+                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+            })
+            .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         unsafe { device.create_descriptor_set_layout(&info, None) }
             .context("vkCreateDescriptorSetLayout")?
@@ -105,7 +179,7 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
     let descriptor_pool = {
         let sizes = [vk::DescriptorPoolSize::default()
             .ty(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-            .descriptor_count(2)];
+            .descriptor_count(input.textures.len() as u32)];
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
             .pool_sizes(&sizes);
@@ -119,48 +193,67 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         unsafe { device.allocate_descriptor_sets(&info) }.context("vkAllocateDescriptorSets")?[0]
     };
     {
-        let image_info = |view| {
-            [vk::DescriptorImageInfo::default()
-                .sampler(sampler)
-                .image_view(view)
-                .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)]
-        };
-        let (stage0_info, cube_info) = (image_info(stage0.view), image_info(cube.view));
-        let writes = [
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(BINDING_STAGE0_TEXTURE)
-                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                .image_info(&stage0_info),
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(BINDING_ENV_CUBE)
-                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                .image_info(&cube_info),
-        ];
+        let infos: Vec<[vk::DescriptorImageInfo; 1]> = images
+            .iter()
+            .zip(&samplers)
+            .map(|(image, &sampler)| {
+                [vk::DescriptorImageInfo::default()
+                    .sampler(sampler)
+                    .image_view(image.view)
+                    .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)]
+            })
+            .collect();
+        let writes: Vec<_> = input
+            .textures
+            .iter()
+            .zip(&infos)
+            .map(|(b, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(b.binding)
+                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                    .image_info(info)
+            })
+            .collect();
         unsafe { device.update_descriptor_sets(&writes, &[]) };
     }
 
     let pipeline_layout = {
         let layouts = [set_layout];
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts);
+        let push = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+            .size(std::mem::size_of::<OffsetState>() as u32)];
+        let push: &[vk::PushConstantRange] = if uses_push_constants(input.technique) {
+            &push
+        } else {
+            &[]
+        };
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&layouts)
+            .push_constant_ranges(push);
         unsafe { device.create_pipeline_layout(&info, None) }.context("vkCreatePipelineLayout")?
     };
 
-    // The program's GLSL, specialised to the normal format (the one switch the program has).
+    // The technique's fragment program, specialised by its constants.
     let pipeline = {
+        let (frag_name, frag_spirv, constants) = fragment_program(input);
         let vert =
             shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
-        let frag = shaders::create_module(ctx, "reflect.frag", shaders::REFLECT_FRAG)?;
-        let format_value: i32 = match input.normal_format {
-            NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
-            NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
-        };
-        let spec_entries = [vk::SpecializationMapEntry::default()
-            .constant_id(SPEC_NORMAL_FORMAT)
-            .offset(0)
-            .size(4)];
-        let spec_data = format_value.to_ne_bytes();
+        let frag = shaders::create_module(ctx, frag_name, frag_spirv)?;
+        let spec_entries: Vec<_> = constants
+            .iter()
+            .enumerate()
+            .map(|(i, &(id, _))| {
+                vk::SpecializationMapEntry::default()
+                    .constant_id(id)
+                    .offset(4 * i as u32)
+                    .size(4)
+            })
+            .collect();
+        let spec_data: Vec<u8> = constants
+            .iter()
+            .flat_map(|&(_, v)| v.to_ne_bytes())
+            .collect();
         let spec = vk::SpecializationInfo::default()
             .map_entries(&spec_entries)
             .data(&spec_data);
@@ -204,9 +297,14 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         // Meshes are counter-clockwise seen from outside and the projection keeps the image
         // upright, so front faces are CCW in framebuffer space (Vulkan "Basic Polygon
         // Rasterization"); the CPU model culls by the same area sign.
+        let cull = if input.cull_back {
+            vk::CullModeFlags::BACK
+        } else {
+            vk::CullModeFlags::NONE
+        };
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::BACK)
+            .cull_mode(cull)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
@@ -372,6 +470,19 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
                 &[set],
                 &[],
             );
+            if uses_push_constants(input.technique) {
+                let bytes = std::slice::from_raw_parts(
+                    (&input.offset as *const OffsetState).cast::<u8>(),
+                    std::mem::size_of::<OffsetState>(),
+                );
+                device.cmd_push_constants(
+                    cmd,
+                    pipeline_layout,
+                    vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytes,
+                );
+            }
             device.cmd_bind_vertex_buffers(cmd, 0, &[vertex_buffer.buffer], &[0]);
             device.cmd_bind_index_buffer(cmd, index_buffer.buffer, 0, vk::IndexType::UINT32);
             device.cmd_draw_indexed(cmd, input.indices.len() as u32, 1, 0, 0, 0);
@@ -447,9 +558,12 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         device.destroy_pipeline_layout(pipeline_layout, None);
         device.destroy_descriptor_pool(descriptor_pool, None);
         device.destroy_descriptor_set_layout(set_layout, None);
-        device.destroy_sampler(sampler, None);
+        for sampler in samplers {
+            device.destroy_sampler(sampler, None);
+        }
     }
-    cube.destroy(ctx);
-    stage0.destroy(ctx);
+    for image in images {
+        image.destroy(ctx);
+    }
     frame
 }

@@ -71,15 +71,111 @@ impl Mesh {
                 });
             }
         }
-        let stride = rho_segments + 1;
-        let mut indices = Vec::new();
-        for i in 0..theta_segments {
-            for j in 0..rho_segments {
-                let a = i * stride + j;
-                let b = (i + 1) * stride + j;
-                indices.extend_from_slice(&[a, b, b + 1, a, b + 1, a + 1]);
+        Self {
+            indices: grid_indices(theta_segments, rho_segments),
+            vertices,
+        }
+    }
+
+    /// The offset_bump_mapping sphere: radius 1, `stacks` x `slices`, position
+    /// (cos phi cos theta, sin phi, -cos phi sin theta), tangent d/dtheta, binormal d/dphi,
+    /// normal = position; the normal map repeats 4 x 2 times.
+    pub fn sphere(stacks: u32, slices: u32) -> Self {
+        use std::f64::consts::{FRAC_PI_2, PI, TAU};
+        let mut vertices = Vec::new();
+        for i in 0..=slices {
+            let theta = TAU * f64::from(i) / f64::from(slices);
+            for j in 0..=stacks {
+                // Stop short of the poles, where the frame degenerates.
+                let phi = -FRAC_PI_2 * 0.98 + PI * 0.98 * f64::from(j) / f64::from(stacks);
+                let (st, ct) = theta.sin_cos();
+                let (sp, cp) = phi.sin_cos();
+                let position = DVec3::new(cp * ct, sp, -cp * st);
+                vertices.push(MeshVertex {
+                    position,
+                    tangent: DVec3::new(-st, 0.0, -ct),
+                    binormal: DVec3::new(-sp * ct, cp, sp * st),
+                    normal: position,
+                    uv: DVec2::new(theta / TAU * 4.0, (phi + FRAC_PI_2) / PI * 2.0),
+                });
             }
         }
-        Self { vertices, indices }
+        Self {
+            indices: grid_indices(slices, stacks),
+            vertices,
+        }
     }
+
+    /// The bumpy_shiny_patch surface: a bicubic Bezier patch with control points
+    /// (i - 1.5, j - 1.5, z_ij), the four inner z animated by `time` as in the SDK demo,
+    /// evaluated on a `grid` x `grid` mesh. dp/du and dp/dv are the analytic derivatives (with
+    /// the Bezier factor 3); T = dp/du, N = dp/du x dp/dv, B = N x T, all normalised.
+    pub fn bezier_patch(time: f64, grid: u32) -> Self {
+        let mut z = [[0.0f64; 4]; 4];
+        z[1][2] = 2.0 * (3.0 * time).sin();
+        z[2][2] = 2.1 * (3.2 * time).sin();
+        z[1][1] = 1.3 * (3.5 * time).sin();
+        z[2][1] = 3.3 * (2.3 * time).sin();
+        let control = |i: usize, j: usize| DVec3::new(i as f64 - 1.5, j as f64 - 1.5, z[i][j]);
+        let bernstein = |t: f64| {
+            let s = 1.0 - t;
+            [s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t]
+        };
+        // d/dt of the cubic Bernstein basis: 3 times the quadratic basis differences.
+        let d_bernstein = |t: f64| {
+            let s = 1.0 - t;
+            [
+                -3.0 * s * s,
+                3.0 * s * s - 6.0 * t * s,
+                6.0 * t * s - 3.0 * t * t,
+                3.0 * t * t,
+            ]
+        };
+        let mut vertices = Vec::new();
+        for a in 0..=grid {
+            let u = f64::from(a) / f64::from(grid);
+            for b in 0..=grid {
+                let v = f64::from(b) / f64::from(grid);
+                let (bu, bv, du, dv) = (bernstein(u), bernstein(v), d_bernstein(u), d_bernstein(v));
+                let mut p = DVec3::ZERO;
+                let mut pu = DVec3::ZERO;
+                let mut pv = DVec3::ZERO;
+                for i in 0..4 {
+                    for j in 0..4 {
+                        p += bu[i] * bv[j] * control(i, j);
+                        pu += du[i] * bv[j] * control(i, j);
+                        pv += bu[i] * dv[j] * control(i, j);
+                    }
+                }
+                let tangent = pu.normalize();
+                let normal = pu.cross(pv).normalize();
+                vertices.push(MeshVertex {
+                    position: p,
+                    tangent,
+                    binormal: normal.cross(tangent),
+                    normal,
+                    uv: DVec2::new(u * 2.0, v * 2.0),
+                });
+            }
+        }
+        Self {
+            indices: grid_indices(grid, grid),
+            vertices,
+        }
+    }
+}
+
+/// Two counter-clockwise triangles per cell of a (major + 1) x (minor + 1) vertex grid whose
+/// minor index runs fastest; CCW seen from the side of d/dmajor x d/dminor.
+fn grid_indices(major: u32, minor: u32) -> Vec<u32> {
+    let stride = minor + 1;
+    let mut indices = Vec::new();
+    for i in 0..major {
+        for j in 0..minor {
+            let a = i * stride + j;
+            let b = (i + 1) * stride + j;
+            indices.extend_from_slice(&[a, b, b + 1, a, b + 1, a + 1]);
+        }
+    }
+    indices
 }

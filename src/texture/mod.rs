@@ -14,19 +14,30 @@ pub enum TexelFormat {
     Rgba8Unorm,
     /// R16G16_SNORM: max(c / 32767, -1).
     Rg16Snorm,
+    /// R8G8_SNORM: max(c / 127, -1). The DSDT (ds, dt) offsets.
+    Rg8Snorm,
+    /// R8_UNORM: c / 255. The MAG channel of DSDT_MAG.
+    R8Unorm,
+    /// R8G8B8A8_SNORM: max(c / 127, -1). (ds, dt, 1) for DOT_PRODUCT_TEXTURE_2D.
+    Rgba8Snorm,
 }
 
 impl TexelFormat {
     pub fn bytes_per_texel(self) -> usize {
-        4
+        match self {
+            TexelFormat::Rgba8Unorm | TexelFormat::Rg16Snorm | TexelFormat::Rgba8Snorm => 4,
+            TexelFormat::Rg8Snorm => 2,
+            TexelFormat::R8Unorm => 1,
+        }
     }
 
     /// One step of the stored code, in decoded units: what a filtered result may be rounded
     /// by when the implementation filters at the format's own precision.
     pub fn step(self) -> f64 {
         match self {
-            TexelFormat::Rgba8Unorm => 1.0 / 255.0,
+            TexelFormat::Rgba8Unorm | TexelFormat::R8Unorm => 1.0 / 255.0,
             TexelFormat::Rg16Snorm => 1.0 / 32767.0,
+            TexelFormat::Rg8Snorm | TexelFormat::Rgba8Snorm => 1.0 / 127.0,
         }
     }
 
@@ -34,6 +45,9 @@ impl TexelFormat {
         match self {
             TexelFormat::Rgba8Unorm => ash::vk::Format::R8G8B8A8_UNORM,
             TexelFormat::Rg16Snorm => ash::vk::Format::R16G16_SNORM,
+            TexelFormat::Rg8Snorm => ash::vk::Format::R8G8_SNORM,
+            TexelFormat::R8Unorm => ash::vk::Format::R8_UNORM,
+            TexelFormat::Rgba8Snorm => ash::vk::Format::R8G8B8A8_SNORM,
         }
     }
 
@@ -50,6 +64,15 @@ impl TexelFormat {
                 let lo = i16::from_le_bytes([bytes[at + 2], bytes[at + 3]]);
                 let snorm = |c: i16| (f64::from(c) / 32767.0).max(-1.0);
                 [snorm(hi), snorm(lo), 0.0, 1.0]
+            }
+            TexelFormat::Rg8Snorm => {
+                let snorm = |c: u8| (f64::from(c as i8) / 127.0).max(-1.0);
+                [snorm(bytes[at]), snorm(bytes[at + 1]), 0.0, 1.0]
+            }
+            TexelFormat::R8Unorm => [f64::from(bytes[at]) / 255.0, 0.0, 0.0, 1.0],
+            TexelFormat::Rgba8Snorm => {
+                let c = &bytes[at..at + 4];
+                [0, 1, 2, 3].map(|i| (f64::from(c[i] as i8) / 127.0).max(-1.0))
             }
         }
     }
@@ -192,6 +215,93 @@ impl NormalFormat {
     }
 }
 
+/// The offset maps of the EMBM techniques, made from the same height field as the normal maps:
+/// (ds, dt) = (n.x / n.z, n.y / n.z), the slopes, clamped to the DSDT range [-1, 1].
+fn slopes(normals: &[DVec3]) -> impl Iterator<Item = (f64, f64)> + '_ {
+    normals
+        .iter()
+        .map(|n| ((n.x / n.z).clamp(-1.0, 1.0), (n.y / n.z).clamp(-1.0, 1.0)))
+}
+
+fn snorm8(v: f64) -> u8 {
+    ((v * 127.0).round().clamp(-127.0, 127.0) as i8) as u8
+}
+
+/// DSDT8 as R8G8_SNORM.
+pub fn dsdt_map(size: u32, normals: &[DVec3]) -> Texture2d {
+    let bytes = slopes(normals)
+        .flat_map(|(ds, dt)| [snorm8(ds), snorm8(dt)])
+        .collect();
+    Texture2d {
+        width: size,
+        height: size,
+        format: TexelFormat::Rg8Snorm,
+        bytes,
+    }
+}
+
+/// (ds, dt, 1) as R8G8B8A8_SNORM, the "normal" of DOT_PRODUCT_TEXTURE_2D (OBM header comment).
+pub fn dsdt_one_map(size: u32, normals: &[DVec3]) -> Texture2d {
+    let bytes = slopes(normals)
+        .flat_map(|(ds, dt)| [snorm8(ds), snorm8(dt), 127, 127])
+        .collect();
+    Texture2d {
+        width: size,
+        height: size,
+        format: TexelFormat::Rgba8Snorm,
+        bytes,
+    }
+}
+
+/// The MAG channel of DSDT_MAG as R8_UNORM: the height, normalised to [0, 1], so dimples
+/// reflect less. Vulkan has no format that mixes signed (ds, dt) with an unsigned mag, so
+/// DSDT_MAG travels as two images sampled at the same coordinates; filtering is per channel,
+/// so the result is that of one DSDT_MAG fetch.
+pub fn mag_map(height: &HeightField) -> Texture2d {
+    let (lo, hi) = height
+        .h
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let bytes = height
+        .h
+        .iter()
+        .map(|&v| (((v - lo) / (hi - lo).max(1e-9)) * 255.0).round() as u8)
+        .collect();
+    Texture2d {
+        width: height.size,
+        height: height.size,
+        format: TexelFormat::R8Unorm,
+        bytes,
+    }
+}
+
+/// The 2D environment map of the offset techniques: a sphere map of `cube` seen along -z, so
+/// that (s, t) = 0.5 + 0.5 n.xy of an eye-space normal n looks up what a mirror with that
+/// normal reflects (r = 2 n (n.v) - v, v = +z). Outside the unit disc the rim is repeated.
+pub fn sphere_map(cube: &CubeMap, size: u32) -> Texture2d {
+    let mut bytes = Vec::with_capacity((size * size * 4) as usize);
+    for y in 0..size {
+        for x in 0..size {
+            let nx = 2.0 * (x as f64 + 0.5) / size as f64 - 1.0;
+            let ny = 2.0 * (y as f64 + 0.5) / size as f64 - 1.0;
+            let len = (nx * nx + ny * ny).sqrt().max(1.0);
+            let (nx, ny) = (nx / len, ny / len);
+            let n = DVec3::new(nx, ny, (1.0 - nx * nx - ny * ny).max(0.0).sqrt());
+            let r = 2.0 * n * n.z - DVec3::Z;
+            let c = cube.nearest(r);
+            bytes.extend_from_slice(&c);
+        }
+    }
+    Texture2d {
+        width: size,
+        height: size,
+        format: TexelFormat::Rgba8Unorm,
+        bytes,
+    }
+}
+
 /// Cube faces in Vulkan layer order: +X, -X, +Y, -Y, +Z, -Z.
 pub const FACE_NAMES: [&str; 6] = ["px", "nx", "py", "ny", "pz", "nz"];
 
@@ -287,6 +397,19 @@ impl CubeMap {
     pub fn texel(&self, face: usize, x: u32, y: u32) -> [f64; 4] {
         let at = ((y * self.size + x) * 4) as usize;
         TexelFormat::Rgba8Unorm.decode(&self.faces[face], at)
+    }
+
+    /// The stored texel nearest to direction d (used to bake derived maps, not by the model).
+    pub fn nearest(&self, d: DVec3) -> [u8; 4] {
+        use crate::model::sample::{face_coords, select_face};
+        let r = d.to_array();
+        let face = select_face(r);
+        let [s, t] = face_coords(face, r);
+        let texel = |v: f64| {
+            ((v * f64::from(self.size)).floor() as i64).clamp(0, i64::from(self.size) - 1) as u32
+        };
+        let at = ((texel(t) * self.size + texel(s)) * 4) as usize;
+        self.faces[face][at..at + 4].try_into().expect("4 bytes")
     }
 }
 

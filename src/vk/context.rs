@@ -250,9 +250,13 @@ impl Context {
                 .queue_family_index(queue_family)
                 .queue_priorities(&priorities)];
             // Only the Vulkan 1.3 features the renderer uses (checked in `reject_reason`).
+            // maintenance4 lets a vertex stage write outputs that a fragment program does not
+            // read (VUID-RuntimeSpirv-OpEntryPoint-07754 relaxed), so all programs share one
+            // vertex shader.
             let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
                 .dynamic_rendering(true)
-                .synchronization2(true);
+                .synchronization2(true)
+                .maintenance4(true);
             let info = vk::DeviceCreateInfo::default()
                 .queue_create_infos(&queues)
                 .push_next(&mut features13);
@@ -380,6 +384,9 @@ fn reject_reason(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<Str
     }
     if f13.synchronization2 == vk::FALSE {
         return Some("feature synchronization2 is missing".into());
+    }
+    if f13.maintenance4 == vk::FALSE {
+        return Some("feature maintenance4 is missing".into());
     }
     if graphics_queue_family(instance, pd).is_none() {
         return Some("no queue family supports graphics with timestamps".into());

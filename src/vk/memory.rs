@@ -299,14 +299,23 @@ impl Image {
     }
 }
 
-/// Texel filtering of a sampler; addressing is REPEAT for 2D maps. Cube images ignore the
-/// address mode (Vulkan "Wrapping Operation": cube maps are seamless unless
-/// VK_EXT_non_seamless_cube_map), so one sampler serves both.
-pub fn create_sampler(ctx: &Context, filter: vk::Filter) -> Result<vk::Sampler> {
+/// Sampler addressing of the 2D maps (Vulkan "Wrapping Operation"). Cube images ignore it:
+/// they are seamless unless VK_EXT_non_seamless_cube_map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Address {
+    Repeat,
+    ClampToEdge,
+}
+
+pub fn create_sampler(ctx: &Context, filter: vk::Filter, address: Address) -> Result<vk::Sampler> {
     let mipmap = if filter == vk::Filter::LINEAR {
         vk::SamplerMipmapMode::LINEAR
     } else {
         vk::SamplerMipmapMode::NEAREST
+    };
+    let mode = match address {
+        Address::Repeat => vk::SamplerAddressMode::REPEAT,
+        Address::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
     };
     // One mip level and min == mag filter: the LOD cannot change the result, so the implicit
     // derivatives of a dependent fetch (NV_texture_shader's "proprietary" LOD) do not matter.
@@ -314,9 +323,9 @@ pub fn create_sampler(ctx: &Context, filter: vk::Filter) -> Result<vk::Sampler> 
         .mag_filter(filter)
         .min_filter(filter)
         .mipmap_mode(mipmap)
-        .address_mode_u(vk::SamplerAddressMode::REPEAT)
-        .address_mode_v(vk::SamplerAddressMode::REPEAT)
-        .address_mode_w(vk::SamplerAddressMode::REPEAT)
+        .address_mode_u(mode)
+        .address_mode_v(mode)
+        .address_mode_w(mode)
         .max_lod(0.0);
     unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
 }

@@ -13,6 +13,9 @@ macro_rules! spirv {
 
 pub const TEXTURE_SHADER_VERT: &[u8] = spirv!("texture_shader.vert");
 pub const REFLECT_FRAG: &[u8] = spirv!("reflect.frag");
+pub const PER_VERTEX_FRAG: &[u8] = spirv!("per_vertex.frag");
+pub const OFFSET_FRAG: &[u8] = spirv!("offset.frag");
+pub const DOT_TEXTURE_2D_FRAG: &[u8] = spirv!("dot_texture_2d.frag");
 
 /// A shader module from embedded SPIR-V. `read_spv` also fixes the 4-byte alignment that a
 /// `&[u8]` from `include_bytes!` does not guarantee.

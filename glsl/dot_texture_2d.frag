@@ -1,0 +1,16 @@
+#version 450
+// The per-vertex 2x2 texel matrix (OBM's dot_product_2d configuration):
+//   stage 0 TEXTURE_2D                  (ds, dt, 1), signed
+//   stage 1 DOT_PRODUCT                 u = (M00, M01, s) . (ds, dt, 1)
+//   stage 2 DOT_PRODUCT_TEXTURE_2D      v = (M10, M11, t) . (ds, dt, 1); 2D fetch at (u, v)
+#include "bindings.glsl"
+#include "stage_inputs.glsl"
+
+layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D dsdt_one_map;
+layout(binding = BINDING_ENV_2D) uniform sampler2D env_map;
+
+void main() {
+    vec3 operand = texture(dsdt_one_map, tc0.xy).xyz;
+    vec2 uv = vec2(dot(tc1.xyz, operand), dot(tc2.xyz, operand));
+    out_color = texture(env_map, uv);
+}

@@ -1,0 +1,32 @@
+#version 450
+// Offset ("EMBM") bump mapping, the paper's pseudo-reflective technique:
+//   stage 0 TEXTURE_2D                       DSDT map: (ds, dt) signed
+//   stage 1 OFFSET_TEXTURE_2D(_SCALE)_NV     2D environment fetch at (s1, t1) + A (ds, dt)
+// The _SCALE variant (specialization constant) also reads DSDT_MAG's mag, which travels in its
+// own R8_UNORM image sampled at stage 0's coordinates (Vulkan has no signed+unsigned format).
+#include "bindings.glsl"
+#include "stage_inputs.glsl"
+#include "texture_shader.glsl"
+
+layout(constant_id = SPEC_OFFSET_SCALE) const bool offset_scale_variant = false;
+
+layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D dsdt_map;
+layout(binding = BINDING_ENV_2D) uniform sampler2D env_map;
+layout(binding = BINDING_MAG) uniform sampler2D mag_map;
+
+// The glTexEnv state of the offset stage: OFFSET_TEXTURE_MATRIX_NV, _SCALE_NV, _BIAS_NV.
+layout(push_constant) uniform OffsetState {
+    vec4 matrix;
+    float mag_scale;
+    float mag_bias;
+} offset_state;
+
+void main() {
+    vec2 dsdt = texture(dsdt_map, tc0.xy).xy;
+    vec4 env = texture(env_map, offset_coords(tc1.xy, offset_state.matrix, dsdt));
+    if (offset_scale_variant) {
+        float mag = texture(mag_map, tc0.xy).x;
+        env.rgb *= offset_scale(mag, offset_state.mag_scale, offset_state.mag_bias);
+    }
+    out_color = env;
+}

@@ -1,0 +1,74 @@
+//! The NV_texture_shader operations the scenes use, each as its own function. The arithmetic is
+//! generic over the float type: `f32` follows the GLSL's order of operations (the reference
+//! image), `f64` is the truth.
+
+use num_traits::Float;
+
+use crate::texture::NormalFormat;
+
+/// The float types the stage arithmetic runs in.
+pub trait Real: Float + From<f32> + Into<f64> + std::fmt::Debug {
+    fn of(v: f64) -> Self;
+}
+impl Real for f32 {
+    fn of(v: f64) -> Self {
+        v as f32
+    }
+}
+impl Real for f64 {
+    fn of(v: f64) -> Self {
+        v
+    }
+}
+
+/// GLSL dot, left to right; the spec allows any summation order, which the tolerance covers.
+pub fn dot<T: Real>(a: [T; 3], b: [T; 3]) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The dot-product operand of stage 0 (NV_texture_shader 3.8.13.1.14): EXPAND_NORMAL (2c - 1)
+/// for an unsigned RGB8 map, z = sqrt(max(0, 1 - hi^2 - lo^2)) of the filtered (hi, lo) for
+/// signed HILO16.
+pub fn decode_normal<T: Real>(format: NormalFormat, texel: [f64; 4]) -> [T; 3] {
+    let c = texel.map(T::of);
+    let one = T::one();
+    let two = one + one;
+    match format {
+        NormalFormat::Rgb8 => [two * c[0] - one, two * c[1] - one, two * c[2] - one],
+        NormalFormat::Hilo16 => {
+            let (hi, lo) = (c[0], c[1]);
+            [hi, lo, (one - hi * hi - lo * lo).max(T::zero()).sqrt()]
+        }
+    }
+}
+
+/// DOT_PRODUCT_NV (3.8.13.1.14): (s, t, r) of the stage . the operand.
+pub fn dot_product<T: Real>(tc: [f64; 4], operand: [T; 3]) -> T {
+    dot([T::of(tc[0]), T::of(tc[1]), T::of(tc[2])], operand)
+}
+
+/// DOT_PRODUCT_REFLECT_CUBE_MAP_NV (3.8.13.1.18): R = 2 (N.E)/(N.N) N - E.
+pub fn reflect_cube_dir<T: Real>(n: [T; 3], e: [T; 3]) -> [T; 3] {
+    let two = T::one() + T::one();
+    let k = two * dot(n, e) / dot(n, n);
+    [k * n[0] - e[0], k * n[1] - e[1], k * n[2] - e[2]]
+}
+
+/// OFFSET_TEXTURE_2D_NV (3.8.13.1.8): (s', t') = (s, t) + A (ds, dt) with A = [a1 a3; a2 a4]
+/// given column-major as (a1, a2, a3, a4); GLSL's mat2 * vec2 order.
+pub fn offset_coords<T: Real>(st: [f64; 2], a: [f32; 4], dsdt: [T; 2]) -> [T; 2] {
+    let a = a.map(<T as From<f32>>::from);
+    let (s, t) = (T::of(st[0]), T::of(st[1]));
+    [
+        s + (a[0] * dsdt[0] + a[2] * dsdt[1]),
+        t + (a[1] * dsdt[0] + a[3] * dsdt[1]),
+    ]
+}
+
+/// OFFSET_TEXTURE_2D_SCALE_NV (3.8.13.1.9): the RGB factor clamp(bias + scale * mag, 0, 1)
+/// (the clamp since the spec's 2007 revision, "to match the hardware").
+pub fn offset_scale<T: Real>(mag: T, scale: f32, bias: f32) -> T {
+    (<T as From<f32>>::from(bias) + <T as From<f32>>::from(scale) * mag)
+        .max(T::zero())
+        .min(T::one())
+}
