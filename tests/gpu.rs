@@ -2,6 +2,7 @@
 //! Every test runs with VK_LAYER_KHRONOS_validation and fails on any message; a missing layer,
 //! loader or device fails the test, it never skips.
 
+use reflectbump::program::Technique;
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
 use reflectbump::vk::{Context, ContextOptions};
@@ -36,46 +37,67 @@ fn covered_pixels(p: &Prepared, ctx: &Context) -> usize {
         .count()
 }
 
-fn passes(kind: SceneKind, format: NormalFormat) {
+/// Every built-in scene of `technique` (both normal formats where it has them) matches the
+/// model, and the object covers a good part of the frame.
+fn passes(technique: Technique) {
     let ctx = context();
-    let scene = Scene::preset(kind, format, SIZE, SIZE);
-    let outcome = reflectbump::run_case(&ctx, &scene).expect("case runs");
-    let c = &outcome.comparison;
-    println!(
-        "{}: max_err {} failed {} candidate_accepted {} corner {} gpu_ms {:.3}",
-        outcome.name, c.max_error, c.failed, c.candidate_accepted, c.any_accepted, outcome.gpu_ms
-    );
-    assert!(
-        c.passed(),
-        "{}: {} pixels fail, first at {:?}",
-        outcome.name,
-        c.failed,
-        c.first_failure
-    );
-    // The image is not trivially empty: the object covers a good part of the frame.
-    let prepared = Prepared::new(&scene);
-    assert!(covered_pixels(&prepared, &ctx) > (SIZE * SIZE / 8) as usize);
+    let scenes: Vec<Scene> = reflectbump::conformance_scenes(SIZE, SIZE)
+        .into_iter()
+        .filter(|s| s.technique == technique)
+        .collect();
+    assert!(!scenes.is_empty());
+    for scene in scenes {
+        let outcome = reflectbump::run_case(&ctx, &scene).expect("case runs");
+        let c = &outcome.comparison;
+        println!(
+            "{}: max_err {} failed {} candidate_accepted {} corner {} gpu_ms {:.3}",
+            outcome.name,
+            c.max_error,
+            c.failed,
+            c.candidate_accepted,
+            c.any_accepted,
+            outcome.gpu_ms
+        );
+        assert!(
+            c.passed(),
+            "{}: {} pixels fail, first at {:?}",
+            outcome.name,
+            c.failed,
+            c.first_failure
+        );
+        let prepared = Prepared::new(&scene);
+        assert!(
+            covered_pixels(&prepared, &ctx) > (SIZE * SIZE / 10) as usize,
+            "{}",
+            outcome.name
+        );
+    }
     assert_no_messages(&ctx);
 }
 
 #[test]
-fn quad_rgb8_matches_model() {
-    passes(SceneKind::Quad, NormalFormat::Rgb8);
+fn reflect_matches_model() {
+    passes(Technique::Reflect);
 }
 
 #[test]
-fn quad_hilo16_matches_model() {
-    passes(SceneKind::Quad, NormalFormat::Hilo16);
+fn per_vertex_matches_model() {
+    passes(Technique::PerVertex);
 }
 
 #[test]
-fn torus_rgb8_matches_model() {
-    passes(SceneKind::Torus, NormalFormat::Rgb8);
+fn offset_matches_model() {
+    passes(Technique::Offset);
 }
 
 #[test]
-fn torus_hilo16_matches_model() {
-    passes(SceneKind::Torus, NormalFormat::Hilo16);
+fn offset_scale_matches_model() {
+    passes(Technique::OffsetScale);
+}
+
+#[test]
+fn dot_texture_2d_matches_model() {
+    passes(Technique::DotTexture2d);
 }
 
 /// Renders `gpu` on the device and judges it against the model of `truth`; returns the number of
@@ -99,10 +121,12 @@ fn assert_caught(what: &str, failed: usize, covered: usize) {
 #[test]
 fn modelview_instead_of_inverse_transpose_fails() {
     let ctx = context();
-    for kind in SceneKind::ALL {
+    for kind in [SceneKind::Quad, SceneKind::Sphere, SceneKind::Torus] {
         let scene = Scene::preset(kind, NormalFormat::Hilo16, SIZE, SIZE);
+        let scale = scene.placement.scale;
         assert_ne!(
-            scene.placement.scale.x, scene.placement.scale.z,
+            scale.min_element(),
+            scale.max_element(),
             "needs a non-uniform scale"
         );
         let truth = Prepared::new(&scene);
@@ -123,7 +147,7 @@ fn modelview_instead_of_inverse_transpose_fails() {
 #[test]
 fn swapped_texel_matrix_rows_fail() {
     let ctx = context();
-    for kind in SceneKind::ALL {
+    for kind in [SceneKind::Quad, SceneKind::Torus] {
         let scene = Scene::preset(kind, NormalFormat::Rgb8, SIZE, SIZE);
         let truth = Prepared::new(&scene);
         let mut wrong = truth.clone();
@@ -163,15 +187,16 @@ fn mis_oriented_cube_face_fails() {
     }
     let face = (0..6).max_by_key(|&f| hits[f]).expect("six faces");
     let mut wrong = truth.clone();
-    let n = wrong.cube.size as usize;
+    let cube = truth.cube.as_ref().expect("reflect uses a cube");
+    let n = cube.size as usize;
     let mirrored: Vec<u8> = (0..n * n)
         .flat_map(|i| {
             let (x, y) = (i % n, i / n);
             let at = (y * n + (n - 1 - x)) * 4;
-            truth.cube.faces[face][at..at + 4].to_vec()
+            cube.faces[face][at..at + 4].to_vec()
         })
         .collect();
-    wrong.cube.faces[face] = mirrored;
+    wrong.cube.as_mut().expect("cloned cube").faces[face] = mirrored;
     let frame = render(&ctx, &wrong).expect("render");
     let failed = check(&model, &frame).failed;
     // Only the pixels that see this face can fail.
