@@ -7,6 +7,7 @@
 //! wires those stages together.
 
 pub mod compare;
+pub mod gallery;
 pub mod model;
 pub mod program;
 pub mod render;
@@ -190,11 +191,19 @@ pub fn conformance_scenes(width: u32, height: u32) -> Vec<Scene> {
             } else {
                 &[texture::NormalFormat::Rgb8]
             };
+            // Per-vertex reflection reads no bump map: large bumps would repeat the normal case.
+            let bumps: &[scene::BumpScale] = if technique == Technique::PerVertex {
+                &[scene::BumpScale::Normal]
+            } else {
+                &[scene::BumpScale::Normal, scene::BumpScale::Large]
+            };
             for &format in formats {
-                out.push(
-                    Scene::new(kind, technique, format, width, height)
-                        .expect("valid by construction"),
-                );
+                for &bump in bumps {
+                    let mut s = Scene::new(kind, technique, format, width, height)
+                        .expect("valid by construction");
+                    s.bump = bump;
+                    out.push(s);
+                }
             }
         }
     }

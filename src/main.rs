@@ -46,7 +46,15 @@ enum Command {
         #[arg(long, default_value = "out/render.png")]
         out: PathBuf,
     },
-    /// Run every scene x normal format on the device against the CPU model.
+    /// Write the contact sheet of every scene x technique, and the constant-matrix measurements.
+    Gallery {
+        #[arg(long, default_value = "out/gallery")]
+        out: PathBuf,
+        /// Tile size in pixels.
+        #[arg(long, default_value_t = 192)]
+        tile: u32,
+    },
+    /// Run every scene x technique x normal format on the device against the CPU model.
     Conform {
         /// Where failing cases write result, reference and error-mask PNGs.
         #[arg(long, default_value = "out/conform")]
@@ -133,6 +141,16 @@ fn run(cli: &Cli) -> Result<bool> {
                 frame.gpu_ms,
                 ctx.info.name
             );
+            Ok(ctx.message_count() == 0)
+        }
+        Command::Gallery { out, tile } => {
+            if *tile == 0 {
+                bail!("--tile must be at least 1 pixel");
+            }
+            let ctx = context(cli)?;
+            for line in reflectbump::gallery::write_gallery(&ctx, out, *tile)? {
+                println!("{line}");
+            }
             Ok(ctx.message_count() == 0)
         }
         Command::Conform { out, size } => {

@@ -224,3 +224,161 @@ fn validation_messages_are_counted() {
         "the validation layer reported nothing"
     );
 }
+
+#[test]
+fn transposed_offset_matrix_fails() {
+    // An asymmetric A (a rotation by 30 degrees, scaled): A^T is the rotation by -30 degrees,
+    // which a driver that read OFFSET_TEXTURE_MATRIX_NV row-major would apply.
+    let ctx = context();
+    for kind in [SceneKind::Quad, SceneKind::Sphere] {
+        let mut scene =
+            Scene::new(kind, Technique::Offset, NormalFormat::Rgb8, SIZE, SIZE).unwrap();
+        scene.offset_matrix.rotate_degrees = 30.0;
+        let [_, a2, a3, _] = scene.offset_matrix.column_major();
+        assert!((a2 - a3).abs() > 0.2, "the matrix must be asymmetric");
+        let truth = Prepared::new(&scene);
+        assert!(reflectbump::run_case(&ctx, &scene)
+            .unwrap()
+            .comparison
+            .passed());
+        let mut transposed = scene.clone();
+        transposed.offset_matrix.rotate_degrees = -30.0;
+        let (failed, covered) = failures_against(&ctx, &truth, &Prepared::new(&transposed));
+        assert_caught(
+            &format!("{} with A transposed", kind.name()),
+            failed,
+            covered,
+        );
+    }
+    assert_no_messages(&ctx);
+}
+
+#[test]
+fn wrong_offset_scale_fails() {
+    let ctx = context();
+    let scene = Scene::new(
+        SceneKind::Torus,
+        Technique::OffsetScale,
+        NormalFormat::Rgb8,
+        SIZE,
+        SIZE,
+    )
+    .unwrap();
+    let truth = Prepared::new(&scene);
+    let wrong = Prepared::new(&Scene {
+        mag_scale: 0.5,
+        ..scene
+    });
+    let (failed, covered) = failures_against(&ctx, &truth, &wrong);
+    assert_caught("offset-scale with half the MAG scale", failed, covered);
+    assert_no_messages(&ctx);
+}
+
+#[test]
+fn transposed_per_vertex_matrix_fails() {
+    let ctx = context();
+    let scene = Scene::new(
+        SceneKind::Torus,
+        Technique::DotTexture2d,
+        NormalFormat::Rgb8,
+        SIZE,
+        SIZE,
+    )
+    .unwrap();
+    let truth = Prepared::new(&scene);
+    let mut wrong = truth.clone();
+    // (M00, M01, s) and (M10, M11, t): swap M01 and M10.
+    for v in &mut wrong.vertices {
+        (v.tc[1][1], v.tc[2][0]) = (v.tc[2][0], v.tc[1][1]);
+    }
+    let (failed, covered) = failures_against(&ctx, &truth, &wrong);
+    assert_caught("dot-texture-2d with M transposed", failed, covered);
+    assert_no_messages(&ctx);
+}
+
+#[test]
+fn bumps_cannot_appear_in_per_vertex_reflection() {
+    // The paper's point: per-vertex reflection mapping reads no normal map, so the large bump
+    // scale changes nothing, while the true reflective program changes on most pixels.
+    use reflectbump::scene::BumpScale;
+    let ctx = context();
+    let differing = |technique| {
+        let scene = Scene::new(
+            SceneKind::Torus,
+            technique,
+            NormalFormat::Hilo16,
+            SIZE,
+            SIZE,
+        )
+        .unwrap();
+        let normal = render(&ctx, &Prepared::new(&scene)).unwrap();
+        let large = render(
+            &ctx,
+            &Prepared::new(&Scene {
+                bump: BumpScale::Large,
+                ..scene
+            }),
+        )
+        .unwrap();
+        normal
+            .rgba
+            .chunks(4)
+            .zip(large.rgba.chunks(4))
+            .filter(|(a, b)| a != b)
+            .count()
+    };
+    assert_eq!(differing(Technique::PerVertex), 0);
+    assert!(differing(Technique::Reflect) > (SIZE * SIZE / 8) as usize);
+    assert_no_messages(&ctx);
+}
+
+#[test]
+fn constant_matrix_lets_mountains_poke_in() {
+    use reflectbump::gallery::constant_vs_per_vertex;
+    let ctx = context();
+    for kind in [SceneKind::Sphere, SceneKind::Torus] {
+        let scene = Scene::new(kind, Technique::Offset, NormalFormat::Rgb8, SIZE, SIZE).unwrap();
+        let (e, _) = constant_vs_per_vertex(&ctx, &scene).unwrap();
+        println!(
+            "{}: constant vs per-vertex lookup {:.2} texels mean, colour {:.2}",
+            kind.name(),
+            e.coord_mean_texels,
+            e.mean
+        );
+        // On a curved object the tangent frame turns away from the screen's axes: the constant
+        // matrix sends the lookups several texels astray on average.
+        assert!(e.coord_mean_texels > 2.0, "{}: {e:?}", kind.name());
+        // Control: without bumps (ds = dt = 0) the matrix multiplies zero, so both agree.
+        let flat = Scene {
+            bump: reflectbump::scene::BumpScale::Flat,
+            ..scene.clone()
+        };
+        let (control, _) = constant_vs_per_vertex(&ctx, &flat).unwrap();
+        assert!(control.coord_mean_texels < 0.01, "{control:?}");
+        assert!(control.max <= 1, "{control:?}");
+    }
+    assert_no_messages(&ctx);
+}
+
+#[test]
+fn rotation_turns_the_dimple_into_a_vortex() {
+    use reflectbump::gallery::{constant_vs_per_vertex, rotated_quad};
+    let ctx = context();
+    let errors: Vec<f64> = [0.0, 30.0, 60.0, 90.0, 180.0]
+        .iter()
+        .map(|&deg| {
+            constant_vs_per_vertex(&ctx, &rotated_quad(deg, SIZE))
+                .unwrap()
+                .0
+                .coord_mean_texels
+        })
+        .collect();
+    println!("lookup error by rotation: {errors:?}");
+    // Face-on and unrotated, the per-vertex matrix is the constant one.
+    assert!(errors[0] < 0.01, "{errors:?}");
+    // Then the error grows with the angle (as 2 sin(angle/2) for a pure rotation).
+    assert!(errors.windows(2).all(|w| w[1] > w[0]), "{errors:?}");
+    let ratio = errors[4] / errors[2];
+    assert!((ratio - 2.0).abs() < 0.3, "180 vs 60 degrees: {ratio}");
+    assert_no_messages(&ctx);
+}

@@ -305,3 +305,109 @@ fn unknown_scene_lists_the_scenes() {
     let e = SceneKind::parse("teapot").unwrap_err().to_string();
     assert!(e.contains("quad") && e.contains("torus"), "{e}");
 }
+
+#[test]
+fn offset_matrix_is_column_major() {
+    use reflectbump::model::stages::offset_coords;
+    // A = [a1 a3; a2 a4] from (a1, a2, a3, a4) = (1, 2, 3, 4) (NV_texture_shader 3.8.13.1.8).
+    let a = [1.0, 2.0, 3.0, 4.0];
+    assert_eq!(
+        offset_coords::<f64>([0.5, 0.25], a, [1.0, 0.0]),
+        [1.5, 2.25]
+    );
+    assert_eq!(
+        offset_coords::<f64>([0.5, 0.25], a, [0.0, 1.0]),
+        [3.5, 4.25]
+    );
+    // The paper's O = [cos -sin; sin cos] at 90 degrees sends ds to +t.
+    let scene = Scene::new(
+        SceneKind::Quad,
+        reflectbump::program::Technique::Offset,
+        NormalFormat::Rgb8,
+        8,
+        8,
+    )
+    .unwrap();
+    let m = reflectbump::scene::OffsetMatrix {
+        rotate_degrees: 90.0,
+        scale: 1.0,
+    }
+    .column_major();
+    let st = offset_coords::<f64>([0.0, 0.0], m, [1.0, 0.0]);
+    assert!(st[0].abs() < 1e-7 && (st[1] - 1.0).abs() < 1e-7, "{st:?}");
+    assert_eq!(scene.offset_matrix.column_major(), [0.5, 0.0, -0.0, 0.5]);
+}
+
+#[test]
+fn offset_scale_clamps_to_unit_range() {
+    use reflectbump::model::stages::offset_scale;
+    assert_eq!(offset_scale::<f64>(0.5, 1.0, 0.25), 0.75);
+    assert_eq!(offset_scale::<f64>(1.0, 2.0, 0.5), 1.0);
+    assert_eq!(offset_scale::<f64>(0.0, 1.0, -0.5), 0.0);
+}
+
+#[test]
+fn dsdt_maps_hold_the_slopes() {
+    use reflectbump::texture::{dsdt_map, dsdt_one_map};
+    let normals = vec![
+        DVec3::new(0.3, -0.4, 0.866).normalize(),
+        DVec3::new(0.9, 0.0, 0.1).normalize(),
+    ];
+    let dsdt = dsdt_map(2, &normals);
+    let one = dsdt_one_map(2, &normals);
+    let d0 = dsdt.format.decode(&dsdt.bytes, 0);
+    assert!((d0[0] - normals[0].x / normals[0].z).abs() <= 0.5 / 127.0 + 1e-9);
+    assert!((d0[1] - normals[0].y / normals[0].z).abs() <= 0.5 / 127.0 + 1e-9);
+    // A slope beyond the DSDT range clamps to 1.
+    assert_eq!(dsdt.format.decode(&dsdt.bytes, 2)[0], 1.0);
+    // The third component of (ds, dt, 1) decodes to exactly 1 (SNORM 127 / 127).
+    assert_eq!(one.format.decode(&one.bytes, 0)[2], 1.0);
+}
+
+#[test]
+fn sphere_map_centre_sees_straight_back() {
+    use reflectbump::texture::sphere_map;
+    // At the centre the normal faces the eye, so the mirror reflects +z: the +Z face's centre.
+    let cube = CubeMap::procedural(16);
+    let env = sphere_map(&cube, 64);
+    let centre = env.texel(32, 32);
+    let expected = cube.nearest(DVec3::new(0.01, 0.01, 1.0));
+    for k in 0..3 {
+        assert!(
+            (centre[k] * 255.0 - f64::from(expected[k])).abs() <= 1.0,
+            "{centre:?} vs {expected:?}"
+        );
+    }
+}
+
+#[test]
+fn a_technique_that_does_not_apply_names_the_valid_ones() {
+    use reflectbump::program::Technique;
+    let e = Scene::new(
+        SceneKind::Patch,
+        Technique::Offset,
+        NormalFormat::Rgb8,
+        8,
+        8,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("per-vertex") && e.contains("reflect"), "{e}");
+    let e = Technique::parse("bump").unwrap_err().to_string();
+    assert!(e.contains("dot-texture-2d"), "{e}");
+}
+
+#[test]
+fn bezier_patch_is_evaluated_with_an_orthonormal_frame() {
+    use reflectbump::scene::Mesh;
+    let mesh = Mesh::bezier_patch(0.6, 8);
+    for v in &mesh.vertices {
+        assert!((v.tangent.length() - 1.0).abs() < 1e-12);
+        assert!(v.tangent.dot(v.normal).abs() < 1e-12 && v.binormal.dot(v.normal).abs() < 1e-12);
+        assert!((v.tangent.cross(v.binormal) - v.normal).length() < 1e-12);
+    }
+    // At time 0 the patch is the flat grid of its control points: p(0, 0) = (-1.5, -1.5, 0).
+    let flat = Mesh::bezier_patch(0.0, 4);
+    assert!((flat.vertices[0].position - DVec3::new(-1.5, -1.5, 0.0)).length() < 1e-12);
+    assert!((flat.vertices[0].normal - DVec3::Z).length() < 1e-12);
+}

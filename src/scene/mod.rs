@@ -58,18 +58,12 @@ impl SceneKind {
         }
     }
 
-    /// The techniques that make sense on this scene. The per-vertex 2x2 matrix on a flat quad
-    /// is the constant matrix, so the quad leaves it out; the patch is the demo of the true
-    /// reflective program, shown beside its per-vertex baseline.
+    /// The techniques that make sense on this scene. The patch is the demo of the true
+    /// reflective program, shown beside its per-vertex baseline; its moving, self-overlapping
+    /// surface has no single sphere-map orientation for the offset techniques.
     pub fn techniques(self) -> &'static [Technique] {
         match self {
-            SceneKind::Quad => &[
-                Technique::PerVertex,
-                Technique::Offset,
-                Technique::OffsetScale,
-                Technique::Reflect,
-            ],
-            SceneKind::Sphere | SceneKind::Torus => &Technique::ALL,
+            SceneKind::Quad | SceneKind::Sphere | SceneKind::Torus => &Technique::ALL,
             SceneKind::Patch => &[Technique::PerVertex, Technique::Reflect],
         }
     }
@@ -177,6 +171,8 @@ impl OffsetMatrix {
 /// Bump strength: the paper's "if perturbation is too great, weird results".
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BumpScale {
+    /// No bumps at all: a control under which every technique reduces to its smooth form.
+    Flat,
     Normal,
     Large,
 }
@@ -184,6 +180,7 @@ pub enum BumpScale {
 impl BumpScale {
     pub fn name(self) -> &'static str {
         match self {
+            BumpScale::Flat => "flat",
             BumpScale::Normal => "normal",
             BumpScale::Large => "large",
         }
@@ -191,6 +188,7 @@ impl BumpScale {
 
     pub fn factor(self) -> f64 {
         match self {
+            BumpScale::Flat => 0.0,
             BumpScale::Normal => 1.0,
             BumpScale::Large => 4.0,
         }
@@ -207,7 +205,7 @@ pub struct Scene {
     pub camera: Camera,
     pub placement: Placement,
     pub normal_transform: NormalTransform,
-    pub bump_scale: f64,
+    pub bump: BumpScale,
     pub normal_map_size: u32,
     pub cube_size: u32,
     pub env_map_size: u32,
@@ -263,7 +261,7 @@ impl Scene {
                 scale: DVec3::new(1.0, 0.9, 1.0),
             },
             SceneKind::Patch => Placement {
-                translate: DVec3::new(0.0, 0.0, -7.5),
+                translate: DVec3::new(0.0, 0.0, -6.0),
                 rotate_x_degrees: -40.0,
                 rotate_y_degrees: 0.0,
                 rotate_z_degrees: 20.0,
@@ -279,7 +277,7 @@ impl Scene {
             camera: Camera::default(),
             placement,
             normal_transform: NormalTransform::InverseTranspose,
-            bump_scale: 1.0,
+            bump: BumpScale::Normal,
             normal_map_size: 256,
             cube_size: 128,
             env_map_size: 256,
@@ -307,6 +305,9 @@ impl Scene {
         if self.technique.uses_normal_format() {
             name = format!("{name}.{}", self.normal_format.name());
         }
+        if self.bump != BumpScale::Normal {
+            name = format!("{name}.{}-bumps", self.bump.name());
+        }
         name
     }
 
@@ -331,7 +332,7 @@ impl Scene {
     pub fn normal_map(&self) -> Texture2d {
         self.normal_format.encode(
             self.normal_map_size,
-            &self.height_field().normals(self.bump_scale),
+            &self.height_field().normals(self.bump.factor()),
         )
     }
 
@@ -339,7 +340,7 @@ impl Scene {
     pub fn dsdt_map(&self) -> Texture2d {
         texture::dsdt_map(
             self.normal_map_size,
-            &self.height_field().normals(self.bump_scale),
+            &self.height_field().normals(self.bump.factor()),
         )
     }
 
@@ -347,7 +348,7 @@ impl Scene {
     pub fn dsdt_one_map(&self) -> Texture2d {
         texture::dsdt_one_map(
             self.normal_map_size,
-            &self.height_field().normals(self.bump_scale),
+            &self.height_field().normals(self.bump.factor()),
         )
     }
 
