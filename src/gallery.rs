@@ -106,7 +106,7 @@ pub fn contact_sheet(ctx: &Context, tile: u32) -> Result<Canvas> {
             match Scene::new(kind, technique, NormalFormat::Hilo16, tile, tile) {
                 Ok(mut scene) => {
                     scene.bump = bump;
-                    let frame = render(ctx, &Prepared::new(&scene))?;
+                    let frame = render(ctx, &Prepared::new(&scene)?)?;
                     canvas.blit(x, y + LABEL_HEIGHT, tile, tile, &frame.rgba);
                 }
                 Err(_) => canvas.text(
@@ -143,8 +143,8 @@ pub fn constant_vs_per_vertex(ctx: &Context, scene: &Scene) -> Result<(MatrixErr
         technique,
         ..scene.clone()
     };
-    let constant = Prepared::new(&with(Technique::Offset));
-    let per_vertex = Prepared::new(&with(Technique::DotTexture2d));
+    let constant = Prepared::new(&with(Technique::Offset))?;
+    let per_vertex = Prepared::new(&with(Technique::DotTexture2d))?;
     let a = render(ctx, &constant)?;
     let b = render(ctx, &per_vertex)?;
     let model = model_frame(&per_vertex, &ctx.info);

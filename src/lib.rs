@@ -7,6 +7,7 @@
 //! wires those stages together.
 
 pub mod compare;
+pub mod conform;
 pub mod gallery;
 pub mod model;
 pub mod program;
@@ -19,7 +20,7 @@ pub mod vk;
 use anyhow::{ensure, Result};
 
 use compare::{Comparison, OUTPUT_ROUNDING};
-use model::{Filter, Geometry, ModelFrame, Params, Precision, Textures};
+use model::{Geometry, ModelFrame, Params, Precision, Textures};
 use program::Technique;
 use render::{
     Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
@@ -46,24 +47,42 @@ pub struct Prepared {
     pub cube: Option<CubeMap>,
     /// The 2D environment map (offset, dot-texture-2d): a sphere map of the same cube.
     pub env: Option<Texture2d>,
-    pub filter: Filter,
 }
 
 impl Prepared {
-    pub fn new(scene: &Scene) -> Self {
+    /// Builds the per-vertex data and loads or makes the technique's textures; errors name
+    /// the bad value or file.
+    pub fn new(scene: &Scene) -> Result<Self> {
+        scene.validate()?;
         let mesh = scene.mesh();
         let vertices = scene.vertices(&mesh);
-        let cube = scene.cube_map();
-        let env = || Some(texture::sphere_map(&cube, scene.env_map_size));
-        let (stage0, mag, env, cube) = match scene.technique {
-            Technique::Reflect => (Some(scene.normal_map()), None, None, Some(cube.clone())),
-            Technique::PerVertex => (None, None, None, Some(cube.clone())),
-            Technique::Offset | Technique::OffsetScale => {
-                (Some(scene.dsdt_map()), Some(scene.mag_map()), env(), None)
-            }
-            Technique::DotTexture2d => (Some(scene.dsdt_one_map()), None, env(), None),
+        scene.check_in_front(vertices.iter().map(|v| v.clip[3]))?;
+        // The offset techniques read a 2D map baked from the cube, so the cube is made for them
+        // too (unless the user gave the 2D map).
+        let cube = if scene.technique.uses_cube() || scene.textures.env_map.is_none() {
+            Some(scene.cube_map()?)
+        } else {
+            None
         };
-        Self {
+        let (stage0, mag, env) = match scene.technique {
+            Technique::Reflect => (Some(scene.normal_map()?), None, None),
+            Technique::PerVertex => (None, None, None),
+            Technique::Offset | Technique::OffsetScale => {
+                let (dsdt, mag) = scene.dsdt_and_mag_maps()?;
+                let cube = cube.as_ref().expect("made above");
+                (Some(dsdt), Some(mag), Some(scene.env_map(cube)?))
+            }
+            Technique::DotTexture2d => {
+                let cube = cube.as_ref().expect("made above");
+                (
+                    Some(scene.dsdt_one_map()?),
+                    None,
+                    Some(scene.env_map(cube)?),
+                )
+            }
+        };
+        let cube = cube.filter(|_| scene.technique.uses_cube());
+        Ok(Self {
             scene: scene.clone(),
             vertices,
             mesh,
@@ -71,8 +90,7 @@ impl Prepared {
             mag,
             cube,
             env,
-            filter: Filter::Linear,
-        }
+        })
     }
 
     fn params(&self) -> Params {
@@ -139,7 +157,7 @@ pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
                 mag_scale: params.mag_scale,
                 mag_bias: params.mag_bias,
             },
-            filter: p.filter,
+            filter: p.scene.filter,
             cull_back: p.scene.cull_back_faces(),
             clear: CLEAR,
         },
@@ -148,6 +166,13 @@ pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
 
 /// Runs the CPU model over the prepared scene with the device's precision limits.
 pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a> {
+    let precision =
+        Precision::for_device(info.sub_pixel_precision_bits, info.sub_texel_precision_bits);
+    model_frame_with(p, precision)
+}
+
+/// Runs the CPU model with the given precision limits.
+pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
     ModelFrame::new(
         Geometry {
             vertices: &p.vertices,
@@ -162,9 +187,9 @@ pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a>
             mag: p.mag.as_ref(),
             cube: p.cube.as_ref(),
             env: p.env.as_ref(),
-            filter: p.filter,
+            filter: p.scene.filter,
         },
-        Precision::for_device(info.sub_pixel_precision_bits, info.sub_texel_precision_bits),
+        precision,
         CLEAR.map(f64::from),
     )
 }
@@ -223,7 +248,7 @@ pub struct CaseOutcome {
 
 /// Renders, models and compares one scene.
 pub fn run_case(ctx: &vk::Context, scene: &Scene) -> Result<CaseOutcome> {
-    let prepared = Prepared::new(scene);
+    let prepared = Prepared::new(scene)?;
     let frame = render(ctx, &prepared)?;
     let model = model_frame(&prepared, &ctx.info);
     let comparison = check(&model, &frame);

@@ -38,7 +38,8 @@ impl Stage {
 }
 
 /// The paper's four ways to make a bumpy surface reflective (the offset one in two variants).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Technique {
     /// Per-vertex reflection mapping: r = u - 2n(n.u) per vertex, interpolated, cube fetch.
     PerVertex,
@@ -47,6 +48,7 @@ pub enum Technique {
     /// Offset bump mapping with the DSDT_MAG luminance scale.
     OffsetScale,
     /// The per-vertex 2x2 texel matrix through DOT_PRODUCT + DOT_PRODUCT_TEXTURE_2D.
+    #[serde(rename = "dot-texture-2d")]
     DotTexture2d,
     /// True reflective bump mapping: normal map, 3x3 texel matrix, per-fragment reflection.
     Reflect,
@@ -107,6 +109,11 @@ impl Technique {
     /// Whether stage 0 fetches a normal map whose encoding (RGB8 / HILO16) is a choice.
     pub fn uses_normal_format(self) -> bool {
         self == Technique::Reflect
+    }
+
+    /// Whether a stage fetches the environment cube.
+    pub fn uses_cube(self) -> bool {
+        matches!(self, Technique::PerVertex | Technique::Reflect)
     }
 
     pub fn describe(self) -> String {

@@ -21,6 +21,10 @@ fn context() -> Context {
     }
 }
 
+fn prepare(scene: &Scene) -> Prepared {
+    Prepared::new(scene).expect("built-in scenes prepare")
+}
+
 fn assert_no_messages(ctx: &Context) {
     assert_eq!(
         ctx.message_count(),
@@ -65,7 +69,7 @@ fn passes(technique: Technique) {
             c.failed,
             c.first_failure
         );
-        let prepared = Prepared::new(&scene);
+        let prepared = prepare(&scene);
         assert!(
             covered_pixels(&prepared, &ctx) > (SIZE * SIZE / 10) as usize,
             "{}",
@@ -129,8 +133,8 @@ fn modelview_instead_of_inverse_transpose_fails() {
             scale.max_element(),
             "needs a non-uniform scale"
         );
-        let truth = Prepared::new(&scene);
-        let wrong = Prepared::new(&Scene {
+        let truth = prepare(&scene);
+        let wrong = prepare(&Scene {
             normal_transform: NormalTransform::Modelview,
             ..scene
         });
@@ -149,7 +153,7 @@ fn swapped_texel_matrix_rows_fail() {
     let ctx = context();
     for kind in [SceneKind::Quad, SceneKind::Torus] {
         let scene = Scene::preset(kind, NormalFormat::Rgb8, SIZE, SIZE);
-        let truth = Prepared::new(&scene);
+        let truth = prepare(&scene);
         let mut wrong = truth.clone();
         // Rows 1 and 2 of the texel matrix change places; the eye vector (q) stays.
         for v in &mut wrong.vertices {
@@ -171,7 +175,7 @@ fn swapped_texel_matrix_rows_fail() {
 fn mis_oriented_cube_face_fails() {
     let ctx = context();
     let scene = Scene::preset(SceneKind::Torus, NormalFormat::Hilo16, SIZE, SIZE);
-    let truth = Prepared::new(&scene);
+    let truth = prepare(&scene);
     // Mirror (in s) the face that the reflection hits most, as a loader with a wrong face
     // orientation would.
     let model = model_frame(&truth, &ctx.info);
@@ -236,14 +240,14 @@ fn transposed_offset_matrix_fails() {
         scene.offset_matrix.rotate_degrees = 30.0;
         let [_, a2, a3, _] = scene.offset_matrix.column_major();
         assert!((a2 - a3).abs() > 0.2, "the matrix must be asymmetric");
-        let truth = Prepared::new(&scene);
+        let truth = prepare(&scene);
         assert!(reflectbump::run_case(&ctx, &scene)
             .unwrap()
             .comparison
             .passed());
         let mut transposed = scene.clone();
         transposed.offset_matrix.rotate_degrees = -30.0;
-        let (failed, covered) = failures_against(&ctx, &truth, &Prepared::new(&transposed));
+        let (failed, covered) = failures_against(&ctx, &truth, &prepare(&transposed));
         assert_caught(
             &format!("{} with A transposed", kind.name()),
             failed,
@@ -264,8 +268,8 @@ fn wrong_offset_scale_fails() {
         SIZE,
     )
     .unwrap();
-    let truth = Prepared::new(&scene);
-    let wrong = Prepared::new(&Scene {
+    let truth = prepare(&scene);
+    let wrong = prepare(&Scene {
         mag_scale: 0.5,
         ..scene
     });
@@ -285,7 +289,7 @@ fn transposed_per_vertex_matrix_fails() {
         SIZE,
     )
     .unwrap();
-    let truth = Prepared::new(&scene);
+    let truth = prepare(&scene);
     let mut wrong = truth.clone();
     // (M00, M01, s) and (M10, M11, t): swap M01 and M10.
     for v in &mut wrong.vertices {
@@ -311,10 +315,10 @@ fn bumps_cannot_appear_in_per_vertex_reflection() {
             SIZE,
         )
         .unwrap();
-        let normal = render(&ctx, &Prepared::new(&scene)).unwrap();
+        let normal = render(&ctx, &prepare(&scene)).unwrap();
         let large = render(
             &ctx,
-            &Prepared::new(&Scene {
+            &prepare(&Scene {
                 bump: BumpScale::Large,
                 ..scene
             }),

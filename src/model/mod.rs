@@ -16,7 +16,8 @@ use raster::{interpolate, Fragment, Raster, ScreenTriangle};
 use sample::{Axis, Wrap};
 pub use stages::{decode_normal, reflect_cube_dir, Real};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Filter {
     Nearest,
     Linear,

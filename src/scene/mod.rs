@@ -2,11 +2,16 @@
 //! the texture-shader program the scene declares. `Scene::vertices` does the per-vertex set-up
 //! (the paper's NV_vertex_program work) once, for the GPU and the CPU model alike.
 
+pub mod file;
 pub mod mesh;
+
+use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use glam::{DMat3, DMat4, DVec3};
+use serde::{Deserialize, Serialize};
 
+use crate::model::Filter;
 use crate::program::Technique;
 use crate::texture::{self, CubeMap, HeightField, NormalFormat, Texture2d};
 pub use mesh::Mesh;
@@ -23,13 +28,15 @@ pub struct Vertex {
 /// Which matrix carries normals into cube-map (eye) space. Only `InverseTranspose` is right
 /// (the paper: "the upper 3x3 of the inverse transpose of the MODELVIEW matrix");
 /// `Modelview` is the classic mistake, kept so a negative test can show the comparator failing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum NormalTransform {
     InverseTranspose,
     Modelview,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum SceneKind {
     /// `dot_product_reflect`: one bumpy reflective quad, object-space normal map.
     Quad,
@@ -83,7 +90,8 @@ impl SceneKind {
 }
 
 /// The camera: a perspective projection looking down -z from the eye-space origin.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Camera {
     pub fov_y_degrees: f64,
     pub near: f64,
@@ -127,7 +135,8 @@ impl Camera {
 /// Object placement in world space: translate * rotate_z * rotate_y * rotate_x * scale. A
 /// non-uniform scale makes M^-T differ from M; rotate_z turns the object about the view axis,
 /// which turns the constant-matrix "dimple" into a "vortical distortion".
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Placement {
     pub translate: DVec3,
     pub rotate_x_degrees: f64,
@@ -148,7 +157,8 @@ impl Placement {
 
 /// The constant 2x2 matrix of OFFSET_TEXTURE_2D: A = scale * [cos -sin; sin cos] (the paper's
 /// O, "should also include scaling since ds and dt are low precision").
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct OffsetMatrix {
     pub rotate_degrees: f64,
     pub scale: f64,
@@ -169,7 +179,8 @@ impl OffsetMatrix {
 }
 
 /// Bump strength: the paper's "if perturbation is too great, weird results".
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum BumpScale {
     /// No bumps at all: a control under which every technique reduces to its smooth form.
     Flat,
@@ -195,9 +206,103 @@ impl BumpScale {
     }
 }
 
-#[derive(Clone, Debug)]
+/// The mesh and its parameters (a scene file's `[mesh]` table, tagged by `kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MeshSpec {
+    Quad {
+        side: f64,
+    },
+    Sphere {
+        stacks: u32,
+        slices: u32,
+    },
+    Torus {
+        core_radius: f64,
+        tube_radius: f64,
+        segments: [u32; 2],
+    },
+    /// `time` is the SDK demo's tau, which animates the four inner control points.
+    Patch {
+        time: f64,
+        grid: u32,
+    },
+}
+
+impl MeshSpec {
+    /// The meshes of the paper's demos (see `Mesh`).
+    pub fn preset(kind: SceneKind) -> Self {
+        match kind {
+            SceneKind::Quad => MeshSpec::Quad { side: 2.0 },
+            SceneKind::Sphere => MeshSpec::Sphere {
+                stacks: 30,
+                slices: 60,
+            },
+            SceneKind::Torus => MeshSpec::Torus {
+                core_radius: 0.5,
+                tube_radius: 0.25,
+                segments: [40, 40],
+            },
+            SceneKind::Patch => MeshSpec::Patch {
+                time: 0.6,
+                grid: 24,
+            },
+        }
+    }
+
+    pub fn kind(&self) -> SceneKind {
+        match self {
+            MeshSpec::Quad { .. } => SceneKind::Quad,
+            MeshSpec::Sphere { .. } => SceneKind::Sphere,
+            MeshSpec::Torus { .. } => SceneKind::Torus,
+            MeshSpec::Patch { .. } => SceneKind::Patch,
+        }
+    }
+}
+
+/// A user's own textures in place of the procedural ones (PNG files; relative paths are taken
+/// from the scene file's folder).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureSources {
+    /// A grey height map (red channel / 255); the normal, DSDT and MAG maps are made from it.
+    pub height_map: Option<PathBuf>,
+    /// An RGB8 normal map, n = 2c/255 - 1 (EXPAND_NORMAL), re-encoded for `normal_format`.
+    pub normal_map: Option<PathBuf>,
+    /// Six cube faces: a path with `{face}` standing for px nx py ny pz nz.
+    pub cube_faces: Option<String>,
+    /// The 2D environment map of the offset techniques.
+    pub env_map: Option<PathBuf>,
+    /// A DSDT map with the D3D bias: ds = (R - 128)/127, dt = (G - 128)/127, mag = B/255.
+    pub dsdt_map: Option<PathBuf>,
+}
+
+impl TextureSources {
+    fn resolve(&mut self, dir: &std::path::Path) {
+        for p in [
+            &mut self.height_map,
+            &mut self.normal_map,
+            &mut self.env_map,
+            &mut self.dsdt_map,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if p.is_relative() {
+                *p = dir.join(&*p);
+            }
+        }
+        if let Some(c) = &mut self.cube_faces {
+            if std::path::Path::new(c.as_str()).is_relative() {
+                *c = dir.join(c.as_str()).display().to_string();
+            }
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Scene {
-    pub kind: SceneKind,
     pub technique: Technique,
     pub normal_format: NormalFormat,
     pub width: u32,
@@ -215,9 +320,15 @@ pub struct Scene {
     /// OFFSET_TEXTURE_2D_SCALE: RGB *= clamp(mag_bias + mag_scale * mag, 0, 1).
     pub mag_scale: f64,
     pub mag_bias: f64,
-    /// The patch's animation time (the SDK demo's tau).
-    pub time: f64,
     pub seed: u64,
+    pub filter: Filter,
+    pub mesh: MeshSpec,
+    #[serde(default, skip_serializing_if = "textures_are_procedural")]
+    pub textures: TextureSources,
+}
+
+fn textures_are_procedural(t: &TextureSources) -> bool {
+    *t == TextureSources::default()
 }
 
 impl Scene {
@@ -269,7 +380,6 @@ impl Scene {
             },
         };
         Ok(Self {
-            kind,
             technique,
             normal_format,
             width,
@@ -288,8 +398,10 @@ impl Scene {
             },
             mag_scale: 1.0,
             mag_bias: 0.25,
-            time: 0.6,
             seed: 7,
+            filter: Filter::Linear,
+            mesh: MeshSpec::preset(kind),
+            textures: TextureSources::default(),
         })
     }
 
@@ -299,9 +411,13 @@ impl Scene {
             .expect("every scene supports the reflect technique")
     }
 
+    pub fn kind(&self) -> SceneKind {
+        self.mesh.kind()
+    }
+
     /// quad.reflect.rgb8, torus.offset, ...: the normal format only where the technique has one.
     pub fn name(&self) -> String {
-        let mut name = format!("{}.{}", self.kind.name(), self.technique.name());
+        let mut name = format!("{}.{}", self.kind().name(), self.technique.name());
         if self.technique.uses_normal_format() {
             name = format!("{name}.{}", self.normal_format.name());
         }
@@ -312,52 +428,92 @@ impl Scene {
     }
 
     pub fn mesh(&self) -> Mesh {
-        match self.kind {
-            SceneKind::Quad => Mesh::quad(2.0),
-            SceneKind::Torus => Mesh::torus(0.5, 0.25, 40, 40),
-            SceneKind::Sphere => Mesh::sphere(30, 60),
-            SceneKind::Patch => Mesh::bezier_patch(self.time, 24),
+        match self.mesh {
+            MeshSpec::Quad { side } => Mesh::quad(side),
+            MeshSpec::Torus {
+                core_radius,
+                tube_radius,
+                segments,
+            } => Mesh::torus(core_radius, tube_radius, segments[0], segments[1]),
+            MeshSpec::Sphere { stacks, slices } => Mesh::sphere(stacks, slices),
+            MeshSpec::Patch { time, grid } => Mesh::bezier_patch(time, grid),
         }
     }
 
     /// The patch is seen from both sides as it moves; the closed meshes cull back faces.
     pub fn cull_back_faces(&self) -> bool {
-        self.kind != SceneKind::Patch
+        self.kind() != SceneKind::Patch
     }
 
-    pub fn height_field(&self) -> HeightField {
-        HeightField::procedural(self.normal_map_size, self.seed)
+    /// The height field: the user's PNG, or the procedural one.
+    pub fn height_field(&self) -> Result<HeightField> {
+        match &self.textures.height_map {
+            Some(path) => HeightField::from_png(path),
+            None => Ok(HeightField::procedural(self.normal_map_size, self.seed)),
+        }
     }
 
-    pub fn normal_map(&self) -> Texture2d {
-        self.normal_format.encode(
-            self.normal_map_size,
-            &self.height_field().normals(self.bump.factor()),
-        )
+    /// Unit normals with their grid size: the user's normal map, or the height field's.
+    fn normals(&self) -> Result<(u32, Vec<DVec3>)> {
+        match &self.textures.normal_map {
+            Some(path) => texture::normals_from_png(path),
+            None => {
+                let h = self.height_field()?;
+                Ok((h.size, h.normals(self.bump.factor())))
+            }
+        }
     }
 
-    /// Stage 0 of the offset techniques: DSDT (ds, dt).
-    pub fn dsdt_map(&self) -> Texture2d {
-        texture::dsdt_map(
-            self.normal_map_size,
-            &self.height_field().normals(self.bump.factor()),
-        )
+    pub fn normal_map(&self) -> Result<Texture2d> {
+        let (size, normals) = self.normals()?;
+        Ok(self.normal_format.encode(size, &normals))
+    }
+
+    /// Stage 0 of the offset techniques: DSDT (ds, dt), and the MAG map beside it.
+    pub fn dsdt_and_mag_maps(&self) -> Result<(Texture2d, Texture2d)> {
+        if let Some(path) = &self.textures.dsdt_map {
+            let (dsdt, _, mag) = texture::dsdt_from_png(path)?;
+            return Ok((dsdt, mag));
+        }
+        let (size, normals) = self.normals()?;
+        Ok((
+            texture::dsdt_map(size, &normals),
+            texture::mag_map(&self.height_field()?),
+        ))
     }
 
     /// Stage 0 of DOT_PRODUCT_TEXTURE_2D: (ds, dt, 1).
-    pub fn dsdt_one_map(&self) -> Texture2d {
-        texture::dsdt_one_map(
-            self.normal_map_size,
-            &self.height_field().normals(self.bump.factor()),
-        )
+    pub fn dsdt_one_map(&self) -> Result<Texture2d> {
+        if let Some(path) = &self.textures.dsdt_map {
+            return Ok(texture::dsdt_from_png(path)?.1);
+        }
+        let (size, normals) = self.normals()?;
+        Ok(texture::dsdt_one_map(size, &normals))
     }
 
-    pub fn mag_map(&self) -> Texture2d {
-        texture::mag_map(&self.height_field())
+    pub fn cube_map(&self) -> Result<CubeMap> {
+        match &self.textures.cube_faces {
+            Some(pattern) => CubeMap::from_pngs(pattern),
+            None => Ok(CubeMap::procedural(self.cube_size)),
+        }
     }
 
-    pub fn cube_map(&self) -> CubeMap {
-        CubeMap::procedural(self.cube_size)
+    /// The 2D environment map: the user's PNG, or a sphere map of the cube.
+    pub fn env_map(&self, cube: &CubeMap) -> Result<Texture2d> {
+        match &self.textures.env_map {
+            Some(path) => {
+                let img = texture::load_png_rgba8(path)?;
+                let (width, height) = img.dimensions();
+                let format = texture::TexelFormat::Rgba8Unorm;
+                Ok(Texture2d {
+                    width,
+                    height,
+                    format,
+                    bytes: img.into_raw(),
+                })
+            }
+            None => Ok(texture::sphere_map(cube, self.env_map_size)),
+        }
     }
 
     pub fn modelview(&self) -> DMat4 {

@@ -146,6 +146,19 @@ impl HeightField {
         self.h[(y.rem_euclid(n) * n + x.rem_euclid(n)) as usize]
     }
 
+    /// A square grey PNG (red channel / 255) as heights.
+    pub fn from_png(path: &Path) -> Result<Self> {
+        let img = load_png_rgba8(path)?;
+        let (w, h) = img.dimensions();
+        ensure!(
+            w == h,
+            "height map {}: {w}x{h} is not square",
+            path.display()
+        );
+        let h = img.pixels().map(|p| f64::from(p[0]) / 255.0).collect();
+        Ok(Self { size: w, h })
+    }
+
     /// Unit normals by central differences (periodic), n = normalize(-s dh/dx, -s dh/dy, 1)
     /// with dh in height units per texel times `size`, so `bump_scale` does not depend on the
     /// resolution. z > 0 always: the normals are a tangent-space hemisphere.
@@ -165,7 +178,8 @@ impl HeightField {
 }
 
 /// The two normal-map encodings of the true-reflective program.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum NormalFormat {
     /// RGB8 in R8G8B8A8_UNORM, decoded with EXPAND_NORMAL (2c - 1).
     Rgb8,
@@ -238,6 +252,57 @@ pub fn dsdt_map(size: u32, normals: &[DVec3]) -> Texture2d {
         format: TexelFormat::Rg8Snorm,
         bytes,
     }
+}
+
+/// Unit normals from an RGB8 normal-map PNG, n = normalize(2c/255 - 1); the map must be square.
+pub fn normals_from_png(path: &Path) -> Result<(u32, Vec<DVec3>)> {
+    let img = load_png_rgba8(path)?;
+    let (w, h) = img.dimensions();
+    ensure!(
+        w == h,
+        "normal map {}: {w}x{h} is not square",
+        path.display()
+    );
+    let mut normals = Vec::with_capacity((w * h) as usize);
+    for p in img.pixels() {
+        let n = DVec3::new(p[0].into(), p[1].into(), p[2].into()) * (2.0 / 255.0) - DVec3::ONE;
+        ensure!(
+            n.length() > 0.5,
+            "normal map {}: texel {:?} is not a unit normal in RGB8 (2c/255 - 1) encoding",
+            path.display(),
+            &p.0[..3]
+        );
+        normals.push(n.normalize());
+    }
+    Ok((w, normals))
+}
+
+/// A DSDT PNG with the D3D bias (ds = (R - 128)/127, dt = (G - 128)/127, mag = B/255) as the
+/// DSDT, (ds, dt, 1) and MAG maps.
+pub fn dsdt_from_png(path: &Path) -> Result<(Texture2d, Texture2d, Texture2d)> {
+    let img = load_png_rgba8(path)?;
+    let (w, h) = img.dimensions();
+    let signed = |c: u8| ((i16::from(c) - 128).clamp(-127, 127) as i8) as u8;
+    let dsdt = img
+        .pixels()
+        .flat_map(|p| [signed(p[0]), signed(p[1])])
+        .collect();
+    let one = img
+        .pixels()
+        .flat_map(|p| [signed(p[0]), signed(p[1]), 127, 127])
+        .collect();
+    let mag = img.pixels().map(|p| p[2]).collect();
+    let tex = |format, bytes| Texture2d {
+        width: w,
+        height: h,
+        format,
+        bytes,
+    };
+    Ok((
+        tex(TexelFormat::Rg8Snorm, dsdt),
+        tex(TexelFormat::Rgba8Snorm, one),
+        tex(TexelFormat::R8Unorm, mag),
+    ))
 }
 
 /// (ds, dt, 1) as R8G8B8A8_SNORM, the "normal" of DOT_PRODUCT_TEXTURE_2D (OBM header comment).

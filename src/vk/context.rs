@@ -195,14 +195,24 @@ impl Context {
                 vec![]
             };
             let extensions = if options.validation {
-                vec![ash::ext::debug_utils::NAME.as_ptr()]
+                vec![
+                    ash::ext::debug_utils::NAME.as_ptr(),
+                    ash::ext::validation_features::NAME.as_ptr(),
+                ]
             } else {
                 vec![]
             };
-            let info = vk::InstanceCreateInfo::default()
+            // Synchronization validation finds missing barriers, which core validation cannot.
+            let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+            let mut features =
+                vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+            let mut info = vk::InstanceCreateInfo::default()
                 .application_info(&app)
                 .enabled_layer_names(&layers)
                 .enabled_extension_names(&extensions);
+            if options.validation {
+                info = info.push_next(&mut features);
+            }
             unsafe { entry.create_instance(&info, None) }.context("vkCreateInstance")?
         };
 
@@ -302,6 +312,16 @@ impl Context {
             debug,
             messages,
         })
+    }
+
+    /// Allocations gpu-allocator still holds: 0 once every object of a run is destroyed.
+    pub fn live_allocations(&self) -> usize {
+        self.allocator
+            .lock()
+            .expect("allocator lock")
+            .generate_report()
+            .allocations
+            .len()
     }
 
     /// Validation and debug messages received so far.
@@ -476,9 +496,8 @@ fn pick_physical_device(
 }
 
 /// The verdict lines for every device, without creating a logical device.
-pub fn list_devices(validation: bool) -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
+pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
     let entry = unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
-    let _ = validation;
     let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
     let info = vk::InstanceCreateInfo::default().application_info(&app);
     let instance = unsafe { entry.create_instance(&info, None) }.context("vkCreateInstance")?;

@@ -1,0 +1,585 @@
+//! The conformance harness: a tree of cases with stable dotted names, the CTS status
+//! vocabulary, artefacts for failing cases, and the outputs CI systems read (results.csv,
+//! failures.csv, JSON, JUnit, gtest's console format for deqp-runner's gtest-runner).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context as _, Result};
+use serde::{Deserialize, Serialize};
+
+use crate::compare::{self, OUTPUT_ROUNDING};
+use crate::model::{Filter, Precision};
+use crate::program::Technique;
+use crate::scene::{BumpScale, Scene};
+use crate::texture::NormalFormat;
+use crate::vk::Context;
+use crate::{model_frame_with, render, report, Prepared};
+
+/// One case: a scene and its stable name.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub name: String,
+    pub scene: Scene,
+}
+
+/// `technique.scene.stage0-format.filter.size[.bumps]`, e.g. `reflect.torus.hilo16.linear.256`.
+pub fn case_name(scene: &Scene) -> String {
+    let format = match scene.technique {
+        Technique::Reflect => scene.normal_format.name(),
+        Technique::PerVertex => "cube",
+        Technique::Offset => "dsdt8",
+        Technique::OffsetScale => "dsdt8-mag8",
+        Technique::DotTexture2d => "dsdt8-one",
+    };
+    let size = if scene.width == scene.height {
+        scene.width.to_string()
+    } else {
+        format!("{}x{}", scene.width, scene.height)
+    };
+    let mut name = format!(
+        "{}.{}.{}.{}.{}",
+        scene.technique.name(),
+        scene.kind().name(),
+        format,
+        scene.filter.name(),
+        size
+    );
+    if scene.bump != BumpScale::Normal {
+        name = format!("{name}.{}-bumps", scene.bump.name());
+    }
+    name
+}
+
+/// Every built-in case: each scene x technique x normal format (where the technique has one) x
+/// bump scale (where a bump map is read), LINEAR; and the normal-bump cases again NEAREST.
+pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for kind in crate::scene::SceneKind::ALL {
+        for &technique in kind.techniques() {
+            let formats: &[NormalFormat] = if technique.uses_normal_format() {
+                &NormalFormat::ALL
+            } else {
+                &[NormalFormat::Rgb8]
+            };
+            // Per-vertex reflection reads no bump map: large bumps would repeat the normal case.
+            let bumps: &[BumpScale] = if technique == Technique::PerVertex {
+                &[BumpScale::Normal]
+            } else {
+                &[BumpScale::Normal, BumpScale::Large]
+            };
+            for &format in formats {
+                for &bump in bumps {
+                    for filter in [Filter::Linear, Filter::Nearest] {
+                        if filter == Filter::Nearest && bump != BumpScale::Normal {
+                            continue;
+                        }
+                        let mut scene = Scene::new(kind, technique, format, width, height)
+                            .expect("valid by construction");
+                        scene.bump = bump;
+                        scene.filter = filter;
+                        cases.push(Case {
+                            name: case_name(&scene),
+                            scene,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    cases
+}
+
+/// The gtest form of a dotted name: gtest-runner reads any line with a dot as a suite line, so
+/// the test part carries no dots: `reflect.torus.hilo16.linear.256` <-> `reflect.torus_hilo16_linear_256`.
+pub fn gtest_name(dotted: &str) -> String {
+    match dotted.split_once('.') {
+        Some((suite, rest)) => format!("{suite}.{}", rest.replace('.', "_")),
+        None => dotted.to_string(),
+    }
+}
+
+pub fn dotted_name(gtest: &str) -> String {
+    match gtest.split_once('.') {
+        Some((suite, rest)) => format!("{suite}.{}", rest.replace('_', ".")),
+        None => gtest.to_string(),
+    }
+}
+
+/// Cases whose name matches `filter` (a regex), then the `shard` = (k, n) part: every n-th case
+/// starting at the k-th (1-based), so n shards cover every case exactly once.
+pub fn select(
+    cases: Vec<Case>,
+    filter: Option<&str>,
+    shard: Option<(usize, usize)>,
+) -> Result<Vec<Case>> {
+    let re = match filter {
+        Some(f) => Some(
+            regex::Regex::new(f).with_context(|| format!("--filter {f:?} is not a valid regex"))?,
+        ),
+        None => None,
+    };
+    let matching = cases
+        .into_iter()
+        .filter(|c| re.as_ref().is_none_or(|re| re.is_match(&c.name)));
+    Ok(match shard {
+        Some((k, n)) => matching.skip(k - 1).step_by(n).collect(),
+        None => matching.collect(),
+    })
+}
+
+/// Parses `K/N` with 1 <= K <= N.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard {s:?} is not K/N with 1 <= K <= N, e.g. 2/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// The VK-GL-CTS status vocabulary (framework/qphelper/qpTestLog.h).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Status {
+    Pass,
+    /// Passes only the relaxed bound: the spec's minimum precision limits, not the device's.
+    QualityWarning,
+    /// The device lacks what the case needs (named in the detail).
+    NotSupported,
+    Fail,
+    /// The case could not be set up (bad scene, texture file, allocation).
+    ResourceError,
+    Crash,
+    Timeout,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Pass => "Pass",
+            Status::QualityWarning => "QualityWarning",
+            Status::NotSupported => "NotSupported",
+            Status::Fail => "Fail",
+            Status::ResourceError => "ResourceError",
+            Status::Crash => "Crash",
+            Status::Timeout => "Timeout",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        [
+            Status::Pass,
+            Status::QualityWarning,
+            Status::NotSupported,
+            Status::Fail,
+            Status::ResourceError,
+            Status::Crash,
+            Status::Timeout,
+        ]
+        .into_iter()
+        .find(|st| st.name() == s)
+    }
+
+    /// deqp-runner's success set: a warning or a skip does not fail a run.
+    pub fn is_success(self) -> bool {
+        matches!(
+            self,
+            Status::Pass | Status::QualityWarning | Status::NotSupported
+        )
+    }
+}
+
+/// One case's verdict and figures.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CaseResult {
+    pub name: String,
+    pub status: Status,
+    pub detail: String,
+    pub max_error: u8,
+    pub mean_error: f64,
+    pub failed_pixels: usize,
+    pub candidate_accepted: usize,
+    pub corner_pixels: usize,
+    pub gpu_ms: f64,
+    pub duration_s: f64,
+}
+
+impl CaseResult {
+    pub fn without_figures(name: &str, status: Status, detail: String) -> Self {
+        Self {
+            name: name.to_string(),
+            status,
+            detail,
+            max_error: 0,
+            mean_error: 0.0,
+            failed_pixels: 0,
+            candidate_accepted: 0,
+            corner_pixels: 0,
+            gpu_ms: 0.0,
+            duration_s: 0.0,
+        }
+    }
+
+    pub fn line(&self) -> String {
+        format!(
+            "{:14} {:44} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} (corner {:3}) gpu_ms {:8.3}{}",
+            self.status.name(),
+            self.name,
+            self.max_error,
+            self.mean_error,
+            self.failed_pixels,
+            self.candidate_accepted,
+            self.corner_pixels,
+            self.gpu_ms,
+            if self.detail.is_empty() { String::new() } else { format!("  ({})", self.detail) }
+        )
+    }
+}
+
+/// The environment variable that injects a fault into a named case, to test that a crash or a
+/// hang costs only that case: `crash:<case name>` aborts, `hang:<case name>` never returns.
+pub const FAULT_VAR: &str = "REFLECTBUMP_INJECT_FAULT";
+
+fn inject_fault(name: &str) {
+    if let Ok(spec) = std::env::var(FAULT_VAR) {
+        match spec.split_once(':') {
+            Some(("crash", target)) if target == name => std::process::abort(),
+            Some(("hang", target)) if target == name => loop {
+                std::thread::sleep(std::time::Duration::from_secs(3600));
+            },
+            _ => {}
+        }
+    }
+}
+
+/// The spec's minimum precision limits (subPixelPrecisionBits and subTexelPrecisionBits are at
+/// least 4, Vulkan "Limit Requirements"): the relaxed bound that QualityWarning stands for.
+pub const SPEC_MINIMUM_PRECISION_BITS: u32 = 4;
+
+/// Runs one case on the device; failing cases write their artefacts under `out/<name>/`.
+pub fn run_case(ctx: &Context, case: &Case, out: Option<&Path>, rerun: &str) -> CaseResult {
+    let start = Instant::now();
+    inject_fault(&case.name);
+    let mut result = run_case_inner(ctx, case, out, rerun).unwrap_or_else(|e| {
+        CaseResult::without_figures(&case.name, Status::ResourceError, format!("{e:#}"))
+    });
+    result.duration_s = start.elapsed().as_secs_f64();
+    result
+}
+
+fn run_case_inner(
+    ctx: &Context,
+    case: &Case,
+    out: Option<&Path>,
+    rerun: &str,
+) -> Result<CaseResult> {
+    let scene = &case.scene;
+    let max = ctx.info.max_image_dimension_2d;
+    if scene.width > max || scene.height > max {
+        return Ok(CaseResult::without_figures(
+            &case.name,
+            Status::NotSupported,
+            format!(
+                "{}x{} exceeds maxImageDimension2D = {max}",
+                scene.width, scene.height
+            ),
+        ));
+    }
+    let prepared = Prepared::new(scene)?;
+    let frame = render(ctx, &prepared)?;
+    let gpu_ms = frame.gpu_ms;
+    let device = Precision::for_device(
+        ctx.info.sub_pixel_precision_bits,
+        ctx.info.sub_texel_precision_bits,
+    );
+    let model = model_frame_with(&prepared, device);
+    let strict = crate::check(&model, &frame);
+    let (status, detail) = if strict.passed() {
+        (Status::Pass, String::new())
+    } else {
+        let min = SPEC_MINIMUM_PRECISION_BITS;
+        let relaxed_model = model_frame_with(&prepared, Precision::for_device(min, min));
+        let relaxed = compare::compare(
+            &frame.rgba,
+            &relaxed_model.reference,
+            model.width,
+            model.height,
+            OUTPUT_ROUNDING,
+            |x, y| relaxed_model.candidates(x, y),
+        );
+        if relaxed.passed() {
+            (
+                Status::QualityWarning,
+                format!("passes only with {min} sub-pixel and sub-texel bits"),
+            )
+        } else {
+            let at = strict.first_failure.unwrap_or_default();
+            (
+                Status::Fail,
+                format!("{} pixels fail, first at {at:?}", strict.failed),
+            )
+        }
+    };
+    if status != Status::Pass {
+        if let Some(out) = out {
+            let dir = out.join(&case.name);
+            let outcome = crate::CaseOutcome {
+                name: case.name.clone(),
+                comparison: strict.clone(),
+                gpu_ms: frame.gpu_ms,
+                reference_vs_truth: 0,
+                reference: model.reference.clone(),
+                frame,
+            };
+            report::write_failure_artefacts(&dir, &outcome)?;
+            std::fs::write(dir.join("scene.toml"), scene.to_toml()?)
+                .with_context(|| format!("write {}", dir.join("scene.toml").display()))?;
+            let command = format!("{rerun} --scene {}\n", dir.join("scene.toml").display());
+            std::fs::write(dir.join("command.txt"), command)
+                .with_context(|| format!("write {}", dir.join("command.txt").display()))?;
+        }
+    }
+    Ok(CaseResult {
+        name: case.name.clone(),
+        status,
+        detail,
+        max_error: strict.max_error,
+        mean_error: strict.mean_error,
+        failed_pixels: strict.failed,
+        candidate_accepted: strict.candidate_accepted,
+        corner_pixels: strict.any_accepted,
+        gpu_ms,
+        duration_s: 0.0,
+    })
+}
+
+/// A baseline in deqp-runner's failures.csv format: `test,status` per line.
+pub fn read_baseline(path: &Path) -> Result<BTreeMap<String, Status>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read baseline {}", path.display()))?;
+    let mut out = BTreeMap::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let Some((name, status)) = line.split_once(',') else {
+            bail!(
+                "{}:{}: expected `test,status`, got {line:?}",
+                path.display(),
+                i + 1
+            );
+        };
+        let status = Status::parse(status.trim()).with_context(|| {
+            format!("{}:{}: unknown status {status:?} (Pass, Fail, QualityWarning, NotSupported, ResourceError, Crash, Timeout)", path.display(), i + 1)
+        })?;
+        out.insert(name.trim().to_string(), status);
+    }
+    Ok(out)
+}
+
+/// How a run compares with its baseline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunVerdict {
+    /// Every case is a success or an expected failure.
+    Good,
+    /// Some case fails that the baseline does not expect (exit 1).
+    Regression,
+    /// Nothing regressed, but some expected failure now passes (exit 2).
+    UnexpectedImprovement,
+}
+
+pub fn verdict(results: &[CaseResult], baseline: &BTreeMap<String, Status>) -> RunVerdict {
+    let mut improved = false;
+    for r in results {
+        match (baseline.get(&r.name), r.status.is_success()) {
+            (None, true) => {}
+            (None, false) => return RunVerdict::Regression,
+            (Some(&expected), false) if expected == r.status => {}
+            (Some(_), false) => return RunVerdict::Regression,
+            (Some(_), true) => improved = true,
+        }
+    }
+    if improved {
+        RunVerdict::UnexpectedImprovement
+    } else {
+        RunVerdict::Good
+    }
+}
+
+/// results.csv (every case: `test,status,duration_s`) and failures.csv (non-successes:
+/// `test,status`, usable as a baseline), sorted by name, as deqp-runner writes them.
+pub fn write_csvs(dir: &Path, results: &[CaseResult]) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+    let mut sorted: Vec<&CaseResult> = results.iter().collect();
+    sorted.sort_by(|a, b| a.name.cmp(&b.name));
+    let all: String = sorted
+        .iter()
+        .map(|r| format!("{},{},{:.3}\n", r.name, r.status.name(), r.duration_s))
+        .collect();
+    let failures: String = sorted
+        .iter()
+        .filter(|r| !r.status.is_success())
+        .map(|r| format!("{},{}\n", r.name, r.status.name()))
+        .collect();
+    std::fs::write(dir.join("results.csv"), all).context("write results.csv")?;
+    std::fs::write(dir.join("failures.csv"), failures).context("write failures.csv")
+}
+
+/// The JSON report: the device and every case's figures.
+pub fn write_json(
+    path: &Path,
+    device: &crate::vk::DeviceInfo,
+    results: &[CaseResult],
+) -> Result<()> {
+    let doc = serde_json::json!({
+        "device": {
+            "name": device.name,
+            "driver_info": device.driver_info,
+            "api_version": format!(
+                "{}.{}.{}",
+                ash::vk::api_version_major(device.api_version),
+                ash::vk::api_version_minor(device.api_version),
+                ash::vk::api_version_patch(device.api_version)
+            ),
+            "sub_pixel_precision_bits": device.sub_pixel_precision_bits,
+            "sub_texel_precision_bits": device.sub_texel_precision_bits,
+        },
+        "cases": results,
+    });
+    write_file(path, serde_json::to_string_pretty(&doc)?.as_bytes())
+}
+
+/// JUnit XML, one test case per case, failures carrying the detail.
+pub fn write_junit(path: &Path, results: &[CaseResult]) -> Result<()> {
+    use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+    let mut suite = TestSuite::new("reflectbump");
+    for r in results {
+        let mut status = match r.status {
+            Status::Pass | Status::QualityWarning => TestCaseStatus::success(),
+            Status::NotSupported => TestCaseStatus::skipped(),
+            Status::Fail => TestCaseStatus::non_success(NonSuccessKind::Failure),
+            Status::ResourceError | Status::Crash | Status::Timeout => {
+                TestCaseStatus::non_success(NonSuccessKind::Error)
+            }
+        };
+        if !r.detail.is_empty() || r.status != Status::Pass {
+            status.set_message(format!("{}: {}", r.status.name(), r.detail));
+        }
+        let mut case = TestCase::new(r.name.clone(), status);
+        case.set_time(std::time::Duration::from_secs_f64(r.duration_s));
+        suite.add_test_case(case);
+    }
+    let mut report = Report::new("reflectbump conform");
+    report.add_test_suite(suite);
+    write_file(
+        path,
+        report.to_string().context("serialise JUnit")?.as_bytes(),
+    )
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+    }
+    std::fs::write(path, bytes).with_context(|| format!("write {}", path.display()))
+}
+
+/// The line a worker process prints per finished case, read by the parent.
+pub const RESULT_PREFIX: &str = "@@reflectbump-result ";
+
+/// Runs `cases` in child processes of `exe` (one at a time, each running the remaining cases),
+/// so a crash or a hang costs only the case it happens in: a child that dies marks its current
+/// case Crash, one silent for `timeout` is killed and its case marked Timeout; then a new child
+/// takes the rest. `child_args` are the arguments that select the cases' source (size, scene).
+pub fn run_isolated(
+    exe: &Path,
+    child_args: &[String],
+    cases: &[Case],
+    timeout: std::time::Duration,
+    mut on_result: impl FnMut(&CaseResult),
+) -> Result<Vec<CaseResult>> {
+    use std::io::BufRead;
+    use std::process::{Command, Stdio};
+    use std::sync::mpsc;
+
+    let mut results: Vec<CaseResult> = Vec::new();
+    let mut remaining: Vec<&Case> = cases.iter().collect();
+    while !remaining.is_empty() {
+        let names: Vec<String> = remaining.iter().map(|c| c.name.clone()).collect();
+        let mut child = Command::new(exe)
+            .args(child_args)
+            .arg("--worker")
+            .args(names.iter().map(|n| format!("--case={n}")))
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .with_context(|| format!("spawn worker {}", exe.display()))?;
+        let stdout = child.stdout.take().context("worker stdout")?;
+        let (tx, rx) = mpsc::channel::<String>();
+        let reader = std::thread::spawn(move || {
+            for line in std::io::BufReader::new(stdout)
+                .lines()
+                .map_while(Result::ok)
+            {
+                if tx.send(line).is_err() {
+                    break;
+                }
+            }
+        });
+        let mut done = 0;
+        let mut ended: Option<Status> = None;
+        while done < names.len() {
+            match rx.recv_timeout(timeout) {
+                Ok(line) => {
+                    if let Some(json) = line.strip_prefix(RESULT_PREFIX) {
+                        let r: CaseResult =
+                            serde_json::from_str(json).context("worker result line")?;
+                        on_result(&r);
+                        results.push(r);
+                        done += 1;
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    let _ = child.kill();
+                    ended = Some(Status::Timeout);
+                    break;
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    ended = Some(Status::Crash);
+                    break;
+                }
+            }
+        }
+        let exit = child.wait().context("wait for worker")?;
+        let _ = reader.join();
+        if done < names.len() {
+            let status = ended.unwrap_or(Status::Crash);
+            let detail = match status {
+                Status::Timeout => format!(
+                    "no result within {:.0} s; worker killed",
+                    timeout.as_secs_f64()
+                ),
+                _ => format!("worker exited: {exit}"),
+            };
+            let r = CaseResult::without_figures(&names[done], status, detail);
+            on_result(&r);
+            results.push(r);
+            done += 1;
+        }
+        remaining = remaining.split_off(done.min(remaining.len()));
+    }
+    Ok(results)
+}
+
+/// A scene file as a case, named like the built-in case it would be.
+pub fn case_from_file(path: &PathBuf) -> Result<Case> {
+    let scene = Scene::load(path)?;
+    Ok(Case {
+        name: case_name(&scene),
+        scene,
+    })
+}
