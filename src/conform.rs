@@ -3,7 +3,7 @@
 //! failures.csv, JSON, JUnit, gtest's console format for deqp-runner's gtest-runner).
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{bail, Context as _, Result};
@@ -238,19 +238,23 @@ impl CaseResult {
     }
 }
 
-/// The environment variable that injects a fault into a named case, to test that a crash or a
-/// hang costs only that case: `crash:<case name>` aborts, `hang:<case name>` never returns.
+/// The environment variable that injects a fault into a named case, to test the harness:
+/// `crash:<case>` aborts, `hang:<case>` never returns, `corrupt:<case>` damages the frame (a
+/// block of inverted pixels) so the case fails and writes its artefacts.
 pub const FAULT_VAR: &str = "REFLECTBUMP_INJECT_FAULT";
 
-fn inject_fault(name: &str) {
-    if let Ok(spec) = std::env::var(FAULT_VAR) {
-        match spec.split_once(':') {
-            Some(("crash", target)) if target == name => std::process::abort(),
-            Some(("hang", target)) if target == name => loop {
-                std::thread::sleep(std::time::Duration::from_secs(3600));
-            },
-            _ => {}
-        }
+/// Crashes or hangs here when asked to; returns whether to corrupt the frame.
+fn inject_fault(name: &str) -> bool {
+    let Ok(spec) = std::env::var(FAULT_VAR) else {
+        return false;
+    };
+    match spec.split_once(':') {
+        Some(("crash", target)) if target == name => std::process::abort(),
+        Some(("hang", target)) if target == name => loop {
+            std::thread::sleep(std::time::Duration::from_secs(3600));
+        },
+        Some(("corrupt", target)) => target == name,
+        _ => false,
     }
 }
 
@@ -261,8 +265,8 @@ pub const SPEC_MINIMUM_PRECISION_BITS: u32 = 4;
 /// Runs one case on the device; failing cases write their artefacts under `out/<name>/`.
 pub fn run_case(ctx: &Context, case: &Case, out: Option<&Path>, rerun: &str) -> CaseResult {
     let start = Instant::now();
-    inject_fault(&case.name);
-    let mut result = run_case_inner(ctx, case, out, rerun).unwrap_or_else(|e| {
+    let corrupt = inject_fault(&case.name);
+    let mut result = run_case_inner(ctx, case, out, rerun, corrupt).unwrap_or_else(|e| {
         CaseResult::without_figures(&case.name, Status::ResourceError, format!("{e:#}"))
     });
     result.duration_s = start.elapsed().as_secs_f64();
@@ -274,6 +278,7 @@ fn run_case_inner(
     case: &Case,
     out: Option<&Path>,
     rerun: &str,
+    corrupt: bool,
 ) -> Result<CaseResult> {
     let scene = &case.scene;
     let max = ctx.info.max_image_dimension_2d;
@@ -288,7 +293,17 @@ fn run_case_inner(
         ));
     }
     let prepared = Prepared::new(scene)?;
-    let frame = render(ctx, &prepared)?;
+    let mut frame = render(ctx, &prepared)?;
+    if corrupt {
+        let w = frame.width as usize;
+        for y in 0..(frame.height as usize).min(16) {
+            for x in 0..w.min(16) {
+                for c in 0..3 {
+                    frame.rgba[(y * w + x) * 4 + c] ^= 0xff;
+                }
+            }
+        }
+    }
     let gpu_ms = frame.gpu_ms;
     let device = Precision::for_device(
         ctx.info.sub_pixel_precision_bits,
@@ -576,7 +591,7 @@ pub fn run_isolated(
 }
 
 /// A scene file as a case, named like the built-in case it would be.
-pub fn case_from_file(path: &PathBuf) -> Result<Case> {
+pub fn case_from_file(path: &Path) -> Result<Case> {
     let scene = Scene::load(path)?;
     Ok(Case {
         name: case_name(&scene),

@@ -230,7 +230,10 @@ fn cases(args: &ConformArgs) -> Result<Vec<Case>> {
     if args.scenes.is_empty() {
         Ok(conform::case_tree(args.size.0, args.size.1))
     } else {
-        args.scenes.iter().map(conform::case_from_file).collect()
+        args.scenes
+            .iter()
+            .map(|p| conform::case_from_file(p))
+            .collect()
     }
 }
 

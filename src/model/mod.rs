@@ -226,6 +226,18 @@ pub enum Expect {
     Any,
 }
 
+impl Expect {
+    pub fn map_range(self, f: impl Fn(f64) -> f64) -> Expect {
+        match self {
+            Expect::Range { lo, hi } => Expect::Range {
+                lo: lo.map(&f),
+                hi: hi.map(&f),
+            },
+            Expect::Any => Expect::Any,
+        }
+    }
+}
+
 /// What the verifier may vary, all from device limits or the spec's arithmetic.
 #[derive(Clone, Copy, Debug)]
 pub struct Precision {
@@ -300,9 +312,11 @@ impl<'a> ModelFrame<'a> {
             height,
             cull_back,
         } = geometry;
-        // An edge within one sub-pixel unit of a pixel centre may fall either way: the two
-        // vertices of an edge each round by up to half a unit when snapped.
-        let edge_epsilon = 2f64.powi(-(precision.sub_pixel_bits as i32));
+        // An edge within two sub-pixel units of a pixel centre may fall either way: the spec
+        // leaves the snapping rule open (round or truncate: up to one unit per vertex), and an
+        // implementation's f32 viewport transform may land on the other side of a rounding
+        // boundary than this model's, which moves a vertex by one more unit.
+        let edge_epsilon = 2.0 * 2f64.powi(-(precision.sub_pixel_bits as i32));
         let raster = Raster::new(
             vertices,
             indices,
@@ -345,6 +359,20 @@ impl<'a> ModelFrame<'a> {
         }
     }
 
+    /// The stage values at framebuffer point (x, y) of the fragment kept at pixel (px, py).
+    pub fn stages_at_point(&self, px: u32, py: u32, x: f64, y: f64) -> Option<StageValues> {
+        let f = self.raster.at(px, py).nominal?;
+        let tri = &self.raster.triangles[f.triangle];
+        let g = tri.fragment_at(f.triangle, x, y)?;
+        let tc = interpolate(self.vertices, tri, g.bary);
+        Some(shade::<f32>(
+            &self.params,
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
+    }
+
     /// The stage values of the fragment this model keeps at (x, y), if any.
     pub fn stages_at(&self, x: u32, y: u32) -> Option<StageValues> {
         let f = self.raster.at(x, y).nominal?;
@@ -375,9 +403,9 @@ impl<'a> ModelFrame<'a> {
         out
     }
 
-    /// The texture coordinates at the pixel centre and at the four corners of a square of one
-    /// sub-pixel unit around it: where an implementation may evaluate the attributes, given
-    /// that its vertices may snap differently.
+    /// The texture coordinates where an implementation may evaluate the attributes: at the
+    /// pixel centre and the four corners of a square of one sub-pixel unit around it, each with
+    /// the attribute planes set up from the snapped vertices and from the exact ones.
     fn jittered_coordinates(
         &self,
         tri: &ScreenTriangle,
@@ -388,53 +416,72 @@ impl<'a> ModelFrame<'a> {
         let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
         let u = 2f64.powi(-(self.precision.sub_pixel_bits as i32));
         let mut out = vec![interpolate(self.vertices, tri, f.bary)];
-        for (dx, dy) in [(-u, -u), (u, -u), (-u, u), (u, u)] {
+        for (dx, dy) in [(0.0, 0.0), (-u, -u), (u, -u), (-u, u), (u, u)] {
             if let Some(g) = tri.fragment_at(f.triangle, px + dx, py + dy) {
                 out.push(interpolate(self.vertices, tri, g.bary));
+            }
+            if let Some(bary) = tri.exact_bary(px + dx, py + dy) {
+                out.push(interpolate(self.vertices, tri, bary));
             }
         }
         out
     }
 
-    /// The per-channel range of stage 0's filtered texel (and of MAG) over the weight extremes
-    /// and evaluation points, widened by one step of the texture format: a filtered texel may
-    /// be rounded to the format's precision (lavapipe's 8-bit filter path is;
-    /// CTS LookupPrecision::colorThreshold).
+    /// The per-channel range of stage 0's filtered texel (and of MAG) over every place the
+    /// attributes may be evaluated (the bounding box of `tcs`, plus 4 ULP of fp32
+    /// interpolation), widened by one step of the texture format: a filtered texel may be
+    /// rounded to the format's precision (lavapipe's 8-bit filter path is; CTS
+    /// LookupPrecision::colorThreshold).
+    ///
+    /// Inside one bilinear quad the filtered value is bilinear in the weights, so its extremes
+    /// over the box are at the box's corners, with weights snapped down at the low corner and up
+    /// at the high one (subTexelPrecisionBits). A box that spans several quads (a minified,
+    /// aliasing map) gets the range of every texel it touches, as CTS computes candidate texels
+    /// from coordinate bounds.
     fn stage0_box(&self, tex: &Texture2d, tcs: &[[[f64; 4]; 4]]) -> ([f64; 4], [f64; 4]) {
         let bits = self.precision.sub_texel_bits;
+        let ulp = |c: f64| 4.0 * f64::from(f32::EPSILON) * c.abs().max(1.0);
+        let range = |k: usize| {
+            let lo = tcs
+                .iter()
+                .map(|tc| tc[0][k] - ulp(tc[0][k]))
+                .fold(f64::INFINITY, f64::min);
+            let hi = tcs
+                .iter()
+                .map(|tc| tc[0][k] + ulp(tc[0][k]))
+                .fold(f64::NEG_INFINITY, f64::max);
+            [lo, hi]
+        };
+        let (s, t) = (range(0), range(1));
         let mut lo = [f64::INFINITY; 4];
         let mut hi = [f64::NEG_INFINITY; 4];
-        for tc in tcs {
-            let (s, t) = (tc[0][0], tc[0][1]);
-            // fp32 interpolation: 4 ULP of the coordinate.
-            let ulp = |c: f64| 4.0 * f64::from(f32::EPSILON) * c.abs().max(1.0);
-            let values: Vec<[f64; 4]> = match self.textures.filter {
-                Filter::Linear => {
-                    let axes = |c: f64, size: u32| {
-                        [
-                            Axis::linear(c - ulp(c), size).snapped(bits, false),
-                            Axis::linear(c + ulp(c), size).snapped(bits, true),
-                        ]
-                    };
-                    let (sa, ta) = (axes(s, tex.width), axes(t, tex.height));
-                    sa.iter()
-                        .flat_map(|&a| ta.iter().map(move |&b| (a, b)))
-                        .map(|(a, b)| sample::texture2d_linear(tex, Wrap::Repeat, a, b))
-                        .collect()
-                }
-                Filter::Nearest => [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)]
-                    .iter()
-                    .map(|&(a, b)| {
-                        sample::texture2d_nearest(tex, Wrap::Repeat, s + a * ulp(s), t + b * ulp(t))
-                    })
-                    .collect(),
-            };
-            for v in values {
-                for k in 0..4 {
-                    lo[k] = lo[k].min(v[k]);
-                    hi[k] = hi[k].max(v[k]);
+        let mut widen = |v: [f64; 4]| {
+            for k in 0..4 {
+                lo[k] = lo[k].min(v[k]);
+                hi[k] = hi[k].max(v[k]);
+            }
+        };
+        let (sa, ta) = (
+            [
+                Axis::linear(s[0], tex.width).snapped(bits, false),
+                Axis::linear(s[1], tex.width).snapped(bits, true),
+            ],
+            [
+                Axis::linear(t[0], tex.height).snapped(bits, false),
+                Axis::linear(t[1], tex.height).snapped(bits, true),
+            ],
+        );
+        let one_quad = sa[0].i0 == sa[1].i0 && ta[0].i0 == ta[1].i0;
+        if self.textures.filter == Filter::Linear && one_quad {
+            for a in sa {
+                for b in ta {
+                    widen(sample::texture2d_linear(tex, Wrap::Repeat, a, b));
                 }
             }
+        } else {
+            let (l, h) = sample::texture2d_range(tex, Wrap::Repeat, self.textures.filter, s, t);
+            widen(l);
+            widen(h);
         }
         let step = tex.format.step();
         (lo.map(|v| v - step), hi.map(|v| v + step))

@@ -14,6 +14,9 @@ use crate::scene::Vertex;
 pub struct ScreenTriangle {
     pub vertices: [usize; 3],
     pub p: [[f64; 2]; 3],
+    /// The positions before snapping: an implementation may set up attribute planes from
+    /// either.
+    pub exact: [[f64; 2]; 3],
     pub z: [f64; 3],
     pub inv_w: [f64; 3],
     /// Twice the signed area in the canonical orientation (always > 0 after set-up).
@@ -83,7 +86,7 @@ impl Raster {
         cull_back: bool,
         edge_epsilon: f64,
     ) -> Self {
-        let screen: Vec<([f64; 2], f64, f64)> = vertices
+        let screen: Vec<([f64; 2], f64, f64, [f64; 2])> = vertices
             .iter()
             .map(|v| {
                 let [x, y, z, w] = v.clip;
@@ -95,7 +98,12 @@ impl Raster {
                     snap(f64::from(xf), sub_pixel_bits),
                     snap(f64::from(yf), sub_pixel_bits),
                 ];
-                (p, f64::from(zd), 1.0 / f64::from(w))
+                (
+                    p,
+                    f64::from(zd),
+                    1.0 / f64::from(w),
+                    [f64::from(xf), f64::from(yf)],
+                )
             })
             .collect();
 
@@ -127,6 +135,7 @@ impl Raster {
             triangles.push(ScreenTriangle {
                 vertices: order,
                 p,
+                exact: order.map(|i| screen[i].3),
                 z: order.map(|i| screen[i].1),
                 inv_w: order.map(|i| screen[i].2),
                 area2: edge(p[0], p[1], p[2]),
@@ -199,6 +208,20 @@ impl Raster {
 }
 
 impl ScreenTriangle {
+    /// Perspective-correct barycentrics at (x, y) from the unsnapped positions.
+    pub fn exact_bary(&self, x: f64, y: f64) -> Option<[f64; 3]> {
+        let p = [x, y];
+        let [a, b, c] = self.exact;
+        let area = edge(a, b, c);
+        if area == 0.0 {
+            return None;
+        }
+        let e = [edge(b, c, p), edge(c, a, p), edge(a, b, p)];
+        let persp = [0, 1, 2].map(|i| e[i] / area * self.inv_w[i]);
+        let sum: f64 = persp.iter().sum();
+        (sum != 0.0).then(|| persp.map(|v| v / sum))
+    }
+
     /// The fragment of this triangle at framebuffer point (x, y), covered or not; `None` only
     /// far outside (more than the bounding-box margin).
     pub fn fragment_at(&self, index: usize, x: f64, y: f64) -> Option<Fragment> {

@@ -49,9 +49,9 @@ impl Scene {
         let mut table = toml::Table::try_from(&preset).context("serialising the built-in scene")?;
         // A [mesh] table replaces the preset's parameters only where it names them.
         overlay(&mut table, user);
-        let mut scene: Scene = table
-            .try_into()
-            .map_err(|e: toml::de::Error| anyhow::anyhow!("{}", e.message().trim_end()))?;
+        let mut scene: Scene = table.try_into().map_err(|e: toml::de::Error| {
+            anyhow::anyhow!("{}", e.to_string().trim_end().replace('\n', " "))
+        })?;
         scene.textures.resolve(dir);
         scene.validate()?;
         Ok(scene)

@@ -480,20 +480,26 @@ impl CubeMap {
 
 /// Reads a PNG as RGBA8, with an error that names the file and what is wrong with it.
 pub fn load_png_rgba8(path: &Path) -> Result<image::RgbaImage> {
-    let reader = image::ImageReader::open(path)
-        .with_context(|| format!("cannot open {}", path.display()))?
-        .with_guessed_format()
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    decode_png_rgba8(&bytes, &path.display().to_string())
+}
+
+/// Decodes PNG bytes as RGBA8; `name` names the source in errors. Images over 4096 x 4096 are
+/// refused before decoding (the texture cap of scene files).
+pub fn decode_png_rgba8(bytes: &[u8], name: &str) -> Result<image::RgbaImage> {
+    let format = image::guess_format(bytes).ok();
     ensure!(
-        reader.format() == Some(image::ImageFormat::Png),
-        "{} is not a PNG file (only PNG textures are supported)",
-        path.display()
+        format == Some(image::ImageFormat::Png),
+        "{name} is not a PNG file (only PNG textures are supported)"
     );
+    let mut reader =
+        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(4096);
+    limits.max_image_height = Some(4096);
+    reader.limits(limits);
     let img = reader.decode().with_context(|| {
-        format!(
-            "{} is not a valid PNG (truncated or corrupt?)",
-            path.display()
-        )
+        format!("{name} is not a valid PNG (truncated, corrupt, or larger than 4096 x 4096)")
     })?;
     Ok(img.to_rgba8())
 }

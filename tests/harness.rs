@@ -1,0 +1,487 @@
+//! The conformance harness: case names, selection, baselines, scene files, bad input, fuzzing,
+//! process isolation with injected faults, determinism and leaks.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use proptest::prelude::*;
+use reflectbump::conform::{self, CaseResult, RunVerdict, Status};
+use reflectbump::scene::Scene;
+use reflectbump::texture::decode_png_rgba8;
+use reflectbump::vk::{Context, ContextOptions};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
+}
+
+fn context() -> Context {
+    Context::new(&ContextOptions {
+        validation: true,
+        device: None,
+        verbose: false,
+    })
+    .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
+}
+
+#[test]
+fn case_names_are_unique_and_map_to_gtest_and_back() {
+    let cases = conform::case_tree(256, 256);
+    let mut names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), cases.len());
+    assert!(names.contains(&"reflect.torus.hilo16.linear.256"));
+    assert!(names.contains(&"offset.quad.dsdt8.linear.256"));
+    for c in &cases {
+        let g = conform::gtest_name(&c.name);
+        // gtest-runner takes any line with a dot as a suite line: one dot, the separator.
+        assert_eq!(g.matches('.').count(), 1, "{g}");
+        assert_eq!(conform::dotted_name(&g), c.name);
+    }
+}
+
+#[test]
+fn shards_cover_every_case_exactly_once() {
+    let all: Vec<String> = conform::case_tree(64, 64)
+        .into_iter()
+        .map(|c| c.name)
+        .collect();
+    for n in [1, 2, 3, 7] {
+        let mut seen: Vec<String> = Vec::new();
+        for k in 1..=n {
+            let part = conform::select(conform::case_tree(64, 64), None, Some((k, n))).unwrap();
+            seen.extend(part.into_iter().map(|c| c.name));
+        }
+        let mut sorted = seen.clone();
+        sorted.sort();
+        let mut expected = all.clone();
+        expected.sort();
+        assert_eq!(sorted, expected, "{n} shards");
+    }
+    assert!(conform::parse_shard("0/3").is_err() && conform::parse_shard("4/3").is_err());
+    assert_eq!(conform::parse_shard("2/3"), Ok((2, 3)));
+    let filtered =
+        conform::select(conform::case_tree(64, 64), Some("^reflect\\.quad"), None).unwrap();
+    assert!(!filtered.is_empty() && filtered.iter().all(|c| c.name.starts_with("reflect.quad")));
+    assert!(conform::select(conform::case_tree(64, 64), Some("("), None).is_err());
+}
+
+fn result(name: &str, status: Status) -> CaseResult {
+    CaseResult::without_figures(name, status, String::new())
+}
+
+#[test]
+fn baselines_turn_expected_failures_into_success() {
+    let dir = tempdir("baseline");
+    let path = dir.join("failures.csv");
+    std::fs::write(&path, "# known\na.b,Fail\nc.d,Crash\n").unwrap();
+    let baseline = conform::read_baseline(&path).unwrap();
+    let run = |a, c, e| vec![result("a.b", a), result("c.d", c), result("e.f", e)];
+    assert_eq!(
+        conform::verdict(&run(Status::Fail, Status::Crash, Status::Pass), &baseline),
+        RunVerdict::Good
+    );
+    assert_eq!(
+        conform::verdict(&run(Status::Fail, Status::Crash, Status::Fail), &baseline),
+        RunVerdict::Regression
+    );
+    // A different failure than expected is a regression too.
+    assert_eq!(
+        conform::verdict(
+            &run(Status::Timeout, Status::Crash, Status::Pass),
+            &baseline
+        ),
+        RunVerdict::Regression
+    );
+    assert_eq!(
+        conform::verdict(&run(Status::Pass, Status::Crash, Status::Pass), &baseline),
+        RunVerdict::UnexpectedImprovement
+    );
+    std::fs::write(&path, "a.b,Broken\n").unwrap();
+    let e = conform::read_baseline(&path).unwrap_err().to_string();
+    assert!(e.contains("unknown status") && e.contains(":1:"), "{e}");
+}
+
+#[test]
+fn every_built_in_case_round_trips_through_a_scene_file() {
+    for case in conform::case_tree(128, 96) {
+        let text = case.scene.to_toml().unwrap();
+        let back = Scene::from_toml(&text, Path::new(".")).unwrap();
+        assert_eq!(back.to_toml().unwrap(), text, "{}", case.name);
+        assert_eq!(conform::case_name(&back), case.name);
+    }
+}
+
+#[test]
+fn shipped_examples_load_and_the_built_in_ones_match_their_presets() {
+    use reflectbump::program::Technique;
+    use reflectbump::scene::SceneKind;
+    use reflectbump::texture::NormalFormat;
+    let load = |name: &str| Scene::load(&examples().join(name)).unwrap();
+    let preset = |k, t, f| Scene::new(k, t, f, 256, 256).unwrap().to_toml().unwrap();
+    assert_eq!(
+        load("quad-reflect.toml").to_toml().unwrap(),
+        preset(SceneKind::Quad, Technique::Reflect, NormalFormat::Rgb8)
+    );
+    assert_eq!(
+        load("torus-reflect.toml").to_toml().unwrap(),
+        preset(SceneKind::Torus, Technique::Reflect, NormalFormat::Hilo16)
+    );
+    assert_eq!(
+        load("sphere-offset.toml").offset_matrix.rotate_degrees,
+        30.0
+    );
+    let user = load("user-textures.toml");
+    assert!(user.textures.height_map.as_ref().unwrap().exists());
+    for entry in std::fs::read_dir(examples()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let scene = Scene::load(&path).unwrap();
+            reflectbump::Prepared::new(&scene)
+                .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+        }
+    }
+}
+
+fn parse_err(text: &str) -> String {
+    format!("{:#}", Scene::from_toml(text, Path::new(".")).unwrap_err())
+}
+
+#[test]
+fn bad_scene_files_name_the_problem() {
+    let torus = "[mesh]\nkind = \"torus\"\n";
+    assert!(parse_err("").contains("[mesh]"));
+    assert!(parse_err("[mesh]\nkind = \"teapot\"").contains("the scenes are"));
+    assert!(parse_err(&format!("colour = 3\n{torus}")).contains("unknown field `colour`"));
+    assert!(parse_err(&format!("{torus}[camera]\nzoom = 2.0")).contains("unknown field `zoom`"));
+    assert!(parse_err(&format!("width = \"big\"\n{torus}")).contains("width"));
+    assert!(parse_err(&format!("env_scale = nan\n{torus}")).contains("env_scale"));
+    assert!(parse_err(&format!("{torus}[camera]\nfov_y_degrees = inf")).contains("fov_y_degrees"));
+    assert!(parse_err(&format!("width = 0\n{torus}")).contains("at least 1"));
+    assert!(parse_err(&format!("width = 100000\nheight = 100000\n{torus}")).contains("cap"));
+    assert!(
+        parse_err(&format!("{torus}[placement]\nscale = [1.0, 0.0, 1.0]")).contains("invertible")
+    );
+    assert!(
+        parse_err("technique = \"offset\"\n[mesh]\nkind = \"patch\"")
+            .contains("its techniques are")
+    );
+    assert!(parse_err("this is not toml").contains("TOML"));
+    // Behind the eye: caught when the vertices are made.
+    let behind = Scene::from_toml(
+        &format!("{torus}[placement]\ntranslate = [0.0, 0.0, 3.0]"),
+        Path::new("."),
+    )
+    .unwrap();
+    let e = format!("{:#}", reflectbump::Prepared::new(&behind).err().unwrap());
+    assert!(e.contains("behind the eye"), "{e}");
+}
+
+fn tempdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("reflectbump-test-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn bad_texture_files_name_the_problem() {
+    let dir = tempdir("textures");
+    let good = std::fs::read(examples().join("textures/room_px.png")).unwrap();
+    std::fs::write(dir.join("truncated.png"), &good[..good.len() / 2]).unwrap();
+    std::fs::write(dir.join("text.png"), b"not an image at all").unwrap();
+    let scene = |textures: &str| {
+        Scene::from_toml(
+            &format!("[mesh]\nkind = \"torus\"\n[textures]\n{textures}"),
+            &dir,
+        )
+        .unwrap()
+    };
+    let err = |textures: &str| {
+        format!(
+            "{:#}",
+            reflectbump::Prepared::new(&scene(textures)).err().unwrap()
+        )
+    };
+    assert!(err("height_map = \"missing.png\"").contains("cannot read"));
+    assert!(err("height_map = \"text.png\"").contains("not a PNG"));
+    assert!(err("height_map = \"truncated.png\"").contains("not a valid PNG"));
+    // Cube faces: one face of another size.
+    for face in ["px", "nx", "py", "ny", "pz", "nz"] {
+        std::fs::copy(
+            examples().join(format!("textures/room_{face}.png")),
+            dir.join(format!("c_{face}.png")),
+        )
+        .unwrap();
+    }
+    std::fs::copy(
+        examples().join("textures/bricks_height.png"),
+        dir.join("c_nz.png"),
+    )
+    .unwrap();
+    let e = err("cube_faces = \"c_{face}.png\"");
+    assert!(e.contains("all six must match"), "{e}");
+    assert!(err("cube_faces = \"c.png\"").contains("{face}"));
+}
+
+#[test]
+fn non_square_cube_faces_are_refused() {
+    let dir = tempdir("cube");
+    let img = image::RgbaImage::new(8, 4);
+    for face in ["px", "nx", "py", "ny", "pz", "nz"] {
+        img.save(dir.join(format!("f_{face}.png"))).unwrap();
+    }
+    let e = reflectbump::texture::CubeMap::from_pngs(&format!("{}/f_{{face}}.png", dir.display()))
+        .unwrap_err();
+    assert!(e.to_string().contains("not square"), "{e}");
+}
+
+/// Mutations of the shipped scene files and of a valid PNG: nothing may panic. The case count
+/// comes from REFLECTBUMP_FUZZ_CASES (default 20000; the note records a 1,000,000 run).
+fn fuzz_cases() -> u32 {
+    std::env::var("REFLECTBUMP_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
+}
+
+fn example_texts() -> Vec<String> {
+    let mut texts: Vec<String> = std::fs::read_dir(examples())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    texts.sort();
+    texts
+}
+
+fn mutate(base: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
+    let mut v = base.to_vec();
+    for &(at, byte, op) in edits {
+        let i = if v.is_empty() { 0 } else { at % (v.len() + 1) };
+        match op % 4 {
+            0 => v.insert(i, byte),
+            1 if i < v.len() => {
+                v.remove(i);
+            }
+            2 if i < v.len() => v[i] = byte,
+            _ => v.truncate(i),
+        }
+    }
+    v
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fuzz_scene_files_never_panic(pick in 0usize..16, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
+        let texts = example_texts();
+        let base = texts[pick % texts.len()].as_bytes();
+        let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
+        let _ = Scene::from_toml(&text, Path::new("."));
+    }
+
+    #[test]
+    fn fuzz_png_decoding_never_panics(edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
+        let png = include_bytes!("../examples/textures/room_px.png");
+        let _ = decode_png_rgba8(&mutate(png, &edits), "fuzz");
+    }
+}
+
+/// Inputs that once broke the parser or are easy to get wrong: each must give an error.
+#[test]
+fn fuzz_regression_corpus() {
+    for text in [
+        "[mesh]\nkind = \"torus\"\nsegments = [0, 0]",
+        "[mesh]\nkind = \"torus\"\n[mesh]\nkind = \"quad\"",
+        "[mesh]\nkind = 3",
+        "[mesh]\nkind = \"sphere\"\nstacks = 4294967295",
+        "[mesh]\nkind = \"quad\"\nside = -1.0",
+        "[mesh]\nkind = \"quad\"\n[camera]\nnear = 5.0\nfar = 1.0",
+        "technique = 7\n[mesh]\nkind = \"quad\"",
+        "[mesh]\nkind = \"quad\"\n[placement]\ntranslate = [0.0]",
+    ] {
+        assert!(
+            Scene::from_toml(text, Path::new(".")).is_err(),
+            "{text:?} was accepted"
+        );
+    }
+}
+
+#[test]
+fn two_runs_give_bit_identical_images() {
+    let ctx = context();
+    let scene = Scene::preset(
+        reflectbump::scene::SceneKind::Torus,
+        reflectbump::texture::NormalFormat::Rgb8,
+        192,
+        192,
+    );
+    let p = reflectbump::Prepared::new(&scene).unwrap();
+    let a = reflectbump::render(&ctx, &p).unwrap();
+    let b = reflectbump::render(&ctx, &p).unwrap();
+    assert!(a.rgba == b.rgba, "two renders of the same scene differ");
+    assert_eq!(ctx.message_count(), 0);
+}
+
+#[test]
+fn every_case_runs_without_messages_or_leaks() {
+    // Synchronization validation is on (ContextOptions::validation), as in `conform --validation`.
+    let ctx = context();
+    for case in conform::case_tree(64, 64) {
+        let r = conform::run_case(&ctx, &case, None, "reflectbump conform");
+        assert_eq!(r.status, Status::Pass, "{}: {}", case.name, r.detail);
+    }
+    assert_eq!(
+        ctx.message_count(),
+        0,
+        "validation messages (printed above)"
+    );
+    assert_eq!(
+        ctx.live_allocations(),
+        0,
+        "gpu-allocator reports live allocations"
+    );
+}
+
+fn binary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+}
+
+fn read_results(dir: &Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(dir.join("results.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut f = l.split(',');
+            (f.next().unwrap().to_string(), f.next().unwrap().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn an_injected_crash_and_hang_cost_only_their_cases() {
+    let dir = tempdir("isolation");
+    let crash = "reflect.quad.hilo16.linear.64";
+    let hang = "reflect.quad.hilo16.nearest.64";
+    for (fault, expected) in [
+        (format!("crash:{crash}"), (crash, "Crash")),
+        (format!("hang:{hang}"), (hang, "Timeout")),
+    ] {
+        let out = dir.join(expected.1);
+        let status = binary()
+            .args([
+                "--validation",
+                "conform",
+                "--size",
+                "64x64",
+                "--filter",
+                "^reflect\\.quad\\.hilo16",
+                "--timeout",
+                "20",
+            ])
+            .arg(format!("--out={}", out.display()))
+            .env(conform::FAULT_VAR, &fault)
+            .status()
+            .unwrap();
+        assert_eq!(status.code(), Some(1), "a Crash or Timeout is a regression");
+        let results = read_results(&out);
+        assert_eq!(results.len(), 3, "{results:?}");
+        for (name, status) in &results {
+            let want = if name == expected.0 {
+                expected.1
+            } else {
+                "Pass"
+            };
+            assert_eq!(status, want, "{name}: {results:?}");
+        }
+    }
+}
+
+#[test]
+fn failing_cases_leave_artefacts_that_reproduce_them() {
+    let dir = tempdir("artefacts");
+    let case = "reflect.quad.rgb8.linear.64";
+    let out = dir.join("out");
+    let status = binary()
+        .args([
+            "conform",
+            "--size",
+            "64x64",
+            "--filter",
+            "^reflect\\.quad\\.rgb8\\.linear\\.64$",
+        ])
+        .arg(format!("--out={}", out.display()))
+        .arg(format!("--json={}", dir.join("r.json").display()))
+        .arg(format!("--junit={}", dir.join("r.xml").display()))
+        .env(conform::FAULT_VAR, format!("corrupt:{case}"))
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(1));
+    let artefacts = out.join(case);
+    for file in [
+        "result.png",
+        "reference.png",
+        "error-mask.png",
+        "scene.toml",
+        "command.txt",
+    ] {
+        assert!(artefacts.join(file).exists(), "{file} missing");
+    }
+    let json = std::fs::read_to_string(dir.join("r.json")).unwrap();
+    assert!(json.contains("\"status\": \"Fail\""), "{json}");
+    let junit = std::fs::read_to_string(dir.join("r.xml")).unwrap();
+    assert!(junit.contains("<failure"), "{junit}");
+    // The scene file reproduces the case, and the command re-runs it (now without the fault).
+    let scene = Scene::load(&artefacts.join("scene.toml")).unwrap();
+    assert_eq!(conform::case_name(&scene), case);
+    let command = std::fs::read_to_string(artefacts.join("command.txt")).unwrap();
+    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let rerun = binary()
+        .args(&args)
+        .arg(format!("--out={}", dir.join("rerun").display()))
+        .status()
+        .unwrap();
+    assert_eq!(rerun.code(), Some(0), "{command}");
+
+    // A scene whose texture is missing is a ResourceError, in JSON and JUnit alike.
+    std::fs::write(
+        dir.join("bad.toml"),
+        "[mesh]\nkind = \"quad\"\n[textures]\ncube_faces = \"none_{face}.png\"\n",
+    )
+    .unwrap();
+    let status = binary()
+        .args(["conform", "--no-isolation"])
+        .arg(format!("--scene={}", dir.join("bad.toml").display()))
+        .arg(format!("--out={}", dir.join("out3").display()))
+        .arg(format!("--json={}", dir.join("bad.json").display()))
+        .arg(format!("--junit={}", dir.join("bad.xml").display()))
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(1));
+    let json = std::fs::read_to_string(dir.join("bad.json")).unwrap();
+    assert!(
+        json.contains("ResourceError") && json.contains("none_px.png"),
+        "{json}"
+    );
+    assert!(std::fs::read_to_string(dir.join("bad.xml"))
+        .unwrap()
+        .contains("<error"));
+
+    // A baseline that expects a failure which does not happen: an unexpected improvement.
+    std::fs::write(dir.join("baseline.csv"), format!("{case},Fail\n")).unwrap();
+    let status = binary()
+        .args([
+            "conform",
+            "--size",
+            "64x64",
+            "--filter",
+            "^reflect\\.quad\\.rgb8\\.linear\\.64$",
+        ])
+        .arg(format!("--out={}", dir.join("out2").display()))
+        .arg(format!("--baseline={}", dir.join("baseline.csv").display()))
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(2));
+}
