@@ -34,31 +34,44 @@ fn main() {
             _ => shaderc::ShaderKind::Fragment,
         };
         let text = std::fs::read_to_string(path).expect("readable shader source");
-        let mut options = shaderc::CompileOptions::new().expect("shaderc options");
-        options.set_target_env(
-            shaderc::TargetEnv::Vulkan,
-            shaderc::EnvVersion::Vulkan1_3 as u32,
-        );
-        options.set_optimization_level(shaderc::OptimizationLevel::Performance);
-        let include_root = include_dir.clone();
-        options.set_include_callback(move |name, _kind, _from, _depth| {
-            let file = include_root.join(name);
-            std::fs::read_to_string(&file)
-                .map(|content| shaderc::ResolvedInclude {
-                    resolved_name: file.display().to_string(),
-                    content,
-                })
-                .map_err(|e| format!("{}: {e}", file.display()))
-        });
-        let name = path.display().to_string();
-        match compiler.compile_into_spirv(&text, kind, &name, "main", Some(&options)) {
-            Ok(artifact) => {
-                let file_name = path.file_name().expect("file name").to_string_lossy();
-                let out = out_dir.join(format!("{file_name}.spv"));
-                std::fs::write(&out, artifact.as_binary_u8()).expect("write SPIR-V");
+        // Fragment programs are also built with PROBES defined: the probe variant writes the
+        // stages' intermediate values to extra float attachments, and the plain one stays lean.
+        let variants: &[Option<&str>] = if kind == shaderc::ShaderKind::Fragment {
+            &[None, Some("PROBES")]
+        } else {
+            &[None]
+        };
+        for &define in variants {
+            let mut options = shaderc::CompileOptions::new().expect("shaderc options");
+            if let Some(d) = define {
+                options.add_macro_definition(d, None);
             }
-            // shaderc's message already carries file:line: pass it on unchanged.
-            Err(e) => failures.push(e.to_string()),
+            options.set_target_env(
+                shaderc::TargetEnv::Vulkan,
+                shaderc::EnvVersion::Vulkan1_3 as u32,
+            );
+            options.set_optimization_level(shaderc::OptimizationLevel::Performance);
+            let include_root = include_dir.clone();
+            options.set_include_callback(move |name, _kind, _from, _depth| {
+                let file = include_root.join(name);
+                std::fs::read_to_string(&file)
+                    .map(|content| shaderc::ResolvedInclude {
+                        resolved_name: file.display().to_string(),
+                        content,
+                    })
+                    .map_err(|e| format!("{}: {e}", file.display()))
+            });
+            let name = path.display().to_string();
+            match compiler.compile_into_spirv(&text, kind, &name, "main", Some(&options)) {
+                Ok(artifact) => {
+                    let file_name = path.file_name().expect("file name").to_string_lossy();
+                    let suffix = if define.is_some() { ".probes" } else { "" };
+                    let out = out_dir.join(format!("{file_name}{suffix}.spv"));
+                    std::fs::write(&out, artifact.as_binary_u8()).expect("write SPIR-V");
+                }
+                // shaderc's message already carries file:line: pass it on unchanged.
+                Err(e) => failures.push(e.to_string()),
+            }
         }
     }
     if !failures.is_empty() {

@@ -23,7 +23,12 @@ layout(push_constant) uniform OffsetState {
 
 void main() {
     vec2 dsdt = texture(dsdt_map, tc0.xy).xy;
-    vec4 env = texture(env_map, offset_coords(tc1.xy, offset_state.matrix, dsdt));
+    vec2 st = offset_coords(tc1.xy, offset_state.matrix, dsdt);
+    vec4 env = texture(env_map, st);
+    PROBE(probe_operand, vec4(dsdt, 0.0, 0.0));
+    PROBE(probe_dots, vec4(0.0));
+    PROBE(probe_eye, vec4(0.0));
+    PROBE(probe_lookup, vec4(st, 0.0, 0.0));
     if (offset_scale_variant) {
         float mag = texture(mag_map, tc0.xy).x;
         env.rgb *= offset_scale(mag, offset_state.mag_scale, offset_state.mag_bias);

@@ -9,5 +9,9 @@
 layout(binding = BINDING_ENV_CUBE) uniform samplerCube env_cube;
 
 void main() {
+    PROBE(probe_operand, vec4(0.0));
+    PROBE(probe_dots, vec4(0.0));
+    PROBE(probe_eye, vec4(0.0));
+    PROBE(probe_lookup, vec4(tc0.xyz, 0.0));
     out_color = texture(env_cube, tc0.xyz);
 }

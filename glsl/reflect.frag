@@ -1,27 +1,4 @@
 #version 450
-// True reflective bump mapping, the paper's "basic shader configuration":
-//   stage 0 TEXTURE_2D                 normal map
-//   stage 1 DOT_PRODUCT                n'.x = (s1, t1, r1) . n
-//   stage 2 DOT_PRODUCT                n'.y = (s2, t2, r2) . n
-//   stage 3 DOT_PRODUCT_REFLECT_CUBE_MAP  e = (q1, q2, q3); cube fetch at R(n', e)
-#include "bindings.glsl"
-#include "stage_inputs.glsl"
-#include "texture_shader.glsl"
-
-layout(constant_id = SPEC_NORMAL_FORMAT) const int normal_format = NORMAL_FORMAT_RGB8_EXPAND;
-
-layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D normal_map;
-layout(binding = BINDING_ENV_CUBE) uniform samplerCube env_cube;
-
-
-void main() {
-    // Stage 0: q of stage 0 is 1 in every scene, so the projective s/q, t/q is the identity.
-    vec4 texel = texture(normal_map, tc0.xy);
-    vec3 n = normal_format == NORMAL_FORMAT_SIGNED_HILO16
-        ? signed_hilo_normal(texel.xy)
-        : expand_normal(texel.rgb);
-
-    vec3 n_prime = vec3(dot(tc1.xyz, n), dot(tc2.xyz, n), dot(tc3.xyz, n));
-    vec3 e = vec3(tc1.w, tc2.w, tc3.w);
-    out_color = texture(env_cube, reflect_cube_dir(n_prime, e));
-}
+// True reflective bump mapping in fp32; the formulation of the reflect stage is a
+// specialization constant (division, normalize + reflect(), division-free).
+#include "reflect_program.glsl"

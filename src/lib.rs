@@ -98,6 +98,7 @@ impl Prepared {
             technique: self.scene.technique,
             normal_format: self.scene.normal_format,
             offset_matrix: self.scene.offset_matrix.column_major(),
+            reflect_form: self.scene.reflect_form,
             mag_scale: self.scene.mag_scale as f32,
             mag_bias: self.scene.mag_bias as f32,
         }
@@ -120,6 +121,24 @@ pub fn check_size(width: u32, height: u32, info: &vk::DeviceInfo) -> Result<()> 
 
 /// Draws the prepared scene on the GPU.
 pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
+    draw(ctx, p, false)
+}
+
+/// Draws the prepared scene with the probe variant of its program: the frame carries the
+/// stages' intermediate values as well as the colour.
+pub fn render_with_probes(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
+    draw(ctx, p, true)
+}
+
+fn draw(ctx: &vk::Context, p: &Prepared, probes: bool) -> Result<render::Frame> {
+    if p.scene.technique == Technique::Reflect
+        && p.scene.reflect_form == program::ReflectForm::Fp16
+        && !ctx.info.shader_float16
+    {
+        anyhow::bail!(vk::context::SetupError::NotSupported(
+            "shaderFloat16".into()
+        ));
+    }
     check_size(p.scene.width, p.scene.height, &ctx.info)?;
     let mut textures = Vec::new();
     let mut bind = |binding, texture, address| {
@@ -160,6 +179,8 @@ pub fn render(ctx: &vk::Context, p: &Prepared) -> Result<render::Frame> {
             filter: p.scene.filter,
             cull_back: p.scene.cull_back_faces(),
             clear: CLEAR,
+            probes,
+            reflect_form: p.scene.reflect_form,
         },
     )
 }

@@ -124,3 +124,39 @@ impl Technique {
             .join("; ")
     }
 }
+
+/// Formulations of DOT_PRODUCT_REFLECT_CUBE_MAP's R (all followed by the defined-behaviour
+/// guard of glsl/include/texture_shader.glsl, `defined_direction`).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReflectForm {
+    /// The paper's R = 2 N (N.E) / (N.N) - E.
+    #[default]
+    Division,
+    /// GLSL's reflect(-E, normalize(N)).
+    Normalize,
+    /// (N.N) R = 2 N (N.E) - E (N.N): no division.
+    DivisionFree,
+    /// The division form in explicit fp16 arithmetic.
+    Fp16,
+}
+
+impl ReflectForm {
+    pub const ALL: [ReflectForm; 4] = [
+        ReflectForm::Division,
+        ReflectForm::Normalize,
+        ReflectForm::DivisionFree,
+        ReflectForm::Fp16,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ReflectForm::Division => "division",
+            ReflectForm::Normalize => "normalize",
+            ReflectForm::DivisionFree => "division-free",
+            ReflectForm::Fp16 => "fp16",
+        }
+    }
+}

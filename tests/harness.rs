@@ -379,7 +379,7 @@ fn an_injected_crash_and_hang_cost_only_their_cases() {
                 "--filter",
                 "^reflect\\.quad\\.hilo16",
                 "--timeout",
-                "20",
+                "8",
             ])
             .arg(format!("--out={}", out.display()))
             .env(conform::FAULT_VAR, &fault)

@@ -1,5 +1,5 @@
 // The four interpolated texture-coordinate sets, (s, t, r, q) of stages 0..3, as every
-// fragment program receives them from glsl/texture_shader.vert.
+// fragment program receives them from glsl/texture_shader.vert, and the program's outputs.
 #ifndef STAGE_INPUTS_GLSL
 #define STAGE_INPUTS_GLSL
 
@@ -9,5 +9,17 @@ layout(location = 2) in vec4 tc2;
 layout(location = 3) in vec4 tc3;
 
 layout(location = 0) out vec4 out_color;
+
+#ifdef PROBES
+// Probe mode (build.rs compiles every fragment program a second time with PROBES): the
+// stages' intermediate values go to RGBA32F attachments, so a failure can name its stage.
+layout(location = 1) out vec4 probe_operand;  // the decoded stage-0 texel
+layout(location = 2) out vec4 probe_dots;     // the DOT_PRODUCT results
+layout(location = 3) out vec4 probe_eye;      // e = (q1, q2, q3)
+layout(location = 4) out vec4 probe_lookup;   // R, or the dependent (s', t')
+#define PROBE(out_var, value) out_var = value
+#else
+#define PROBE(out_var, value)
+#endif
 
 #endif

@@ -1,5 +1,5 @@
-// Decode and dot-product helpers of NV_texture_shader, in the order of operations that the CPU
-// model (src/model/stages.rs) mirrors in f32.
+// Decode and stage functions of NV_texture_shader, in the order of operations that the CPU
+// model (src/model/stages.rs) mirrors.
 #ifndef TEXTURE_SHADER_GLSL
 #define TEXTURE_SHADER_GLSL
 
@@ -17,10 +17,46 @@ vec3 signed_hilo_normal(vec2 hilo) {
 
 // DOT_PRODUCT_REFLECT_CUBE_MAP_NV (3.8.13.1.18): R = 2 (N.E)/(N.N) N - E, with N the three
 // DOT_PRODUCT results and E the q coordinates of stages 1..3. Neither N nor E is normalized:
-// R is homogeneous of degree 0 in N and degree 1 in E.
-vec3 reflect_cube_dir(vec3 n, vec3 e) {
+// R is homogeneous of degree 0 in N and degree 1 in E. Four formulations of the same R:
+vec3 reflect_division(vec3 n, vec3 e) {
     float k = 2.0 * dot(n, e) / dot(n, n);
     return k * n - e;
+}
+
+// GLSL's reflect() of the incident -E about the unit normal: -E - 2 (n.(-E)) n = 2 n (n.E) - E.
+vec3 reflect_normalize(vec3 n, vec3 e) {
+    return reflect(-e, normalize(n));
+}
+
+// (N.N) R = 2 N (N.E) - E (N.N): the same direction scaled by N.N > 0, with no division.
+vec3 reflect_division_free(vec3 n, vec3 e) {
+    return 2.0 * n * dot(n, e) - e * dot(n, n);
+}
+
+#ifdef REFLECT_FP16
+// The division form in explicit fp16 arithmetic (shaderFloat16), a degraded variant; only
+// glsl/reflect_fp16.frag declares the Float16 capability.
+vec3 reflect_fp16(vec3 n, vec3 e) {
+    f16vec3 n16 = f16vec3(n);
+    f16vec3 e16 = f16vec3(e);
+    float16_t k = float16_t(2.0) * dot(n16, e16) / dot(n16, n16);
+    return vec3(k * n16 - e16);
+}
+#endif
+
+// NV_texture_shader leaves N = 0 and E = 0 undefined (GL 1.3 section 2.1.1: division by zero
+// is unspecified). Defined here, for every formulation: a direction that is not finite and
+// non-zero becomes -E (a degenerate normal reflects nothing), and if that is zero too, -Z.
+// So no NaN, Inf or zero vector reaches the cube lookup (docs/error-bounds.md).
+vec3 defined_direction(vec3 r, vec3 e) {
+    bool bad = any(isnan(r)) || any(isinf(r)) || all(equal(r, vec3(0.0)));
+    if (bad) {
+        r = -e;
+    }
+    if (any(isnan(r)) || any(isinf(r)) || all(equal(r, vec3(0.0)))) {
+        r = vec3(0.0, 0.0, -1.0);
+    }
+    return r;
 }
 
 // OFFSET_TEXTURE_2D_NV (3.8.13.1.8): (s', t') = (s, t) + A (ds, dt), A = [a1 a3; a2 a4] given

@@ -54,6 +54,19 @@ pub struct Params {
     pub offset_matrix: [f32; 4],
     pub mag_scale: f32,
     pub mag_bias: f32,
+    /// The formulation of the reflect stage the GPU program uses.
+    pub reflect_form: crate::program::ReflectForm,
+}
+
+impl Params {
+    /// The exact program: the truth uses the division form (every formulation has the same
+    /// direction in exact arithmetic).
+    pub fn truth(self) -> Self {
+        Self {
+            reflect_form: crate::program::ReflectForm::Division,
+            ..self
+        }
+    }
 }
 
 /// Filter footprints fixed by the caller instead of computed from the coordinates.
@@ -160,7 +173,7 @@ pub fn shade<T: Real>(
                 stages::dot_product(tc[3], n),
             ];
             let e = [T::of(tc[1][3]), T::of(tc[2][3]), T::of(tc[3][3])];
-            let r = reflect_cube_dir(n_prime, e);
+            let r = stages::reflect_by_form(params.reflect_form, n_prime, e);
             (v.n, v.n_prime, v.e, v.r) = (to64(n), to64(n_prime), to64(e), to64(r));
             (v.color, v.face, v.face_st, v.corner) =
                 fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
@@ -336,7 +349,7 @@ impl<'a> ModelFrame<'a> {
                         let none = SampleChoice::default();
                         (
                             shade::<f32>(&params, &textures, &tc, &none).color,
-                            shade::<f64>(&params, &textures, &tc, &none).color,
+                            shade::<f64>(&params.truth(), &textures, &tc, &none).color,
                         )
                     }
                     None => (clear, clear),
@@ -524,7 +537,9 @@ impl<'a> ModelFrame<'a> {
                             stages::dot_product(tc[3], n),
                         ];
                         let e = [tc[1][3] as f32, tc[2][3] as f32, tc[3][3] as f32];
-                        directions.push(reflect_cube_dir(n_prime, e).map(f64::from));
+                        directions.push(
+                            stages::reflect_by_form(p.reflect_form, n_prime, e).map(f64::from),
+                        );
                     }
                 }
                 self.cube_outcome(&directions)

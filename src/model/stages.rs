@@ -72,3 +72,62 @@ pub fn offset_scale<T: Real>(mag: T, scale: f32, bias: f32) -> T {
         .max(T::zero())
         .min(T::one())
 }
+
+/// GLSL's reflect(I, N) = I - 2 dot(N, I) N of the incident -E about normalize(N).
+fn reflect_normalize<T: Real>(n: [T; 3], e: [T; 3]) -> [T; 3] {
+    let inv = T::one() / dot(n, n).sqrt();
+    let nh = n.map(|c| c * inv);
+    let i = e.map(|c| -c);
+    let two = T::one() + T::one();
+    let d = dot(nh, i);
+    [0, 1, 2].map(|k| i[k] - two * d * nh[k])
+}
+
+/// (N.N) R = 2 N (N.E) - E (N.N), as `2.0 * n * dot(n, e) - e * dot(n, n)`.
+fn reflect_division_free<T: Real>(n: [T; 3], e: [T; 3]) -> [T; 3] {
+    let two = T::one() + T::one();
+    let (ne, nn) = (dot(n, e), dot(n, n));
+    [0, 1, 2].map(|k| two * n[k] * ne - e[k] * nn)
+}
+
+/// The division form with every operation rounded to fp16 (half's ops round each result).
+fn reflect_fp16(n: [f32; 3], e: [f32; 3]) -> [f32; 3] {
+    use half::f16;
+    let n = n.map(f16::from_f32);
+    let e = e.map(f16::from_f32);
+    let dot16 = |a: [f16; 3], b: [f16; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let k = f16::from_f32(2.0) * dot16(n, e) / dot16(n, n);
+    [0, 1, 2].map(|i| (k * n[i] - e[i]).to_f32())
+}
+
+/// R in the given formulation, then the defined behaviour of `defined_direction`.
+pub fn reflect_by_form<T: Real>(form: crate::program::ReflectForm, n: [T; 3], e: [T; 3]) -> [T; 3] {
+    use crate::program::ReflectForm;
+    let r = match form {
+        ReflectForm::Division => reflect_cube_dir(n, e),
+        ReflectForm::Normalize => reflect_normalize(n, e),
+        ReflectForm::DivisionFree => reflect_division_free(n, e),
+        ReflectForm::Fp16 => {
+            let r = reflect_fp16(
+                n.map(|c| c.to_f32().unwrap_or(f32::NAN)),
+                e.map(|c| c.to_f32().unwrap_or(f32::NAN)),
+            );
+            r.map(<T as From<f32>>::from)
+        }
+    };
+    defined_direction(r, e)
+}
+
+/// NV_texture_shader leaves N = 0 and E = 0 undefined; a direction that is not finite and
+/// non-zero becomes -E, and if that is zero too, (0, 0, -1) (glsl/include/texture_shader.glsl).
+pub fn defined_direction<T: Real>(r: [T; 3], e: [T; 3]) -> [T; 3] {
+    let bad = |v: &[T; 3]| v.iter().any(|c| !c.is_finite()) || v.iter().all(|c| *c == T::zero());
+    let mut r = r;
+    if bad(&r) {
+        r = e.map(|c| -c);
+    }
+    if bad(&r) {
+        r = [T::zero(), T::zero(), -T::one()];
+    }
+    r
+}

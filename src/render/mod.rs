@@ -7,7 +7,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use crate::model::Filter;
-use crate::program::Technique;
+use crate::program::{ReflectForm, Technique};
 use crate::scene::Vertex;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
 use crate::vk::memory::{create_sampler, Address, Buffer, Image};
@@ -25,6 +25,10 @@ pub const LOCATION_POSITION: u32 = 0;
 pub const LOCATION_TEXCOORD0: u32 = 1;
 pub const SPEC_NORMAL_FORMAT: u32 = 0;
 pub const SPEC_OFFSET_SCALE: u32 = 1;
+pub const SPEC_REFLECT_FORM: u32 = 2;
+pub const REFLECT_FORM_DIVISION: i32 = 0;
+pub const REFLECT_FORM_NORMALIZE: i32 = 1;
+pub const REFLECT_FORM_DIVISION_FREE: i32 = 2;
 pub const NORMAL_FORMAT_RGB8_EXPAND: i32 = 0;
 pub const NORMAL_FORMAT_SIGNED_HILO16: i32 = 1;
 
@@ -67,34 +71,65 @@ pub struct DrawInput<'a> {
     pub filter: Filter,
     pub cull_back: bool,
     pub clear: [f32; 4],
+    /// Draw with the probe variant of the fragment program and read its attachments back.
+    pub probes: bool,
+    pub reflect_form: ReflectForm,
 }
 
-/// The fragment program of a technique: its SPIR-V and specialization constants.
+/// The fragment program of a technique: its SPIR-V (plain or probe variant) and its
+/// specialization constants.
 fn fragment_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
+    let pick = |plain, probes| if input.probes { probes } else { plain };
     match input.technique {
         Technique::Reflect => {
             let format = match input.normal_format {
                 NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
                 NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
             };
+            let form = match input.reflect_form {
+                ReflectForm::Division | ReflectForm::Fp16 => REFLECT_FORM_DIVISION,
+                ReflectForm::Normalize => REFLECT_FORM_NORMALIZE,
+                ReflectForm::DivisionFree => REFLECT_FORM_DIVISION_FREE,
+            };
+            let constants = vec![(SPEC_NORMAL_FORMAT, format), (SPEC_REFLECT_FORM, form)];
+            if input.reflect_form == ReflectForm::Fp16 {
+                (
+                    "reflect_fp16.frag",
+                    pick(
+                        shaders::REFLECT_FP16_FRAG,
+                        shaders::REFLECT_FP16_PROBES_FRAG,
+                    ),
+                    constants,
+                )
+            } else {
+                (
+                    "reflect.frag",
+                    pick(shaders::REFLECT_FRAG, shaders::REFLECT_PROBES_FRAG),
+                    constants,
+                )
+            }
+        }
+        Technique::PerVertex => (
+            "per_vertex.frag",
+            pick(shaders::PER_VERTEX_FRAG, shaders::PER_VERTEX_PROBES_FRAG),
+            vec![],
+        ),
+        Technique::Offset | Technique::OffsetScale => {
+            let scale = i32::from(input.technique == Technique::OffsetScale);
             (
-                "reflect.frag",
-                shaders::REFLECT_FRAG,
-                vec![(SPEC_NORMAL_FORMAT, format)],
+                "offset.frag",
+                pick(shaders::OFFSET_FRAG, shaders::OFFSET_PROBES_FRAG),
+                vec![(SPEC_OFFSET_SCALE, scale)],
             )
         }
-        Technique::PerVertex => ("per_vertex.frag", shaders::PER_VERTEX_FRAG, vec![]),
-        Technique::Offset => (
-            "offset.frag",
-            shaders::OFFSET_FRAG,
-            vec![(SPEC_OFFSET_SCALE, 0)],
+        Technique::DotTexture2d => (
+            "dot_texture_2d.frag",
+            pick(
+                shaders::DOT_TEXTURE_2D_FRAG,
+                shaders::DOT_TEXTURE_2D_PROBES_FRAG,
+            ),
+            vec![],
         ),
-        Technique::OffsetScale => (
-            "offset.frag",
-            shaders::OFFSET_FRAG,
-            vec![(SPEC_OFFSET_SCALE, 1)],
-        ),
-        Technique::DotTexture2d => ("dot_texture_2d.frag", shaders::DOT_TEXTURE_2D_FRAG, vec![]),
     }
 }
 
@@ -102,10 +137,17 @@ fn uses_push_constants(t: Technique) -> bool {
     matches!(t, Technique::Offset | Technique::OffsetScale)
 }
 
+/// The number of probe attachments (glsl/include/stage_inputs.glsl): operand, dots, eye,
+/// lookup.
+pub const PROBE_COUNT: usize = 4;
+pub const PROBE_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+
 pub struct Frame {
     pub width: u32,
     pub height: u32,
     pub rgba: Vec<u8>,
+    /// With `DrawInput::probes`: per attachment, RGBA32F per pixel.
+    pub probes: Option<[Vec<[f32; 4]>; PROBE_COUNT]>,
     pub gpu_ms: f64,
 }
 
@@ -234,6 +276,14 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         unsafe { device.create_pipeline_layout(&info, None) }.context("vkCreatePipelineLayout")?
     };
 
+    // The colour target, then the probe attachments in the program's output locations.
+    let target_formats: Vec<vk::Format> = std::iter::once(COLOR_FORMAT)
+        .chain(std::iter::repeat_n(
+            PROBE_FORMAT,
+            if input.probes { PROBE_COUNT } else { 0 },
+        ))
+        .collect();
+
     // The technique's fragment program, specialised by its constants.
     let pipeline = {
         let (frag_name, frag_spirv, constants) = fragment_program(input);
@@ -313,15 +363,17 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             .depth_test_enable(true)
             .depth_write_enable(true)
             .depth_compare_op(vk::CompareOp::LESS);
-        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend_attachments = vec![
+            vk::PipelineColorBlendAttachmentState::default()
+                .color_write_mask(vk::ColorComponentFlags::RGBA);
+            target_formats.len()
+        ];
         let blend =
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [COLOR_FORMAT];
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&color_formats)
+            .color_attachment_formats(&target_formats)
             .depth_attachment_format(DEPTH_FORMAT);
         let info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
@@ -347,14 +399,31 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             .context("vkCreateGraphicsPipelines")?[0]
     };
 
-    let color = Image::new(
-        ctx,
-        "colour target",
-        COLOR_FORMAT,
-        extent,
-        false,
-        vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-    )?;
+    let targets: Vec<Image> = target_formats
+        .iter()
+        .enumerate()
+        .map(|(i, &format)| {
+            let name = if i == 0 {
+                "colour target".to_string()
+            } else {
+                format!("probe {i}")
+            };
+            let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+            Image::new(ctx, &name, format, extent, false, usage)
+        })
+        .collect::<Result<_>>()?;
+    let pixels = u64::from(input.width) * u64::from(input.height);
+    // Where each target's texels start in the read-back buffer: 4 bytes a pixel for the
+    // colour, 16 for a probe.
+    let texel_bytes = |i: usize| if i == 0 { 4 } else { 16 };
+    let offsets: Vec<u64> = (0..targets.len())
+        .scan(0u64, |at, i| {
+            let start = *at;
+            *at += pixels * texel_bytes(i);
+            Some(start)
+        })
+        .collect();
+    let readback_size: u64 = (0..targets.len()).map(|i| pixels * texel_bytes(i)).sum();
     let depth = Image::new(
         ctx,
         "depth target",
@@ -378,7 +447,7 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
     let readback = Buffer::new(
         ctx,
         "readback",
-        u64::from(input.width) * u64::from(input.height) * 4,
+        readback_size,
         vk::BufferUsageFlags::TRANSFER_DST,
         MemoryLocation::GpuToCpu,
     )?;
@@ -387,21 +456,26 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
     let submitted = ctx.one_time_submit(|cmd| {
         timestamps.reset(ctx, cmd);
         // The targets' old contents are discarded; clears are the first writes.
-        let to_color = image_barrier(
-            color.image,
-            color.aspect,
-            1,
-            (
-                vk::PipelineStageFlags2::NONE,
-                vk::AccessFlags2::NONE,
-                vk::ImageLayout::UNDEFINED,
-            ),
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            ),
-        );
+        let mut to_attachments: Vec<_> = targets
+            .iter()
+            .map(|t| {
+                image_barrier(
+                    t.image,
+                    t.aspect,
+                    1,
+                    (
+                        vk::PipelineStageFlags2::NONE,
+                        vk::AccessFlags2::NONE,
+                        vk::ImageLayout::UNDEFINED,
+                    ),
+                    (
+                        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                    ),
+                )
+            })
+            .collect();
         let to_depth = image_barrier(
             depth.image,
             depth.aspect,
@@ -419,20 +493,27 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
                 vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
             ),
         );
-        pipeline_barrier(device, cmd, &[], &[to_color, to_depth]);
+        to_attachments.push(to_depth);
+        pipeline_barrier(device, cmd, &[], &to_attachments);
         timestamps.write(ctx, cmd, 0);
 
         let [r, g, b, a] = input.clear;
-        let color_attachments = [vk::RenderingAttachmentInfo::default()
-            .image_view(color.view)
-            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: [r, g, b, a],
-                },
-            })];
+        let color_attachments: Vec<_> = targets
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                // Probes clear to 0: a pixel no fragment reaches reads as zero everywhere.
+                let clear = if i == 0 { [r, g, b, a] } else { [0.0; 4] };
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(t.view)
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: clear },
+                    })
+            })
+            .collect();
         let depth_attachment = vk::RenderingAttachmentInfo::default()
             .image_view(depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
@@ -490,43 +571,51 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         }
         timestamps.write(ctx, cmd, 1);
 
-        // Colour attachment writes -> copy reads (read-after-write on the target).
-        let to_copy = image_barrier(
-            color.image,
-            color.aspect,
-            1,
-            (
-                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            ),
-            (
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_READ,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            ),
-        );
-        pipeline_barrier(device, cmd, &[], &[to_copy]);
-        let region = vk::BufferImageCopy::default()
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: input.width,
-                height: input.height,
-                depth: 1,
-            });
-        unsafe {
-            device.cmd_copy_image_to_buffer(
-                cmd,
-                color.image,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                readback.buffer,
-                &[region],
-            )
-        };
+        // Colour attachment writes -> copy reads (read-after-write on every target).
+        let to_copy: Vec<_> = targets
+            .iter()
+            .map(|t| {
+                image_barrier(
+                    t.image,
+                    t.aspect,
+                    1,
+                    (
+                        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                    ),
+                    (
+                        vk::PipelineStageFlags2::COPY,
+                        vk::AccessFlags2::TRANSFER_READ,
+                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    ),
+                )
+            })
+            .collect();
+        pipeline_barrier(device, cmd, &[], &to_copy);
+        for (t, &offset) in targets.iter().zip(&offsets) {
+            let region = vk::BufferImageCopy::default()
+                .buffer_offset(offset)
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(vk::ImageAspectFlags::COLOR)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: input.width,
+                    height: input.height,
+                    depth: 1,
+                });
+            unsafe {
+                device.cmd_copy_image_to_buffer(
+                    cmd,
+                    t.image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    readback.buffer,
+                    &[region],
+                )
+            };
+        }
         // Copy writes -> host reads: the host may read the buffer only after this (Vulkan
         // "Host Write Ordering Guarantees" covers the other direction only).
         let to_host = memory_barrier(
@@ -539,10 +628,26 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         pipeline_barrier(device, cmd, &[to_host], &[]);
     });
     let frame = submitted.and_then(|()| {
+        let bytes = readback.mapped()?;
+        let colour_len = (pixels * 4) as usize;
+        let probes = input.probes.then(|| {
+            std::array::from_fn(|k| {
+                let start = offsets[k + 1] as usize;
+                bytes[start..start + (pixels * 16) as usize]
+                    .chunks_exact(16)
+                    .map(|t| {
+                        std::array::from_fn(|c| {
+                            f32::from_ne_bytes(t[4 * c..4 * c + 4].try_into().expect("4 bytes"))
+                        })
+                    })
+                    .collect()
+            })
+        });
         Ok(Frame {
             width: input.width,
             height: input.height,
-            rgba: readback.mapped()?.to_vec(),
+            rgba: bytes[..colour_len].to_vec(),
+            probes,
             gpu_ms: timestamps.elapsed_ms(ctx)?,
         })
     });
@@ -552,7 +657,9 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
     index_buffer.destroy(ctx);
     vertex_buffer.destroy(ctx);
     depth.destroy(ctx);
-    color.destroy(ctx);
+    for t in targets {
+        t.destroy(ctx);
+    }
     unsafe {
         device.destroy_pipeline(pipeline, None);
         device.destroy_pipeline_layout(pipeline_layout, None);

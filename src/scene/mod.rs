@@ -12,7 +12,7 @@ use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::model::Filter;
-use crate::program::Technique;
+use crate::program::{ReflectForm, Technique};
 use crate::texture::{self, CubeMap, HeightField, NormalFormat, Texture2d};
 pub use mesh::Mesh;
 
@@ -322,6 +322,9 @@ pub struct Scene {
     pub mag_bias: f64,
     pub seed: u64,
     pub filter: Filter,
+    /// How the reflect stage computes R (reflect technique only).
+    #[serde(default)]
+    pub reflect_form: ReflectForm,
     pub mesh: MeshSpec,
     #[serde(default, skip_serializing_if = "textures_are_procedural")]
     pub textures: TextureSources,
@@ -400,6 +403,7 @@ impl Scene {
             mag_bias: 0.25,
             seed: 7,
             filter: Filter::Linear,
+            reflect_form: ReflectForm::Division,
             mesh: MeshSpec::preset(kind),
             textures: TextureSources::default(),
         })

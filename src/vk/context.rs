@@ -55,6 +55,8 @@ pub struct DeviceInfo {
     pub sub_texel_precision_bits: u32,
     pub max_image_dimension_2d: u32,
     pub max_image_dimension_cube: u32,
+    /// shaderFloat16 is supported and enabled (the fp16 reflect variant needs it).
+    pub shader_float16: bool,
 }
 
 /// Counts every message of the debug messenger, so a test can fail on any of them.
@@ -102,6 +104,8 @@ pub enum SetupError {
          gives lavapipe) or point VK_ICD_FILENAMES at your driver's ICD JSON file"
     )]
     NoDevice(String),
+    #[error("NotSupported: the device lacks {0}")]
+    NotSupported(String),
 }
 
 unsafe extern "system" fn debug_callback(
@@ -267,9 +271,14 @@ impl Context {
                 .dynamic_rendering(true)
                 .synchronization2(true)
                 .maintenance4(true);
+            // shaderFloat16 only where the device has it: the fp16 variant is NotSupported
+            // elsewhere.
+            let mut features12 =
+                vk::PhysicalDeviceVulkan12Features::default().shader_float16(info.shader_float16);
             let info = vk::DeviceCreateInfo::default()
                 .queue_create_infos(&queues)
-                .push_next(&mut features13);
+                .push_next(&mut features13)
+                .push_next(&mut features12);
             match unsafe { instance.create_device(physical_device, &info, None) } {
                 Ok(d) => d,
                 Err(e) => {
@@ -559,5 +568,11 @@ fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u
         sub_texel_precision_bits: limits.sub_texel_precision_bits,
         max_image_dimension_2d: limits.max_image_dimension2_d,
         max_image_dimension_cube: limits.max_image_dimension_cube,
+        shader_float16: {
+            let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
+            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
+            unsafe { instance.get_physical_device_features2(pd, &mut f2) };
+            f12.shader_float16 == vk::TRUE
+        },
     }
 }

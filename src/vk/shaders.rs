@@ -13,9 +13,17 @@ macro_rules! spirv {
 
 pub const TEXTURE_SHADER_VERT: &[u8] = spirv!("texture_shader.vert");
 pub const REFLECT_FRAG: &[u8] = spirv!("reflect.frag");
+pub const REFLECT_FP16_FRAG: &[u8] = spirv!("reflect_fp16.frag");
 pub const PER_VERTEX_FRAG: &[u8] = spirv!("per_vertex.frag");
 pub const OFFSET_FRAG: &[u8] = spirv!("offset.frag");
 pub const DOT_TEXTURE_2D_FRAG: &[u8] = spirv!("dot_texture_2d.frag");
+
+// The probe variants (compiled with PROBES defined).
+pub const REFLECT_PROBES_FRAG: &[u8] = spirv!("reflect.frag.probes");
+pub const REFLECT_FP16_PROBES_FRAG: &[u8] = spirv!("reflect_fp16.frag.probes");
+pub const PER_VERTEX_PROBES_FRAG: &[u8] = spirv!("per_vertex.frag.probes");
+pub const OFFSET_PROBES_FRAG: &[u8] = spirv!("offset.frag.probes");
+pub const DOT_TEXTURE_2D_PROBES_FRAG: &[u8] = spirv!("dot_texture_2d.frag.probes");
 
 /// A shader module from embedded SPIR-V. `read_spv` also fixes the 4-byte alignment that a
 /// `&[u8]` from `include_bytes!` does not guarantee.

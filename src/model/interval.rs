@@ -1,0 +1,155 @@
+//! Interval arithmetic with the spec's rounding bounds, to enclose every value a conformant
+//! implementation may compute at a stage (docs/error-bounds.md has the derivation).
+//!
+//! Each operation is exact on the interval ends, then widened by the operation's bound from
+//! Vulkan "Precision and Operation of SPIR-V Instructions": add, sub and mul correctly rounded
+//! (1 ULP covers either rounding mode), OpFDiv 2.5 ULP, inversesqrt 2 ULP, sqrt inherited from
+//! 1/inversesqrt (3.5 ULP with the division), dot inherited from its sum in any order. An ULP
+//! is `unit` times the magnitude (2^-23 above the value for fp32, 2^-10 for fp16), and a
+//! denormal may flush to zero, which adds the format's smallest normal as absolute slack.
+
+/// The rounding unit of a float format: an ULP at magnitude m is at most `ulp * m`, plus
+/// `min_normal` for flushed denormals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Format {
+    pub ulp: f64,
+    pub min_normal: f64,
+    pub max: f64,
+}
+
+pub const FP32: Format = Format { ulp: f32::EPSILON as f64, min_normal: f32::MIN_POSITIVE as f64, max: f32::MAX as f64 };
+pub const FP16: Format = Format { ulp: 9.765625e-4, min_normal: 6.103515625e-5, max: 65504.0 };
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Iv {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Iv {
+    pub fn point(v: f64) -> Self {
+        Self { lo: v, hi: v }
+    }
+
+    pub fn new(a: f64, b: f64) -> Self {
+        Self { lo: a.min(b), hi: a.max(b) }
+    }
+
+    pub const EVERYTHING: Iv = Iv { lo: f64::NEG_INFINITY, hi: f64::INFINITY };
+
+    pub fn hull(self, o: Iv) -> Iv {
+        Iv { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
+    }
+
+    pub fn contains(self, v: f64) -> bool {
+        v >= self.lo && v <= self.hi
+    }
+
+    pub fn contains_zero(self) -> bool {
+        self.lo <= 0.0 && self.hi >= 0.0
+    }
+
+    fn magnitude(self) -> f64 {
+        self.lo.abs().max(self.hi.abs())
+    }
+
+    /// Widened by `ulps` ULPs of `f` at the interval's magnitude; past the format's range the
+    /// result may be infinite.
+    pub fn round(self, ulps: f64, f: Format) -> Iv {
+        let slack = ulps * f.ulp * self.magnitude() + f.min_normal;
+        let out = Iv { lo: self.lo - slack, hi: self.hi + slack };
+        if out.hi > f.max || out.lo < -f.max {
+            Iv { lo: if out.lo < -f.max { f64::NEG_INFINITY } else { out.lo }, hi: if out.hi > f.max { f64::INFINITY } else { out.hi } }
+        } else {
+            out
+        }
+    }
+
+    pub fn add(self, o: Iv, f: Format) -> Iv {
+        Iv { lo: self.lo + o.lo, hi: self.hi + o.hi }.round(1.0, f)
+    }
+
+    pub fn sub(self, o: Iv, f: Format) -> Iv {
+        Iv { lo: self.lo - o.hi, hi: self.hi - o.lo }.round(1.0, f)
+    }
+
+    fn mul_exact(self, o: Iv) -> Iv {
+        let c = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi];
+        let c = c.map(|v| if v.is_nan() { 0.0 } else { v });
+        Iv { lo: c.iter().copied().fold(f64::INFINITY, f64::min), hi: c.iter().copied().fold(f64::NEG_INFINITY, f64::max) }
+    }
+
+    pub fn mul(self, o: Iv, f: Format) -> Iv {
+        self.mul_exact(o).round(1.0, f)
+    }
+
+    /// x * x, which is never negative (tighter than mul for an interval around 0).
+    pub fn square(self, f: Format) -> Iv {
+        let (a, b) = (self.lo * self.lo, self.hi * self.hi);
+        let lo = if self.contains_zero() { 0.0 } else { a.min(b) };
+        Iv { lo, hi: a.max(b) }.round(1.0, f)
+    }
+
+    /// OpFDiv, 2.5 ULP; a divisor interval that reaches 0 gives everything (the bound holds
+    /// only for |y| in [2^-126, 2^126], and the guard takes over at 0).
+    pub fn div(self, o: Iv, f: Format) -> Iv {
+        if o.lo <= f.min_normal && o.hi >= -f.min_normal {
+            return Iv::EVERYTHING;
+        }
+        let inv = Iv::new(1.0 / o.lo, 1.0 / o.hi);
+        self.mul_exact(inv).round(2.5, f)
+    }
+
+    /// sqrt of max(0, x), inherited from 1/inversesqrt: 2 ULP + 2.5 ULP, rounded up to 5.
+    pub fn sqrt_clamped(self, f: Format) -> Iv {
+        Iv { lo: self.lo.max(0.0).sqrt(), hi: self.hi.max(0.0).sqrt() }.round(5.0, f)
+    }
+
+    /// inversesqrt, 2 ULP.
+    pub fn inverse_sqrt(self, f: Format) -> Iv {
+        if self.lo <= f.min_normal {
+            return Iv::EVERYTHING;
+        }
+        Iv { lo: 1.0 / self.hi.sqrt(), hi: 1.0 / self.lo.sqrt() }.round(2.0, f)
+    }
+
+    /// The format's rounding of an input (a conversion, correctly rounded).
+    pub fn convert(self, f: Format) -> Iv {
+        self.round(1.0, f)
+    }
+}
+
+pub type Iv3 = [Iv; 3];
+
+/// OpDot in any summation order: the exact sum of the products, widened by 3 ULPs of the sum
+/// of their magnitudes (|fl(dot) - dot| <= 3 u sum |a_i b_i| for three terms in any order, each
+/// product and partial sum rounded once).
+pub fn dot(a: Iv3, b: Iv3, f: Format) -> Iv {
+    let p = [0, 1, 2].map(|i| a[i].mul_exact(b[i]));
+    let sum = Iv { lo: p.iter().map(|x| x.lo).sum(), hi: p.iter().map(|x| x.hi).sum() };
+    let mag: f64 = p.iter().map(|x| x.magnitude()).sum();
+    let slack = 3.0 * f.ulp * mag + 3.0 * f.min_normal;
+    let out = Iv { lo: sum.lo - slack, hi: sum.hi + slack };
+    if out.hi > f.max || out.lo < -f.max { out.round(0.0, f) } else { out }
+}
+
+/// x . x as a sum of squares (never negative), any order.
+pub fn dot_self(a: Iv3, f: Format) -> Iv {
+    let p = a.map(|x| x.square(Format { ulp: 0.0, min_normal: 0.0, max: f64::INFINITY }));
+    let lo: f64 = p.iter().map(|x| x.lo).sum();
+    let hi: f64 = p.iter().map(|x| x.hi).sum();
+    let slack = 3.0 * f.ulp * hi + 3.0 * f.min_normal;
+    Iv { lo: (lo - slack).max(0.0), hi: hi + slack }.round(0.0, f)
+}
+
+pub fn scale(v: Iv3, k: Iv, f: Format) -> Iv3 {
+    v.map(|c| c.mul(k, f))
+}
+
+pub fn sub3(a: Iv3, b: Iv3, f: Format) -> Iv3 {
+    [0, 1, 2].map(|i| a[i].sub(b[i], f))
+}
+
+pub fn hull3(a: Iv3, b: Iv3) -> Iv3 {
+    [0, 1, 2].map(|i| a[i].hull(b[i]))
+}
