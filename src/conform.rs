@@ -11,17 +11,43 @@ use serde::{Deserialize, Serialize};
 
 use crate::compare::{self, OUTPUT_ROUNDING};
 use crate::model::{Filter, Precision};
-use crate::program::Technique;
+use crate::program::{ReflectForm, Technique};
 use crate::scene::{BumpScale, Scene};
+use crate::stability::GridStats;
+use crate::stability::{Hard, Sweep};
 use crate::texture::NormalFormat;
 use crate::vk::Context;
 use crate::{model_frame_with, render, report, Prepared};
 
-/// One case: a scene and its stable name.
+/// What a case runs.
+#[derive(Clone, Debug)]
+pub enum CaseKind {
+    /// A scene, GPU against the model, colours and probes.
+    Scene(Box<Scene>),
+    /// An exhaustive or random sweep of a normal encoding.
+    Sweep(Sweep),
+    /// A named hard case in one formulation of the reflect stage.
+    Hard(Hard, ReflectForm),
+    /// Directions on cube edges and corners: the face the device picks must be allowed.
+    CubeTies,
+    /// M^-T in f32 against f64 for near-singular modelviews (CPU only).
+    NearSingular,
+}
+
+/// One case: what it runs and its stable name.
 #[derive(Clone, Debug)]
 pub struct Case {
     pub name: String,
-    pub scene: Scene,
+    pub kind: CaseKind,
+}
+
+impl Case {
+    pub fn scene(&self) -> Option<&Scene> {
+        match &self.kind {
+            CaseKind::Scene(s) => Some(s),
+            _ => None,
+        }
+    }
 }
 
 /// `technique.scene.stage0-format.filter.size[.bumps]`, e.g. `reflect.torus.hilo16.linear.256`.
@@ -52,9 +78,39 @@ pub fn case_name(scene: &Scene) -> String {
     name
 }
 
-/// Every built-in case: each scene x technique x normal format (where the technique has one) x
-/// bump scale (where a bump map is read), LINEAR; and the normal-bump cases again NEAREST.
+/// Every built-in case: the scene cases, then the stability suite (sweeps, hard cases in
+/// every formulation, cube ties, the near-singular modelview).
 pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = scene_cases(width, height);
+    for sweep in Sweep::ALL {
+        cases.push(Case {
+            name: sweep.name().into(),
+            kind: CaseKind::Sweep(sweep),
+        });
+    }
+    for hard in Hard::ALL {
+        for form in ReflectForm::ALL {
+            let name = format!("hard.{}.{}", hard.name(), form.name());
+            cases.push(Case {
+                name,
+                kind: CaseKind::Hard(hard, form),
+            });
+        }
+    }
+    cases.push(Case {
+        name: "hard.cube-ties.per-vertex".into(),
+        kind: CaseKind::CubeTies,
+    });
+    cases.push(Case {
+        name: "hard.near-singular-modelview.cpu".into(),
+        kind: CaseKind::NearSingular,
+    });
+    cases
+}
+
+/// The scene cases: each scene x technique x normal format (where the technique has one) x
+/// bump scale (where a bump map is read), LINEAR; and the normal-bump cases again NEAREST.
+pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
     let mut cases = Vec::new();
     for kind in crate::scene::SceneKind::ALL {
         for &technique in kind.techniques() {
@@ -79,9 +135,10 @@ pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
                             .expect("valid by construction");
                         scene.bump = bump;
                         scene.filter = filter;
+                        let name = case_name(&scene);
                         cases.push(Case {
-                            name: case_name(&scene),
-                            scene,
+                            name,
+                            kind: CaseKind::Scene(Box::new(scene)),
                         });
                     }
                 }
@@ -204,6 +261,11 @@ pub struct CaseResult {
     pub corner_pixels: usize,
     pub gpu_ms: f64,
     pub duration_s: f64,
+    /// The probe check, stage by stage (observed / allowed per stage).
+    #[serde(default)]
+    pub stages: Vec<crate::model::bounds::StageStat>,
+    #[serde(default)]
+    pub non_finite: usize,
 }
 
 impl CaseResult {
@@ -219,12 +281,19 @@ impl CaseResult {
             corner_pixels: 0,
             gpu_ms: 0.0,
             duration_s: 0.0,
+            stages: Vec::new(),
+            non_finite: 0,
         }
+    }
+
+    /// The largest observed/allowed ratio over the probed stages.
+    pub fn worst_stage_ratio(&self) -> f64 {
+        self.stages.iter().map(|s| s.max_ratio).fold(0.0, f64::max)
     }
 
     pub fn line(&self) -> String {
         format!(
-            "{:14} {:44} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} (corner {:3}) gpu_ms {:8.3}{}",
+            "{:14} {:44} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} (corner {:3}) stage_ratio {:.3} gpu_ms {:8.3}{}",
             self.status.name(),
             self.name,
             self.max_error,
@@ -232,6 +301,7 @@ impl CaseResult {
             self.failed_pixels,
             self.candidate_accepted,
             self.corner_pixels,
+            self.worst_stage_ratio(),
             self.gpu_ms,
             if self.detail.is_empty() { String::new() } else { format!("  ({})", self.detail) }
         )
@@ -280,7 +350,16 @@ fn run_case_inner(
     rerun: &str,
     corrupt: bool,
 ) -> Result<CaseResult> {
-    let scene = &case.scene;
+    let scene = match &case.kind {
+        CaseKind::Scene(s) => s,
+        CaseKind::Hard(hard, form) => match hard.scene(*form) {
+            Some(s) => &s.clone(),
+            None => return run_grid_case(ctx, case, *hard, *form),
+        },
+        CaseKind::Sweep(sweep) => return run_sweep_case(ctx, case, *sweep),
+        CaseKind::CubeTies => return run_ties_case(ctx, case),
+        CaseKind::NearSingular => return Ok(run_near_singular_case(case)),
+    };
     let max = ctx.info.max_image_dimension_2d;
     if scene.width > max || scene.height > max {
         return Ok(CaseResult::without_figures(
@@ -305,13 +384,41 @@ fn run_case_inner(
         }
     }
     let gpu_ms = frame.gpu_ms;
+    // The probe variant must draw the same colours, and its stages must stay in bounds.
+    let probed = crate::render_with_probes(ctx, &prepared)?;
+    let probes = probed
+        .probes
+        .as_ref()
+        .context("the probe draw returned no probes")?;
     let device = Precision::for_device(
         ctx.info.sub_pixel_precision_bits,
         ctx.info.sub_texel_precision_bits,
     );
     let model = model_frame_with(&prepared, device);
     let strict = crate::check(&model, &frame);
-    let (status, detail) = if strict.passed() {
+    let report = model.check_probes(probes);
+    let probe_colour_differs = probed.rgba != frame.rgba && !corrupt;
+    let (status, detail) = if probe_colour_differs {
+        (
+            Status::Fail,
+            "the probe variant draws other colours than the plain program".to_string(),
+        )
+    } else if report.non_finite > 0 {
+        (
+            Status::Fail,
+            format!("{} pixels with NaN or Inf in a probe", report.non_finite),
+        )
+    } else if let Some(stage) = report.first_failing_stage() {
+        (
+            Status::Fail,
+            format!(
+                "stage {} out of bounds: observed/allowed {:.3} at {:?}",
+                stage.stage,
+                stage.max_ratio,
+                stage.worst_pixel.unwrap_or_default()
+            ),
+        )
+    } else if strict.passed() {
         (Status::Pass, String::new())
     } else {
         let min = SPEC_MINIMUM_PRECISION_BITS;
@@ -337,7 +444,7 @@ fn run_case_inner(
             )
         }
     };
-    if status != Status::Pass {
+    if status != Status::Pass && matches!(case.kind, CaseKind::Scene(_)) {
         if let Some(out) = out {
             let dir = out.join(&case.name);
             let outcome = crate::CaseOutcome {
@@ -367,7 +474,105 @@ fn run_case_inner(
         corner_pixels: strict.any_accepted,
         gpu_ms,
         duration_s: 0.0,
+        stages: report.stages,
+        non_finite: report.non_finite,
     })
+}
+
+fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseResult {
+    let passed = stats.non_finite == 0 && stats.max_ratio <= 1.0;
+    let mut r = CaseResult::without_figures(
+        &case.name,
+        if passed { Status::Pass } else { Status::Fail },
+        format!(
+            "{} px, max angle {:.3e} rad, observed/allowed {:.3} (fp32 bound {:.3}), unbounded {}, NaN/Inf {}{detail_extra}",
+            stats.pixels, stats.max_angle, stats.max_ratio, stats.max_ratio_fp32, stats.unbounded, stats.non_finite
+        ),
+    );
+    r.non_finite = stats.non_finite;
+    r.stages = vec![crate::model::bounds::StageStat {
+        stage: "lookup".into(),
+        checked: stats.pixels,
+        unbounded: stats.unbounded,
+        max_observed: stats.max_angle,
+        max_ratio: stats.max_ratio,
+        worst_pixel: None,
+    }];
+    r
+}
+
+fn not_supported(ctx: &Context, case: &Case, form: ReflectForm) -> Option<CaseResult> {
+    (form == ReflectForm::Fp16 && !ctx.info.shader_float16).then(|| {
+        CaseResult::without_figures(
+            &case.name,
+            Status::NotSupported,
+            "the device lacks shaderFloat16".into(),
+        )
+    })
+}
+
+fn run_grid_case(ctx: &Context, case: &Case, hard: Hard, form: ReflectForm) -> Result<CaseResult> {
+    if let Some(r) = not_supported(ctx, case, form) {
+        return Ok(r);
+    }
+    let mut total = GridStats::default();
+    for (texels, format, inputs) in hard.grids() {
+        let s = crate::stability::run_grid(ctx, texels, format, form, inputs)?;
+        total = GridStats {
+            pixels: total.pixels + s.pixels,
+            non_finite: total.non_finite + s.non_finite,
+            max_angle: total.max_angle.max(s.max_angle),
+            max_ratio: total.max_ratio.max(s.max_ratio),
+            max_ratio_fp32: total.max_ratio_fp32.max(s.max_ratio_fp32),
+            unbounded: total.unbounded + s.unbounded,
+        };
+    }
+    Ok(stability_result(case, &total, ""))
+}
+
+fn run_sweep_case(ctx: &Context, case: &Case, sweep: Sweep) -> Result<CaseResult> {
+    let start = Instant::now();
+    let stats = sweep.run(ctx)?;
+    Ok(stability_result(
+        case,
+        &stats,
+        &format!(", {:.1} s", start.elapsed().as_secs_f64()),
+    ))
+}
+
+fn run_ties_case(ctx: &Context, case: &Case) -> Result<CaseResult> {
+    let ties = crate::stability::cube_ties(ctx)?;
+    let passed = ties.iter().all(|t| t.accepted);
+    let detail = ties
+        .iter()
+        .map(|t| {
+            format!(
+                "{:?} -> face {:?} of {:?}",
+                t.direction, t.chosen, t.allowed
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    Ok(CaseResult::without_figures(
+        &case.name,
+        if passed { Status::Pass } else { Status::Fail },
+        detail,
+    ))
+}
+
+fn run_near_singular_case(case: &Case) -> CaseResult {
+    let rows = crate::stability::near_singular_modelview();
+    let passed = rows.iter().all(|&(_, angle, bound)| angle <= bound);
+    let detail = rows
+        .iter()
+        .map(|(c, a, b)| format!("cond {c:.0e}: R moves {a:.2e} rad (bound {b:.2e})"))
+        .collect::<Vec<_>>()
+        .join("; ");
+    CaseResult::without_figures(
+        &case.name,
+        if passed { Status::Pass } else { Status::Fail },
+        detail,
+    )
 }
 
 /// A baseline in deqp-runner's failures.csv format: `test,status` per line.
@@ -595,6 +800,6 @@ pub fn case_from_file(path: &Path) -> Result<Case> {
     let scene = Scene::load(path)?;
     Ok(Case {
         name: case_name(&scene),
-        scene,
+        kind: CaseKind::Scene(Box::new(scene)),
     })
 }

@@ -14,6 +14,7 @@ pub mod program;
 pub mod render;
 pub mod report;
 pub mod scene;
+pub mod stability;
 pub mod texture;
 pub mod vk;
 

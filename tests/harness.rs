@@ -104,8 +104,8 @@ fn baselines_turn_expected_failures_into_success() {
 
 #[test]
 fn every_built_in_case_round_trips_through_a_scene_file() {
-    for case in conform::case_tree(128, 96) {
-        let text = case.scene.to_toml().unwrap();
+    for case in conform::scene_cases(128, 96) {
+        let text = case.scene().unwrap().to_toml().unwrap();
         let back = Scene::from_toml(&text, Path::new(".")).unwrap();
         assert_eq!(back.to_toml().unwrap(), text, "{}", case.name);
         assert_eq!(conform::case_name(&back), case.name);
@@ -329,7 +329,7 @@ fn two_runs_give_bit_identical_images() {
 fn every_case_runs_without_messages_or_leaks() {
     // Synchronization validation is on (ContextOptions::validation), as in `conform --validation`.
     let ctx = context();
-    for case in conform::case_tree(64, 64) {
+    for case in conform::scene_cases(64, 64) {
         let r = conform::run_case(&ctx, &case, None, "reflectbump conform");
         assert_eq!(r.status, Status::Pass, "{}: {}", case.name, r.detail);
     }

@@ -17,8 +17,16 @@ pub struct Format {
     pub max: f64,
 }
 
-pub const FP32: Format = Format { ulp: f32::EPSILON as f64, min_normal: f32::MIN_POSITIVE as f64, max: f32::MAX as f64 };
-pub const FP16: Format = Format { ulp: 9.765625e-4, min_normal: 6.103515625e-5, max: 65504.0 };
+pub const FP32: Format = Format {
+    ulp: f32::EPSILON as f64,
+    min_normal: f32::MIN_POSITIVE as f64,
+    max: f32::MAX as f64,
+};
+pub const FP16: Format = Format {
+    ulp: 9.765625e-4,
+    min_normal: 6.103515625e-5,
+    max: 65504.0,
+};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Iv {
@@ -32,13 +40,22 @@ impl Iv {
     }
 
     pub fn new(a: f64, b: f64) -> Self {
-        Self { lo: a.min(b), hi: a.max(b) }
+        Self {
+            lo: a.min(b),
+            hi: a.max(b),
+        }
     }
 
-    pub const EVERYTHING: Iv = Iv { lo: f64::NEG_INFINITY, hi: f64::INFINITY };
+    pub const EVERYTHING: Iv = Iv {
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+    };
 
     pub fn hull(self, o: Iv) -> Iv {
-        Iv { lo: self.lo.min(o.lo), hi: self.hi.max(o.hi) }
+        Iv {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+        }
     }
 
     pub fn contains(self, v: f64) -> bool {
@@ -57,26 +74,56 @@ impl Iv {
     /// result may be infinite.
     pub fn round(self, ulps: f64, f: Format) -> Iv {
         let slack = ulps * f.ulp * self.magnitude() + f.min_normal;
-        let out = Iv { lo: self.lo - slack, hi: self.hi + slack };
+        let out = Iv {
+            lo: self.lo - slack,
+            hi: self.hi + slack,
+        };
         if out.hi > f.max || out.lo < -f.max {
-            Iv { lo: if out.lo < -f.max { f64::NEG_INFINITY } else { out.lo }, hi: if out.hi > f.max { f64::INFINITY } else { out.hi } }
+            Iv {
+                lo: if out.lo < -f.max {
+                    f64::NEG_INFINITY
+                } else {
+                    out.lo
+                },
+                hi: if out.hi > f.max {
+                    f64::INFINITY
+                } else {
+                    out.hi
+                },
+            }
         } else {
             out
         }
     }
 
     pub fn add(self, o: Iv, f: Format) -> Iv {
-        Iv { lo: self.lo + o.lo, hi: self.hi + o.hi }.round(1.0, f)
+        Iv {
+            lo: self.lo + o.lo,
+            hi: self.hi + o.hi,
+        }
+        .round(1.0, f)
     }
 
     pub fn sub(self, o: Iv, f: Format) -> Iv {
-        Iv { lo: self.lo - o.hi, hi: self.hi - o.lo }.round(1.0, f)
+        Iv {
+            lo: self.lo - o.hi,
+            hi: self.hi - o.lo,
+        }
+        .round(1.0, f)
     }
 
     fn mul_exact(self, o: Iv) -> Iv {
-        let c = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi];
+        let c = [
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        ];
         let c = c.map(|v| if v.is_nan() { 0.0 } else { v });
-        Iv { lo: c.iter().copied().fold(f64::INFINITY, f64::min), hi: c.iter().copied().fold(f64::NEG_INFINITY, f64::max) }
+        Iv {
+            lo: c.iter().copied().fold(f64::INFINITY, f64::min),
+            hi: c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
     }
 
     pub fn mul(self, o: Iv, f: Format) -> Iv {
@@ -102,7 +149,11 @@ impl Iv {
 
     /// sqrt of max(0, x), inherited from 1/inversesqrt: 2 ULP + 2.5 ULP, rounded up to 5.
     pub fn sqrt_clamped(self, f: Format) -> Iv {
-        Iv { lo: self.lo.max(0.0).sqrt(), hi: self.hi.max(0.0).sqrt() }.round(5.0, f)
+        Iv {
+            lo: self.lo.max(0.0).sqrt(),
+            hi: self.hi.max(0.0).sqrt(),
+        }
+        .round(5.0, f)
     }
 
     /// inversesqrt, 2 ULP.
@@ -110,7 +161,11 @@ impl Iv {
         if self.lo <= f.min_normal {
             return Iv::EVERYTHING;
         }
-        Iv { lo: 1.0 / self.hi.sqrt(), hi: 1.0 / self.lo.sqrt() }.round(2.0, f)
+        Iv {
+            lo: 1.0 / self.hi.sqrt(),
+            hi: 1.0 / self.lo.sqrt(),
+        }
+        .round(2.0, f)
     }
 
     /// The format's rounding of an input (a conversion, correctly rounded).
@@ -126,20 +181,40 @@ pub type Iv3 = [Iv; 3];
 /// product and partial sum rounded once).
 pub fn dot(a: Iv3, b: Iv3, f: Format) -> Iv {
     let p = [0, 1, 2].map(|i| a[i].mul_exact(b[i]));
-    let sum = Iv { lo: p.iter().map(|x| x.lo).sum(), hi: p.iter().map(|x| x.hi).sum() };
+    let sum = Iv {
+        lo: p.iter().map(|x| x.lo).sum(),
+        hi: p.iter().map(|x| x.hi).sum(),
+    };
     let mag: f64 = p.iter().map(|x| x.magnitude()).sum();
     let slack = 3.0 * f.ulp * mag + 3.0 * f.min_normal;
-    let out = Iv { lo: sum.lo - slack, hi: sum.hi + slack };
-    if out.hi > f.max || out.lo < -f.max { out.round(0.0, f) } else { out }
+    let out = Iv {
+        lo: sum.lo - slack,
+        hi: sum.hi + slack,
+    };
+    if out.hi > f.max || out.lo < -f.max {
+        out.round(0.0, f)
+    } else {
+        out
+    }
 }
 
 /// x . x as a sum of squares (never negative), any order.
 pub fn dot_self(a: Iv3, f: Format) -> Iv {
-    let p = a.map(|x| x.square(Format { ulp: 0.0, min_normal: 0.0, max: f64::INFINITY }));
+    let p = a.map(|x| {
+        x.square(Format {
+            ulp: 0.0,
+            min_normal: 0.0,
+            max: f64::INFINITY,
+        })
+    });
     let lo: f64 = p.iter().map(|x| x.lo).sum();
     let hi: f64 = p.iter().map(|x| x.hi).sum();
     let slack = 3.0 * f.ulp * hi + 3.0 * f.min_normal;
-    Iv { lo: (lo - slack).max(0.0), hi: hi + slack }.round(0.0, f)
+    Iv {
+        lo: (lo - slack).max(0.0),
+        hi: hi + slack,
+    }
+    .round(0.0, f)
 }
 
 pub fn scale(v: Iv3, k: Iv, f: Format) -> Iv3 {

@@ -5,6 +5,8 @@
 //! in f64 with explicit filter weights, so the verifier can evaluate the weight extremes an
 //! implementation may use.
 
+pub mod bounds;
+pub mod interval;
 pub mod raster;
 pub mod sample;
 pub mod stages;
@@ -452,6 +454,16 @@ impl<'a> ModelFrame<'a> {
     /// aliasing map) gets the range of every texel it touches, as CTS computes candidate texels
     /// from coordinate bounds.
     fn stage0_box(&self, tex: &Texture2d, tcs: &[[[f64; 4]; 4]]) -> ([f64; 4], [f64; 4]) {
+        let (lo, hi, _) = self.stage0_box_quads(tex, tcs);
+        (lo, hi)
+    }
+
+    /// `stage0_box`, and whether the box stays within one bilinear quad.
+    fn stage0_box_quads(
+        &self,
+        tex: &Texture2d,
+        tcs: &[[[f64; 4]; 4]],
+    ) -> ([f64; 4], [f64; 4], bool) {
         let bits = self.precision.sub_texel_bits;
         let ulp = |c: f64| 4.0 * f64::from(f32::EPSILON) * c.abs().max(1.0);
         let range = |k: usize| {
@@ -497,7 +509,7 @@ impl<'a> ModelFrame<'a> {
             widen(h);
         }
         let step = tex.format.step();
-        (lo.map(|v| v - step), hi.map(|v| v + step))
+        (lo.map(|v| v - step), hi.map(|v| v + step), one_quad)
     }
 
     fn fragment_outcome(&self, f: &Fragment, x: u32, y: u32) -> Expect {
@@ -523,9 +535,17 @@ impl<'a> ModelFrame<'a> {
         };
         match p.technique {
             Technique::Reflect => {
+                let tex = present(self.textures.stage0, "stage-0");
+                let (lo, hi, one_quad) = self.stage0_box_quads(tex, &tcs);
+                if !one_quad {
+                    // A box over several quads is too large for its corners to bound R (the map
+                    // from texel to R is far from linear there): enclose R by interval
+                    // arithmetic instead.
+                    return self.cube_outcome_box(self.reflect_lookup_box(&tcs, lo, hi));
+                }
                 let channels = match p.normal_format {
                     NormalFormat::Rgb8 => 3,
-                    NormalFormat::Hilo16 => 2,
+                    NormalFormat::Hilo8 | NormalFormat::Hilo16 => 2,
                 };
                 let mut directions = Vec::new();
                 for texel in corners(present(self.textures.stage0, "stage-0"), channels) {
@@ -613,6 +633,69 @@ impl<'a> ModelFrame<'a> {
             s,
             t,
         )
+    }
+
+    /// The colour range of cube fetches at any direction of the box `b`: every face whose
+    /// region the box reaches, and on each the range of face coordinates over the box (sc/|ma|
+    /// is linear-fractional, so its extremes over a box on the face's side are at corners).
+    fn cube_outcome_box(&self, b: interval::Iv3) -> Expect {
+        if b.iter().all(|c| c.contains_zero())
+            || b.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite())
+        {
+            return Expect::Any;
+        }
+        let cube = present(self.textures.cube, "cube");
+        let corners: Vec<[f64; 3]> = (0..8)
+            .map(|c| [0, 1, 2].map(|k| if c & (1 << k) != 0 { b[k].hi } else { b[k].lo }))
+            .collect();
+        let mut lo = [f64::INFINITY; 4];
+        let mut hi = [f64::NEG_INFINITY; 4];
+        let mut any = false;
+        for face in 0..6 {
+            let (axis, positive) = (face / 2, face % 2 == 0);
+            let reach = if positive { b[axis].hi } else { -b[axis].lo };
+            let least = |k: usize| {
+                if b[k].contains_zero() {
+                    0.0
+                } else {
+                    b[k].lo.abs().min(b[k].hi.abs())
+                }
+            };
+            if reach <= 0.0 || (0..3).filter(|&k| k != axis).any(|k| least(k) > reach) {
+                continue;
+            }
+            let on_side = if positive {
+                b[axis].lo > 0.0
+            } else {
+                b[axis].hi < 0.0
+            };
+            let (s_range, t_range) = if on_side {
+                let st: Vec<[f64; 2]> = corners
+                    .iter()
+                    .map(|v| sample::face_coords(face, *v))
+                    .collect();
+                let r = |k: usize| {
+                    let l = st.iter().map(|c| c[k]).fold(f64::INFINITY, f64::min);
+                    let h = st.iter().map(|c| c[k]).fold(f64::NEG_INFINITY, f64::max);
+                    [l.max(0.0), h.min(1.0)]
+                };
+                (r(0), r(1))
+            } else {
+                ([0.0, 1.0], [0.0, 1.0])
+            };
+            let (c_lo, c_hi, corner) =
+                sample::cube_range(cube, face, s_range, t_range, self.textures.filter);
+            any |= corner;
+            for k in 0..4 {
+                lo[k] = lo[k].min(c_lo[k]);
+                hi[k] = hi[k].max(c_hi[k]);
+            }
+        }
+        if any || lo[0] == f64::INFINITY {
+            Expect::Any
+        } else {
+            Expect::Range { lo, hi }
+        }
     }
 
     /// The colour range of cube fetches at any of `directions`: every face one of them may

@@ -194,7 +194,7 @@ fn face_axes(face: usize) -> ([i64; 3], [i64; 3], [i64; 3]) {
 /// Where texel (i, j) of `face`, possibly one texel off the face, lies: the texel of the
 /// adjacent face that shares its edge (Vulkan "Cube Map Edge Handling"), or `None` for a texel
 /// off both axes (a corner).
-fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32, u32)> {
+pub fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32, u32)> {
     let n = i64::from(size);
     let inside = |v: i64| (0..n).contains(&v);
     match (inside(i), inside(j)) {

@@ -35,7 +35,7 @@ pub fn decode_normal<T: Real>(format: NormalFormat, texel: [f64; 4]) -> [T; 3] {
     let two = one + one;
     match format {
         NormalFormat::Rgb8 => [two * c[0] - one, two * c[1] - one, two * c[2] - one],
-        NormalFormat::Hilo16 => {
+        NormalFormat::Hilo8 | NormalFormat::Hilo16 => {
             let (hi, lo) = (c[0], c[1]);
             [hi, lo, (one - hi * hi - lo * lo).max(T::zero()).sqrt()]
         }

@@ -84,7 +84,7 @@ fn fragment_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32
         Technique::Reflect => {
             let format = match input.normal_format {
                 NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
-                NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
+                NormalFormat::Hilo8 | NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
             };
             let form = match input.reflect_form {
                 ReflectForm::Division | ReflectForm::Fp16 => REFLECT_FORM_DIVISION,

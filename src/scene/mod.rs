@@ -186,6 +186,8 @@ pub enum BumpScale {
     Flat,
     Normal,
     Large,
+    /// x16: normals nearly in the tangent plane (a hard case of the stability suite).
+    Huge,
 }
 
 impl BumpScale {
@@ -194,6 +196,7 @@ impl BumpScale {
             BumpScale::Flat => "flat",
             BumpScale::Normal => "normal",
             BumpScale::Large => "large",
+            BumpScale::Huge => "huge",
         }
     }
 
@@ -202,6 +205,7 @@ impl BumpScale {
             BumpScale::Flat => 0.0,
             BumpScale::Normal => 1.0,
             BumpScale::Large => 4.0,
+            BumpScale::Huge => 16.0,
         }
     }
 }

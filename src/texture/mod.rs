@@ -183,16 +183,23 @@ impl HeightField {
 pub enum NormalFormat {
     /// RGB8 in R8G8B8A8_UNORM, decoded with EXPAND_NORMAL (2c - 1).
     Rgb8,
+    /// Signed HILO8 (NV_texture_shader3) in R8G8_SNORM, decoded like HILO16.
+    Hilo8,
     /// Signed HILO16 in R16G16_SNORM, z = sqrt(max(0, 1 - hi^2 - lo^2)) on the filtered (hi, lo).
     Hilo16,
 }
 
 impl NormalFormat {
-    pub const ALL: [NormalFormat; 2] = [NormalFormat::Rgb8, NormalFormat::Hilo16];
+    pub const ALL: [NormalFormat; 3] = [
+        NormalFormat::Rgb8,
+        NormalFormat::Hilo8,
+        NormalFormat::Hilo16,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             NormalFormat::Rgb8 => "rgb8",
+            NormalFormat::Hilo8 => "hilo8",
             NormalFormat::Hilo16 => "hilo16",
         }
     }
@@ -200,11 +207,13 @@ impl NormalFormat {
     pub fn texel_format(self) -> TexelFormat {
         match self {
             NormalFormat::Rgb8 => TexelFormat::Rgba8Unorm,
+            NormalFormat::Hilo8 => TexelFormat::Rg8Snorm,
             NormalFormat::Hilo16 => TexelFormat::Rg16Snorm,
         }
     }
 
-    /// Encodes unit normals; RGB8 rounds (n + 1) * 127.5 to nearest, HILO16 rounds n * 32767.
+    /// Encodes unit normals; RGB8 rounds (n + 1) * 127.5 to nearest, HILO8 n * 127, HILO16
+    /// n * 32767.
     pub fn encode(self, size: u32, normals: &[DVec3]) -> Texture2d {
         let mut bytes = Vec::with_capacity(normals.len() * 4);
         for n in normals {
@@ -213,6 +222,7 @@ impl NormalFormat {
                     let c = |v: f64| ((v + 1.0) * 127.5).round().clamp(0.0, 255.0) as u8;
                     bytes.extend_from_slice(&[c(n.x), c(n.y), c(n.z), 255]);
                 }
+                NormalFormat::Hilo8 => bytes.extend_from_slice(&[snorm8(n.x), snorm8(n.y)]),
                 NormalFormat::Hilo16 => {
                     let c = |v: f64| (v * 32767.0).round().clamp(-32767.0, 32767.0) as i16;
                     bytes.extend_from_slice(&c(n.x).to_le_bytes());

@@ -1,0 +1,425 @@
+//! Stage-by-stage verification of probe images: for every pixel whose coverage is certain, the
+//! interval each stage's value may lie in (from the pixel's own inputs and the spec's rounding
+//! bounds, `interval`), against the GPU's value; observed error / allowed error per stage.
+//! docs/error-bounds.md derives the bounds.
+
+use serde::{Deserialize, Serialize};
+
+use super::interval::{self, dot, Format, Iv, Iv3, FP16, FP32};
+use super::{sample, stages, ModelFrame, SampleChoice, StageValues};
+use crate::program::{ReflectForm, Technique};
+use crate::texture::NormalFormat;
+
+/// The stages a probe records, in program order.
+pub const STAGES: [&str; 5] = ["operand", "dots", "eye", "lookup", "face"];
+
+/// One stage's figures over a frame.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct StageStat {
+    pub stage: String,
+    /// Pixels checked (coverage certain, the stage bounded).
+    pub checked: usize,
+    /// Pixels where the bound is infinite (a divisor interval reaches 0): only finiteness is
+    /// checked there.
+    pub unbounded: usize,
+    /// Largest |GPU - truth| (radians for `direction`).
+    pub max_observed: f64,
+    /// Largest observed / allowed; > 1 is a failure.
+    pub max_ratio: f64,
+    pub worst_pixel: Option<(u32, u32)>,
+}
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct ProbeReport {
+    pub stages: Vec<StageStat>,
+    /// Probe values that are NaN or infinite.
+    pub non_finite: usize,
+}
+
+impl ProbeReport {
+    pub fn passed(&self) -> bool {
+        self.non_finite == 0 && self.stages.iter().all(|s| s.max_ratio <= 1.0)
+    }
+
+    /// The first stage in program order whose bound is broken.
+    pub fn first_failing_stage(&self) -> Option<&StageStat> {
+        self.stages.iter().find(|s| s.max_ratio > 1.0)
+    }
+
+    pub fn stage(&self, name: &str) -> Option<&StageStat> {
+        self.stages.iter().find(|s| s.stage == name)
+    }
+}
+
+/// The allowed box of each probed stage at one pixel; `None` where a stage has no value.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageBoxes {
+    pub operand: Option<Iv3>,
+    pub dots: Option<Iv3>,
+    pub eye: Option<Iv3>,
+    /// The cube direction (reflect, per-vertex) or the dependent (s', t', 0).
+    pub lookup: Option<Iv3>,
+}
+
+fn box_of(lo: [f64; 4], hi: [f64; 4]) -> Iv3 {
+    [0, 1, 2].map(|k| Iv::new(lo[k], hi[k]))
+}
+
+/// The hull of one coordinate set over the evaluation points, plus 4 ULP of fp32 interpolation.
+fn attribute(tcs: &[[[f64; 4]; 4]], set: usize, comps: [usize; 3]) -> Iv3 {
+    comps.map(|c| {
+        let iv = tcs
+            .iter()
+            .map(|tc| Iv::point(tc[set][c]))
+            .reduce(Iv::hull)
+            .expect("one point at least");
+        iv.round(4.0, FP32)
+    })
+}
+
+/// R's interval in a formulation; the guard's fallbacks join it where it may fire.
+pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
+    let f: Format = if form == ReflectForm::Fp16 {
+        FP16
+    } else {
+        FP32
+    };
+    let (n, e) = if form == ReflectForm::Fp16 {
+        (n.map(|c| c.convert(f)), e.map(|c| c.convert(f)))
+    } else {
+        (n, e)
+    };
+    let two = Iv::point(2.0);
+    let r = match form {
+        ReflectForm::Division | ReflectForm::Fp16 => {
+            let k = two.mul(dot(n, e, f), f).div(interval::dot_self(n, f), f);
+            interval::sub3(interval::scale(n, k, f), e, f)
+        }
+        ReflectForm::Normalize => {
+            let nh = interval::scale(n, interval::dot_self(n, f).inverse_sqrt(f), f);
+            let i = e.map(|c| Iv::new(-c.hi, -c.lo));
+            let d = two.mul(dot(nh, i, f), f);
+            interval::sub3(i, interval::scale(nh, d, f), f)
+        }
+        ReflectForm::DivisionFree => {
+            let a = interval::scale(n, two.mul(dot(n, e, f), f), f);
+            let b = interval::scale(e, interval::dot_self(n, f), f);
+            interval::sub3(a, b, f)
+        }
+    };
+    let may_guard = r.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite())
+        || r.iter().all(|c| c.contains_zero());
+    if may_guard {
+        let minus_e = e.map(|c| Iv::new(-c.hi, -c.lo));
+        let fallback = if e.iter().all(|c| c.contains_zero()) {
+            interval::hull3(minus_e, [Iv::point(0.0), Iv::point(0.0), Iv::point(-1.0)])
+        } else {
+            minus_e
+        };
+        interval::hull3(r, fallback)
+    } else {
+        r
+    }
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b));
+    d.clamp(-1.0, 1.0).acos()
+}
+
+/// The largest angle between `truth` and a vector of the box: at a corner, since the angle to
+/// a fixed direction is quasi-convex below 90 degrees; pi if the box reaches the origin or is
+/// unbounded.
+fn angle_bound(b: Iv3, truth: [f64; 3]) -> f64 {
+    if b.iter().all(|c| c.contains_zero())
+        || b.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite())
+    {
+        return std::f64::consts::PI;
+    }
+    let mut worst: f64 = 0.0;
+    for corner in 0..8 {
+        let v = [0, 1, 2].map(|k| {
+            if corner & (1 << k) != 0 {
+                b[k].hi
+            } else {
+                b[k].lo
+            }
+        });
+        worst = worst.max(angle(v, truth));
+    }
+    if worst > std::f64::consts::FRAC_PI_2 {
+        std::f64::consts::PI
+    } else {
+        worst
+    }
+}
+
+/// The largest face-coordinate distance from `st_truth` over the box's corners: sc/|ma| is
+/// linear-fractional, so along the box its extremes are at corners, as long as the whole box
+/// lies on the face's side (otherwise the whole face, 1).
+fn face_bound(b: Iv3, face: usize, st_truth: [f64; 2]) -> f64 {
+    if b.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite()) {
+        return 1.0;
+    }
+    let mut worst: f64 = 0.0;
+    for corner in 0..8 {
+        let v = [0, 1, 2].map(|k| {
+            if corner & (1 << k) != 0 {
+                b[k].hi
+            } else {
+                b[k].lo
+            }
+        });
+        let (_, _, ma) = sample::face_components(face, v);
+        if !sample::major_sign_matches(face, v) || ma <= 0.0 {
+            return 1.0;
+        }
+        let st = sample::face_coords(face, v);
+        worst = worst
+            .max((st[0] - st_truth[0]).abs())
+            .max((st[1] - st_truth[1]).abs());
+    }
+    worst.min(1.0)
+}
+
+/// observed / allowed for one component: allowed is the distance from the truth to the box's
+/// edge on the side the GPU value lies.
+fn component_ratio(gpu: f64, truth: f64, b: Iv) -> f64 {
+    let err = (gpu - truth).abs();
+    let allowed = if gpu >= truth {
+        b.hi - truth
+    } else {
+        truth - b.lo
+    };
+    if err == 0.0 {
+        0.0
+    } else if allowed <= 0.0 {
+        f64::INFINITY
+    } else {
+        err / allowed
+    }
+}
+
+/// The decoded stage-0 operand's box from the filtered texel's box (fp32 arithmetic).
+pub fn decode_box(format: NormalFormat, t: Iv3) -> Iv3 {
+    let one = Iv::point(1.0);
+    match format {
+        NormalFormat::Rgb8 => t.map(|c| Iv::point(2.0).mul(c, FP32).sub(one, FP32)),
+        NormalFormat::Hilo8 | NormalFormat::Hilo16 => {
+            let z = one
+                .sub(t[0].square(FP32), FP32)
+                .sub(t[1].square(FP32), FP32)
+                .sqrt_clamped(FP32);
+            [t[0], t[1], z]
+        }
+    }
+}
+
+impl ModelFrame<'_> {
+    /// R's box for the reflect program at evaluation points `tcs` with the stage-0 texel box
+    /// [lo, hi].
+    pub(super) fn reflect_lookup_box(
+        &self,
+        tcs: &[[[f64; 4]; 4]],
+        lo: [f64; 4],
+        hi: [f64; 4],
+    ) -> Iv3 {
+        let n = decode_box(self.params.normal_format, box_of(lo, hi));
+        let rows = [1, 2, 3].map(|i| attribute(tcs, i, [0, 1, 2]));
+        let dots = rows.map(|r| dot(r, n, FP32));
+        let e = [1, 2, 3].map(|i| attribute(tcs, i, [3, 3, 3])[0]);
+        reflect_box(self.params.reflect_form, dots, e)
+    }
+
+    /// The allowed boxes of every probed stage at pixel (x, y), and the truth there; `None`
+    /// where the coverage is in doubt.
+    pub fn stage_boxes(&self, x: u32, y: u32) -> Option<(StageBoxes, StageValues)> {
+        let cov = self.raster.at(x, y);
+        let f = cov.nominal?;
+        if !cov.alternatives.is_empty() || cov.background_possible {
+            return None;
+        }
+        let tri = &self.raster.triangles[f.triangle];
+        let tcs = self.jittered_coordinates(tri, &f, x, y);
+        let truth = super::shade::<f64>(
+            &self.params.truth(),
+            &self.textures,
+            &tcs[0],
+            &SampleChoice::default(),
+        );
+        let p = &self.params;
+        let texel = || {
+            let (lo, hi) = self.stage0_box(super::present(self.textures.stage0, "stage-0"), &tcs);
+            box_of(lo, hi)
+        };
+        let mut b = StageBoxes::default();
+        match p.technique {
+            Technique::Reflect => {
+                let n = decode_box(p.normal_format, texel());
+                let rows = [1, 2, 3].map(|i| attribute(&tcs, i, [0, 1, 2]));
+                let dots = rows.map(|r| dot(r, n, FP32));
+                let e = [1, 2, 3].map(|i| attribute(&tcs, i, [3, 3, 3])[0]);
+                b.operand = Some(n);
+                b.dots = Some(dots);
+                b.eye = Some(e);
+                b.lookup = Some(reflect_box(p.reflect_form, dots, e));
+            }
+            Technique::PerVertex => b.lookup = Some(attribute(&tcs, 0, [0, 1, 2])),
+            Technique::Offset | Technique::OffsetScale => {
+                let t = texel();
+                let st = attribute(&tcs, 1, [0, 1, 2]);
+                let a = p.offset_matrix.map(|v| Iv::point(f64::from(v)));
+                let s = st[0].add(a[0].mul(t[0], FP32).add(a[2].mul(t[1], FP32), FP32), FP32);
+                let tt = st[1].add(a[1].mul(t[0], FP32).add(a[3].mul(t[1], FP32), FP32), FP32);
+                b.operand = Some([t[0], t[1], Iv::point(0.0)]);
+                b.lookup = Some([s, tt, Iv::point(0.0)]);
+            }
+            Technique::DotTexture2d => {
+                let t = texel();
+                let rows = [1, 2].map(|i| attribute(&tcs, i, [0, 1, 2]));
+                let uv = rows.map(|r| dot(r, t, FP32));
+                b.operand = Some(t);
+                b.dots = Some([uv[0], uv[1], Iv::point(0.0)]);
+                b.lookup = Some([uv[0], uv[1], Iv::point(0.0)]);
+            }
+        }
+        Some((b, truth))
+    }
+
+    /// Checks the four probe images of a frame stage by stage.
+    pub fn check_probes(&self, probes: &[Vec<[f32; 4]>; 4]) -> ProbeReport {
+        let mut stats: Vec<StageStat> = STAGES
+            .iter()
+            .map(|s| StageStat {
+                stage: s.to_string(),
+                ..Default::default()
+            })
+            .collect();
+        let mut non_finite = 0;
+        let cube_lookup = matches!(
+            self.params.technique,
+            Technique::Reflect | Technique::PerVertex
+        );
+        let err = self.precision.coordinate_relative_error;
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let at = (y * self.width + x) as usize;
+                let gpu: [[f64; 4]; 4] = std::array::from_fn(|k| probes[k][at].map(f64::from));
+                if gpu.iter().flatten().any(|v| !v.is_finite()) {
+                    non_finite += 1;
+                    continue;
+                }
+                let Some((b, truth)) = self.stage_boxes(x, y) else {
+                    continue;
+                };
+                let mut record = |i: usize, observed: f64, ratio: f64, unbounded: bool| {
+                    let s = &mut stats[i];
+                    s.checked += 1;
+                    s.unbounded += usize::from(unbounded);
+                    s.max_observed = s.max_observed.max(observed);
+                    if ratio > s.max_ratio {
+                        s.max_ratio = ratio;
+                        s.worst_pixel = Some((x, y));
+                    }
+                };
+                let lookup_truth = if cube_lookup {
+                    truth.r
+                } else {
+                    [truth.st_prime[0], truth.st_prime[1], 0.0]
+                };
+                let component_stages = [
+                    (0, b.operand, truth.n),
+                    (1, b.dots, truth.n_prime),
+                    (2, b.eye, truth.e),
+                ];
+                for (i, bx, t) in component_stages {
+                    let Some(bx) = bx else { continue };
+                    let g = [gpu[i][0], gpu[i][1], gpu[i][2]];
+                    let observed = (0..3).map(|k| (g[k] - t[k]).abs()).fold(0.0, f64::max);
+                    let ratio = (0..3)
+                        .map(|k| component_ratio(g[k], t[k], bx[k]))
+                        .fold(0.0, f64::max);
+                    let unbounded = bx.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite());
+                    record(i, observed, ratio, unbounded);
+                }
+                let Some(lb) = b.lookup else { continue };
+                let g = [gpu[3][0], gpu[3][1], gpu[3][2]];
+                if cube_lookup {
+                    let bound = angle_bound(lb, lookup_truth);
+                    let observed = angle(g, lookup_truth);
+                    let ratio = if observed == 0.0 {
+                        0.0
+                    } else if bound == 0.0 {
+                        f64::INFINITY
+                    } else {
+                        observed / bound
+                    };
+                    record(3, observed, ratio, bound >= std::f64::consts::PI);
+                    // Face coordinates: on the truth's face, or any face a tie allows.
+                    let face = sample::select_face(lookup_truth);
+                    let gpu_face = sample::select_face(g);
+                    let faces = sample::candidate_faces(lookup_truth, err.max(bound));
+                    if gpu_face == face {
+                        let st_t = sample::face_coords(face, lookup_truth);
+                        let st_g = sample::face_coords(face, g);
+                        let observed = (st_t[0] - st_g[0]).abs().max((st_t[1] - st_g[1]).abs());
+                        let allowed = face_bound(lb, face, st_t) + err;
+                        let ratio = if observed == 0.0 {
+                            0.0
+                        } else {
+                            observed / allowed
+                        };
+                        record(4, observed, ratio, allowed >= 1.0);
+                    } else {
+                        let ratio = if faces.contains(&gpu_face) {
+                            0.0
+                        } else {
+                            f64::INFINITY
+                        };
+                        record(4, 0.0, ratio, false);
+                    }
+                } else {
+                    let observed = (0..2)
+                        .map(|k| (g[k] - lookup_truth[k]).abs())
+                        .fold(0.0, f64::max);
+                    let ratio = (0..2)
+                        .map(|k| component_ratio(g[k], lookup_truth[k], lb[k]))
+                        .fold(0.0, f64::max);
+                    record(3, observed, ratio, false);
+                }
+            }
+        }
+        stats.retain(|s| s.checked > 0);
+        ProbeReport {
+            stages: stats,
+            non_finite,
+        }
+    }
+}
+
+/// R's check at one synthetic input (the sweeps and hard cases): the texel exact (NEAREST at
+/// a texel centre), rows and eye constant attributes (4 ULP of interpolation). Returns the
+/// observed angle between the GPU's R and the truth, and the allowed angle in `bound_form`.
+pub fn direction_check(
+    format: NormalFormat,
+    texel: [f64; 4],
+    rows: [[f64; 3]; 3],
+    e: [f64; 3],
+    bound_form: ReflectForm,
+    gpu: [f64; 3],
+) -> (f64, f64) {
+    let t = [0, 1, 2].map(|k| Iv::point(texel[k]).convert(FP32));
+    let n_iv = decode_box(format, t);
+    let rows_iv = rows.map(|r| r.map(|c| Iv::point(c).round(4.0, FP32)));
+    let dots = rows_iv.map(|r| dot(r, n_iv, FP32));
+    let e_iv = e.map(|c| Iv::point(c).round(4.0, FP32));
+    let n = stages::decode_normal::<f64>(format, texel);
+    let n_prime = rows.map(|r| r[0] * n[0] + r[1] * n[1] + r[2] * n[2]);
+    let truth = stages::reflect_by_form(ReflectForm::Division, n_prime, e);
+    let bound = angle_bound(reflect_box(bound_form, dots, e_iv), truth);
+    (angle(gpu, truth), bound)
+}
