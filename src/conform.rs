@@ -456,6 +456,7 @@ fn run_case_inner(
                 frame,
             };
             report::write_failure_artefacts(&dir, &outcome)?;
+            report::write_probes(&dir, &probed)?;
             std::fs::write(dir.join("scene.toml"), scene.to_toml()?)
                 .with_context(|| format!("write {}", dir.join("scene.toml").display()))?;
             let command = format!("{rerun} --scene {}\n", dir.join("scene.toml").display());

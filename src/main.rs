@@ -12,7 +12,7 @@ use clap::{Parser, Subcommand};
 
 use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
 use reflectbump::model::Filter;
-use reflectbump::program::Technique;
+use reflectbump::program::{ReflectForm, Technique};
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
 use reflectbump::vk::{Context, ContextOptions};
@@ -59,6 +59,12 @@ enum Command {
         size: (u32, u32),
         #[arg(long, default_value = "out/render.png")]
         out: PathBuf,
+        /// Also write the stages' probe images (OpenEXR, RGBA32F) into this folder.
+        #[arg(long, value_name = "DIR")]
+        probes: Option<PathBuf>,
+        /// The reflect stage's formulation: division, normalize, division-free or fp16.
+        #[arg(long, default_value = "division", value_parser = parse_form)]
+        form: ReflectForm,
     },
     /// Write the contact sheet of every scene x technique, and the constant-matrix measurements.
     Gallery {
@@ -125,6 +131,12 @@ fn parse_format(s: &str) -> Result<NormalFormat, String> {
         .ok_or_else(|| format!("unknown normal format {s:?}; the formats are: rgb8, hilo16"))
 }
 
+fn parse_form(s: &str) -> Result<ReflectForm, String> {
+    ReflectForm::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| {
+        format!("unknown formulation {s:?}; they are: division, normalize, division-free, fp16")
+    })
+}
+
 fn parse_filter(s: &str) -> Result<Filter, String> {
     [Filter::Linear, Filter::Nearest]
         .into_iter()
@@ -187,6 +199,8 @@ fn run(cli: &Cli) -> Result<u8> {
             sampling,
             size,
             out,
+            probes,
+            form,
         } => {
             let scene = match (scene, scene_file) {
                 (_, Some(file)) => Scene::load(file)?,
@@ -195,13 +209,27 @@ fn run(cli: &Cli) -> Result<u8> {
                     let mut s =
                         Scene::new(kind, Technique::parse(technique)?, *format, size.0, size.1)?;
                     s.filter = *sampling;
+                    s.reflect_form = *form;
                     s
                 }
                 (None, None) => unreachable!("clap requires one of them"),
             };
             let prepared = reflectbump::Prepared::new(&scene)?;
             let ctx = context(cli, true)?;
-            let frame = reflectbump::render(&ctx, &prepared)?;
+            let frame = match probes {
+                Some(dir) => {
+                    let frame = reflectbump::render_with_probes(&ctx, &prepared)?;
+                    for path in reflectbump::report::write_probes(dir, &frame)? {
+                        println!("probe -> {}", path.display());
+                    }
+                    let report = reflectbump::model_frame(&prepared, &ctx.info).check_probes(frame.probes.as_ref().expect("drawn with probes"));
+                    for s in &report.stages {
+                        println!("  stage {:8} checked {:6} max observed {:.3e} observed/allowed {:.3}", s.stage, s.checked, s.max_observed, s.max_ratio);
+                    }
+                    frame
+                }
+                None => reflectbump::render(&ctx, &prepared)?,
+            };
             reflectbump::report::write_png(out, frame.width, frame.height, &frame.rgba)?;
             println!(
                 "{} -> {} ({:.3} GPU ms on {})",
