@@ -132,9 +132,12 @@ fn parse_format(s: &str) -> Result<NormalFormat, String> {
 }
 
 fn parse_form(s: &str) -> Result<ReflectForm, String> {
-    ReflectForm::ALL.into_iter().find(|f| f.name() == s).ok_or_else(|| {
-        format!("unknown formulation {s:?}; they are: division, normalize, division-free, fp16")
-    })
+    ReflectForm::ALL
+        .into_iter()
+        .find(|f| f.name() == s)
+        .ok_or_else(|| {
+            format!("unknown formulation {s:?}; they are: division, normalize, division-free, fp16")
+        })
 }
 
 fn parse_filter(s: &str) -> Result<Filter, String> {
@@ -222,9 +225,13 @@ fn run(cli: &Cli) -> Result<u8> {
                     for path in reflectbump::report::write_probes(dir, &frame)? {
                         println!("probe -> {}", path.display());
                     }
-                    let report = reflectbump::model_frame(&prepared, &ctx.info).check_probes(frame.probes.as_ref().expect("drawn with probes"));
+                    let report = reflectbump::model_frame(&prepared, &ctx.info)
+                        .check_probes(frame.probes.as_ref().expect("drawn with probes"));
                     for s in &report.stages {
-                        println!("  stage {:8} checked {:6} max observed {:.3e} observed/allowed {:.3}", s.stage, s.checked, s.max_observed, s.max_ratio);
+                        println!(
+                            "  stage {:8} checked {:6} max observed {:.3e} observed/allowed {:.3}",
+                            s.stage, s.checked, s.max_observed, s.max_ratio
+                        );
                     }
                     frame
                 }

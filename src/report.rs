@@ -24,7 +24,10 @@ pub fn write_failure_artefacts(dir: &Path, outcome: &crate::CaseOutcome) -> Resu
 /// Writes the probe attachments of a frame as OpenEXR (RGBA32F), one file per stage, named
 /// after `model::bounds::STAGES` (operand, dots, eye, lookup), into `dir`.
 pub fn write_probes(dir: &Path, frame: &crate::render::Frame) -> Result<Vec<std::path::PathBuf>> {
-    let probes = frame.probes.as_ref().context("the frame was drawn without probes")?;
+    let probes = frame
+        .probes
+        .as_ref()
+        .context("the frame was drawn without probes")?;
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let mut written = Vec::new();
     for (name, probe) in crate::model::bounds::STAGES.iter().zip(probes) {
@@ -32,7 +35,8 @@ pub fn write_probes(dir: &Path, frame: &crate::render::Frame) -> Result<Vec<std:
         let img = image::Rgba32FImage::from_raw(frame.width, frame.height, data)
             .context("probe size does not match the frame")?;
         let path = dir.join(format!("{name}.exr"));
-        img.save(&path).with_context(|| format!("write {}", path.display()))?;
+        img.save(&path)
+            .with_context(|| format!("write {}", path.display()))?;
         written.push(path);
     }
     Ok(written)

@@ -156,307 +156,410 @@ fn as_bytes<T: Copy>(v: &[T]) -> &[u8] {
     unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
 }
 
+/// Timings of one frame.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameTiming {
+    pub gpu_ms: f64,
+    pub cpu_ms: f64,
+    pub fragment_invocations: Option<u64>,
+}
+
+/// Every Vulkan object a scene's draw needs, created once so frames can be drawn repeatedly
+/// (the benchmark) or once (`draw`). Each object's whole life is in this file: created in
+/// `new`, used in `record`, destroyed in `destroy`.
+pub struct Renderer {
+    width: u32,
+    height: u32,
+    extent: vk::Extent2D,
+    clear: [f32; 4],
+    technique: Technique,
+    offset: OffsetState,
+    index_count: u32,
+    probes: bool,
+    images: Vec<Image>,
+    samplers: Vec<vk::Sampler>,
+    set_layout: vk::DescriptorSetLayout,
+    descriptor_pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    pipeline_layout: vk::PipelineLayout,
+    pipeline: vk::Pipeline,
+    targets: Vec<Image>,
+    offsets: Vec<u64>,
+    depth: Image,
+    vertex_buffer: Buffer,
+    index_buffer: Buffer,
+    readback: Buffer,
+    timestamps: TimestampPair,
+    statistics: Option<vk::QueryPool>,
+}
+
+/// Draws once and reads the frame back.
 pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
-    let device = &ctx.device;
-    let extent = vk::Extent2D {
-        width: input.width,
-        height: input.height,
-    };
+    let renderer = Renderer::new(ctx, input)?;
+    let frame = renderer.read_back(ctx);
+    renderer.destroy(ctx);
+    frame
+}
 
-    // The stages' textures, each with its own sampler (filter and address mode); a cube's six
-    // layers go in Vulkan order +X -X +Y -Y +Z -Z.
-    let mut images = Vec::new();
-    let mut samplers = Vec::new();
-    for bound in &input.textures {
-        let image = match bound.texture {
-            TextureRef::D2(t) => Image::sampled_with_data(
-                ctx,
-                &format!("binding {} 2D", bound.binding),
-                t.format.vk_format(),
-                vk::Extent2D {
-                    width: t.width,
-                    height: t.height,
-                },
-                &[&t.bytes],
-            )?,
-            TextureRef::Cube(c) => {
-                let faces: Vec<&[u8]> = c.faces.iter().map(Vec::as_slice).collect();
-                Image::sampled_with_data(
+impl Renderer {
+    /// Creates every object of a draw: textures, descriptors, the pipeline, the targets, the
+    /// vertex data, the read-back buffer and the queries.
+    pub fn new(ctx: &Context, input: &DrawInput) -> Result<Self> {
+        let device = &ctx.device;
+        let extent = vk::Extent2D {
+            width: input.width,
+            height: input.height,
+        };
+
+        // The stages' textures, each with its own sampler (filter and address mode); a cube's six
+        // layers go in Vulkan order +X -X +Y -Y +Z -Z.
+        let mut images = Vec::new();
+        let mut samplers = Vec::new();
+        for bound in &input.textures {
+            let image = match bound.texture {
+                TextureRef::D2(t) => Image::sampled_with_data(
                     ctx,
-                    &format!("binding {} cube", bound.binding),
-                    vk::Format::R8G8B8A8_UNORM,
+                    &format!("binding {} 2D", bound.binding),
+                    t.format.vk_format(),
                     vk::Extent2D {
-                        width: c.size,
-                        height: c.size,
+                        width: t.width,
+                        height: t.height,
                     },
-                    &faces,
-                )?
+                    &[&t.bytes],
+                )?,
+                TextureRef::Cube(c) => {
+                    let faces: Vec<&[u8]> = c.faces.iter().map(Vec::as_slice).collect();
+                    Image::sampled_with_data(
+                        ctx,
+                        &format!("binding {} cube", bound.binding),
+                        vk::Format::R8G8B8A8_UNORM,
+                        vk::Extent2D {
+                            width: c.size,
+                            height: c.size,
+                        },
+                        &faces,
+                    )?
+                }
+            };
+            images.push(image);
+            let filter = match input.filter {
+                Filter::Linear => vk::Filter::LINEAR,
+                Filter::Nearest => vk::Filter::NEAREST,
+            };
+            samplers.push(create_sampler(ctx, filter, bound.address)?);
+        }
+
+        // One set with the program's textures, all read in the fragment stage.
+        let set_layout = {
+            let bindings: Vec<_> = input
+                .textures
+                .iter()
+                .map(|b| {
+                    vk::DescriptorSetLayoutBinding::default()
+                        .binding(b.binding)
+                        .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                        .descriptor_count(1)
+                        .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+                })
+                .collect();
+            let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+            unsafe { device.create_descriptor_set_layout(&info, None) }
+                .context("vkCreateDescriptorSetLayout")?
+        };
+        let descriptor_pool = {
+            let sizes = [vk::DescriptorPoolSize::default()
+                .ty(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .descriptor_count(input.textures.len() as u32)];
+            let info = vk::DescriptorPoolCreateInfo::default()
+                .max_sets(1)
+                .pool_sizes(&sizes);
+            unsafe { device.create_descriptor_pool(&info, None) }
+                .context("vkCreateDescriptorPool")?
+        };
+        let set = {
+            let layouts = [set_layout];
+            let info = vk::DescriptorSetAllocateInfo::default()
+                .descriptor_pool(descriptor_pool)
+                .set_layouts(&layouts);
+            unsafe { device.allocate_descriptor_sets(&info) }.context("vkAllocateDescriptorSets")?
+                [0]
+        };
+        {
+            let infos: Vec<[vk::DescriptorImageInfo; 1]> = images
+                .iter()
+                .zip(&samplers)
+                .map(|(image, &sampler)| {
+                    [vk::DescriptorImageInfo::default()
+                        .sampler(sampler)
+                        .image_view(image.view)
+                        .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)]
+                })
+                .collect();
+            let writes: Vec<_> = input
+                .textures
+                .iter()
+                .zip(&infos)
+                .map(|(b, info)| {
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(b.binding)
+                        .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                        .image_info(info)
+                })
+                .collect();
+            unsafe { device.update_descriptor_sets(&writes, &[]) };
+        }
+
+        let pipeline_layout = {
+            let layouts = [set_layout];
+            let push = [vk::PushConstantRange::default()
+                .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+                .size(std::mem::size_of::<OffsetState>() as u32)];
+            let push: &[vk::PushConstantRange] = if uses_push_constants(input.technique) {
+                &push
+            } else {
+                &[]
+            };
+            let info = vk::PipelineLayoutCreateInfo::default()
+                .set_layouts(&layouts)
+                .push_constant_ranges(push);
+            unsafe { device.create_pipeline_layout(&info, None) }
+                .context("vkCreatePipelineLayout")?
+        };
+
+        // The colour target, then the probe attachments in the program's output locations.
+        let target_formats: Vec<vk::Format> = std::iter::once(COLOR_FORMAT)
+            .chain(std::iter::repeat_n(
+                PROBE_FORMAT,
+                if input.probes { PROBE_COUNT } else { 0 },
+            ))
+            .collect();
+
+        // The technique's fragment program, specialised by its constants.
+        let pipeline = {
+            let (frag_name, frag_spirv, constants) = fragment_program(input);
+            let vert =
+                shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
+            let frag = shaders::create_module(ctx, frag_name, frag_spirv)?;
+            let spec_entries: Vec<_> = constants
+                .iter()
+                .enumerate()
+                .map(|(i, &(id, _))| {
+                    vk::SpecializationMapEntry::default()
+                        .constant_id(id)
+                        .offset(4 * i as u32)
+                        .size(4)
+                })
+                .collect();
+            let spec_data: Vec<u8> = constants
+                .iter()
+                .flat_map(|&(_, v)| v.to_ne_bytes())
+                .collect();
+            let spec = vk::SpecializationInfo::default()
+                .map_entries(&spec_entries)
+                .data(&spec_data);
+            let stages = [
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::VERTEX)
+                    .module(vert)
+                    .name(c"main"),
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::FRAGMENT)
+                    .module(frag)
+                    .name(c"main")
+                    .specialization_info(&spec),
+            ];
+            let vertex_bindings = [vk::VertexInputBindingDescription::default()
+                .binding(0)
+                .stride(std::mem::size_of::<Vertex>() as u32)
+                .input_rate(vk::VertexInputRate::VERTEX)];
+            let mut vertex_attributes = vec![vk::VertexInputAttributeDescription::default()
+                .location(LOCATION_POSITION)
+                .binding(0)
+                .format(vk::Format::R32G32B32A32_SFLOAT)
+                .offset(std::mem::offset_of!(Vertex, clip) as u32)];
+            for set in 0..4u32 {
+                vertex_attributes.push(
+                    vk::VertexInputAttributeDescription::default()
+                        .location(LOCATION_TEXCOORD0 + set)
+                        .binding(0)
+                        .format(vk::Format::R32G32B32A32_SFLOAT)
+                        .offset((std::mem::offset_of!(Vertex, tc) + 16 * set as usize) as u32),
+                );
             }
+            let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+                .vertex_binding_descriptions(&vertex_bindings)
+                .vertex_attribute_descriptions(&vertex_attributes);
+            let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+                .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+            let viewport = vk::PipelineViewportStateCreateInfo::default()
+                .viewport_count(1)
+                .scissor_count(1);
+            // Meshes are counter-clockwise seen from outside and the projection keeps the image
+            // upright, so front faces are CCW in framebuffer space (Vulkan "Basic Polygon
+            // Rasterization"); the CPU model culls by the same area sign.
+            let cull = if input.cull_back {
+                vk::CullModeFlags::BACK
+            } else {
+                vk::CullModeFlags::NONE
+            };
+            let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+                .polygon_mode(vk::PolygonMode::FILL)
+                .cull_mode(cull)
+                .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+                .line_width(1.0);
+            let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+                .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+            let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+                .depth_test_enable(true)
+                .depth_write_enable(true)
+                .depth_compare_op(vk::CompareOp::LESS);
+            let blend_attachments = vec![
+                vk::PipelineColorBlendAttachmentState::default()
+                    .color_write_mask(vk::ColorComponentFlags::RGBA);
+                target_formats.len()
+            ];
+            let blend =
+                vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+            let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+            let dynamic =
+                vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+            let mut rendering = vk::PipelineRenderingCreateInfo::default()
+                .color_attachment_formats(&target_formats)
+                .depth_attachment_format(DEPTH_FORMAT);
+            let info = vk::GraphicsPipelineCreateInfo::default()
+                .stages(&stages)
+                .vertex_input_state(&vertex_input)
+                .input_assembly_state(&input_assembly)
+                .viewport_state(&viewport)
+                .rasterization_state(&rasterization)
+                .multisample_state(&multisample)
+                .depth_stencil_state(&depth)
+                .color_blend_state(&blend)
+                .dynamic_state(&dynamic)
+                .layout(pipeline_layout)
+                .push_next(&mut rendering);
+            let created = unsafe {
+                device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+            };
+            // The modules are only needed while the pipeline is created.
+            unsafe {
+                device.destroy_shader_module(vert, None);
+                device.destroy_shader_module(frag, None);
+            }
+            created
+                .map_err(|(_, e)| e)
+                .context("vkCreateGraphicsPipelines")?[0]
         };
-        images.push(image);
-        let filter = match input.filter {
-            Filter::Linear => vk::Filter::LINEAR,
-            Filter::Nearest => vk::Filter::NEAREST,
-        };
-        samplers.push(create_sampler(ctx, filter, bound.address)?);
-    }
 
-    // One set with the program's textures, all read in the fragment stage.
-    let set_layout = {
-        let bindings: Vec<_> = input
-            .textures
-            .iter()
-            .map(|b| {
-                vk::DescriptorSetLayoutBinding::default()
-                    .binding(b.binding)
-                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                    .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::FRAGMENT)
-            })
-            .collect();
-        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
-        unsafe { device.create_descriptor_set_layout(&info, None) }
-            .context("vkCreateDescriptorSetLayout")?
-    };
-    let descriptor_pool = {
-        let sizes = [vk::DescriptorPoolSize::default()
-            .ty(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-            .descriptor_count(input.textures.len() as u32)];
-        let info = vk::DescriptorPoolCreateInfo::default()
-            .max_sets(1)
-            .pool_sizes(&sizes);
-        unsafe { device.create_descriptor_pool(&info, None) }.context("vkCreateDescriptorPool")?
-    };
-    let set = {
-        let layouts = [set_layout];
-        let info = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(descriptor_pool)
-            .set_layouts(&layouts);
-        unsafe { device.allocate_descriptor_sets(&info) }.context("vkAllocateDescriptorSets")?[0]
-    };
-    {
-        let infos: Vec<[vk::DescriptorImageInfo; 1]> = images
-            .iter()
-            .zip(&samplers)
-            .map(|(image, &sampler)| {
-                [vk::DescriptorImageInfo::default()
-                    .sampler(sampler)
-                    .image_view(image.view)
-                    .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)]
-            })
-            .collect();
-        let writes: Vec<_> = input
-            .textures
-            .iter()
-            .zip(&infos)
-            .map(|(b, info)| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set)
-                    .dst_binding(b.binding)
-                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                    .image_info(info)
-            })
-            .collect();
-        unsafe { device.update_descriptor_sets(&writes, &[]) };
-    }
-
-    let pipeline_layout = {
-        let layouts = [set_layout];
-        let push = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::FRAGMENT)
-            .size(std::mem::size_of::<OffsetState>() as u32)];
-        let push: &[vk::PushConstantRange] = if uses_push_constants(input.technique) {
-            &push
-        } else {
-            &[]
-        };
-        let info = vk::PipelineLayoutCreateInfo::default()
-            .set_layouts(&layouts)
-            .push_constant_ranges(push);
-        unsafe { device.create_pipeline_layout(&info, None) }.context("vkCreatePipelineLayout")?
-    };
-
-    // The colour target, then the probe attachments in the program's output locations.
-    let target_formats: Vec<vk::Format> = std::iter::once(COLOR_FORMAT)
-        .chain(std::iter::repeat_n(
-            PROBE_FORMAT,
-            if input.probes { PROBE_COUNT } else { 0 },
-        ))
-        .collect();
-
-    // The technique's fragment program, specialised by its constants.
-    let pipeline = {
-        let (frag_name, frag_spirv, constants) = fragment_program(input);
-        let vert =
-            shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
-        let frag = shaders::create_module(ctx, frag_name, frag_spirv)?;
-        let spec_entries: Vec<_> = constants
+        let targets: Vec<Image> = target_formats
             .iter()
             .enumerate()
-            .map(|(i, &(id, _))| {
-                vk::SpecializationMapEntry::default()
-                    .constant_id(id)
-                    .offset(4 * i as u32)
-                    .size(4)
+            .map(|(i, &format)| {
+                let name = if i == 0 {
+                    "colour target".to_string()
+                } else {
+                    format!("probe {i}")
+                };
+                let usage =
+                    vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+                Image::new(ctx, &name, format, extent, false, usage)
+            })
+            .collect::<Result<_>>()?;
+        let pixels = u64::from(input.width) * u64::from(input.height);
+        // Where each target's texels start in the read-back buffer: 4 bytes a pixel for the
+        // colour, 16 for a probe.
+        let texel_bytes = |i: usize| if i == 0 { 4 } else { 16 };
+        let offsets: Vec<u64> = (0..targets.len())
+            .scan(0u64, |at, i| {
+                let start = *at;
+                *at += pixels * texel_bytes(i);
+                Some(start)
             })
             .collect();
-        let spec_data: Vec<u8> = constants
-            .iter()
-            .flat_map(|&(_, v)| v.to_ne_bytes())
-            .collect();
-        let spec = vk::SpecializationInfo::default()
-            .map_entries(&spec_entries)
-            .data(&spec_data);
-        let stages = [
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vert)
-                .name(c"main"),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(frag)
-                .name(c"main")
-                .specialization_info(&spec),
-        ];
-        let vertex_bindings = [vk::VertexInputBindingDescription::default()
-            .binding(0)
-            .stride(std::mem::size_of::<Vertex>() as u32)
-            .input_rate(vk::VertexInputRate::VERTEX)];
-        let mut vertex_attributes = vec![vk::VertexInputAttributeDescription::default()
-            .location(LOCATION_POSITION)
-            .binding(0)
-            .format(vk::Format::R32G32B32A32_SFLOAT)
-            .offset(std::mem::offset_of!(Vertex, clip) as u32)];
-        for set in 0..4u32 {
-            vertex_attributes.push(
-                vk::VertexInputAttributeDescription::default()
-                    .location(LOCATION_TEXCOORD0 + set)
-                    .binding(0)
-                    .format(vk::Format::R32G32B32A32_SFLOAT)
-                    .offset((std::mem::offset_of!(Vertex, tc) + 16 * set as usize) as u32),
-            );
-        }
-        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
-            .vertex_binding_descriptions(&vertex_bindings)
-            .vertex_attribute_descriptions(&vertex_attributes);
-        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
-            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
-        let viewport = vk::PipelineViewportStateCreateInfo::default()
-            .viewport_count(1)
-            .scissor_count(1);
-        // Meshes are counter-clockwise seen from outside and the projection keeps the image
-        // upright, so front faces are CCW in framebuffer space (Vulkan "Basic Polygon
-        // Rasterization"); the CPU model culls by the same area sign.
-        let cull = if input.cull_back {
-            vk::CullModeFlags::BACK
-        } else {
-            vk::CullModeFlags::NONE
-        };
-        let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(cull)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
-            .line_width(1.0);
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
-        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::LESS);
-        let blend_attachments = vec![
-            vk::PipelineColorBlendAttachmentState::default()
-                .color_write_mask(vk::ColorComponentFlags::RGBA);
-            target_formats.len()
-        ];
-        let blend =
-            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
-        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
-        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&target_formats)
-            .depth_attachment_format(DEPTH_FORMAT);
-        let info = vk::GraphicsPipelineCreateInfo::default()
-            .stages(&stages)
-            .vertex_input_state(&vertex_input)
-            .input_assembly_state(&input_assembly)
-            .viewport_state(&viewport)
-            .rasterization_state(&rasterization)
-            .multisample_state(&multisample)
-            .depth_stencil_state(&depth)
-            .color_blend_state(&blend)
-            .dynamic_state(&dynamic)
-            .layout(pipeline_layout)
-            .push_next(&mut rendering);
-        let created =
-            unsafe { device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None) };
-        // The modules are only needed while the pipeline is created.
-        unsafe {
-            device.destroy_shader_module(vert, None);
-            device.destroy_shader_module(frag, None);
-        }
-        created
-            .map_err(|(_, e)| e)
-            .context("vkCreateGraphicsPipelines")?[0]
-    };
+        let readback_size: u64 = (0..targets.len()).map(|i| pixels * texel_bytes(i)).sum();
+        let depth = Image::new(
+            ctx,
+            "depth target",
+            DEPTH_FORMAT,
+            extent,
+            false,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        )?;
+        let vertex_buffer = Buffer::with_data(
+            ctx,
+            "vertices",
+            as_bytes(input.vertices),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+        )?;
+        let index_buffer = Buffer::with_data(
+            ctx,
+            "indices",
+            as_bytes(input.indices),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+        )?;
+        let readback = Buffer::new(
+            ctx,
+            "readback",
+            readback_size,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let timestamps = TimestampPair::new(ctx)?;
 
-    let targets: Vec<Image> = target_formats
-        .iter()
-        .enumerate()
-        .map(|(i, &format)| {
-            let name = if i == 0 {
-                "colour target".to_string()
-            } else {
-                format!("probe {i}")
-            };
-            let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-            Image::new(ctx, &name, format, extent, false, usage)
+        let statistics = ctx
+            .info
+            .pipeline_statistics
+            .then(|| {
+                let info = vk::QueryPoolCreateInfo::default()
+                    .query_type(vk::QueryType::PIPELINE_STATISTICS)
+                    .query_count(1)
+                    .pipeline_statistics(
+                        vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS,
+                    );
+                unsafe { device.create_query_pool(&info, None) }
+                    .context("vkCreateQueryPool (statistics)")
+            })
+            .transpose()?;
+        Ok(Self {
+            width: input.width,
+            height: input.height,
+            extent,
+            clear: input.clear,
+            technique: input.technique,
+            offset: input.offset,
+            index_count: input.indices.len() as u32,
+            probes: input.probes,
+            images,
+            samplers,
+            set_layout,
+            descriptor_pool,
+            set,
+            pipeline_layout,
+            pipeline,
+            targets,
+            offsets,
+            depth,
+            vertex_buffer,
+            index_buffer,
+            readback,
+            timestamps,
+            statistics,
         })
-        .collect::<Result<_>>()?;
-    let pixels = u64::from(input.width) * u64::from(input.height);
-    // Where each target's texels start in the read-back buffer: 4 bytes a pixel for the
-    // colour, 16 for a probe.
-    let texel_bytes = |i: usize| if i == 0 { 4 } else { 16 };
-    let offsets: Vec<u64> = (0..targets.len())
-        .scan(0u64, |at, i| {
-            let start = *at;
-            *at += pixels * texel_bytes(i);
-            Some(start)
-        })
-        .collect();
-    let readback_size: u64 = (0..targets.len()).map(|i| pixels * texel_bytes(i)).sum();
-    let depth = Image::new(
-        ctx,
-        "depth target",
-        DEPTH_FORMAT,
-        extent,
-        false,
-        vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-    )?;
-    let vertex_buffer = Buffer::with_data(
-        ctx,
-        "vertices",
-        as_bytes(input.vertices),
-        vk::BufferUsageFlags::VERTEX_BUFFER,
-    )?;
-    let index_buffer = Buffer::with_data(
-        ctx,
-        "indices",
-        as_bytes(input.indices),
-        vk::BufferUsageFlags::INDEX_BUFFER,
-    )?;
-    let readback = Buffer::new(
-        ctx,
-        "readback",
-        readback_size,
-        vk::BufferUsageFlags::TRANSFER_DST,
-        MemoryLocation::GpuToCpu,
-    )?;
-    let timestamps = TimestampPair::new(ctx)?;
+    }
 
-    let submitted = ctx.one_time_submit(|cmd| {
-        timestamps.reset(ctx, cmd);
-        // The targets' old contents are discarded; clears are the first writes.
-        let mut to_attachments: Vec<_> = targets
+    /// Records one frame: clear, draw between timestamps (and the statistics query), and with
+    /// `copy` the copies of every target into the read-back buffer.
+    fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: bool) {
+        let device = &ctx.device;
+
+        self.timestamps.reset(ctx, cmd);
+        if let Some(pool) = self.statistics {
+            unsafe { device.cmd_reset_query_pool(cmd, pool, 0, 1) };
+        }
+        // The self.targets' old contents are discarded; clears are the first writes.
+        let mut to_attachments: Vec<_> = self
+            .targets
             .iter()
             .map(|t| {
                 image_barrier(
@@ -477,8 +580,8 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             })
             .collect();
         let to_depth = image_barrier(
-            depth.image,
-            depth.aspect,
+            self.depth.image,
+            self.depth.aspect,
             1,
             (
                 vk::PipelineStageFlags2::NONE,
@@ -495,10 +598,11 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
         );
         to_attachments.push(to_depth);
         pipeline_barrier(device, cmd, &[], &to_attachments);
-        timestamps.write(ctx, cmd, 0);
+        self.timestamps.write(ctx, cmd, 0);
 
-        let [r, g, b, a] = input.clear;
-        let color_attachments: Vec<_> = targets
+        let [r, g, b, a] = self.clear;
+        let color_attachments: Vec<_> = self
+            .targets
             .iter()
             .enumerate()
             .map(|(i, t)| {
@@ -515,7 +619,7 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             })
             .collect();
         let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.view)
+            .image_view(self.depth.view)
             .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
             .load_op(vk::AttachmentLoadOp::CLEAR)
             .store_op(vk::AttachmentStoreOp::DONT_CARE)
@@ -526,53 +630,63 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
                 },
             });
         let rendering = vk::RenderingInfo::default()
-            .render_area(extent.into())
+            .render_area(self.extent.into())
             .layer_count(1)
             .color_attachments(&color_attachments)
             .depth_attachment(&depth_attachment);
         unsafe {
             device.cmd_begin_rendering(cmd, &rendering);
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
             let viewport = vk::Viewport {
                 x: 0.0,
                 y: 0.0,
-                width: input.width as f32,
-                height: input.height as f32,
+                width: self.width as f32,
+                height: self.height as f32,
                 min_depth: 0.0,
                 max_depth: 1.0,
             };
             device.cmd_set_viewport(cmd, 0, &[viewport]);
-            device.cmd_set_scissor(cmd, 0, &[extent.into()]);
+            device.cmd_set_scissor(cmd, 0, &[self.extent.into()]);
             device.cmd_bind_descriptor_sets(
                 cmd,
                 vk::PipelineBindPoint::GRAPHICS,
-                pipeline_layout,
+                self.pipeline_layout,
                 0,
-                &[set],
+                &[self.set],
                 &[],
             );
-            if uses_push_constants(input.technique) {
+            if uses_push_constants(self.technique) {
                 let bytes = std::slice::from_raw_parts(
-                    (&input.offset as *const OffsetState).cast::<u8>(),
+                    (&self.offset as *const OffsetState).cast::<u8>(),
                     std::mem::size_of::<OffsetState>(),
                 );
                 device.cmd_push_constants(
                     cmd,
-                    pipeline_layout,
+                    self.pipeline_layout,
                     vk::ShaderStageFlags::FRAGMENT,
                     0,
                     bytes,
                 );
             }
-            device.cmd_bind_vertex_buffers(cmd, 0, &[vertex_buffer.buffer], &[0]);
-            device.cmd_bind_index_buffer(cmd, index_buffer.buffer, 0, vk::IndexType::UINT32);
-            device.cmd_draw_indexed(cmd, input.indices.len() as u32, 1, 0, 0, 0);
+            device.cmd_bind_vertex_buffers(cmd, 0, &[self.vertex_buffer.buffer], &[0]);
+            device.cmd_bind_index_buffer(cmd, self.index_buffer.buffer, 0, vk::IndexType::UINT32);
+            if let Some(pool) = self.statistics {
+                device.cmd_begin_query(cmd, pool, 0, vk::QueryControlFlags::empty());
+            }
+            device.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
+            if let Some(pool) = self.statistics {
+                device.cmd_end_query(cmd, pool, 0);
+            }
             device.cmd_end_rendering(cmd);
         }
-        timestamps.write(ctx, cmd, 1);
+        self.timestamps.write(ctx, cmd, 1);
 
+        if !copy {
+            return;
+        }
         // Colour attachment writes -> copy reads (read-after-write on every target).
-        let to_copy: Vec<_> = targets
+        let to_copy: Vec<_> = self
+            .targets
             .iter()
             .map(|t| {
                 image_barrier(
@@ -593,7 +707,7 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             })
             .collect();
         pipeline_barrier(device, cmd, &[], &to_copy);
-        for (t, &offset) in targets.iter().zip(&offsets) {
+        for (t, &offset) in self.targets.iter().zip(&self.offsets) {
             let region = vk::BufferImageCopy::default()
                 .buffer_offset(offset)
                 .image_subresource(
@@ -602,8 +716,8 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
                         .layer_count(1),
                 )
                 .image_extent(vk::Extent3D {
-                    width: input.width,
-                    height: input.height,
+                    width: self.width,
+                    height: self.height,
                     depth: 1,
                 });
             unsafe {
@@ -611,7 +725,7 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
                     cmd,
                     t.image,
                     vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    readback.buffer,
+                    self.readback.buffer,
                     &[region],
                 )
             };
@@ -626,11 +740,46 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
         );
         pipeline_barrier(device, cmd, &[to_host], &[]);
-    });
-    let frame = submitted.and_then(|()| {
+    }
+
+    /// Draws one frame and measures it: GPU time from the timestamps, CPU time around submit
+    /// and wait, and fragment-shader invocations where the device counts them.
+    pub fn frame(&self, ctx: &Context) -> Result<FrameTiming> {
+        let start = std::time::Instant::now();
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, false))?;
+        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        let fragment_invocations = match self.statistics {
+            Some(pool) => {
+                let mut count = [0u64; 1];
+                unsafe {
+                    ctx.device.get_query_pool_results(
+                        pool,
+                        0,
+                        &mut count,
+                        vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                    )
+                }
+                .context("vkGetQueryPoolResults (statistics)")?;
+                Some(count[0])
+            }
+            None => None,
+        };
+        Ok(FrameTiming {
+            gpu_ms: self.timestamps.elapsed_ms(ctx)?,
+            cpu_ms,
+            fragment_invocations,
+        })
+    }
+
+    /// Draws one frame and reads every target back.
+    pub fn read_back(&self, ctx: &Context) -> Result<Frame> {
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
+        let pixels = u64::from(self.width) * u64::from(self.height);
+        let readback = &self.readback;
+        let offsets = &self.offsets;
         let bytes = readback.mapped()?;
         let colour_len = (pixels * 4) as usize;
-        let probes = input.probes.then(|| {
+        let probes = self.probes.then(|| {
             std::array::from_fn(|k| {
                 let start = offsets[k + 1] as usize;
                 bytes[start..start + (pixels * 16) as usize]
@@ -644,33 +793,39 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
             })
         });
         Ok(Frame {
-            width: input.width,
-            height: input.height,
+            width: self.width,
+            height: self.height,
             rgba: bytes[..colour_len].to_vec(),
             probes,
-            gpu_ms: timestamps.elapsed_ms(ctx)?,
+            gpu_ms: self.timestamps.elapsed_ms(ctx)?,
         })
-    });
-
-    timestamps.destroy(ctx);
-    readback.destroy(ctx);
-    index_buffer.destroy(ctx);
-    vertex_buffer.destroy(ctx);
-    depth.destroy(ctx);
-    for t in targets {
-        t.destroy(ctx);
     }
-    unsafe {
-        device.destroy_pipeline(pipeline, None);
-        device.destroy_pipeline_layout(pipeline_layout, None);
-        device.destroy_descriptor_pool(descriptor_pool, None);
-        device.destroy_descriptor_set_layout(set_layout, None);
-        for sampler in samplers {
-            device.destroy_sampler(sampler, None);
+
+    /// Destroys every object, in reverse creation order.
+    pub fn destroy(self, ctx: &Context) {
+        let device = &ctx.device;
+        if let Some(pool) = self.statistics {
+            unsafe { device.destroy_query_pool(pool, None) };
+        }
+        self.timestamps.destroy(ctx);
+        self.readback.destroy(ctx);
+        self.index_buffer.destroy(ctx);
+        self.vertex_buffer.destroy(ctx);
+        self.depth.destroy(ctx);
+        for t in self.targets {
+            t.destroy(ctx);
+        }
+        unsafe {
+            device.destroy_pipeline(self.pipeline, None);
+            device.destroy_pipeline_layout(self.pipeline_layout, None);
+            device.destroy_descriptor_pool(self.descriptor_pool, None);
+            device.destroy_descriptor_set_layout(self.set_layout, None);
+            for sampler in self.samplers {
+                device.destroy_sampler(sampler, None);
+            }
+        }
+        for image in self.images {
+            image.destroy(ctx);
         }
     }
-    for image in images {
-        image.destroy(ctx);
-    }
-    frame
 }

@@ -57,6 +57,9 @@ pub struct DeviceInfo {
     pub max_image_dimension_cube: u32,
     /// shaderFloat16 is supported and enabled (the fp16 reflect variant needs it).
     pub shader_float16: bool,
+    /// pipelineStatisticsQuery is supported and enabled (the benchmark counts fragment-shader
+    /// invocations with it).
+    pub pipeline_statistics: bool,
 }
 
 /// Counts every message of the debug messenger, so a test can fail on any of them.
@@ -275,8 +278,11 @@ impl Context {
             // elsewhere.
             let mut features12 =
                 vk::PhysicalDeviceVulkan12Features::default().shader_float16(info.shader_float16);
+            let core = vk::PhysicalDeviceFeatures::default()
+                .pipeline_statistics_query(info.pipeline_statistics);
             let info = vk::DeviceCreateInfo::default()
                 .queue_create_infos(&queues)
+                .enabled_features(&core)
                 .push_next(&mut features13)
                 .push_next(&mut features12);
             match unsafe { instance.create_device(physical_device, &info, None) } {
@@ -568,6 +574,9 @@ fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u
         sub_texel_precision_bits: limits.sub_texel_precision_bits,
         max_image_dimension_2d: limits.max_image_dimension2_d,
         max_image_dimension_cube: limits.max_image_dimension_cube,
+        pipeline_statistics: unsafe { instance.get_physical_device_features(pd) }
+            .pipeline_statistics_query
+            == vk::TRUE,
         shader_float16: {
             let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
             let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
