@@ -6,10 +6,12 @@
 //! image against the model; [`report`] writes the results. This file is the one place that
 //! wires those stages together.
 
+pub mod bench;
 pub mod compare;
 pub mod conform;
 pub mod gallery;
 pub mod model;
+pub mod plot;
 pub mod program;
 pub mod render;
 pub mod report;
@@ -132,15 +134,22 @@ pub fn render_with_probes(ctx: &vk::Context, p: &Prepared) -> Result<render::Fra
 }
 
 fn draw(ctx: &vk::Context, p: &Prepared, probes: bool) -> Result<render::Frame> {
-    if p.scene.technique == Technique::Reflect
-        && p.scene.reflect_form == program::ReflectForm::Fp16
-        && !ctx.info.shader_float16
-    {
-        anyhow::bail!(vk::context::SetupError::NotSupported(
-            "shaderFloat16".into()
-        ));
-    }
-    check_size(p.scene.width, p.scene.height, &ctx.info)?;
+    let textures = bindings(p);
+    render::draw(ctx, &draw_input(ctx, p, &textures, probes, None)?)
+}
+
+/// Creates a renderer for repeated frames of the prepared scene (the benchmark).
+pub fn renderer(
+    ctx: &vk::Context,
+    p: &Prepared,
+    floor: Option<render::Floor>,
+) -> Result<render::Renderer> {
+    let textures = bindings(p);
+    render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, floor)?)
+}
+
+/// The technique's textures and where they bind.
+fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     let mut textures = Vec::new();
     let mut bind = |binding, texture, address| {
         textures.push(Bound {
@@ -161,29 +170,46 @@ fn draw(ctx: &vk::Context, p: &Prepared, probes: bool) -> Result<render::Frame> 
     if let Some(t) = &p.env {
         bind(BINDING_ENV_2D, TextureRef::D2(t), Address::ClampToEdge);
     }
+    textures
+}
+
+fn draw_input<'a>(
+    ctx: &vk::Context,
+    p: &'a Prepared,
+    textures: &[Bound<'a>],
+    probes: bool,
+    floor: Option<render::Floor>,
+) -> Result<render::DrawInput<'a>> {
+    check_size(p.scene.width, p.scene.height, &ctx.info)?;
+    if p.scene.technique == Technique::Reflect
+        && p.scene.reflect_form == program::ReflectForm::Fp16
+        && !ctx.info.shader_float16
+    {
+        anyhow::bail!(vk::context::SetupError::NotSupported(
+            "shaderFloat16".into()
+        ));
+    }
     let params = p.params();
-    render::draw(
-        ctx,
-        &render::DrawInput {
-            width: p.scene.width,
-            height: p.scene.height,
-            vertices: &p.vertices,
-            indices: &p.mesh.indices,
-            technique: p.scene.technique,
-            normal_format: p.scene.normal_format,
-            textures,
-            offset: render::OffsetState {
-                matrix: params.offset_matrix,
-                mag_scale: params.mag_scale,
-                mag_bias: params.mag_bias,
-            },
-            filter: p.scene.filter,
-            cull_back: p.scene.cull_back_faces(),
-            clear: CLEAR,
-            probes,
-            reflect_form: p.scene.reflect_form,
+    Ok(render::DrawInput {
+        width: p.scene.width,
+        height: p.scene.height,
+        vertices: &p.vertices,
+        indices: &p.mesh.indices,
+        technique: p.scene.technique,
+        normal_format: p.scene.normal_format,
+        textures: textures.to_vec(),
+        offset: render::OffsetState {
+            matrix: params.offset_matrix,
+            mag_scale: params.mag_scale,
+            mag_bias: params.mag_bias,
         },
-    )
+        filter: p.scene.filter,
+        cull_back: p.scene.cull_back_faces(),
+        clear: CLEAR,
+        probes,
+        reflect_form: p.scene.reflect_form,
+        floor,
+    })
 }
 
 /// Runs the CPU model over the prepared scene with the device's precision limits.

@@ -76,6 +76,21 @@ enum Command {
     },
     /// Run the conformance cases on the device against the CPU model.
     Conform(ConformArgs),
+    /// Measure every technique and variant: GPU time against the floors, error against the
+    /// exact reflection, time against resolution; writes a table, JSON, CSV and a plot.
+    Bench {
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+        /// A smoke run of a few seconds (256x256, few frames).
+        #[arg(long)]
+        quick: bool,
+        /// Image size of the timed frames, WxH (default 3840x2160).
+        #[arg(long, value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+        /// Timed frames per variant.
+        #[arg(long)]
+        frames: Option<usize>,
+    },
 }
 
 #[derive(clap::Args)]
@@ -258,6 +273,47 @@ fn run(cli: &Cli) -> Result<u8> {
             Ok(u8::from(ctx.message_count() > 0))
         }
         Command::Conform(args) => conform_command(cli, args),
+        Command::Bench {
+            out,
+            quick,
+            size,
+            frames,
+        } => {
+            let mut o = if *quick {
+                reflectbump::bench::BenchOptions::quick()
+            } else {
+                reflectbump::bench::BenchOptions::full()
+            };
+            if let Some((w, h)) = size {
+                (o.width, o.height) = (*w, *h);
+            }
+            if let Some(n) = frames {
+                if *n == 0 {
+                    bail!("--frames must be at least 1");
+                }
+                o.frames = *n;
+            }
+            let ctx = context(cli, true)?;
+            reflectbump::check_size(o.width, o.height, &ctx.info)?;
+            let bar = indicatif::ProgressBar::new(1);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")
+                    .expect("valid progress template"),
+            );
+            let report = reflectbump::bench::run(&ctx, &o, |what, done, total| {
+                bar.set_length(total);
+                bar.set_position(done);
+                bar.set_message(what.to_string());
+            })?;
+            bar.finish_and_clear();
+            print!("{}", report.table());
+            report.write(out)?;
+            println!(
+                "report -> {} (bench.json, frames.csv, speed-vs-error.png/.svg)",
+                out.display()
+            );
+            Ok(u8::from(ctx.message_count() > 0))
+        }
     }
 }
 

@@ -216,6 +216,7 @@ pub fn decode_box(format: NormalFormat, t: Iv3) -> Iv3 {
                 .sqrt_clamped(FP32);
             [t[0], t[1], z]
         }
+        NormalFormat::Rgba16f => t,
     }
 }
 

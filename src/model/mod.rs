@@ -388,6 +388,49 @@ impl<'a> ModelFrame<'a> {
         ))
     }
 
+    /// The exact (f64) stage values at (x, y), if a fragment is kept there.
+    pub fn truth_at(&self, x: u32, y: u32) -> Option<StageValues> {
+        let f = self.raster.at(x, y).nominal?;
+        let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+        Some(shade::<f64>(
+            &self.params.truth(),
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
+    }
+
+    /// The CPU model's own throughput: covered pixels shaded per second (f32 mirror, the
+    /// reference image's work) on `threads` threads, and how many pixels that was.
+    pub fn shading_rate(&self, threads: usize) -> (f64, usize) {
+        use rayon::prelude::*;
+        let covered: Vec<(usize, Fragment)> = self
+            .raster
+            .pixels
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| c.nominal.map(|f| (i, f)))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        let start = std::time::Instant::now();
+        let sum: f64 = pool.install(|| {
+            covered
+                .par_iter()
+                .map(|(_, f)| {
+                    let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+                    shade::<f32>(&self.params, &self.textures, &tc, &SampleChoice::default()).color
+                        [0]
+                })
+                .sum()
+        });
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        std::hint::black_box(sum);
+        (covered.len() as f64 / seconds / 1e6, covered.len())
+    }
+
     /// The stage values of the fragment this model keeps at (x, y), if any.
     pub fn stages_at(&self, x: u32, y: u32) -> Option<StageValues> {
         let f = self.raster.at(x, y).nominal?;
@@ -544,7 +587,7 @@ impl<'a> ModelFrame<'a> {
                     return self.cube_outcome_box(self.reflect_lookup_box(&tcs, lo, hi));
                 }
                 let channels = match p.normal_format {
-                    NormalFormat::Rgb8 => 3,
+                    NormalFormat::Rgb8 | NormalFormat::Rgba16f => 3,
                     NormalFormat::Hilo8 | NormalFormat::Hilo16 => 2,
                 };
                 let mut directions = Vec::new();

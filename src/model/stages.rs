@@ -39,6 +39,7 @@ pub fn decode_normal<T: Real>(format: NormalFormat, texel: [f64; 4]) -> [T; 3] {
             let (hi, lo) = (c[0], c[1]);
             [hi, lo, (one - hi * hi - lo * lo).max(T::zero()).sqrt()]
         }
+        NormalFormat::Rgba16f => [c[0], c[1], c[2]],
     }
 }
 

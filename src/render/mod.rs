@@ -31,6 +31,7 @@ pub const REFLECT_FORM_NORMALIZE: i32 = 1;
 pub const REFLECT_FORM_DIVISION_FREE: i32 = 2;
 pub const NORMAL_FORMAT_RGB8_EXPAND: i32 = 0;
 pub const NORMAL_FORMAT_SIGNED_HILO16: i32 = 1;
+pub const NORMAL_FORMAT_FLOAT: i32 = 2;
 
 pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
@@ -74,17 +75,34 @@ pub struct DrawInput<'a> {
     /// Draw with the probe variant of the fragment program and read its attachments back.
     pub probes: bool,
     pub reflect_form: ReflectForm,
+    /// Draw a benchmark floor instead of the technique's program.
+    pub floor: Option<Floor>,
+}
+
+/// The benchmark's floor passes, which every variant's time is divided by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Floor {
+    /// A constant colour: rasterisation and pixel writes alone.
+    Fill,
+    /// The reflect program's two texture fetches with no math.
+    Fetch,
 }
 
 /// The fragment program of a technique: its SPIR-V (plain or probe variant) and its
 /// specialization constants.
 fn fragment_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
     let pick = |plain, probes| if input.probes { probes } else { plain };
+    match input.floor {
+        Some(Floor::Fill) => return ("floor_fill.frag", shaders::FLOOR_FILL_FRAG, vec![]),
+        Some(Floor::Fetch) => return ("floor_fetch.frag", shaders::FLOOR_FETCH_FRAG, vec![]),
+        None => {}
+    }
     match input.technique {
         Technique::Reflect => {
             let format = match input.normal_format {
                 NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
                 NormalFormat::Hilo8 | NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
+                NormalFormat::Rgba16f => NORMAL_FORMAT_FLOAT,
             };
             let form = match input.reflect_form {
                 ReflectForm::Division | ReflectForm::Fp16 => REFLECT_FORM_DIVISION,
@@ -134,6 +152,8 @@ fn fragment_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32
 }
 
 fn uses_push_constants(t: Technique) -> bool {
+    // A floor program declares no push constants, but the offset techniques' layout does: the
+    // push is harmless there, so only the technique decides.
     matches!(t, Technique::Offset | Technique::OffsetScale)
 }
 

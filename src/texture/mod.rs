@@ -20,6 +20,8 @@ pub enum TexelFormat {
     R8Unorm,
     /// R8G8B8A8_SNORM: max(c / 127, -1). (ds, dt, 1) for DOT_PRODUCT_TEXTURE_2D.
     Rgba8Snorm,
+    /// R16G16B16A16_SFLOAT: the normal itself, in half floats.
+    Rgba16Sfloat,
 }
 
 impl TexelFormat {
@@ -27,6 +29,7 @@ impl TexelFormat {
         match self {
             TexelFormat::Rgba8Unorm | TexelFormat::Rg16Snorm | TexelFormat::Rgba8Snorm => 4,
             TexelFormat::Rg8Snorm => 2,
+            TexelFormat::Rgba16Sfloat => 8,
             TexelFormat::R8Unorm => 1,
         }
     }
@@ -38,6 +41,8 @@ impl TexelFormat {
             TexelFormat::Rgba8Unorm | TexelFormat::R8Unorm => 1.0 / 255.0,
             TexelFormat::Rg16Snorm => 1.0 / 32767.0,
             TexelFormat::Rg8Snorm | TexelFormat::Rgba8Snorm => 1.0 / 127.0,
+            // Half floats near 1: one ULP (filtering in half precision may round).
+            TexelFormat::Rgba16Sfloat => 1.0 / 1024.0,
         }
     }
 
@@ -48,6 +53,7 @@ impl TexelFormat {
             TexelFormat::Rg8Snorm => ash::vk::Format::R8G8_SNORM,
             TexelFormat::R8Unorm => ash::vk::Format::R8_UNORM,
             TexelFormat::Rgba8Snorm => ash::vk::Format::R8G8B8A8_SNORM,
+            TexelFormat::Rgba16Sfloat => ash::vk::Format::R16G16B16A16_SFLOAT,
         }
     }
 
@@ -74,6 +80,9 @@ impl TexelFormat {
                 let c = &bytes[at..at + 4];
                 [0, 1, 2, 3].map(|i| (f64::from(c[i] as i8) / 127.0).max(-1.0))
             }
+            TexelFormat::Rgba16Sfloat => [0, 1, 2, 3].map(|i| {
+                half::f16::from_le_bytes([bytes[at + 2 * i], bytes[at + 2 * i + 1]]).to_f64()
+            }),
         }
     }
 }
@@ -187,6 +196,8 @@ pub enum NormalFormat {
     Hilo8,
     /// Signed HILO16 in R16G16_SNORM, z = sqrt(max(0, 1 - hi^2 - lo^2)) on the filtered (hi, lo).
     Hilo16,
+    /// The normal itself in R16G16B16A16_SFLOAT (a modern float map, for comparison).
+    Rgba16f,
 }
 
 impl NormalFormat {
@@ -201,6 +212,7 @@ impl NormalFormat {
             NormalFormat::Rgb8 => "rgb8",
             NormalFormat::Hilo8 => "hilo8",
             NormalFormat::Hilo16 => "hilo16",
+            NormalFormat::Rgba16f => "rgba16f",
         }
     }
 
@@ -209,6 +221,7 @@ impl NormalFormat {
             NormalFormat::Rgb8 => TexelFormat::Rgba8Unorm,
             NormalFormat::Hilo8 => TexelFormat::Rg8Snorm,
             NormalFormat::Hilo16 => TexelFormat::Rg16Snorm,
+            NormalFormat::Rgba16f => TexelFormat::Rgba16Sfloat,
         }
     }
 
@@ -223,6 +236,11 @@ impl NormalFormat {
                     bytes.extend_from_slice(&[c(n.x), c(n.y), c(n.z), 255]);
                 }
                 NormalFormat::Hilo8 => bytes.extend_from_slice(&[snorm8(n.x), snorm8(n.y)]),
+                NormalFormat::Rgba16f => {
+                    for v in [n.x, n.y, n.z, 1.0] {
+                        bytes.extend_from_slice(&half::f16::from_f64(v).to_le_bytes());
+                    }
+                }
                 NormalFormat::Hilo16 => {
                     let c = |v: f64| (v * 32767.0).round().clamp(-32767.0, 32767.0) as i16;
                     bytes.extend_from_slice(&c(n.x).to_le_bytes());

@@ -17,6 +17,8 @@ pub const REFLECT_FP16_FRAG: &[u8] = spirv!("reflect_fp16.frag");
 pub const PER_VERTEX_FRAG: &[u8] = spirv!("per_vertex.frag");
 pub const OFFSET_FRAG: &[u8] = spirv!("offset.frag");
 pub const DOT_TEXTURE_2D_FRAG: &[u8] = spirv!("dot_texture_2d.frag");
+pub const FLOOR_FILL_FRAG: &[u8] = spirv!("floor_fill.frag");
+pub const FLOOR_FETCH_FRAG: &[u8] = spirv!("floor_fetch.frag");
 
 // The probe variants (compiled with PROBES defined).
 pub const REFLECT_PROBES_FRAG: &[u8] = spirv!("reflect.frag.probes");

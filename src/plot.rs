@@ -1,0 +1,139 @@
+//! The speed-against-error plot of `reflectbump bench` (plotters, PNG and SVG).
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use anyhow::{anyhow, Context as _, Result};
+use plotters::prelude::*;
+
+use crate::bench::{Report, VariantResult};
+
+/// plotters draws text with ab_glyph from a font it is given: DejaVu Sans, Debian's
+/// fonts-dejavu-core (.ci/install-deps installs it).
+const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
+
+fn register_font() -> Result<()> {
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        let bytes = std::fs::read(FONT).map_err(|e| {
+            format!("cannot read {FONT} ({e}): `apt-get install fonts-dejavu-core`")
+        })?;
+        plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            Box::leak(bytes.into_boxed_slice()),
+        )
+        .map_err(|_| format!("{FONT} is not a usable font"))
+    })
+    .clone()
+    .map_err(|e| anyhow!(e))
+}
+
+/// The variants no other variant beats on both axes (lower time ratio and lower error).
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| {
+            !points.iter().enumerate().any(|(j, q)| {
+                j != i
+                    && q.0 <= points[i].0
+                    && q.1 <= points[i].1
+                    && (q.0 < points[i].0 || q.1 < points[i].1)
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    front
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    report: &Report,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let shown: Vec<&VariantResult> = report
+        .variants
+        .iter()
+        .filter(|r| r.group != "floor")
+        .collect();
+    // An exact result would sit at 0 on a log axis: show it at the axis floor.
+    let points: Vec<(f64, f64)> = shown
+        .iter()
+        .map(|r| (r.ratio_to_fetch, r.angle_max.max(1e-9)))
+        .collect();
+    let x_max = points.iter().map(|p| p.0).fold(1.0, f64::max) * 1.1;
+    let x_min = points
+        .iter()
+        .map(|p| p.0)
+        .fold(f64::INFINITY, f64::min)
+        .min(1.0)
+        * 0.9;
+    let y_min = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) / 3.0;
+    let y_max = points.iter().map(|p| p.1).fold(0.0, f64::max) * 3.0;
+    let device = report.device["name"].as_str().unwrap_or("device");
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("speed against error on {device}"),
+            ("sans-serif", 22),
+        )
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_min..x_max, (y_min..y_max).log_scale())
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("GPU time / two-fetch floor (median)")
+        .y_desc("max angle to the exact reflection (rad)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    let front = pareto_front(&points);
+    chart
+        .draw_series(LineSeries::new(
+            front.iter().map(|&i| points[i]),
+            ShapeStyle::from(&RED).stroke_width(2),
+        ))
+        .map_err(err)?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+    for (i, (r, p)) in shown.iter().zip(&points).enumerate() {
+        let colour = if front.contains(&i) { RED } else { BLUE };
+        chart
+            .draw_series(std::iter::once(Circle::new(*p, 5, colour.filled())))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                r.name.clone(),
+                (p.0, p.1 * 1.15),
+                ("sans-serif", 13),
+            )))
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Writes the plot as PNG and SVG.
+pub fn speed_vs_error(report: &Report, png: &Path, svg: &Path) -> Result<()> {
+    register_font()?;
+    let (w, h) = (1000u32, 700u32);
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    draw(
+        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
+        report,
+    )?;
+    image::save_buffer(png, &rgb, w, h, image::ExtendedColorType::Rgb8)
+        .with_context(|| format!("write {}", png.display()))?;
+    draw(SVGBackend::new(svg, (w, h)).into_drawing_area(), report)?;
+    Ok(())
+}
