@@ -207,6 +207,8 @@ pub struct VariantResult {
     pub cpu_ms: Stats,
     pub mpix_per_s: f64,
     pub fragment_invocations: Option<u64>,
+    /// SPIR-V instructions of the fragment program (where the time goes, with the fetches).
+    pub spirv_instructions: usize,
     /// Median GPU time over the median of the floor passes.
     pub ratio_to_fill: f64,
     pub ratio_to_fetch: f64,
@@ -239,8 +241,9 @@ pub struct Report {
     pub settings: serde_json::Value,
     pub variants: Vec<VariantResult>,
     pub scale: Vec<ScalePoint>,
-    /// Fitted exponent k of time ~ pixels^k per swept variant.
-    pub scale_exponents: Vec<(String, f64)>,
+    /// Fitted exponent k of time ~ pixels^k per swept variant, over all sizes and over the
+    /// sizes of 1024^2 pixels and more (where the fixed cost of a frame no longer dominates).
+    pub scale_exponents: Vec<(String, f64, f64)>,
     /// The CPU model's shading rate at the bench frame (Mpix/s): one thread, all threads, and
     /// lavapipe's (or the GPU's) rate on the same frame, and the ratio of all threads to it.
     pub cpu_model: serde_json::Value,
@@ -379,6 +382,7 @@ pub fn run(
         r.cpu_ms = stats(&cpu);
         r.mpix_per_s = pixels / (r.gpu_ms.median * 1e3);
         r.fragment_invocations = invocations[i];
+        r.spirv_instructions = crate::fragment_instructions(ctx, &prepared[i], vs[i].floor)?;
     }
     let fill = results
         .iter()
@@ -433,12 +437,20 @@ pub fn run(
     let scale_exponents = main
         .iter()
         .map(|&name| {
-            let pts: Vec<(f64, f64)> = scale
-                .iter()
-                .filter(|p| p.variant == name)
-                .map(|p| ((p.pixels as f64).ln(), p.gpu_ms.ln()))
-                .collect();
-            (name.to_string(), fit_slope(&pts))
+            let pts = |min: u64| -> Vec<(f64, f64)> {
+                scale
+                    .iter()
+                    .filter(|p| p.variant == name && p.pixels >= min)
+                    .map(|p| ((p.pixels as f64).ln(), p.gpu_ms.ln()))
+                    .collect()
+            };
+            let large = pts(1024 * 1024);
+            let large_fit = if large.len() >= 2 {
+                fit_slope(&large)
+            } else {
+                fit_slope(&pts(0))
+            };
+            (name.to_string(), fit_slope(&pts(0)), large_fit)
         })
         .collect();
 
@@ -517,7 +529,7 @@ impl Report {
         );
         for r in &self.variants {
             s += &format!(
-                "{:22} {:9.3} {:8.3} {:8.3} {:8.3} {:7.1} {:>8} {:7.3} {:7.3} {:10.3e} {:10.3e} {:6} {:7.3}\n",
+                "{:22} {:9.3} {:8.3} {:8.3} {:8.3} {:7.1} {:>8} {:5} {:7.3} {:7.3} {:10.3e} {:10.3e} {:6} {:7.3}\n",
                 r.name,
                 r.gpu_ms.median,
                 r.gpu_ms.p5,
@@ -525,6 +537,7 @@ impl Report {
                 r.gpu_ms.stddev,
                 r.mpix_per_s,
                 r.fragment_invocations.map(|v| v.to_string()).unwrap_or_else(|| "-".into()),
+                r.spirv_instructions,
                 r.ratio_to_fill,
                 r.ratio_to_fetch,
                 r.angle_max,
@@ -533,8 +546,10 @@ impl Report {
                 r.colour_mean
             );
         }
-        for (name, k) in &self.scale_exponents {
-            s += &format!("time ~ pixels^{k:.3} for {name}\n");
+        for (name, all, large) in &self.scale_exponents {
+            s += &format!(
+                "time ~ pixels^{all:.3} for {name} (sizes >= 1024^2: pixels^{large:.3})\n"
+            );
         }
         s += &format!("CPU model: {}\n", self.cpu_model);
         s

@@ -148,6 +148,18 @@ pub fn renderer(
     render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, floor)?)
 }
 
+/// The SPIR-V instruction count of the fragment program the prepared scene draws with.
+pub fn fragment_instructions(
+    ctx: &vk::Context,
+    p: &Prepared,
+    floor: Option<render::Floor>,
+) -> Result<usize> {
+    let textures = bindings(p);
+    Ok(render::fragment_instructions(&draw_input(
+        ctx, p, &textures, false, floor,
+    )?))
+}
+
 /// The technique's textures and where they bind.
 fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     let mut textures = Vec::new();

@@ -52,6 +52,7 @@ fn quick_bench_writes_a_complete_report() {
         for key in ["mpix_per_s", "ratio_to_fill", "ratio_to_fetch"] {
             positive(&v[key], &format!("{name}.{key}"));
         }
+        assert!(v["spirv_instructions"].as_u64().unwrap() > 0, "{name}");
         if v["group"] != "floor" {
             positive(&v["angle_max"], &format!("{name}.angle_max"));
             assert!(v["angle_mean"].as_f64().unwrap().is_finite());

@@ -88,6 +88,12 @@ pub enum Floor {
     Fetch,
 }
 
+/// The size of the fragment program a draw would use, in SPIR-V instructions (before
+/// specialization, so every branch of a formulation switch counts).
+pub fn fragment_instructions(input: &DrawInput) -> usize {
+    shaders::instruction_count(fragment_program(input).1)
+}
+
 /// The fragment program of a technique: its SPIR-V (plain or probe variant) and its
 /// specialization constants.
 fn fragment_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
