@@ -2,24 +2,16 @@
 //! Every test runs with VK_LAYER_KHRONOS_validation and fails on any message; a missing layer,
 //! loader or device fails the test, it never skips.
 
+mod common;
+use common::context;
+
 use reflectbump::program::Technique;
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
-use reflectbump::vk::{Context, ContextOptions};
+use reflectbump::vk::Context;
 use reflectbump::{check, model_frame, render, Prepared};
 
 const SIZE: u32 = 256;
-
-fn context() -> Context {
-    match Context::new(&ContextOptions {
-        validation: true,
-        device: None,
-        verbose: false,
-    }) {
-        Ok(ctx) => ctx,
-        Err(e) => panic!("a Vulkan device with the validation layer is required: {e:#}"),
-    }
-}
 
 fn prepare(scene: &Scene) -> Prepared {
     Prepared::new(scene).expect("built-in scenes prepare")

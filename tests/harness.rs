@@ -1,6 +1,9 @@
 //! The conformance harness: case names, selection, baselines, scene files, bad input, fuzzing,
 //! process isolation with injected faults, determinism and leaks.
 
+mod common;
+use common::context;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -8,19 +11,9 @@ use proptest::prelude::*;
 use reflectbump::conform::{self, CaseResult, RunVerdict, Status};
 use reflectbump::scene::Scene;
 use reflectbump::texture::decode_png_rgba8;
-use reflectbump::vk::{Context, ContextOptions};
 
 fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
-}
-
-fn context() -> Context {
-    Context::new(&ContextOptions {
-        validation: true,
-        device: None,
-        verbose: false,
-    })
-    .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
 }
 
 #[test]

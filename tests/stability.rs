@@ -1,5 +1,8 @@
 //! Numerical stability: probes, per-stage bounds, sweeps, hard cases, formulations.
 
+mod common;
+use common::context;
+
 use proptest::prelude::*;
 use reflectbump::conform::{self, CaseKind, Status};
 use reflectbump::model::interval::{self, Iv, FP16, FP32};
@@ -7,17 +10,7 @@ use reflectbump::program::{ReflectForm, Technique};
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
 use reflectbump::stability::{self, Hard};
 use reflectbump::texture::NormalFormat;
-use reflectbump::vk::{Context, ContextOptions};
 use reflectbump::{model_frame, render, render_with_probes, Prepared};
-
-fn context() -> Context {
-    Context::new(&ContextOptions {
-        validation: true,
-        device: None,
-        verbose: false,
-    })
-    .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
-}
 
 #[test]
 fn probe_mode_does_not_change_the_colours() {

@@ -298,6 +298,18 @@ fn bindings_match_glsl() {
         define("NORMAL_FORMAT_SIGNED_HILO16"),
         i64::from(NORMAL_FORMAT_SIGNED_HILO16)
     );
+    for (name, value) in [
+        ("NORMAL_FORMAT_FLOAT", NORMAL_FORMAT_FLOAT),
+        ("SPEC_OFFSET_SCALE", SPEC_OFFSET_SCALE as i32),
+        ("SPEC_REFLECT_FORM", SPEC_REFLECT_FORM as i32),
+        ("REFLECT_FORM_DIVISION", REFLECT_FORM_DIVISION),
+        ("REFLECT_FORM_NORMALIZE", REFLECT_FORM_NORMALIZE),
+        ("REFLECT_FORM_DIVISION_FREE", REFLECT_FORM_DIVISION_FREE),
+        ("BINDING_ENV_2D", BINDING_ENV_2D as i32),
+        ("BINDING_MAG", BINDING_MAG as i32),
+    ] {
+        assert_eq!(define(name), i64::from(value), "{name}");
+    }
 }
 
 #[test]

@@ -241,18 +241,6 @@ pub enum Expect {
     Any,
 }
 
-impl Expect {
-    pub fn map_range(self, f: impl Fn(f64) -> f64) -> Expect {
-        match self {
-            Expect::Range { lo, hi } => Expect::Range {
-                lo: lo.map(&f),
-                hi: hi.map(&f),
-            },
-            Expect::Any => Expect::Any,
-        }
-    }
-}
-
 /// What the verifier may vary, all from device limits or the spec's arithmetic.
 #[derive(Clone, Copy, Debug)]
 pub struct Precision {
@@ -374,24 +362,19 @@ impl<'a> ModelFrame<'a> {
         }
     }
 
-    /// The stage values at framebuffer point (x, y) of the fragment kept at pixel (px, py).
-    pub fn stages_at_point(&self, px: u32, py: u32, x: f64, y: f64) -> Option<StageValues> {
-        let f = self.raster.at(px, py).nominal?;
-        let tri = &self.raster.triangles[f.triangle];
-        let g = tri.fragment_at(f.triangle, x, y)?;
-        let tc = interpolate(self.vertices, tri, g.bary);
-        Some(shade::<f32>(
-            &self.params,
-            &self.textures,
-            &tc,
-            &SampleChoice::default(),
+    /// The interpolated texture coordinates of the fragment kept at (x, y), if any.
+    fn nominal_coordinates(&self, x: u32, y: u32) -> Option<[[f64; 4]; 4]> {
+        let f = self.raster.at(x, y).nominal?;
+        Some(interpolate(
+            self.vertices,
+            &self.raster.triangles[f.triangle],
+            f.bary,
         ))
     }
 
     /// The exact (f64) stage values at (x, y), if a fragment is kept there.
     pub fn truth_at(&self, x: u32, y: u32) -> Option<StageValues> {
-        let f = self.raster.at(x, y).nominal?;
-        let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+        let tc = self.nominal_coordinates(x, y)?;
         Some(shade::<f64>(
             &self.params.truth(),
             &self.textures,
@@ -433,8 +416,7 @@ impl<'a> ModelFrame<'a> {
 
     /// The stage values of the fragment this model keeps at (x, y), if any.
     pub fn stages_at(&self, x: u32, y: u32) -> Option<StageValues> {
-        let f = self.raster.at(x, y).nominal?;
-        let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+        let tc = self.nominal_coordinates(x, y)?;
         Some(shade::<f32>(
             &self.params,
             &self.textures,

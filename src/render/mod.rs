@@ -574,6 +574,18 @@ impl Renderer {
         })
     }
 
+    /// The same barrier on the colour target and every probe attachment.
+    fn targets_barrier(
+        &self,
+        src: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+        dst: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+    ) -> Vec<vk::ImageMemoryBarrier2<'static>> {
+        self.targets
+            .iter()
+            .map(|t| image_barrier(t.image, t.aspect, 1, src, dst))
+            .collect()
+    }
+
     /// Records one frame: clear, draw between timestamps (and the statistics query), and with
     /// `copy` the copies of every target into the read-back buffer.
     fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: bool) {
@@ -583,28 +595,19 @@ impl Renderer {
         if let Some(pool) = self.statistics {
             unsafe { device.cmd_reset_query_pool(cmd, pool, 0, 1) };
         }
-        // The self.targets' old contents are discarded; clears are the first writes.
-        let mut to_attachments: Vec<_> = self
-            .targets
-            .iter()
-            .map(|t| {
-                image_barrier(
-                    t.image,
-                    t.aspect,
-                    1,
-                    (
-                        vk::PipelineStageFlags2::NONE,
-                        vk::AccessFlags2::NONE,
-                        vk::ImageLayout::UNDEFINED,
-                    ),
-                    (
-                        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-                        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                    ),
-                )
-            })
-            .collect();
+        // The targets' old contents are discarded; clears are the first writes.
+        let mut to_attachments = self.targets_barrier(
+            (
+                vk::PipelineStageFlags2::NONE,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED,
+            ),
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+        );
         let to_depth = image_barrier(
             self.depth.image,
             self.depth.aspect,
@@ -711,27 +714,18 @@ impl Renderer {
             return;
         }
         // Colour attachment writes -> copy reads (read-after-write on every target).
-        let to_copy: Vec<_> = self
-            .targets
-            .iter()
-            .map(|t| {
-                image_barrier(
-                    t.image,
-                    t.aspect,
-                    1,
-                    (
-                        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-                        vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-                        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                    ),
-                    (
-                        vk::PipelineStageFlags2::COPY,
-                        vk::AccessFlags2::TRANSFER_READ,
-                        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                    ),
-                )
-            })
-            .collect();
+        let to_copy = self.targets_barrier(
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_READ,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            ),
+        );
         pipeline_barrier(device, cmd, &[], &to_copy);
         for (t, &offset) in self.targets.iter().zip(&self.offsets) {
             let region = vk::BufferImageCopy::default()
