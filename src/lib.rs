@@ -18,6 +18,7 @@ pub mod report;
 pub mod scene;
 pub mod stability;
 pub mod texture;
+pub mod view;
 pub mod vk;
 
 use anyhow::{ensure, Result};
@@ -146,6 +147,12 @@ pub fn renderer(
 ) -> Result<render::Renderer> {
     let textures = bindings(p);
     render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, floor)?)
+}
+
+/// A renderer whose frames also fill the probe attachments (the viewer's probe view).
+pub fn probe_renderer(ctx: &vk::Context, p: &Prepared) -> Result<render::Renderer> {
+    let textures = bindings(p);
+    render::Renderer::new(ctx, &draw_input(ctx, p, &textures, true, None)?)
 }
 
 /// The SPIR-V instruction count of the fragment program the prepared scene draws with.

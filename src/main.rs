@@ -76,6 +76,26 @@ enum Command {
     },
     /// Run the conformance cases on the device against the CPU model.
     Conform(ConformArgs),
+    /// Show a scene in a window: drag to turn it, keys to switch technique, format,
+    /// formulation, bump scale and probe view (the key map prints at start).
+    View {
+        /// quad, sphere, torus or patch.
+        #[arg(default_value = "torus")]
+        scene: String,
+        #[arg(long, default_value = "reflect")]
+        technique: String,
+        #[arg(long, default_value = "hilo16", value_parser = parse_format)]
+        format: NormalFormat,
+        /// Window size, WxH.
+        #[arg(long, default_value = "512x512", value_parser = parse_size)]
+        size: (u32, u32),
+        /// fifo (every surface has it), mailbox or immediate.
+        #[arg(long, default_value = "fifo")]
+        present_mode: String,
+        /// Commands run one per frame, e.g. "rotate 30; technique offset; screenshot a.png; quit".
+        #[arg(long)]
+        script: Option<String>,
+    },
     /// Measure every technique and variant: GPU time against the floors, error against the
     /// exact reflection, time against resolution; writes a table, JSON, CSV and a plot.
     Bench {
@@ -178,6 +198,7 @@ fn context(cli: &Cli, verbose: bool) -> Result<Context> {
         validation: cli.validation,
         device: cli.device.clone(),
         verbose,
+        window_extensions: Vec::new(),
     })
 }
 
@@ -273,6 +294,40 @@ fn run(cli: &Cli) -> Result<u8> {
             Ok(u8::from(ctx.message_count() > 0))
         }
         Command::Conform(args) => conform_command(cli, args),
+        Command::View {
+            scene,
+            technique,
+            format,
+            size,
+            present_mode,
+            script,
+        } => {
+            let kind = SceneKind::parse(scene)?;
+            let scene = Scene::new(kind, Technique::parse(technique)?, *format, size.0, size.1)?;
+            let present_mode = match present_mode.as_str() {
+                "fifo" => ash::vk::PresentModeKHR::FIFO,
+                "mailbox" => ash::vk::PresentModeKHR::MAILBOX,
+                "immediate" => ash::vk::PresentModeKHR::IMMEDIATE,
+                other => {
+                    bail!("unknown present mode {other:?}; the modes are fifo, mailbox, immediate")
+                }
+            };
+            let script = match script {
+                Some(s) => reflectbump::view::parse_script(s)?,
+                None => Vec::new(),
+            };
+            let messages = reflectbump::view::run(reflectbump::view::ViewOptions {
+                scene,
+                present_mode,
+                script,
+                validation: cli.validation,
+                device: cli.device.clone(),
+            })?;
+            if messages > 0 {
+                eprintln!("{messages} validation messages");
+            }
+            Ok(u8::from(messages > 0))
+        }
         Command::Bench {
             out,
             quick,

@@ -595,10 +595,12 @@ impl Renderer {
         if let Some(pool) = self.statistics {
             unsafe { device.cmd_reset_query_pool(cmd, pool, 0, 1) };
         }
-        // The targets' old contents are discarded; clears are the first writes.
+        // The targets' old contents are discarded; clears are the first writes. The source
+        // stage waits for the previous frame's copy or blit out of them (write-after-read,
+        // when frames overlap in the viewer).
         let mut to_attachments = self.targets_barrier(
             (
-                vk::PipelineStageFlags2::NONE,
+                vk::PipelineStageFlags2::ALL_TRANSFER,
                 vk::AccessFlags2::NONE,
                 vk::ImageLayout::UNDEFINED,
             ),
@@ -760,6 +762,22 @@ impl Renderer {
             (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
         );
         pipeline_barrier(device, cmd, &[to_host], &[]);
+    }
+
+    /// Records a frame into the caller's command buffer (the viewer's): afterwards the colour
+    /// target is in COLOR_ATTACHMENT_OPTIMAL, written at COLOR_ATTACHMENT_OUTPUT.
+    pub fn record_into(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        self.record(ctx, cmd, false);
+    }
+
+    /// The colour target (0) or a probe attachment (1..=4) and its format.
+    pub fn target(&self, index: usize) -> Option<(vk::Image, vk::Format)> {
+        self.targets.get(index).map(|t| (t.image, t.format))
+    }
+
+    /// GPU time of the last frame recorded, once it has completed.
+    pub fn last_gpu_ms(&self, ctx: &Context) -> Result<f64> {
+        self.timestamps.elapsed_ms(ctx)
     }
 
     /// Draws one frame and measures it: GPU time from the timestamps, CPU time around submit

@@ -21,6 +21,9 @@ pub struct ContextOptions {
     pub device: Option<String>,
     /// Print the accept/reject line of every device.
     pub verbose: bool,
+    /// The surface extensions a window needs (from `ash_window::enumerate_required_extensions`);
+    /// with any, the device also gets VK_KHR_swapchain. Empty for headless work.
+    pub window_extensions: Vec<*const std::ffi::c_char>,
 }
 
 /// One line of the device choice: why a device was taken or left.
@@ -201,7 +204,7 @@ impl Context {
             } else {
                 vec![]
             };
-            let extensions = if options.validation {
+            let mut extensions = if options.validation {
                 vec![
                     ash::ext::debug_utils::NAME.as_ptr(),
                     ash::ext::validation_features::NAME.as_ptr(),
@@ -209,6 +212,7 @@ impl Context {
             } else {
                 vec![]
             };
+            extensions.extend_from_slice(&options.window_extensions);
             // Synchronization validation finds missing barriers, which core validation cannot.
             let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
             let mut features =
@@ -280,8 +284,16 @@ impl Context {
                 vk::PhysicalDeviceVulkan12Features::default().shader_float16(info.shader_float16);
             let core = vk::PhysicalDeviceFeatures::default()
                 .pipeline_statistics_query(info.pipeline_statistics);
+            // A window presents through a swapchain; headless work needs no extension.
+            let device_extensions: Vec<*const std::ffi::c_char> =
+                if options.window_extensions.is_empty() {
+                    vec![]
+                } else {
+                    vec![ash::khr::swapchain::NAME.as_ptr()]
+                };
             let info = vk::DeviceCreateInfo::default()
                 .queue_create_infos(&queues)
+                .enabled_extension_names(&device_extensions)
                 .enabled_features(&core)
                 .push_next(&mut features13)
                 .push_next(&mut features12);
@@ -306,11 +318,15 @@ impl Context {
         })
         .context("gpu-allocator Allocator::new")?;
 
-        // Short-lived one-time command buffers are the only kind recorded here.
+        // Short-lived one-time command buffers, and the viewer's per-frame ones, which it
+        // resets and re-records (RESET_COMMAND_BUFFER).
         let command_pool = {
             let info = vk::CommandPoolCreateInfo::default()
                 .queue_family_index(queue_family)
-                .flags(vk::CommandPoolCreateFlags::TRANSIENT);
+                .flags(
+                    vk::CommandPoolCreateFlags::TRANSIENT
+                        | vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER,
+                );
             unsafe { device.create_command_pool(&info, None) }.context("vkCreateCommandPool")?
         };
 

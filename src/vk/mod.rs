@@ -4,6 +4,7 @@
 pub mod context;
 pub mod memory;
 pub mod shaders;
+pub mod swapchain;
 pub mod sync;
 pub mod timing;
 

@@ -9,6 +9,7 @@ pub fn context() -> Context {
         validation: true,
         device: None,
         verbose: false,
+        window_extensions: Vec::new(),
     })
     .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
 }

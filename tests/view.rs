@@ -1,0 +1,182 @@
+//! The viewer on a real window under Xvfb: scripted input, screenshots against the headless
+//! render, a resize without validation messages, and a clear error without a display.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+
+use reflectbump::scene::{Scene, SceneKind};
+use reflectbump::texture::NormalFormat;
+
+mod common;
+
+/// An Xvfb server on its own display number, stopped when dropped. Xvfb must be installed
+/// (.ci/install-deps does it): without it the test fails.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Xvfb {
+    fn start() -> Self {
+        let display = format!(":{}", 90 + std::process::id() % 50);
+        let child = Command::new("Xvfb")
+            .args([
+                display.as_str(),
+                "-screen",
+                "0",
+                "1024x768x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .spawn()
+            .expect("Xvfb is required for the viewer tests: apt-get install xvfb");
+        // Wait for the server's socket.
+        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{}", &display[1..]));
+        for _ in 0..100 {
+            if socket.exists() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        Self { child, display }
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn png_rgba(path: &Path) -> (u32, u32, Vec<u8>) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8();
+    (img.width(), img.height(), img.into_raw())
+}
+
+#[test]
+fn scripted_viewer_matches_the_headless_renders() {
+    let x = Xvfb::start();
+    let dir = std::env::temp_dir().join(format!("reflectbump-view-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let shot = |n: &str| dir.join(n);
+    let script = format!(
+        "screenshot {}; rotate 30; technique offset; screenshot {}; resize 300x200; screenshot {}; probe 4; screenshot {}; quit",
+        shot("a.png").display(),
+        shot("b.png").display(),
+        shot("c.png").display(),
+        shot("d.png").display()
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+        .args([
+            "--validation",
+            "view",
+            "torus",
+            "--size",
+            "256x256",
+            "--script",
+            &script,
+        ])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // Exit 0: no validation message through the frames, the technique switch and the resize.
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("keys:"),
+        "the key map prints at start"
+    );
+
+    let ctx = common::context();
+    let headless = |scene: &Scene| {
+        let p = reflectbump::Prepared::new(scene).unwrap();
+        (reflectbump::render(&ctx, &p).unwrap(), p)
+    };
+    // a: the window's frame is the headless frame, bit for bit, and passes the comparator.
+    let scene = Scene::new(
+        SceneKind::Torus,
+        reflectbump::program::Technique::Reflect,
+        NormalFormat::Hilo16,
+        256,
+        256,
+    )
+    .unwrap();
+    let (frame, p) = headless(&scene);
+    let (w, h, a) = png_rgba(&shot("a.png"));
+    assert_eq!((w, h), (256, 256));
+    assert!(
+        a == frame.rgba,
+        "the window frame differs from the headless render"
+    );
+    let model = reflectbump::model_frame(&p, &ctx.info);
+    let window_frame = reflectbump::render::Frame {
+        width: w,
+        height: h,
+        rgba: a,
+        probes: None,
+        gpu_ms: 0.0,
+    };
+    assert!(reflectbump::check(&model, &window_frame).passed());
+    // b: turned by 30 degrees and switched to the offset technique.
+    let mut turned = Scene::new(
+        SceneKind::Torus,
+        reflectbump::program::Technique::Offset,
+        NormalFormat::Hilo16,
+        256,
+        256,
+    )
+    .unwrap();
+    turned.placement.rotate_y_degrees += 30.0;
+    let (frame, _) = headless(&turned);
+    assert!(
+        png_rgba(&shot("b.png")).2 == frame.rgba,
+        "b differs from the headless render"
+    );
+    // c: after the resize the swapchain and the renderer follow the window.
+    let (cw, ch, c) = png_rgba(&shot("c.png"));
+    assert_eq!((cw, ch), (300, 200));
+    let (frame, _) = headless(&Scene {
+        width: 300,
+        height: 200,
+        ..turned.clone()
+    });
+    assert!(c == frame.rgba, "c differs from the headless render");
+    // d: the lookup probe as false colour differs from the colour image.
+    assert!(png_rgba(&shot("d.png")).2 != c);
+    assert_eq!(ctx.message_count(), 0);
+}
+
+#[test]
+fn view_without_a_display_names_the_problem() {
+    let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+        .args(["view", "torus"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("DISPLAY") && stderr.contains("Xvfb"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn bad_scripts_are_refused() {
+    use reflectbump::view::{parse_script, Step};
+    assert_eq!(
+        parse_script("rotate 30; quit").unwrap(),
+        vec![Step::Rotate(30.0), Step::Quit]
+    );
+    assert!(parse_script("spin 3")
+        .unwrap_err()
+        .to_string()
+        .contains("the commands are"));
+    assert!(parse_script("technique glow").is_err());
+    assert!(parse_script("resize 300").is_err());
+}
