@@ -18,7 +18,14 @@ struct Xvfb {
 
 impl Xvfb {
     fn start() -> Self {
-        let display = format!(":{}", 90 + std::process::id() % 50);
+        // A display number no other server holds (no lock file, no socket).
+        let n = (90..200)
+            .find(|n| {
+                !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+                    && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+            })
+            .expect("a free X display number");
+        let display = format!(":{n}");
         let child = Command::new("Xvfb")
             .args([
                 display.as_str(),

@@ -141,14 +141,7 @@ fn angle_bound(b: Iv3, truth: [f64; 3]) -> f64 {
         return std::f64::consts::PI;
     }
     let mut worst: f64 = 0.0;
-    for corner in 0..8 {
-        let v = [0, 1, 2].map(|k| {
-            if corner & (1 << k) != 0 {
-                b[k].hi
-            } else {
-                b[k].lo
-            }
-        });
+    for v in interval::corners(b) {
         worst = worst.max(angle(v, truth));
     }
     if worst > std::f64::consts::FRAC_PI_2 {
@@ -166,14 +159,7 @@ fn face_bound(b: Iv3, face: usize, st_truth: [f64; 2]) -> f64 {
         return 1.0;
     }
     let mut worst: f64 = 0.0;
-    for corner in 0..8 {
-        let v = [0, 1, 2].map(|k| {
-            if corner & (1 << k) != 0 {
-                b[k].hi
-            } else {
-                b[k].lo
-            }
-        });
+    for v in interval::corners(b) {
         let (_, _, ma) = sample::face_components(face, v);
         if !sample::major_sign_matches(face, v) || ma <= 0.0 {
             return 1.0;

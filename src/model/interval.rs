@@ -228,3 +228,8 @@ pub fn sub3(a: Iv3, b: Iv3, f: Format) -> Iv3 {
 pub fn hull3(a: Iv3, b: Iv3) -> Iv3 {
     [0, 1, 2].map(|i| a[i].hull(b[i]))
 }
+
+/// The 8 corners of a box.
+pub fn corners(b: Iv3) -> [[f64; 3]; 8] {
+    std::array::from_fn(|c| [0, 1, 2].map(|k| if c & (1 << k) != 0 { b[k].hi } else { b[k].lo }))
+}

@@ -670,9 +670,7 @@ impl<'a> ModelFrame<'a> {
             return Expect::Any;
         }
         let cube = present(self.textures.cube, "cube");
-        let corners: Vec<[f64; 3]> = (0..8)
-            .map(|c| [0, 1, 2].map(|k| if c & (1 << k) != 0 { b[k].hi } else { b[k].lo }))
-            .collect();
+        let corners = interval::corners(b);
         let mut lo = [f64::INFINITY; 4];
         let mut hi = [f64::NEG_INFINITY; 4];
         let mut any = false;
