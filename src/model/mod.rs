@@ -166,6 +166,16 @@ pub fn shade<T: Real>(
         );
     }
     let to64 = |a: [T; 3]| a.map(Into::into);
+    // The 2D environment fetch of the offset techniques' last stage (CLAMP_TO_EDGE).
+    let env_fetch = |st: [f64; 2]| {
+        fetch_2d(
+            present(tex.env, "environment"),
+            Wrap::ClampToEdge,
+            tex.filter,
+            st,
+            None,
+        )
+    };
     match params.technique {
         Technique::Reflect => {
             let n = decode_normal::<T>(params.normal_format, v.texel);
@@ -191,13 +201,7 @@ pub fn shade<T: Real>(
                 stages::offset_coords([tc[1][0], tc[1][1]], params.offset_matrix, [op[0], op[1]]);
             v.n = to64(op);
             v.st_prime = st.map(Into::into);
-            v.color = fetch_2d(
-                present(tex.env, "environment"),
-                Wrap::ClampToEdge,
-                tex.filter,
-                v.st_prime,
-                None,
-            );
+            v.color = env_fetch(v.st_prime);
             if params.technique == Technique::OffsetScale {
                 let mag = fetch_2d(
                     present(tex.mag, "mag"),
@@ -222,13 +226,7 @@ pub fn shade<T: Real>(
             v.n = to64(op);
             v.n_prime = [d[0].into(), d[1].into(), 0.0];
             v.st_prime = [v.n_prime[0], v.n_prime[1]];
-            v.color = fetch_2d(
-                present(tex.env, "environment"),
-                Wrap::ClampToEdge,
-                tex.filter,
-                v.st_prime,
-                None,
-            );
+            v.color = env_fetch(v.st_prime);
         }
     }
     v
