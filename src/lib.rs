@@ -273,35 +273,6 @@ pub fn check(model: &ModelFrame, frame: &render::Frame) -> Comparison {
     )
 }
 
-/// Every built-in scene x technique (x normal format, where the technique has one).
-pub fn conformance_scenes(width: u32, height: u32) -> Vec<Scene> {
-    let mut out = Vec::new();
-    for kind in scene::SceneKind::ALL {
-        for &technique in kind.techniques() {
-            let formats: &[texture::NormalFormat] = if technique.uses_normal_format() {
-                &texture::NormalFormat::ALL
-            } else {
-                &[texture::NormalFormat::Rgb8]
-            };
-            // Per-vertex reflection reads no bump map: large bumps would repeat the normal case.
-            let bumps: &[scene::BumpScale] = if technique == Technique::PerVertex {
-                &[scene::BumpScale::Normal]
-            } else {
-                &[scene::BumpScale::Normal, scene::BumpScale::Large]
-            };
-            for &format in formats {
-                for &bump in bumps {
-                    let mut s = Scene::new(kind, technique, format, width, height)
-                        .expect("valid by construction");
-                    s.bump = bump;
-                    out.push(s);
-                }
-            }
-        }
-    }
-    out
-}
-
 /// One conformance case's outcome.
 pub struct CaseOutcome {
     pub name: String,

@@ -37,9 +37,11 @@ fn covered_pixels(p: &Prepared, ctx: &Context) -> usize {
 /// model, and the object covers a good part of the frame.
 fn passes(technique: Technique) {
     let ctx = context();
-    let scenes: Vec<Scene> = reflectbump::conformance_scenes(SIZE, SIZE)
-        .into_iter()
-        .filter(|s| s.technique == technique)
+    // The conformance tree's LINEAR scene cases of this technique.
+    let scenes: Vec<Scene> = reflectbump::conform::scene_cases(SIZE, SIZE)
+        .iter()
+        .filter_map(|c| c.scene().cloned())
+        .filter(|s| s.technique == technique && s.filter == reflectbump::model::Filter::Linear)
         .collect();
     assert!(!scenes.is_empty());
     for scene in scenes {
