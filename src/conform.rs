@@ -255,17 +255,25 @@ pub struct CaseResult {
     pub status: Status,
     pub detail: String,
     pub max_error: u8,
+    #[serde(with = "crate::json_float")]
     pub mean_error: f64,
     pub failed_pixels: usize,
     pub candidate_accepted: usize,
     pub corner_pixels: usize,
+    #[serde(with = "crate::json_float")]
     pub gpu_ms: f64,
+    #[serde(with = "crate::json_float")]
     pub duration_s: f64,
     /// The probe check, stage by stage (observed / allowed per stage).
     #[serde(default)]
     pub stages: Vec<crate::model::bounds::StageStat>,
     #[serde(default)]
     pub non_finite: usize,
+    /// The first stage, in program order, that a Fail is charged to: a probed stage
+    /// (`operand`, `dots`, `eye`, `lookup`, `face`), or `colour` when every probed stage is in
+    /// bounds and the final fetch or combination is not; empty when nothing failed.
+    #[serde(default)]
+    pub failing_stage: String,
 }
 
 impl CaseResult {
@@ -283,6 +291,7 @@ impl CaseResult {
             duration_s: 0.0,
             stages: Vec::new(),
             non_finite: 0,
+            failing_stage: String::new(),
         }
     }
 
@@ -310,23 +319,57 @@ impl CaseResult {
 
 /// The environment variable that injects a fault into a named case, to test the harness:
 /// `crash:<case>` aborts, `hang:<case>` never returns, `corrupt:<case>` damages the frame (a
-/// block of inverted pixels) so the case fails and writes its artefacts.
+/// block of inverted pixels) so the case fails and writes its artefacts, `nonfinite:<case>`
+/// makes the case's figures infinite and NaN, as a driver that returns Inf would.
 pub const FAULT_VAR: &str = "REFLECTBUMP_INJECT_FAULT";
 
-/// Crashes or hangs here when asked to; returns whether to corrupt the frame.
-fn inject_fault(name: &str) -> bool {
+/// What an injected fault does to a case that returns.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Fault {
+    None,
+    Corrupt,
+    NonFinite,
+}
+
+/// Crashes or hangs here when asked to; otherwise says what to do to the case's outcome.
+fn inject_fault(name: &str) -> Fault {
     let Ok(spec) = std::env::var(FAULT_VAR) else {
-        return false;
+        return Fault::None;
     };
     match spec.split_once(':') {
         Some(("crash", target)) if target == name => std::process::abort(),
         Some(("hang", target)) if target == name => loop {
             std::thread::sleep(std::time::Duration::from_secs(3600));
         },
-        Some(("corrupt", target)) => target == name,
-        _ => false,
+        Some(("corrupt", target)) if target == name => Fault::Corrupt,
+        Some(("nonfinite", target)) if target == name => Fault::NonFinite,
+        _ => Fault::None,
     }
 }
+
+/// The injected non-finite figures: the first stage's ratio infinite, the mean NaN.
+fn make_non_finite(r: &mut CaseResult) {
+    if r.stages.is_empty() {
+        r.stages.push(crate::model::bounds::StageStat {
+            stage: "lookup".into(),
+            ..Default::default()
+        });
+    }
+    r.stages[0].max_ratio = f64::INFINITY;
+    r.stages[0].max_observed = f64::NAN;
+    r.mean_error = f64::NAN;
+    r.gpu_ms = f64::INFINITY;
+    r.status = Status::Fail;
+    r.failing_stage = r.stages[0].stage.clone();
+    r.detail = format!(
+        "stage {} out of bounds: observed/allowed inf (injected by {FAULT_VAR})",
+        r.stages[0].stage
+    );
+}
+
+/// The stage a failure is charged to when every probed stage is in bounds: the program's last
+/// fetch (the cube or 2D environment texel) and what combines it into the output colour.
+pub const COLOUR_STAGE: &str = "colour";
 
 /// The spec's minimum precision limits (subPixelPrecisionBits and subTexelPrecisionBits are at
 /// least 4, Vulkan "Limit Requirements"): the relaxed bound that QualityWarning stands for.
@@ -335,10 +378,14 @@ pub const SPEC_MINIMUM_PRECISION_BITS: u32 = 4;
 /// Runs one case on the device; failing cases write their artefacts under `out/<name>/`.
 pub fn run_case(ctx: &Context, case: &Case, out: Option<&Path>, rerun: &str) -> CaseResult {
     let start = Instant::now();
-    let corrupt = inject_fault(&case.name);
+    let fault = inject_fault(&case.name);
+    let corrupt = fault == Fault::Corrupt;
     let mut result = run_case_inner(ctx, case, out, rerun, corrupt).unwrap_or_else(|e| {
         CaseResult::without_figures(&case.name, Status::ResourceError, format!("{e:#}"))
     });
+    if fault == Fault::NonFinite {
+        make_non_finite(&mut result);
+    }
     result.duration_s = start.elapsed().as_secs_f64();
     result
 }
@@ -398,19 +445,26 @@ fn run_case_inner(
     let strict = crate::check(&model, &frame);
     let report = model.check_probes(probes);
     let probe_colour_differs = probed.rgba != frame.rgba && !corrupt;
-    let (status, detail) = if probe_colour_differs {
+    let (status, failing_stage, detail) = if probe_colour_differs {
         (
             Status::Fail,
+            COLOUR_STAGE.to_string(),
             "the probe variant draws other colours than the plain program".to_string(),
         )
     } else if report.non_finite > 0 {
-        (
-            Status::Fail,
-            format!("{} pixels with NaN or Inf in a probe", report.non_finite),
-        )
+        let stage = report
+            .first_non_finite_stage()
+            .unwrap_or(COLOUR_STAGE)
+            .to_string();
+        let detail = format!(
+            "{} pixels with NaN or Inf in a probe, first in stage {stage}",
+            report.non_finite
+        );
+        (Status::Fail, stage, detail)
     } else if let Some(stage) = report.first_failing_stage() {
         (
             Status::Fail,
+            stage.stage.clone(),
             format!(
                 "stage {} out of bounds: observed/allowed {:.3} at {:?}",
                 stage.stage,
@@ -419,7 +473,7 @@ fn run_case_inner(
             ),
         )
     } else if strict.passed() {
-        (Status::Pass, String::new())
+        (Status::Pass, String::new(), String::new())
     } else {
         let min = SPEC_MINIMUM_PRECISION_BITS;
         let relaxed_model = model_frame_with(&prepared, Precision::for_device(min, min));
@@ -434,13 +488,18 @@ fn run_case_inner(
         if relaxed.passed() {
             (
                 Status::QualityWarning,
+                String::new(),
                 format!("passes only with {min} sub-pixel and sub-texel bits"),
             )
         } else {
             let at = strict.first_failure.unwrap_or_default();
             (
                 Status::Fail,
-                format!("{} pixels fail, first at {at:?}", strict.failed),
+                COLOUR_STAGE.to_string(),
+                format!(
+                    "stage {COLOUR_STAGE}: {} pixels fail, first at {at:?}; every probed stage in bounds",
+                    strict.failed
+                ),
             )
         }
     };
@@ -477,6 +536,7 @@ fn run_case_inner(
         duration_s: 0.0,
         stages: report.stages,
         non_finite: report.non_finite,
+        failing_stage,
     })
 }
 
@@ -491,6 +551,9 @@ fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseR
         ),
     );
     r.non_finite = stats.non_finite;
+    if !passed {
+        r.failing_stage = "lookup".into();
+    }
     r.stages = vec![crate::model::bounds::StageStat {
         stage: "lookup".into(),
         checked: stats.pixels,
@@ -498,6 +561,7 @@ fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseR
         max_observed: stats.max_angle,
         max_ratio: stats.max_ratio,
         worst_pixel: None,
+        non_finite: stats.non_finite,
     }];
     r
 }
@@ -757,8 +821,7 @@ pub fn run_isolated(
             match rx.recv_timeout(timeout) {
                 Ok(line) => {
                     if let Some(json) = line.strip_prefix(RESULT_PREFIX) {
-                        let r: CaseResult =
-                            serde_json::from_str(json).context("worker result line")?;
+                        let r = read_result_line(json, &names[done]);
                         on_result(&r);
                         results.push(r);
                         done += 1;
@@ -794,6 +857,27 @@ pub fn run_isolated(
         remaining = remaining.split_off(done.min(remaining.len()));
     }
     Ok(results)
+}
+
+/// A worker's result line, or, where the parent cannot read it, a `Crash` of the case it
+/// stands for (`expected`) with the line quoted: one bad line must not end the run.
+fn read_result_line(json: &str, expected: &str) -> CaseResult {
+    match serde_json::from_str::<CaseResult>(json) {
+        Ok(r) if r.name == expected => r,
+        Ok(r) => CaseResult::without_figures(
+            expected,
+            Status::Crash,
+            format!("the worker reported case {:?} in place of this one", r.name),
+        ),
+        Err(e) => {
+            let quoted: String = json.chars().take(400).collect();
+            CaseResult::without_figures(
+                expected,
+                Status::Crash,
+                format!("unreadable worker result line ({e}): {quoted}"),
+            )
+        }
+    }
 }
 
 /// A scene file as a case, named like the built-in case it would be.

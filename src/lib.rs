@@ -10,6 +10,7 @@ pub mod bench;
 pub mod compare;
 pub mod conform;
 pub mod gallery;
+pub mod json_float;
 pub mod model;
 pub mod plot;
 pub mod program;
@@ -61,29 +62,28 @@ impl Prepared {
         let mesh = scene.mesh();
         let vertices = scene.vertices(&mesh);
         scene.check_in_front(vertices.iter().map(|v| v.clip[3]))?;
-        // The offset techniques read a 2D map baked from the cube, so the cube is made for them
-        // too (unless the user gave the 2D map).
-        let cube = if scene.technique.uses_cube() || scene.textures.env_map.is_none() {
+        // The 2D techniques read an environment map baked from the cube unless the scene gives
+        // its own, so the cube is made only when some stage or the bake needs it.
+        let needs_cube = scene.technique.uses_cube()
+            || (scene.technique.uses_env_2d() && scene.textures.env_map.is_none());
+        let cube = if needs_cube {
             Some(scene.cube_map()?)
         } else {
             None
         };
-        let (stage0, mag, env) = match scene.technique {
-            Technique::Reflect => (Some(scene.normal_map()?), None, None),
-            Technique::PerVertex => (None, None, None),
+        let env = if scene.technique.uses_env_2d() {
+            Some(scene.env_map(cube.as_ref())?)
+        } else {
+            None
+        };
+        let (stage0, mag) = match scene.technique {
+            Technique::Reflect => (Some(scene.normal_map()?), None),
+            Technique::PerVertex => (None, None),
             Technique::Offset | Technique::OffsetScale => {
                 let (dsdt, mag) = scene.dsdt_and_mag_maps()?;
-                let cube = cube.as_ref().expect("made above");
-                (Some(dsdt), Some(mag), Some(scene.env_map(cube)?))
+                (Some(dsdt), Some(mag))
             }
-            Technique::DotTexture2d => {
-                let cube = cube.as_ref().expect("made above");
-                (
-                    Some(scene.dsdt_one_map()?),
-                    None,
-                    Some(scene.env_map(cube)?),
-                )
-            }
+            Technique::DotTexture2d => (Some(scene.dsdt_one_map()?), None),
         };
         let cube = cube.filter(|_| scene.technique.uses_cube());
         Ok(Self {

@@ -531,8 +531,16 @@ fn worker(cli: &Cli, args: &ConformArgs, all: Vec<Case>) -> Result<u8> {
     let rerun = rerun_command(cli);
     for name in &args.cases {
         let r = run_with_messages(&ctx, find(&all, name)?, &args.out, &rerun);
-        println!("{}{}", conform::RESULT_PREFIX, serde_json::to_string(&r)?);
-        std::io::stdout().flush().context("flush results")?;
+        let line = format!("{}{}\n", conform::RESULT_PREFIX, serde_json::to_string(&r)?);
+        // A parent that has gone (killed, or done with us) closes the pipe: stop quietly.
+        let mut out = std::io::stdout().lock();
+        if out
+            .write_all(line.as_bytes())
+            .and_then(|()| out.flush())
+            .is_err()
+        {
+            return Ok(1);
+        }
     }
     let live = ctx.live_allocations();
     if live > 0 {

@@ -116,6 +116,14 @@ impl Technique {
         matches!(self, Technique::PerVertex | Technique::Reflect)
     }
 
+    /// Whether a stage fetches the 2D environment map (the offset stages and DOT_PRODUCT_TEXTURE_2D).
+    pub fn uses_env_2d(self) -> bool {
+        matches!(
+            self,
+            Technique::Offset | Technique::OffsetScale | Technique::DotTexture2d
+        )
+    }
+
     pub fn describe(self) -> String {
         self.stages()
             .iter()

@@ -23,10 +23,15 @@ pub struct StageStat {
     /// checked there.
     pub unbounded: usize,
     /// Largest |GPU - truth| (radians for `direction`).
+    #[serde(with = "crate::json_float")]
     pub max_observed: f64,
     /// Largest observed / allowed; > 1 is a failure.
+    #[serde(with = "crate::json_float")]
     pub max_ratio: f64,
     pub worst_pixel: Option<(u32, u32)>,
+    /// Pixels where this stage's probe holds NaN or Inf.
+    #[serde(default)]
+    pub non_finite: usize,
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -44,6 +49,14 @@ impl ProbeReport {
     /// The first stage in program order whose bound is broken.
     pub fn first_failing_stage(&self) -> Option<&StageStat> {
         self.stages.iter().find(|s| s.max_ratio > 1.0)
+    }
+
+    /// The first stage in program order whose probe holds a NaN or an Inf.
+    pub fn first_non_finite_stage(&self) -> Option<&str> {
+        self.stages
+            .iter()
+            .find(|s| s.non_finite > 0)
+            .map(|s| s.stage.as_str())
     }
 
     pub fn stage(&self, name: &str) -> Option<&StageStat> {
@@ -298,6 +311,9 @@ impl ModelFrame<'_> {
                 let gpu: [[f64; 4]; 4] = std::array::from_fn(|k| probes[k][at].map(f64::from));
                 if gpu.iter().flatten().any(|v| !v.is_finite()) {
                     non_finite += 1;
+                    for (k, probe) in gpu.iter().enumerate() {
+                        stats[k].non_finite += usize::from(probe.iter().any(|v| !v.is_finite()));
+                    }
                     continue;
                 }
                 let Some((b, truth)) = self.stage_boxes(x, y) else {
@@ -380,7 +396,7 @@ impl ModelFrame<'_> {
                 }
             }
         }
-        stats.retain(|s| s.checked > 0);
+        stats.retain(|s| s.checked > 0 || s.non_finite > 0);
         ProbeReport {
             stages: stats,
             non_finite,

@@ -7,7 +7,7 @@ pub mod mesh;
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context as _, Result};
 use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
 
@@ -507,7 +507,8 @@ impl Scene {
     }
 
     /// The 2D environment map: the user's PNG, or a sphere map of the cube.
-    pub fn env_map(&self, cube: &CubeMap) -> Result<Texture2d> {
+    /// The 2D environment map: the user's PNG, or a sphere map baked from `cube`.
+    pub fn env_map(&self, cube: Option<&CubeMap>) -> Result<Texture2d> {
         match &self.textures.env_map {
             Some(path) => {
                 let img = texture::load_png_rgba8(path)?;
@@ -520,7 +521,10 @@ impl Scene {
                     bytes: img.into_raw(),
                 })
             }
-            None => Ok(texture::sphere_map(cube, self.env_map_size)),
+            None => {
+                let cube = cube.context("internal: the sphere-map bake needs the cube map")?;
+                Ok(texture::sphere_map(cube, self.env_map_size))
+            }
         }
     }
 
