@@ -2,34 +2,37 @@
 //! 0 all good, 1 a failure or regression, 2 (conform) only unexpected improvements over the
 //! baseline, 3 the command could not run (bad input, no driver, no device).
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 
-use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
 use reflectbump::model::Filter;
 use reflectbump::program::{ReflectForm, Technique};
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
 use reflectbump::vk::{Context, ContextOptions};
 
+mod cli;
+
 #[derive(Parser)]
 #[command(
     version,
     about = "Texture-shader reflective bump mapping on Vulkan, checked against a CPU model"
 )]
-struct Cli {
+pub(crate) struct Cli {
     /// Enable VK_LAYER_KHRONOS_validation with synchronization validation (package
     /// vulkan-validationlayers); any message fails the run.
     #[arg(long, global = true)]
-    validation: bool,
+    pub(crate) validation: bool,
     /// Device index or name substring (see `reflectbump devices`).
     #[arg(long, global = true)]
-    device: Option<String>,
+    pub(crate) device: Option<String>,
+    /// Leave an optional device feature off even where the device has it (shaderFloat16,
+    /// pipelineStatisticsQuery; repeatable): the cases that need it report NotSupported.
+    #[arg(long = "disable-feature", value_name = "NAME", global = true)]
+    pub(crate) disabled_features: Vec<String>,
     #[command(subcommand)]
     command: Command,
 }
@@ -75,7 +78,7 @@ enum Command {
         tile: u32,
     },
     /// Run the conformance cases on the device against the CPU model.
-    Conform(ConformArgs),
+    Conform(cli::conform::ConformArgs),
     /// Show a scene in a window: drag to turn it, keys to switch technique, format,
     /// formulation, bump scale and probe view (the key map prints at start).
     View {
@@ -113,52 +116,6 @@ enum Command {
     },
 }
 
-#[derive(clap::Args)]
-struct ConformArgs {
-    /// Image size of the built-in cases, WxH.
-    #[arg(long, default_value = "256x256", value_parser = parse_size)]
-    size: (u32, u32),
-    /// Run these scene files (TOML) instead of the built-in cases.
-    #[arg(long = "scene", value_name = "FILE")]
-    scenes: Vec<PathBuf>,
-    /// Print the case names and exit.
-    #[arg(long)]
-    list: bool,
-    /// Only the cases whose name matches this regex.
-    #[arg(long, value_name = "REGEX")]
-    filter: Option<String>,
-    /// Run the K-th of N interleaved parts of the selection (1-based).
-    #[arg(long, value_name = "K/N", value_parser = conform::parse_shard)]
-    shard: Option<(usize, usize)>,
-    /// Results, failures.csv/results.csv and the artefacts of failing cases.
-    #[arg(long, default_value = "out/conform")]
-    out: PathBuf,
-    #[arg(long, value_name = "FILE")]
-    json: Option<PathBuf>,
-    #[arg(long, value_name = "FILE")]
-    junit: Option<PathBuf>,
-    /// Expected failures (failures.csv format, `test,status`): they do not fail the run.
-    #[arg(long, value_name = "FILE")]
-    baseline: Option<PathBuf>,
-    /// Seconds a case may run before it is reported as Timeout.
-    #[arg(long, default_value_t = 120.0)]
-    timeout: f64,
-    /// Run the cases in this process (a crash then ends the run).
-    #[arg(long)]
-    no_isolation: bool,
-    /// gtest interface for deqp-runner's gtest-runner: list the cases.
-    #[arg(long = "gtest_list_tests")]
-    gtest_list_tests: bool,
-    /// gtest interface: run these cases (`Suite.test:Suite.test`), printing gtest's lines.
-    #[arg(long = "gtest_filter", value_name = "PATTERNS")]
-    gtest_filter: Option<String>,
-    /// Internal: run the named cases and print one result line each (the isolated child).
-    #[arg(long, hide = true)]
-    worker: bool,
-    #[arg(long = "case", hide = true)]
-    cases: Vec<String>,
-}
-
 fn parse_format(s: &str) -> Result<NormalFormat, String> {
     NormalFormat::ALL
         .into_iter()
@@ -182,7 +139,7 @@ fn parse_filter(s: &str) -> Result<Filter, String> {
         .ok_or_else(|| format!("unknown filter {s:?}; the filters are: linear, nearest"))
 }
 
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
+pub(crate) fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("size {s:?} is not WxH with positive integers, e.g. 512x512");
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
     let w: u32 = w.trim().parse().map_err(|_| bad())?;
@@ -193,12 +150,13 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-fn context(cli: &Cli, verbose: bool) -> Result<Context> {
+pub(crate) fn context(cli: &Cli, verbose: bool) -> Result<Context> {
     Context::new(&ContextOptions {
         validation: cli.validation,
         device: cli.device.clone(),
         verbose,
         window_extensions: Vec::new(),
+        disabled_features: cli.disabled_features.clone(),
     })
 }
 
@@ -293,7 +251,7 @@ fn run(cli: &Cli) -> Result<u8> {
             }
             Ok(u8::from(ctx.message_count() > 0))
         }
-        Command::Conform(args) => conform_command(cli, args),
+        Command::Conform(args) => cli::conform::conform_command(cli, args),
         Command::View {
             scene,
             technique,
@@ -370,218 +328,6 @@ fn run(cli: &Cli) -> Result<u8> {
             Ok(u8::from(ctx.message_count() > 0))
         }
     }
-}
-
-fn cases(args: &ConformArgs) -> Result<Vec<Case>> {
-    if args.scenes.is_empty() {
-        Ok(conform::case_tree(args.size.0, args.size.1))
-    } else {
-        args.scenes
-            .iter()
-            .map(|p| conform::case_from_file(p))
-            .collect()
-    }
-}
-
-/// The arguments a worker needs to rebuild the same case list.
-fn child_args(cli: &Cli, args: &ConformArgs) -> Vec<String> {
-    let mut out = Vec::new();
-    if cli.validation {
-        out.push("--validation".into());
-    }
-    if let Some(d) = &cli.device {
-        out.push(format!("--device={d}"));
-    }
-    out.push("conform".into());
-    out.push(format!("--size={}x{}", args.size.0, args.size.1));
-    out.push(format!("--out={}", args.out.display()));
-    for s in &args.scenes {
-        out.push(format!("--scene={}", s.display()));
-    }
-    out
-}
-
-/// The command that re-runs a case, for its artefacts.
-fn rerun_command(cli: &Cli) -> String {
-    let mut cmd = String::from("reflectbump");
-    if cli.validation {
-        cmd.push_str(" --validation");
-    }
-    cmd.push_str(" conform --no-isolation");
-    cmd
-}
-
-fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
-    let all = cases(args)?;
-    if args.gtest_list_tests {
-        // gtest's list format: a `Suite.` line, then its tests indented.
-        let mut suites: std::collections::BTreeMap<String, Vec<String>> = Default::default();
-        for c in &all {
-            let g = conform::gtest_name(&c.name);
-            let (suite, test) = g.split_once('.').unwrap_or((&g, ""));
-            suites
-                .entry(suite.to_string())
-                .or_default()
-                .push(test.to_string());
-        }
-        for (suite, tests) in suites {
-            println!("{suite}.");
-            for t in tests {
-                println!("  {t}");
-            }
-        }
-        return Ok(0);
-    }
-    if let Some(patterns) = &args.gtest_filter {
-        return gtest_run(cli, args, all, patterns);
-    }
-    if args.worker {
-        return worker(cli, args, all);
-    }
-    let selected = conform::select(all, args.filter.as_deref(), args.shard)?;
-    if args.list {
-        for c in &selected {
-            println!("{}", c.name);
-        }
-        return Ok(0);
-    }
-    if selected.is_empty() {
-        bail!(
-            "no case matches the --filter / --shard selection (see `reflectbump conform --list`)"
-        );
-    }
-    let baseline = match &args.baseline {
-        Some(p) => conform::read_baseline(p)?,
-        None => Default::default(),
-    };
-
-    let print = |r: &CaseResult| {
-        println!("{}", r.line());
-        let _ = std::io::stdout().flush();
-    };
-    let (results, device) = if args.no_isolation {
-        let ctx = context(cli, true)?;
-        let rerun = rerun_command(cli);
-        let mut results = Vec::new();
-        for case in &selected {
-            let r = run_with_messages(&ctx, case, &args.out, &rerun);
-            print(&r);
-            results.push(r);
-        }
-        (results, ctx.info.clone())
-    } else {
-        // The parent holds a context too: it names the device in the reports.
-        let ctx = context(cli, true)?;
-        println!("device: {} ({})", ctx.info.name, ctx.info.driver_info);
-        let exe = std::env::current_exe().context("locate the reflectbump executable")?;
-        let timeout = Duration::from_secs_f64(args.timeout.max(0.001));
-        let results =
-            conform::run_isolated(&exe, &child_args(cli, args), &selected, timeout, print)?;
-        (results, ctx.info.clone())
-    };
-
-    conform::write_csvs(&args.out, &results)?;
-    if let Some(path) = &args.json {
-        conform::write_json(path, &device, &results)?;
-    }
-    if let Some(path) = &args.junit {
-        conform::write_junit(path, &results)?;
-    }
-    let mut counts: std::collections::BTreeMap<Status, usize> = Default::default();
-    for r in &results {
-        *counts.entry(r.status).or_default() += 1;
-    }
-    let summary: Vec<String> = counts
-        .iter()
-        .map(|(s, n)| format!("{} {n}", s.name()))
-        .collect();
-    println!(
-        "{} cases: {}; results in {}",
-        results.len(),
-        summary.join(", "),
-        args.out.display()
-    );
-    Ok(match conform::verdict(&results, &baseline) {
-        RunVerdict::Good => 0,
-        RunVerdict::Regression => 1,
-        RunVerdict::UnexpectedImprovement => 2,
-    })
-}
-
-/// Runs a case and turns validation messages raised during it into a failure of that case.
-fn run_with_messages(ctx: &Context, case: &Case, out: &std::path::Path, rerun: &str) -> CaseResult {
-    let before = ctx.message_count();
-    let mut r = conform::run_case(ctx, case, Some(out), rerun);
-    let messages = ctx.message_count() - before;
-    if messages > 0 && r.status.is_success() {
-        r.status = Status::Fail;
-        r.detail = format!("{messages} validation messages (printed on stderr)");
-    }
-    r
-}
-
-fn find<'a>(all: &'a [Case], name: &str) -> Result<&'a Case> {
-    all.iter()
-        .find(|c| c.name == name)
-        .with_context(|| format!("no case named {name:?} (see `reflectbump conform --list`)"))
-}
-
-fn worker(cli: &Cli, args: &ConformArgs, all: Vec<Case>) -> Result<u8> {
-    let ctx = context(cli, false)?;
-    let rerun = rerun_command(cli);
-    for name in &args.cases {
-        let r = run_with_messages(&ctx, find(&all, name)?, &args.out, &rerun);
-        let line = format!("{}{}\n", conform::RESULT_PREFIX, serde_json::to_string(&r)?);
-        // A parent that has gone (killed, or done with us) closes the pipe: stop quietly.
-        let mut out = std::io::stdout().lock();
-        if out
-            .write_all(line.as_bytes())
-            .and_then(|()| out.flush())
-            .is_err()
-        {
-            return Ok(1);
-        }
-    }
-    let live = ctx.live_allocations();
-    if live > 0 {
-        eprintln!("gpu-allocator: {live} allocations still live at the end of the run");
-        return Ok(1);
-    }
-    Ok(0)
-}
-
-fn gtest_run(cli: &Cli, args: &ConformArgs, all: Vec<Case>, patterns: &str) -> Result<u8> {
-    let wanted: Vec<String> = patterns
-        .split(':')
-        .filter(|p| !p.is_empty())
-        .map(conform::dotted_name)
-        .collect();
-    let selected: Vec<&Case> = wanted
-        .iter()
-        .map(|n| find(&all, n))
-        .collect::<Result<_>>()?;
-    let ctx = context(cli, false)?;
-    let rerun = rerun_command(cli);
-    let mut any_failed = false;
-    for case in selected {
-        let g = conform::gtest_name(&case.name);
-        println!("[ RUN      ] {g}");
-        let _ = std::io::stdout().flush();
-        let r = run_with_messages(&ctx, case, &args.out, &rerun);
-        let ms = (r.duration_s * 1000.0).round();
-        match r.status {
-            Status::Pass | Status::QualityWarning => println!("[       OK ] {g} ({ms} ms)"),
-            Status::NotSupported => println!("[  SKIPPED ] {g} ({ms} ms)"),
-            _ => {
-                any_failed = true;
-                // gtest-runner reads the first `[ ... ]` line after RUN as the status.
-                println!("{}: {}", r.status.name(), r.detail.replace(['[', ']'], "|"));
-                println!("[  FAILED  ] {g} ({ms} ms)");
-            }
-        }
-        let _ = std::io::stdout().flush();
-    }
-    Ok(u8::from(any_failed))
 }
 
 fn main() -> ExitCode {

@@ -116,6 +116,11 @@ impl Technique {
         matches!(self, Technique::PerVertex | Technique::Reflect)
     }
 
+    /// Whether a stage applies OFFSET_TEXTURE_MATRIX_NV (the offset stages).
+    pub fn uses_offset_matrix(self) -> bool {
+        matches!(self, Technique::Offset | Technique::OffsetScale)
+    }
+
     /// Whether a stage fetches the 2D environment map (the offset stages and DOT_PRODUCT_TEXTURE_2D).
     pub fn uses_env_2d(self) -> bool {
         matches!(

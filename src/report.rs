@@ -21,6 +21,17 @@ pub fn write_failure_artefacts(dir: &Path, outcome: &crate::CaseOutcome) -> Resu
     write_png(&dir.join("error-mask.png"), w, h, &outcome.comparison.mask)
 }
 
+/// A mask of two RGBA8 images: white where any channel differs, black elsewhere, opaque.
+pub fn difference_mask(a: &[u8], b: &[u8]) -> Vec<u8> {
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .flat_map(|(p, q)| {
+            let v = if p == q { 0 } else { 255 };
+            [v, v, v, 255]
+        })
+        .collect()
+}
+
 /// Writes the probe attachments of a frame as OpenEXR (RGBA32F), one file per stage, named
 /// after `model::bounds::STAGES` (operand, dots, eye, lookup), into `dir`.
 pub fn write_probes(dir: &Path, frame: &crate::render::Frame) -> Result<Vec<std::path::PathBuf>> {

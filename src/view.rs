@@ -172,6 +172,7 @@ impl Gpu {
             device: o.device.clone(),
             verbose: true,
             window_extensions: extensions.to_vec(),
+            disabled_features: Vec::new(),
         })?;
         let surface =
             unsafe { ash_window::create_surface(&ctx.entry, &ctx.instance, display, handle, None) }

@@ -366,7 +366,13 @@ impl Renderer {
             let (frag_name, frag_spirv, constants) = fragment_program(input);
             let vert =
                 shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
-            let frag = shaders::create_module(ctx, frag_name, frag_spirv)?;
+            // The module's name as build.rs wrote it, so REFLECTBUMP_SPIRV_DIR can replace it.
+            let module_name = if input.probes && input.floor.is_none() {
+                format!("{frag_name}.probes")
+            } else {
+                frag_name.to_string()
+            };
+            let frag = shaders::create_module(ctx, &module_name, frag_spirv)?;
             let spec_entries: Vec<_> = constants
                 .iter()
                 .enumerate()

@@ -24,7 +24,15 @@ pub struct ContextOptions {
     /// The surface extensions a window needs (from `ash_window::enumerate_required_extensions`);
     /// with any, the device also gets VK_KHR_swapchain. Empty for headless work.
     pub window_extensions: Vec<*const std::ffi::c_char>,
+    /// Optional features to leave off even where the device has them, by their Vulkan names
+    /// (see `OPTIONAL_FEATURES`): how the cases that need one are shown to report
+    /// NotSupported on a device without it.
+    pub disabled_features: Vec<String>,
 }
+
+/// The optional device features the program uses, by their Vulkan names; everything else it
+/// needs is required of the device (`reject_reason`).
+pub const OPTIONAL_FEATURES: [&str; 2] = ["shaderFloat16", "pipelineStatisticsQuery"];
 
 /// One line of the device choice: why a device was taken or left.
 #[derive(Clone, Debug)]
@@ -263,7 +271,21 @@ impl Context {
                 eprintln!("{v}");
             }
         }
-        let info = device_info(&instance, physical_device, queue_family);
+        let mut info = device_info(&instance, physical_device, queue_family);
+        for name in &options.disabled_features {
+            match name.as_str() {
+                "shaderFloat16" => info.shader_float16 = false,
+                "pipelineStatisticsQuery" => info.pipeline_statistics = false,
+                other => {
+                    destroy_instance(&instance, &debug);
+                    bail!(
+                        "--disable-feature {other:?}: not an optional feature of this program \
+                         (they are: {})",
+                        OPTIONAL_FEATURES.join(", ")
+                    )
+                }
+            }
+        }
 
         let device = {
             let priorities = [1.0];

@@ -45,12 +45,58 @@ pub fn instruction_count(bytes: &[u8]) -> usize {
     count
 }
 
-/// A shader module from embedded SPIR-V. `read_spv` also fixes the 4-byte alignment that a
-/// `&[u8]` from `include_bytes!` does not guarantee.
-pub fn create_module(ctx: &Context, name: &str, bytes: &[u8]) -> Result<vk::ShaderModule> {
+/// The environment variable naming a folder of SPIR-V that replaces the embedded modules: a
+/// file `<name>.spv` there (the names build.rs writes: `reflect.frag.spv`,
+/// `reflect.frag.probes.spv`, ...) is used in place of the embedded module of that name. This is
+/// how the planted-bug tests run wrong programs through the very binary users run, and how a
+/// driver team checks its own rewrite of a program against the model.
+pub const SPIRV_DIR_VAR: &str = "REFLECTBUMP_SPIRV_DIR";
+
+/// The modules `REFLECTBUMP_SPIRV_DIR` replaces, with the folder, so a run can say so.
+pub fn overridden_modules() -> Option<(std::path::PathBuf, Vec<String>)> {
+    let dir = std::path::PathBuf::from(std::env::var_os(SPIRV_DIR_VAR)?);
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .filter_map(|e| {
+                    let name = e.file_name().to_string_lossy().into_owned();
+                    name.strip_suffix(".spv").map(str::to_string)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    Some((dir, names))
+}
+
+/// The replacement for module `name`, if `REFLECTBUMP_SPIRV_DIR` holds one.
+fn override_for(name: &str) -> Result<Option<Vec<u8>>> {
+    let Some(dir) = std::env::var_os(SPIRV_DIR_VAR) else {
+        return Ok(None);
+    };
+    let path = std::path::Path::new(&dir).join(format!("{name}.spv"));
+    match std::fs::read(&path) {
+        Ok(bytes) => Ok(Some(bytes)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => {
+            Err(e).with_context(|| format!("{SPIRV_DIR_VAR}: cannot read {}", path.display()))
+        }
+    }
+}
+
+/// A shader module from embedded SPIR-V, or its replacement from `REFLECTBUMP_SPIRV_DIR`.
+/// `read_spv` also fixes the 4-byte alignment that a `&[u8]` from `include_bytes!` does not
+/// guarantee.
+pub fn create_module(ctx: &Context, name: &str, embedded: &[u8]) -> Result<vk::ShaderModule> {
+    let replacement = override_for(name)?;
+    let (bytes, origin) = match &replacement {
+        Some(b) => (b.as_slice(), format!("{name} from {SPIRV_DIR_VAR}")),
+        None => (embedded, format!("{name} (embedded)")),
+    };
     let words = ash::util::read_spv(&mut std::io::Cursor::new(bytes))
-        .with_context(|| format!("{name}: embedded SPIR-V is malformed"))?;
+        .with_context(|| format!("{origin}: the SPIR-V is malformed"))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
     unsafe { ctx.device.create_shader_module(&info, None) }
-        .with_context(|| format!("vkCreateShaderModule {name}"))
+        .with_context(|| format!("vkCreateShaderModule {origin}"))
 }

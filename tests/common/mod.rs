@@ -10,6 +10,7 @@ pub fn context() -> Context {
         device: None,
         verbose: false,
         window_extensions: Vec::new(),
+        disabled_features: Vec::new(),
     })
     .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
 }

@@ -1,0 +1,64 @@
+//! The catch matrix: every planted bug and legitimate rewrite of tests/plant, each run through
+//! `reflectbump --validation conform` over the whole case tree, reported as a Markdown table
+//! (variant, the cases that catch it, the stages they name, the exit code).
+//!
+//!     cargo build --release && cargo run --release --example planted_bugs -- [OUT_DIR] [conform args...]
+
+#[path = "../tests/plant/mod.rs"]
+mod plant;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let out = PathBuf::from(args.next().unwrap_or_else(|| "out/planted".into()));
+    let extra: Vec<String> = args.collect();
+    let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
+    let exe = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/reflectbump");
+    assert!(
+        exe.exists(),
+        "build the release binary first: cargo build --release"
+    );
+    let mut table = String::from(
+        "| variant | what it does | cases that Fail | of | first stage named (cases) | exit |\n|---|---|---|---|---|---|\n",
+    );
+    for v in plant::VARIANTS {
+        let dir = out.join(v.name);
+        let _ = std::fs::remove_dir_all(&dir);
+        let spirv = dir.join("spirv");
+        plant::compile(v, &spirv);
+        let start = std::time::Instant::now();
+        let (code, cases) = plant::conform(&exe, &spirv, &dir.join("conform"), &extra);
+        let failed: Vec<&plant::Outcome> = cases.values().filter(|o| o.status != "Pass").collect();
+        let mut stages: BTreeMap<String, usize> = BTreeMap::new();
+        for o in &failed {
+            let key = if o.status == "Fail" {
+                o.stage.clone()
+            } else {
+                o.status.clone()
+            };
+            *stages.entry(key).or_default() += 1;
+        }
+        let named: Vec<String> = stages.iter().map(|(s, n)| format!("{s} ({n})")).collect();
+        let kind = if v.stage.is_some() { "" } else { " (rewrite)" };
+        let row = format!(
+            "| `{}`{kind} | {} | {} | {} | {} | {} |\n",
+            v.name,
+            v.what,
+            failed.len(),
+            cases.len(),
+            if named.is_empty() {
+                "-".into()
+            } else {
+                named.join(", ")
+            },
+            code.map_or("signal".into(), |c| c.to_string()),
+        );
+        eprint!("{:.0} s {row}", start.elapsed().as_secs_f64());
+        table.push_str(&row);
+    }
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("catch-matrix.md"), &table).unwrap();
+    print!("{table}");
+}

@@ -1,0 +1,357 @@
+//! `reflectbump conform`: select the cases, run them (isolated in worker processes by
+//! default, repeated with `--repeat`, under each driver configuration of `--matrix`), report
+//! them and map the run to an exit code. Also the two faces the harness shows other tools: the
+//! gtest interface for deqp-runner's gtest-runner, and the worker a parent spawns.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{bail, Context as _, Result};
+
+use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
+use reflectbump::vk::{Context, DeviceInfo};
+
+use crate::{context, parse_size, Cli};
+
+#[derive(clap::Args)]
+pub struct ConformArgs {
+    /// Image size of the built-in cases, WxH.
+    #[arg(long, default_value = "256x256", value_parser = parse_size)]
+    pub(super) size: (u32, u32),
+    /// Run these scene files (TOML) instead of the built-in cases.
+    #[arg(long = "scene", value_name = "FILE")]
+    pub(super) scenes: Vec<PathBuf>,
+    /// Print the case names and exit.
+    #[arg(long)]
+    list: bool,
+    /// Only the cases whose name matches this regex.
+    #[arg(long, value_name = "REGEX")]
+    pub(super) filter: Option<String>,
+    /// Run the K-th of N interleaved parts of the selection (1-based).
+    #[arg(long, value_name = "K/N", value_parser = conform::parse_shard)]
+    pub(super) shard: Option<(usize, usize)>,
+    /// Results, failures.csv/results.csv and the artefacts of failing cases.
+    #[arg(long, default_value = "out/conform")]
+    pub(super) out: PathBuf,
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+    /// Expected failures (failures.csv format, `test,status`): they do not fail the run.
+    #[arg(long, value_name = "FILE")]
+    baseline: Option<PathBuf>,
+    /// Seconds a case may run before it is reported as Timeout.
+    #[arg(long, default_value_t = 120.0)]
+    pub(super) timeout: f64,
+    /// Run the cases in this process (a crash then ends the run).
+    #[arg(long)]
+    no_isolation: bool,
+    /// Run each case N times and compare images, verdicts and figures bit for bit: a case
+    /// that changes is a Flake, its differing images saved under OUT/<case>/flake/.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub(super) repeat: u32,
+    /// Set an environment variable for the driver, in this process before the Vulkan loader
+    /// starts and in every worker (repeatable), e.g. --env LP_NATIVE_VECTOR_WIDTH=128.
+    #[arg(long = "env", value_name = "KEY=VALUE", value_parser = parse_env)]
+    envs: Vec<(String, String)>,
+    /// Run the whole selection under each driver configuration of this TOML file (name,
+    /// environment, baseline), each into OUT/<name>/, and write OUT/matrix.md.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["no_isolation", "envs", "baseline"])]
+    matrix: Option<PathBuf>,
+    /// gtest interface for deqp-runner's gtest-runner: list the cases.
+    #[arg(long = "gtest_list_tests")]
+    gtest_list_tests: bool,
+    /// gtest interface: run these cases (`Suite.test:Suite.test`), printing gtest's lines.
+    #[arg(long = "gtest_filter", value_name = "PATTERNS")]
+    gtest_filter: Option<String>,
+    /// Internal: run the named cases and print one result line each (the isolated child).
+    #[arg(long, hide = true)]
+    worker: bool,
+    #[arg(long = "case", hide = true)]
+    cases: Vec<String>,
+}
+
+fn cases(args: &ConformArgs) -> Result<Vec<Case>> {
+    if args.scenes.is_empty() {
+        Ok(conform::case_tree(args.size.0, args.size.1))
+    } else {
+        args.scenes
+            .iter()
+            .map(|p| conform::case_from_file(p))
+            .collect()
+    }
+}
+
+/// The arguments a worker needs to rebuild the same case list.
+fn child_args(cli: &Cli, args: &ConformArgs) -> Vec<String> {
+    let mut out = Vec::new();
+    if cli.validation {
+        out.push("--validation".into());
+    }
+    if let Some(d) = &cli.device {
+        out.push(format!("--device={d}"));
+    }
+    for f in &cli.disabled_features {
+        out.push(format!("--disable-feature={f}"));
+    }
+    out.push("conform".into());
+    out.push(format!("--size={}x{}", args.size.0, args.size.1));
+    out.push(format!("--out={}", args.out.display()));
+    for s in &args.scenes {
+        out.push(format!("--scene={}", s.display()));
+    }
+    out.push(format!("--repeat={}", args.repeat));
+    out
+}
+
+/// The command that re-runs a case, for its artefacts.
+fn rerun_command(cli: &Cli) -> String {
+    let mut cmd = String::from("reflectbump");
+    if cli.validation {
+        cmd.push_str(" --validation");
+    }
+    cmd.push_str(" conform --no-isolation");
+    cmd
+}
+
+fn parse_env(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((k, v)) if !k.is_empty() && !k.contains(char::is_whitespace) => {
+            Ok((k.to_string(), v.to_string()))
+        }
+        _ => Err(format!(
+            "--env {s:?} is not KEY=VALUE, e.g. --env LP_NATIVE_VECTOR_WIDTH=128"
+        )),
+    }
+}
+
+/// gtest's list format: a `Suite.` line, then its tests indented.
+fn gtest_list(all: &[Case]) {
+    let mut suites: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    for c in all {
+        let g = conform::gtest_name(&c.name);
+        let (suite, test) = g.split_once('.').unwrap_or((&g, ""));
+        suites
+            .entry(suite.to_string())
+            .or_default()
+            .push(test.to_string());
+    }
+    for (suite, tests) in suites {
+        println!("{suite}.");
+        for t in tests {
+            println!("  {t}");
+        }
+    }
+}
+
+pub fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
+    for (key, value) in &args.envs {
+        // Before any Vulkan call, with no other thread running yet: the driver reads its
+        // settings when the loader opens it, and the workers inherit them.
+        std::env::set_var(key, value);
+    }
+    if let Some(file) = &args.matrix {
+        return super::matrix::run(cli, args, file);
+    }
+    let all = cases(args)?;
+    if args.gtest_list_tests {
+        gtest_list(&all);
+        return Ok(0);
+    }
+    if let Some(patterns) = &args.gtest_filter {
+        return gtest_run(cli, args, all, patterns);
+    }
+    if args.worker {
+        return worker(cli, args, all);
+    }
+    let selected = conform::select(all, args.filter.as_deref(), args.shard)?;
+    if args.list {
+        for c in &selected {
+            println!("{}", c.name);
+        }
+        return Ok(0);
+    }
+    if selected.is_empty() {
+        bail!(
+            "no case matches the --filter / --shard selection (see `reflectbump conform --list`)"
+        );
+    }
+    let baseline = match &args.baseline {
+        Some(p) => conform::read_baseline(p)?,
+        None => Default::default(),
+    };
+
+    let (results, device) = if args.no_isolation {
+        run_in_process(cli, args, &selected)?
+    } else {
+        run_in_workers(cli, args, &selected)?
+    };
+    write_reports(args, &device, &results)?;
+    Ok(match conform::verdict(&results, &baseline) {
+        RunVerdict::Good => 0,
+        RunVerdict::Regression => 1,
+        RunVerdict::UnexpectedImprovement => 2,
+    })
+}
+
+fn print(r: &CaseResult) {
+    println!("{}", r.line());
+    let _ = std::io::stdout().flush();
+}
+
+fn run_in_process(
+    cli: &Cli,
+    args: &ConformArgs,
+    selected: &[Case],
+) -> Result<(Vec<CaseResult>, DeviceInfo)> {
+    let ctx = context(cli, true)?;
+    let rerun = rerun_command(cli);
+    let mut results = Vec::new();
+    for case in selected {
+        let r = run_with_messages(&ctx, case, &args.out, &rerun, args.repeat);
+        print(&r);
+        results.push(r);
+    }
+    Ok((results, ctx.info.clone()))
+}
+
+fn run_in_workers(
+    cli: &Cli,
+    args: &ConformArgs,
+    selected: &[Case],
+) -> Result<(Vec<CaseResult>, DeviceInfo)> {
+    // The parent holds a context too: it names the device in the reports.
+    let ctx = context(cli, true)?;
+    println!("device: {} ({})", ctx.info.name, ctx.info.driver_info);
+    for (key, value) in &args.envs {
+        println!("env: {key}={value}");
+    }
+    if let Some((dir, names)) = reflectbump::vk::shaders::overridden_modules() {
+        println!(
+            "shaders: {} modules from {}={}: {}",
+            names.len(),
+            reflectbump::vk::shaders::SPIRV_DIR_VAR,
+            dir.display(),
+            names.join(", ")
+        );
+    }
+    let exe = std::env::current_exe().context("locate the reflectbump executable")?;
+    // The limit is per case, and a repeated case runs `repeat` times before it reports.
+    let timeout = Duration::from_secs_f64(args.timeout.max(0.001) * f64::from(args.repeat));
+    let results = conform::run_isolated(&exe, &child_args(cli, args), selected, timeout, print)?;
+    Ok((results, ctx.info.clone()))
+}
+
+/// results.csv and failures.csv, the JSON and JUnit files asked for, and the summary line.
+fn write_reports(args: &ConformArgs, device: &DeviceInfo, results: &[CaseResult]) -> Result<()> {
+    conform::write_csvs(&args.out, results)?;
+    if let Some(path) = &args.json {
+        conform::write_json(path, device, results)?;
+    }
+    if let Some(path) = &args.junit {
+        conform::write_junit(path, results)?;
+    }
+    let mut counts: std::collections::BTreeMap<Status, usize> = Default::default();
+    for r in results {
+        *counts.entry(r.status).or_default() += 1;
+    }
+    let summary: Vec<String> = counts
+        .iter()
+        .map(|(s, n)| format!("{} {n}", s.name()))
+        .collect();
+    println!(
+        "{} cases: {}; results in {}",
+        results.len(),
+        summary.join(", "),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Runs a case and turns validation messages raised during it into a failure of that case.
+fn run_with_messages(
+    ctx: &Context,
+    case: &Case,
+    out: &std::path::Path,
+    rerun: &str,
+    repeat: u32,
+) -> CaseResult {
+    let before = ctx.message_count();
+    let mut r = conform::run_repeated(ctx, case, Some(out), rerun, repeat as usize);
+    let messages = ctx.message_count() - before;
+    if messages > 0 && r.status.is_success() {
+        r.status = Status::Fail;
+        r.detail = format!("{messages} validation messages (printed on stderr)");
+    }
+    r
+}
+
+fn find<'a>(all: &'a [Case], name: &str) -> Result<&'a Case> {
+    all.iter()
+        .find(|c| c.name == name)
+        .with_context(|| format!("no case named {name:?} (see `reflectbump conform --list`)"))
+}
+
+fn worker(cli: &Cli, args: &ConformArgs, all: Vec<Case>) -> Result<u8> {
+    let ctx = context(cli, false)?;
+    let rerun = rerun_command(cli);
+    for name in &args.cases {
+        let r = run_with_messages(&ctx, find(&all, name)?, &args.out, &rerun, args.repeat);
+        let json = if conform::garbles(name) {
+            "{\"name\": garbled by the injected fault".to_string()
+        } else {
+            serde_json::to_string(&r)?
+        };
+        let line = format!("{}{json}\n", conform::RESULT_PREFIX);
+        // A parent that has gone (killed, or done with us) closes the pipe: stop quietly.
+        let mut out = std::io::stdout().lock();
+        if out
+            .write_all(line.as_bytes())
+            .and_then(|()| out.flush())
+            .is_err()
+        {
+            return Ok(1);
+        }
+    }
+    let live = ctx.live_allocations();
+    if live > 0 {
+        eprintln!("gpu-allocator: {live} allocations still live at the end of the run");
+        return Ok(1);
+    }
+    Ok(0)
+}
+
+fn gtest_run(cli: &Cli, args: &ConformArgs, all: Vec<Case>, patterns: &str) -> Result<u8> {
+    let wanted: Vec<String> = patterns
+        .split(':')
+        .filter(|p| !p.is_empty())
+        .map(conform::dotted_name)
+        .collect();
+    let selected: Vec<&Case> = wanted
+        .iter()
+        .map(|n| find(&all, n))
+        .collect::<Result<_>>()?;
+    let ctx = context(cli, false)?;
+    let rerun = rerun_command(cli);
+    let mut any_failed = false;
+    for case in selected {
+        let g = conform::gtest_name(&case.name);
+        println!("[ RUN      ] {g}");
+        let _ = std::io::stdout().flush();
+        let r = run_with_messages(&ctx, case, &args.out, &rerun, args.repeat);
+        let ms = (r.duration_s * 1000.0).round();
+        match r.status {
+            Status::Pass | Status::QualityWarning => println!("[       OK ] {g} ({ms} ms)"),
+            Status::NotSupported => println!("[  SKIPPED ] {g} ({ms} ms)"),
+            _ => {
+                any_failed = true;
+                // gtest-runner reads the first `[ ... ]` line after RUN as the status.
+                println!("{}: {}", r.status.name(), r.detail.replace(['[', ']'], "|"));
+                println!("[  FAILED  ] {g} ({ms} ms)");
+            }
+        }
+        let _ = std::io::stdout().flush();
+    }
+    Ok(u8::from(any_failed))
+}

@@ -1,0 +1,203 @@
+//! The case tree: what each case runs and its stable dotted name, selection by regex and
+//! shard, and scene files as cases.
+
+use std::path::Path;
+
+use anyhow::{Context as _, Result};
+
+use crate::model::Filter;
+use crate::program::{ReflectForm, Technique};
+use crate::scene::{BumpScale, Scene};
+use crate::stability::{Hard, Sweep};
+use crate::texture::NormalFormat;
+
+/// What a case runs.
+#[derive(Clone, Debug)]
+pub enum CaseKind {
+    /// A scene, GPU against the model, colours and probes.
+    Scene(Box<Scene>),
+    /// An exhaustive or random sweep of a normal encoding.
+    Sweep(Sweep),
+    /// A named hard case in one formulation of the reflect stage.
+    Hard(Hard, ReflectForm),
+    /// Directions on cube edges and corners: the face the device picks must be allowed.
+    CubeTies,
+    /// M^-T in f32 against f64 for near-singular modelviews (CPU only).
+    NearSingular,
+}
+
+/// One case: what it runs and its stable name.
+#[derive(Clone, Debug)]
+pub struct Case {
+    pub name: String,
+    pub kind: CaseKind,
+}
+
+impl Case {
+    pub fn scene(&self) -> Option<&Scene> {
+        match &self.kind {
+            CaseKind::Scene(s) => Some(s),
+            _ => None,
+        }
+    }
+}
+
+/// `technique.scene.stage0-format.filter.size[.bumps]`, e.g. `reflect.torus.hilo16.linear.256`.
+pub fn case_name(scene: &Scene) -> String {
+    let format = match scene.technique {
+        Technique::Reflect => scene.normal_format.name(),
+        Technique::PerVertex => "cube",
+        Technique::Offset => "dsdt8",
+        Technique::OffsetScale => "dsdt8-mag8",
+        Technique::DotTexture2d => "dsdt8-one",
+    };
+    let size = if scene.width == scene.height {
+        scene.width.to_string()
+    } else {
+        format!("{}x{}", scene.width, scene.height)
+    };
+    let mut name = format!(
+        "{}.{}.{}.{}.{}",
+        scene.technique.name(),
+        scene.kind().name(),
+        format,
+        scene.filter.name(),
+        size
+    );
+    if scene.bump != BumpScale::Normal {
+        name = format!("{name}.{}-bumps", scene.bump.name());
+    }
+    let rotation = scene.offset_matrix.rotate_degrees;
+    if scene.technique.uses_offset_matrix() && rotation != 0.0 {
+        name = format!("{name}.matrix-rot{rotation}");
+    }
+    name
+}
+
+/// The rotation of the asymmetric offset-matrix cases: A = 0.5 R(30 degrees) differs from its
+/// transpose, so a stage that reads A column-major where the spec says row-major (or the
+/// reverse) fails, which no symmetric A can show.
+pub const ASYMMETRIC_MATRIX_DEGREES: f64 = 30.0;
+
+/// Every built-in case: the scene cases, then the stability suite (sweeps, hard cases in
+/// every formulation, cube ties, the near-singular modelview).
+pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = scene_cases(width, height);
+    for sweep in Sweep::ALL {
+        cases.push(Case {
+            name: sweep.name().into(),
+            kind: CaseKind::Sweep(sweep),
+        });
+    }
+    for hard in Hard::ALL {
+        for form in ReflectForm::ALL {
+            let name = format!("hard.{}.{}", hard.name(), form.name());
+            cases.push(Case {
+                name,
+                kind: CaseKind::Hard(hard, form),
+            });
+        }
+    }
+    cases.push(Case {
+        name: "hard.cube-ties.per-vertex".into(),
+        kind: CaseKind::CubeTies,
+    });
+    cases.push(Case {
+        name: "hard.near-singular-modelview.cpu".into(),
+        kind: CaseKind::NearSingular,
+    });
+    cases
+}
+
+/// The scene cases: each scene x technique x normal format (where the technique has one) x
+/// bump scale (where a bump map is read), LINEAR; and the normal-bump cases again NEAREST.
+pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for kind in crate::scene::SceneKind::ALL {
+        for &technique in kind.techniques() {
+            let formats: &[NormalFormat] = if technique.uses_normal_format() {
+                &NormalFormat::ALL
+            } else {
+                &[NormalFormat::Rgb8]
+            };
+            // Per-vertex reflection reads no bump map: large bumps would repeat the normal case.
+            let bumps: &[BumpScale] = if technique == Technique::PerVertex {
+                &[BumpScale::Normal]
+            } else {
+                &[BumpScale::Normal, BumpScale::Large]
+            };
+            for &format in formats {
+                for &bump in bumps {
+                    for filter in [Filter::Linear, Filter::Nearest] {
+                        if filter == Filter::Nearest && bump != BumpScale::Normal {
+                            continue;
+                        }
+                        let mut scene = Scene::new(kind, technique, format, width, height)
+                            .expect("valid by construction");
+                        scene.bump = bump;
+                        scene.filter = filter;
+                        if technique.uses_offset_matrix()
+                            && bump == BumpScale::Normal
+                            && filter == Filter::Linear
+                        {
+                            let mut rotated = scene.clone();
+                            rotated.offset_matrix.rotate_degrees = ASYMMETRIC_MATRIX_DEGREES;
+                            cases.push(Case {
+                                name: case_name(&rotated),
+                                kind: CaseKind::Scene(Box::new(rotated)),
+                            });
+                        }
+                        let name = case_name(&scene);
+                        cases.push(Case {
+                            name,
+                            kind: CaseKind::Scene(Box::new(scene)),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    cases
+}
+
+/// Cases whose name matches `filter` (a regex), then the `shard` = (k, n) part: every n-th case
+/// starting at the k-th (1-based), so n shards cover every case exactly once.
+pub fn select(
+    cases: Vec<Case>,
+    filter: Option<&str>,
+    shard: Option<(usize, usize)>,
+) -> Result<Vec<Case>> {
+    let re = match filter {
+        Some(f) => Some(
+            regex::Regex::new(f).with_context(|| format!("--filter {f:?} is not a valid regex"))?,
+        ),
+        None => None,
+    };
+    let matching = cases
+        .into_iter()
+        .filter(|c| re.as_ref().is_none_or(|re| re.is_match(&c.name)));
+    Ok(match shard {
+        Some((k, n)) => matching.skip(k - 1).step_by(n).collect(),
+        None => matching.collect(),
+    })
+}
+
+/// Parses `K/N` with 1 <= K <= N.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard {s:?} is not K/N with 1 <= K <= N, e.g. 2/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
+    if k == 0 || n == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// A scene file as a case, named like the built-in case it would be.
+pub fn case_from_file(path: &Path) -> Result<Case> {
+    let scene = Scene::load(path)?;
+    Ok(Case {
+        name: case_name(&scene),
+        kind: CaseKind::Scene(Box::new(scene)),
+    })
+}

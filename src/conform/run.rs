@@ -1,0 +1,383 @@
+//! Running one case on the device: the GPU's colours and probes against the CPU model, the
+//! relaxed retry that QualityWarning stands for, the stability cases, the artefacts.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context as _, Result};
+
+use super::fault::{self, Fault};
+use super::{Case, CaseKind, CaseResult, Status};
+use crate::compare::{self, OUTPUT_ROUNDING};
+use crate::model::Precision;
+use crate::program::ReflectForm;
+use crate::stability::{GridStats, Hard, Sweep};
+use crate::vk::context::SetupError;
+use crate::vk::Context;
+use crate::{model_frame_with, render, report, Prepared};
+
+/// The stage a failure is charged to when every probed stage is in bounds: the program's last
+/// fetch (the cube or 2D environment texel) and what combines it into the output colour.
+pub const COLOUR_STAGE: &str = "colour";
+
+/// The spec's minimum precision limits (subPixelPrecisionBits and subTexelPrecisionBits are at
+/// least 4, Vulkan "Limit Requirements"): the relaxed bound that QualityWarning stands for.
+pub const SPEC_MINIMUM_PRECISION_BITS: u32 = 4;
+
+/// The images a scene case drew, for `--repeat` to compare bit for bit.
+#[derive(Clone, PartialEq, Eq)]
+pub struct Images {
+    pub width: u32,
+    pub height: u32,
+    /// The plain program's colours, RGBA8.
+    pub plain: Vec<u8>,
+    /// The probe variant's colours, RGBA8.
+    pub probed: Vec<u8>,
+}
+
+/// Runs one case on the device; failing cases write their artefacts under `out/<name>/`.
+pub fn run_case(ctx: &Context, case: &Case, out: Option<&Path>, rerun: &str) -> CaseResult {
+    run_once(ctx, case, out, rerun).0
+}
+
+/// One run of a case: its result and, for a scene case that drew, its images.
+pub fn run_once(
+    ctx: &Context,
+    case: &Case,
+    out: Option<&Path>,
+    rerun: &str,
+) -> (CaseResult, Option<Images>) {
+    let start = Instant::now();
+    let fault = fault::inject_fault(&case.name);
+    let (mut result, images) = match run_case_inner(ctx, case, out, rerun, fault) {
+        Ok(done) => done,
+        Err(e) => (
+            CaseResult::without_figures(&case.name, error_status(&e), format!("{e:#}")),
+            None,
+        ),
+    };
+    if fault == Fault::NonFinite {
+        fault::make_non_finite(&mut result);
+    }
+    result.duration_s = start.elapsed().as_secs_f64();
+    (result, images)
+}
+
+/// A device that lacks what the case needs is NotSupported, anything else that stops the set-up
+/// a ResourceError: the typed `SetupError::NotSupported` anywhere in the error's chain decides.
+fn error_status(e: &anyhow::Error) -> Status {
+    let lacks = e.chain().any(|cause| {
+        matches!(
+            cause.downcast_ref::<SetupError>(),
+            Some(SetupError::NotSupported(_))
+        )
+    });
+    if lacks {
+        Status::NotSupported
+    } else {
+        Status::ResourceError
+    }
+}
+
+fn run_case_inner(
+    ctx: &Context,
+    case: &Case,
+    out: Option<&Path>,
+    rerun: &str,
+    fault: Fault,
+) -> Result<(CaseResult, Option<Images>)> {
+    let scene = match &case.kind {
+        CaseKind::Scene(s) => s,
+        CaseKind::Hard(hard, form) => match hard.scene(*form) {
+            Some(s) => &s.clone(),
+            None => return Ok((run_grid_case(ctx, case, *hard, *form)?, None)),
+        },
+        CaseKind::Sweep(sweep) => return Ok((run_sweep_case(ctx, case, *sweep)?, None)),
+        CaseKind::CubeTies => return Ok((run_ties_case(ctx, case)?, None)),
+        CaseKind::NearSingular => return Ok((run_near_singular_case(case), None)),
+    };
+    let max = ctx.info.max_image_dimension_2d;
+    if scene.width > max || scene.height > max {
+        let detail = format!(
+            "{}x{} exceeds maxImageDimension2D = {max}",
+            scene.width, scene.height
+        );
+        let r = CaseResult::without_figures(&case.name, Status::NotSupported, detail);
+        return Ok((r, None));
+    }
+    run_scene_case(ctx, case, scene, out, rerun, fault)
+}
+
+/// Inverts a 16x16 block of the frame (the `corrupt:`, `flaky:` and `probe-differs:` faults).
+fn corrupt_frame(frame: &mut crate::render::Frame) {
+    let w = frame.width as usize;
+    for y in 0..(frame.height as usize).min(16) {
+        for x in 0..w.min(16) {
+            for c in 0..3 {
+                frame.rgba[(y * w + x) * 4 + c] ^= 0xff;
+            }
+        }
+    }
+}
+
+fn run_scene_case(
+    ctx: &Context,
+    case: &Case,
+    scene: &crate::scene::Scene,
+    out: Option<&Path>,
+    rerun: &str,
+    fault: Fault,
+) -> Result<(CaseResult, Option<Images>)> {
+    let prepared = Prepared::new(scene)?;
+    let mut frame = render(ctx, &prepared)?;
+    let corrupt = fault.corrupts_frame();
+    if corrupt {
+        corrupt_frame(&mut frame);
+    }
+    let gpu_ms = frame.gpu_ms;
+    // The probe variant must draw the same colours, and its stages must stay in bounds.
+    let mut probed = crate::render_with_probes(ctx, &prepared)?;
+    if fault == Fault::ProbeDiffers {
+        corrupt_frame(&mut probed);
+    }
+    let probes = probed
+        .probes
+        .as_ref()
+        .context("the probe draw returned no probes")?;
+    let device = Precision::for_device(
+        ctx.info.sub_pixel_precision_bits,
+        ctx.info.sub_texel_precision_bits,
+    );
+    let model = model_frame_with(&prepared, device);
+    let strict = crate::check(&model, &frame);
+    let report = model.check_probes(probes);
+    let probe_colour_differs = probed.rgba != frame.rgba && !corrupt;
+    let (status, failing_stage, detail) = if probe_colour_differs {
+        (
+            Status::Fail,
+            COLOUR_STAGE.to_string(),
+            "the probe variant draws other colours than the plain program".to_string(),
+        )
+    } else if report.non_finite > 0 {
+        let stage = report
+            .first_non_finite_stage()
+            .unwrap_or(COLOUR_STAGE)
+            .to_string();
+        let detail = format!(
+            "{} pixels with NaN or Inf in a probe, first in stage {stage}",
+            report.non_finite
+        );
+        (Status::Fail, stage, detail)
+    } else if let Some(stage) = report.first_failing_stage() {
+        (
+            Status::Fail,
+            stage.stage.clone(),
+            format!(
+                "stage {} out of bounds: observed/allowed {:.3} at {:?}",
+                stage.stage,
+                stage.max_ratio,
+                stage.worst_pixel.unwrap_or_default()
+            ),
+        )
+    } else if strict.passed() {
+        (Status::Pass, String::new(), String::new())
+    } else {
+        let min = SPEC_MINIMUM_PRECISION_BITS;
+        let relaxed_model = model_frame_with(&prepared, Precision::for_device(min, min));
+        let relaxed = compare::compare(
+            &frame.rgba,
+            &relaxed_model.reference,
+            model.width,
+            model.height,
+            OUTPUT_ROUNDING,
+            |x, y| relaxed_model.candidates(x, y),
+        );
+        if relaxed.passed() {
+            (
+                Status::QualityWarning,
+                String::new(),
+                format!("passes only with {min} sub-pixel and sub-texel bits"),
+            )
+        } else {
+            let at = strict.first_failure.unwrap_or_default();
+            (
+                Status::Fail,
+                COLOUR_STAGE.to_string(),
+                format!(
+                    "stage {COLOUR_STAGE}: {} pixels fail, first at {at:?}; every probed stage in bounds",
+                    strict.failed
+                ),
+            )
+        }
+    };
+    let images = Images {
+        width: frame.width,
+        height: frame.height,
+        plain: frame.rgba.clone(),
+        probed: probed.rgba.clone(),
+    };
+    if status != Status::Pass {
+        if let Some(out) = out {
+            let dir = out.join(&case.name);
+            let outcome = crate::CaseOutcome {
+                name: case.name.clone(),
+                comparison: strict.clone(),
+                gpu_ms: frame.gpu_ms,
+                reference_vs_truth: 0,
+                reference: model.reference.clone(),
+                frame,
+            };
+            write_artefacts(&dir, &outcome, &probed, scene, rerun)?;
+        }
+    }
+    let result = CaseResult {
+        name: case.name.clone(),
+        status,
+        detail,
+        max_error: strict.max_error,
+        mean_error: strict.mean_error,
+        failed_pixels: strict.failed,
+        candidate_accepted: strict.candidate_accepted,
+        corner_pixels: strict.any_accepted,
+        gpu_ms,
+        duration_s: 0.0,
+        stages: report.stages,
+        non_finite: report.non_finite,
+        failing_stage,
+    };
+    Ok((result, Some(images)))
+}
+
+/// A failing scene case's artefacts in `dir`: the images, the probes, the scene file and the
+/// command that re-runs it; where the probe variant drew other colours, its image and the
+/// mask of the pixels that differ.
+fn write_artefacts(
+    dir: &Path,
+    outcome: &crate::CaseOutcome,
+    probed: &crate::render::Frame,
+    scene: &crate::scene::Scene,
+    rerun: &str,
+) -> Result<()> {
+    report::write_failure_artefacts(dir, outcome)?;
+    report::write_probes(dir, probed)?;
+    if probed.rgba != outcome.frame.rgba {
+        let (w, h) = (probed.width, probed.height);
+        report::write_png(&dir.join("probe-variant.png"), w, h, &probed.rgba)?;
+        let mask = report::difference_mask(&outcome.frame.rgba, &probed.rgba);
+        report::write_png(&dir.join("probe-variant-diff-mask.png"), w, h, &mask)?;
+    }
+    std::fs::write(dir.join("scene.toml"), scene.to_toml()?)
+        .with_context(|| format!("write {}", dir.join("scene.toml").display()))?;
+    let command = format!("{rerun} --scene {}\n", dir.join("scene.toml").display());
+    std::fs::write(dir.join("command.txt"), command)
+        .with_context(|| format!("write {}", dir.join("command.txt").display()))
+}
+
+fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseResult {
+    let passed = stats.non_finite == 0 && stats.max_ratio <= 1.0;
+    let mut r = CaseResult::without_figures(
+        &case.name,
+        if passed { Status::Pass } else { Status::Fail },
+        format!(
+            "{} px, max angle {:.3e} rad, observed/allowed {:.3} (fp32 bound {:.3}), unbounded {}, NaN/Inf {}{detail_extra}",
+            stats.pixels, stats.max_angle, stats.max_ratio, stats.max_ratio_fp32, stats.unbounded, stats.non_finite
+        ),
+    );
+    r.non_finite = stats.non_finite;
+    if !passed {
+        r.failing_stage = "lookup".into();
+    }
+    r.stages = vec![crate::model::bounds::StageStat {
+        stage: "lookup".into(),
+        checked: stats.pixels,
+        unbounded: stats.unbounded,
+        max_observed: stats.max_angle,
+        max_ratio: stats.max_ratio,
+        worst_pixel: None,
+        non_finite: stats.non_finite,
+    }];
+    r
+}
+
+fn not_supported(ctx: &Context, case: &Case, form: ReflectForm) -> Option<CaseResult> {
+    (form == ReflectForm::Fp16 && !ctx.info.shader_float16).then(|| {
+        CaseResult::without_figures(
+            &case.name,
+            Status::NotSupported,
+            "the device lacks shaderFloat16".into(),
+        )
+    })
+}
+
+fn run_grid_case(ctx: &Context, case: &Case, hard: Hard, form: ReflectForm) -> Result<CaseResult> {
+    if let Some(r) = not_supported(ctx, case, form) {
+        return Ok(r);
+    }
+    let mut total = GridStats::default();
+    for (texels, format, inputs) in hard.grids() {
+        let s = crate::stability::run_grid(ctx, texels, format, form, inputs)?;
+        total = GridStats {
+            pixels: total.pixels + s.pixels,
+            non_finite: total.non_finite + s.non_finite,
+            max_angle: total.max_angle.max(s.max_angle),
+            max_ratio: total.max_ratio.max(s.max_ratio),
+            max_ratio_fp32: total.max_ratio_fp32.max(s.max_ratio_fp32),
+            unbounded: total.unbounded + s.unbounded,
+        };
+    }
+    Ok(stability_result(case, &total, ""))
+}
+
+fn run_sweep_case(ctx: &Context, case: &Case, sweep: Sweep) -> Result<CaseResult> {
+    let start = Instant::now();
+    let stats = sweep.run(ctx)?;
+    Ok(stability_result(
+        case,
+        &stats,
+        &format!(", {:.1} s", start.elapsed().as_secs_f64()),
+    ))
+}
+
+fn run_ties_case(ctx: &Context, case: &Case) -> Result<CaseResult> {
+    let ties = crate::stability::cube_ties(ctx)?;
+    let passed = ties.iter().all(|t| t.accepted);
+    let detail = ties
+        .iter()
+        .map(|t| {
+            format!(
+                "{:?} -> face {:?} of {:?}",
+                t.direction, t.chosen, t.allowed
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    let mut r = CaseResult::without_figures(
+        &case.name,
+        if passed { Status::Pass } else { Status::Fail },
+        detail,
+    );
+    if !passed {
+        r.failing_stage = "face".into();
+    }
+    Ok(r)
+}
+
+fn run_near_singular_case(case: &Case) -> CaseResult {
+    let rows = crate::stability::near_singular_modelview();
+    let passed = rows.iter().all(|&(_, angle, bound)| angle <= bound);
+    let detail = rows
+        .iter()
+        .map(|(c, a, b)| format!("cond {c:.0e}: R moves {a:.2e} rad (bound {b:.2e})"))
+        .collect::<Vec<_>>()
+        .join("; ");
+    let mut r = CaseResult::without_figures(
+        &case.name,
+        if passed { Status::Pass } else { Status::Fail },
+        detail,
+    );
+    if !passed {
+        // M^-T feeds the texel-matrix rows, so a wrong one shows first in the dot products.
+        r.failing_stage = "dots".into();
+    }
+    r
+}

@@ -1,0 +1,135 @@
+//! What a case reports: the CTS status vocabulary and the figures of one case.
+
+use serde::{Deserialize, Serialize};
+
+/// The VK-GL-CTS status vocabulary (framework/qphelper/qpTestLog.h).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum Status {
+    Pass,
+    /// Passes only the relaxed bound: the spec's minimum precision limits, not the device's.
+    QualityWarning,
+    /// The device lacks what the case needs (named in the detail).
+    NotSupported,
+    Fail,
+    /// The case could not be set up (bad scene, texture file, allocation).
+    ResourceError,
+    Crash,
+    Timeout,
+    /// deqp-runner's word: repeated runs of the case (`--repeat`) gave different images or
+    /// verdicts. Like deqp-runner, a flake does not fail the run, but it is listed in
+    /// failures.csv and the summary, its differing images saved.
+    Flake,
+}
+
+impl Status {
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Pass => "Pass",
+            Status::QualityWarning => "QualityWarning",
+            Status::NotSupported => "NotSupported",
+            Status::Fail => "Fail",
+            Status::ResourceError => "ResourceError",
+            Status::Crash => "Crash",
+            Status::Timeout => "Timeout",
+            Status::Flake => "Flake",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        [
+            Status::Pass,
+            Status::QualityWarning,
+            Status::NotSupported,
+            Status::Fail,
+            Status::ResourceError,
+            Status::Crash,
+            Status::Timeout,
+            Status::Flake,
+        ]
+        .into_iter()
+        .find(|st| st.name() == s)
+    }
+
+    /// deqp-runner's success set: a warning, a skip or a flake does not fail a run.
+    pub fn is_success(self) -> bool {
+        matches!(
+            self,
+            Status::Pass | Status::QualityWarning | Status::NotSupported | Status::Flake
+        )
+    }
+
+    /// Whether failures.csv lists the case: every non-success, and flakes, so that a flake is
+    /// never hidden and a baseline can name it.
+    pub fn is_listed_failure(self) -> bool {
+        !self.is_success() || self == Status::Flake
+    }
+}
+
+/// One case's verdict and figures.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CaseResult {
+    pub name: String,
+    pub status: Status,
+    pub detail: String,
+    pub max_error: u8,
+    #[serde(with = "crate::json_float")]
+    pub mean_error: f64,
+    pub failed_pixels: usize,
+    pub candidate_accepted: usize,
+    pub corner_pixels: usize,
+    #[serde(with = "crate::json_float")]
+    pub gpu_ms: f64,
+    #[serde(with = "crate::json_float")]
+    pub duration_s: f64,
+    /// The probe check, stage by stage (observed / allowed per stage).
+    #[serde(default)]
+    pub stages: Vec<crate::model::bounds::StageStat>,
+    #[serde(default)]
+    pub non_finite: usize,
+    /// The first stage, in program order, that a Fail is charged to: a probed stage
+    /// (`operand`, `dots`, `eye`, `lookup`, `face`), or `colour` when every probed stage is in
+    /// bounds and the final fetch or combination is not; empty when nothing failed.
+    #[serde(default)]
+    pub failing_stage: String,
+}
+
+impl CaseResult {
+    pub fn without_figures(name: &str, status: Status, detail: String) -> Self {
+        Self {
+            name: name.to_string(),
+            status,
+            detail,
+            max_error: 0,
+            mean_error: 0.0,
+            failed_pixels: 0,
+            candidate_accepted: 0,
+            corner_pixels: 0,
+            gpu_ms: 0.0,
+            duration_s: 0.0,
+            stages: Vec::new(),
+            non_finite: 0,
+            failing_stage: String::new(),
+        }
+    }
+
+    /// The largest observed/allowed ratio over the probed stages.
+    pub fn worst_stage_ratio(&self) -> f64 {
+        self.stages.iter().map(|s| s.max_ratio).fold(0.0, f64::max)
+    }
+
+    pub fn line(&self) -> String {
+        format!(
+            "{:14} {:44} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} (corner {:3}) stage_ratio {:.3} gpu_ms {:8.3}{}",
+            self.status.name(),
+            self.name,
+            self.max_error,
+            self.mean_error,
+            self.failed_pixels,
+            self.candidate_accepted,
+            self.corner_pixels,
+            self.worst_stage_ratio(),
+            self.gpu_ms,
+            if self.detail.is_empty() { String::new() } else { format!("  ({})", self.detail) }
+        )
+    }
+}

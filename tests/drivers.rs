@@ -1,0 +1,260 @@
+//! The harness on the day the driver is wrong: a driver that filters wrongly, figures that are
+//! infinite, a worker line nobody can read, a case that changes from run to run, a probe
+//! variant that draws other colours, a device without a feature, driver configurations from
+//! the command line and from a matrix file. Every run goes through the binary users run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use reflectbump::conform::FAULT_VAR;
+
+fn tempdir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("reflectbump-drivers-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn binary() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+}
+
+fn run(cmd: &mut Command) -> Output {
+    let out = cmd.output().expect("run reflectbump");
+    eprintln!("{}", String::from_utf8_lossy(&out.stdout));
+    eprintln!("{}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+/// `test,status` of results.csv.
+fn results(dir: &Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(dir.join("results.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut f = l.split(',');
+            (f.next().unwrap().to_string(), f.next().unwrap().to_string())
+        })
+        .collect()
+}
+
+fn listed(args: &[&str]) -> Vec<String> {
+    let out = run(binary().arg("conform").args(args).arg("--list"));
+    assert!(out.status.success());
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Everything but the 2^24-value sweeps, which filter nothing and take most of a run's time.
+const NO_SWEEPS: &str = "--filter=^(reflect|per-vertex|offset|offset-scale|dot-texture-2d|hard)\\.";
+
+#[test]
+fn a_driver_that_filters_wrongly_gets_every_case_reported_and_each_fail_names_its_stage() {
+    let dir = tempdir("no-linear");
+    let args = ["--size=32x32", NO_SWEEPS];
+    let out = run(binary()
+        .args(["--validation", "conform"])
+        .args(args)
+        .arg(format!("--out={}", dir.display()))
+        .arg(format!("--json={}", dir.join("r.json").display()))
+        .env("LP_PERF", "no_linear"));
+    assert_eq!(out.status.code(), Some(1), "a wrong driver is a regression");
+    let want = listed(&args);
+    let got = results(&dir);
+    assert_eq!(got.len(), want.len(), "every listed case is reported");
+    let fails = got.iter().filter(|(_, s)| s == "Fail").count();
+    assert!(fails >= 10, "no_linear must fail the LINEAR cases: {got:?}");
+    for case in json(&dir.join("r.json"))["cases"].as_array().unwrap() {
+        if case["status"] == "Fail" {
+            assert_ne!(case["failing_stage"], "", "{case}");
+        }
+        assert!(case["status"] != "Crash", "{case}");
+    }
+}
+
+#[test]
+fn infinite_figures_and_unreadable_lines_cost_only_their_case() {
+    let dir = tempdir("nonfinite");
+    let filter = "--filter=^reflect\\.quad\\.hilo16";
+    let inf_case = "reflect.quad.hilo16.linear.32";
+    for (fault, victim, status) in [
+        (format!("nonfinite:{inf_case}"), inf_case, "Fail"),
+        (
+            "garble:reflect.quad.hilo16.nearest.32".to_string(),
+            "reflect.quad.hilo16.nearest.32",
+            "Crash",
+        ),
+    ] {
+        let out_dir = dir.join(status);
+        let out = run(binary()
+            .args(["--validation", "conform", "--size=32x32", filter])
+            .arg(format!("--out={}", out_dir.display()))
+            .arg(format!("--json={}", out_dir.join("r.json").display()))
+            .env(FAULT_VAR, &fault));
+        assert_eq!(out.status.code(), Some(1), "{fault}");
+        let got = results(&out_dir);
+        assert_eq!(got.len(), 3, "{got:?}");
+        for (name, s) in &got {
+            assert_eq!(
+                s,
+                if name == victim { status } else { "Pass" },
+                "{fault}: {got:?}"
+            );
+        }
+        let doc = json(&out_dir.join("r.json"));
+        let case = doc["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == victim)
+            .unwrap()
+            .clone();
+        if status == "Fail" {
+            // JSON has no infinity: it travels as a string, and the reader gets it back.
+            assert_eq!(case["gpu_ms"], "inf", "{case}");
+            assert_eq!(case["mean_error"], "nan", "{case}");
+            assert_eq!(case["stages"][0]["max_ratio"], "inf", "{case}");
+            assert_ne!(case["failing_stage"], "");
+        } else {
+            let detail = case["detail"].as_str().unwrap();
+            assert!(detail.contains("unreadable worker result line"), "{detail}");
+            assert!(detail.contains("garbled by the injected fault"), "{detail}");
+        }
+    }
+}
+
+#[test]
+fn repeat_names_a_case_that_changes_a_flake_and_keeps_its_images() {
+    let dir = tempdir("flake");
+    let victim = "reflect.torus.rgb8.linear.32";
+    let out = run(binary()
+        .args(["--validation", "conform", "--size=32x32", "--repeat=3"])
+        .arg("--filter=^reflect\\.torus\\.rgb8")
+        .arg(format!("--out={}", dir.display()))
+        .env(FAULT_VAR, format!("flaky:{victim}")));
+    // deqp-runner's rule: a flake is reported, and does not fail the run.
+    assert_eq!(out.status.code(), Some(0));
+    let got = results(&dir);
+    for (name, s) in &got {
+        assert_eq!(s, if name == victim { "Flake" } else { "Pass" }, "{got:?}");
+    }
+    let failures = std::fs::read_to_string(dir.join("failures.csv")).unwrap();
+    assert_eq!(failures.trim(), format!("{victim},Flake"));
+    let flake = dir.join(victim).join("flake");
+    for f in [
+        "plain-run-1.png",
+        "plain-run-2.png",
+        "plain-diff-mask.png",
+        "probe-variant-run-1.png",
+    ] {
+        assert!(
+            flake.join(f).is_file(),
+            "{f} missing in {}",
+            flake.display()
+        );
+    }
+}
+
+#[test]
+fn the_probe_variant_drawing_other_colours_fails_and_saves_both_images() {
+    let dir = tempdir("probe-differs");
+    let victim = "reflect.sphere.hilo16.linear.32";
+    let out = run(binary()
+        .args(["--validation", "conform", "--size=32x32"])
+        .arg(format!("--filter=^{victim}$"))
+        .arg(format!("--out={}", dir.display()))
+        .env(FAULT_VAR, format!("probe-differs:{victim}")));
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("the probe variant draws other colours"));
+    for f in [
+        "result.png",
+        "probe-variant.png",
+        "probe-variant-diff-mask.png",
+    ] {
+        assert!(dir.join(victim).join(f).is_file(), "{f}");
+    }
+}
+
+#[test]
+fn a_device_without_shader_float16_reports_not_supported() {
+    let dir = tempdir("no-fp16");
+    let out = run(binary()
+        .args(["--validation", "--disable-feature=shaderFloat16", "conform"])
+        .arg("--filter=fp16")
+        .arg(format!("--out={}", dir.display())));
+    assert_eq!(out.status.code(), Some(0), "a skip does not fail the run");
+    let got = results(&dir);
+    assert!(got.len() >= 8, "{got:?}");
+    assert!(got.iter().all(|(_, s)| s == "NotSupported"), "{got:?}");
+    let bad = run(binary()
+        .args(["--disable-feature=wideLines", "render", "quad", "--size=8x8"])
+        .arg(format!("--out={}", dir.join("x.png").display())));
+    assert_eq!(bad.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("shaderFloat16"));
+}
+
+#[test]
+fn driver_settings_reach_the_driver_from_env_and_from_a_matrix_file() {
+    let dir = tempdir("env");
+    let out = run(binary()
+        .args([
+            "conform",
+            "--size=32x32",
+            "--filter=^reflect\\.quad\\.rgb8\\.linear",
+        ])
+        .arg("--env=LP_NATIVE_VECTOR_WIDTH=128")
+        .arg(format!("--out={}", dir.display())));
+    assert_eq!(out.status.code(), Some(0));
+    // llvmpipe names its vector width in the device name.
+    assert!(String::from_utf8_lossy(&out.stdout).contains("128 bits"));
+
+    let matrix = dir.join("matrix.toml");
+    std::fs::write(&matrix, "[[config]]\nname = \"default\"\n\n[[config]]\nname = \"broken\"\nabout = \"wrong on purpose\"\nenv = { LP_PERF = \"no_linear\" }\nbaseline = \"broken.csv\"\n").unwrap();
+    let case = "offset.quad.dsdt8.linear.32";
+    std::fs::write(
+        dir.join("broken.csv"),
+        format!("# LP_PERF=no_linear samples LINEAR as NEAREST\n{case},Fail\n"),
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = run(binary()
+        .args(["--validation", "conform", "--size=32x32"])
+        .arg(format!("--filter=^{case}$"))
+        .arg(format!("--matrix={}", matrix.display()))
+        .arg(format!("--out={}", out_dir.display())));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "the broken configuration's failure is expected"
+    );
+    assert_eq!(
+        results(&out_dir.join("default")),
+        vec![(case.into(), "Pass".into())]
+    );
+    assert_eq!(
+        results(&out_dir.join("broken")),
+        vec![(case.into(), "Fail".into())]
+    );
+    let table = std::fs::read_to_string(out_dir.join("matrix.md")).unwrap();
+    assert!(
+        table.contains("| `broken` | `LP_PERF=no_linear` | 0 | 0 | 1 |"),
+        "{table}"
+    );
+
+    let bad = run(binary().args(["conform", "--env=NOEQUALS"]));
+    assert_eq!(bad.status.code(), Some(2), "clap refuses a malformed --env");
+    std::fs::write(&matrix, "[[config]]\nnam = \"x\"\n").unwrap();
+    let bad = run(binary()
+        .arg("conform")
+        .arg(format!("--matrix={}", matrix.display())));
+    assert_eq!(bad.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("matrix file"));
+}

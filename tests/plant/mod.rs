@@ -1,0 +1,333 @@
+//! Planted bugs: deliberately wrong variants of the GLSL, and legitimate rewrites of the same
+//! mathematics, compiled with shaderc at run time and handed to the release binary through
+//! `REFLECTBUMP_SPIRV_DIR`, so they go through exactly the path users run (`conform`, isolated
+//! workers, validation on). The normal binary carries none of them.
+//!
+//! Used by tests/planted_bugs.rs (a few cases per variant) and examples/planted_bugs.rs (the
+//! whole case tree per variant: the README's catch matrix).
+
+#![allow(dead_code)] // each user takes a different part
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// One edit of one GLSL file.
+pub struct Variant {
+    pub name: &'static str,
+    /// What the edit does, in words.
+    pub what: &'static str,
+    /// The file under glsl/ and the exact text replaced (it must occur exactly once).
+    pub file: &'static str,
+    pub from: &'static str,
+    pub to: &'static str,
+    /// For a planted bug, the stage a Fail must name; `None` for a legitimate rewrite, which
+    /// must pass.
+    pub stage: Option<&'static str>,
+    /// The cases tests/planted_bugs.rs runs it on (a regex for `conform --filter`).
+    pub quick_filter: &'static str,
+}
+
+const TS: &str = "include/texture_shader.glsl";
+const RP: &str = "include/reflect_program.glsl";
+
+/// At least one wrong program per technique and per stage, then the rewrites that must pass.
+pub const VARIANTS: &[Variant] = &[
+    Variant {
+        name: "reflect-no-factor-2",
+        what: "R = (N.E)/(N.N) N - E: the reflect stage's factor 2 dropped",
+        file: TS,
+        from: "float k = 2.0 * dot(n, e) / dot(n, n);",
+        to: "float k = dot(n, e) / dot(n, n);",
+        stage: Some("lookup"),
+        quick_filter: r"^reflect\.torus\.hilo16\.linear\.64$",
+    },
+    Variant {
+        name: "reflect-sign-flipped",
+        what: "R = E - 2 (N.E)/(N.N) N: the reflected vector negated",
+        file: TS,
+        from: "return k * n - e;",
+        to: "return e - k * n;",
+        stage: Some("lookup"),
+        quick_filter: r"^reflect\.quad\.rgb8\.linear\.64$",
+    },
+    Variant {
+        name: "texel-rows-swapped",
+        what: "n' = (row 2 . n, row 1 . n, row 3 . n): the texel matrix's first two rows swapped",
+        file: RP,
+        from: "vec3 n_prime = vec3(dot(tc1.xyz, n), dot(tc2.xyz, n), dot(tc3.xyz, n));",
+        to: "vec3 n_prime = vec3(dot(tc2.xyz, n), dot(tc1.xyz, n), dot(tc3.xyz, n));",
+        stage: Some("dots"),
+        quick_filter: r"^reflect\.torus\.rgb8\.linear\.64$",
+    },
+    Variant {
+        name: "eye-negated",
+        what: "e = -(q1, q2, q3): the eye vector with the wrong sign",
+        file: RP,
+        from: "vec3 e = vec3(tc1.w, tc2.w, tc3.w);",
+        to: "vec3 e = -vec3(tc1.w, tc2.w, tc3.w);",
+        stage: Some("eye"),
+        quick_filter: r"^reflect\.sphere\.hilo16\.linear\.64$",
+    },
+    Variant {
+        name: "expand-128-bias",
+        what: "EXPAND_NORMAL as c 255/128 - 1 (the 128-centred convention) in place of 2c - 1",
+        file: TS,
+        from: "return 2.0 * c - 1.0;",
+        to: "return c * (255.0 / 128.0) - 1.0;",
+        stage: Some("operand"),
+        quick_filter: r"^reflect\.quad\.rgb8\.linear\.64$",
+    },
+    Variant {
+        name: "hilo-z-without-lo",
+        what: "signed HILO z = sqrt(1 - hi^2): lo left out of the rebuilt third component",
+        file: TS,
+        from: "1.0 - hilo.x * hilo.x - hilo.y * hilo.y",
+        to: "1.0 - hilo.x * hilo.x",
+        stage: Some("operand"),
+        quick_filter: r"^reflect\.torus\.hilo16\.linear\.64$",
+    },
+    Variant {
+        name: "normal-map-quarter-texel",
+        what: "stage 0 fetched a quarter texel off (s + 0.25/w, t + 0.25/h)",
+        file: RP,
+        from: "vec4 texel = texture(normal_map, tc0.xy);",
+        to: "vec4 texel = texture(normal_map, tc0.xy + 0.25 / vec2(textureSize(normal_map, 0)));",
+        stage: Some("operand"),
+        quick_filter: r"^reflect\.quad\.hilo16\.linear\.64$",
+    },
+    Variant {
+        name: "cube-z-mirrored",
+        what: "the cube fetched at (Rx, Ry, -Rz): a mirrored face, R itself right",
+        file: RP,
+        from: "out_color = texture(env_cube, r);",
+        to: "out_color = texture(env_cube, r * vec3(1.0, 1.0, -1.0));",
+        stage: Some("colour"),
+        quick_filter: r"^reflect\.sphere\.rgb8\.linear\.64$",
+    },
+    Variant {
+        name: "per-vertex-x-mirrored",
+        what: "per-vertex reflection mapping fetched at (-s, t, r)",
+        file: "per_vertex.frag",
+        from: "out_color = texture(env_cube, tc0.xyz);",
+        to: "out_color = texture(env_cube, tc0.xyz * vec3(-1.0, 1.0, 1.0));",
+        stage: Some("colour"),
+        quick_filter: r"^per-vertex\.torus\.cube\.linear\.64$",
+    },
+    Variant {
+        name: "offset-matrix-transposed",
+        what: "A (ds, dt) with A transposed (mat2(a.xz, a.yw)): the column-major mistake",
+        file: TS,
+        from: "return st + mat2(a.xy, a.zw) * dsdt;",
+        to: "return st + mat2(a.xz, a.yw) * dsdt;",
+        stage: Some("lookup"),
+        quick_filter: r"^offset\.quad\.dsdt8\.linear\.64\.matrix-rot30$",
+    },
+    Variant {
+        name: "dsdt-quarter-texel",
+        what: "the DSDT map fetched a quarter texel off",
+        file: "offset.frag",
+        from: "vec2 dsdt = texture(dsdt_map, tc0.xy).xy;",
+        to: "vec2 dsdt = texture(dsdt_map, tc0.xy + 0.25 / vec2(textureSize(dsdt_map, 0))).xy;",
+        stage: Some("operand"),
+        quick_filter: r"^offset\.sphere\.dsdt8\.linear\.64$",
+    },
+    Variant {
+        name: "offset-scale-without-bias",
+        what: "OFFSET_TEXTURE_2D_SCALE's factor clamp(scale mag) without the bias",
+        file: TS,
+        from: "return clamp(bias + scale * mag, 0.0, 1.0);",
+        to: "return clamp(scale * mag, 0.0, 1.0);",
+        stage: Some("colour"),
+        quick_filter: r"^offset-scale\.quad\.dsdt8-mag8\.linear\.64$",
+    },
+    Variant {
+        name: "dot-texture-2d-rows-swapped",
+        what: "DOT_PRODUCT_TEXTURE_2D with its two rows swapped: (v, u) in place of (u, v)",
+        file: "dot_texture_2d.frag",
+        from: "vec2 uv = vec2(dot(tc1.xyz, operand), dot(tc2.xyz, operand));",
+        to: "vec2 uv = vec2(dot(tc2.xyz, operand), dot(tc1.xyz, operand));",
+        stage: Some("dots"),
+        quick_filter: r"^dot-texture-2d\.torus\.dsdt8-one\.linear\.64$",
+    },
+    // Legitimate rewrites: the same mathematics, other roundings. They must pass.
+    Variant {
+        name: "rewrite-fma",
+        what: "k n - e as one fused multiply-add, fma(k, n, -e)",
+        file: TS,
+        from: "return k * n - e;",
+        to: "return fma(vec3(k), n, -e);",
+        stage: None,
+        quick_filter: r"^reflect\.torus\.hilo16\.linear\.64$|^hard\.grazing\.division$",
+    },
+    Variant {
+        name: "rewrite-division-last",
+        what: "R = (2 (N.E) N - (N.N) E) / (N.N): the division moved to the end",
+        file: TS,
+        from: "float k = 2.0 * dot(n, e) / dot(n, n);\n    return k * n - e;",
+        to: "return (2.0 * dot(n, e) * n - dot(n, n) * e) / dot(n, n);",
+        stage: None,
+        quick_filter: r"^reflect\.sphere\.rgb8\.linear\.64$|^hard\.grazing\.division$",
+    },
+    Variant {
+        name: "rewrite-normalized-lookup",
+        what: "the cube fetched at normalize(R): a cube lookup does not depend on |R|",
+        file: RP,
+        from: "out_color = texture(env_cube, r);",
+        to: "out_color = texture(env_cube, normalize(r));",
+        stage: None,
+        quick_filter: r"^reflect\.quad\.hilo16\.linear\.64$",
+    },
+];
+
+pub fn variant(name: &str) -> &'static Variant {
+    VARIANTS
+        .iter()
+        .find(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no planted variant {name:?}"))
+}
+
+fn glsl_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl")
+}
+
+/// The files under glsl/ that `source` includes, transitively (as `include/<name>`).
+fn includes(text: &str, out: &mut BTreeSet<String>) {
+    for line in text.lines() {
+        let Some(rest) = line.trim().strip_prefix("#include \"") else {
+            continue;
+        };
+        let name = format!("include/{}", rest.trim_end_matches('"'));
+        if out.insert(name.clone()) {
+            let included = std::fs::read_to_string(glsl_dir().join(&name)).unwrap();
+            includes(&included, out);
+        }
+    }
+}
+
+/// Compiles, as build.rs does, every program that reads the variant's file (plain and probe
+/// variants), with the edit applied, into `dir`; returns the module names written.
+pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
+    let original = std::fs::read_to_string(glsl_dir().join(v.file)).unwrap();
+    assert_eq!(
+        original.matches(v.from).count(),
+        1,
+        "{}: {:?} must occur exactly once in glsl/{}",
+        v.name,
+        v.from,
+        v.file
+    );
+    let edited = original.replace(v.from, v.to);
+    let read = |name: &str| -> String {
+        if name == v.file {
+            edited.clone()
+        } else {
+            std::fs::read_to_string(glsl_dir().join(name)).unwrap()
+        }
+    };
+    std::fs::create_dir_all(dir).unwrap();
+    let compiler = shaderc::Compiler::new().expect("shaderc");
+    let mut written = Vec::new();
+    let mut programs: Vec<String> = std::fs::read_dir(glsl_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".frag"))
+        .collect();
+    programs.sort();
+    for program in programs {
+        let text = read(&program);
+        let mut deps = BTreeSet::new();
+        includes(&text, &mut deps);
+        if program != v.file && !deps.contains(v.file) {
+            continue;
+        }
+        for probes in [false, true] {
+            let mut options = shaderc::CompileOptions::new().unwrap();
+            if probes {
+                options.add_macro_definition("PROBES", None);
+            }
+            options.set_target_env(
+                shaderc::TargetEnv::Vulkan,
+                shaderc::EnvVersion::Vulkan1_3 as u32,
+            );
+            options.set_optimization_level(shaderc::OptimizationLevel::Performance);
+            let edited = edited.clone();
+            let file = v.file;
+            options.set_include_callback(move |name, _, _, _| {
+                let rel = format!("include/{name}");
+                let content = if rel == file {
+                    edited.clone()
+                } else {
+                    std::fs::read_to_string(glsl_dir().join(&rel)).map_err(|e| e.to_string())?
+                };
+                Ok(shaderc::ResolvedInclude {
+                    resolved_name: rel,
+                    content,
+                })
+            });
+            let spv = compiler
+                .compile_into_spirv(
+                    &text,
+                    shaderc::ShaderKind::Fragment,
+                    &program,
+                    "main",
+                    Some(&options),
+                )
+                .unwrap_or_else(|e| panic!("{}: {program}: {e}", v.name));
+            let module = format!("{program}{}", if probes { ".probes" } else { "" });
+            std::fs::write(dir.join(format!("{module}.spv")), spv.as_binary_u8()).unwrap();
+            written.push(module);
+        }
+    }
+    assert!(
+        !written.is_empty(),
+        "{}: no program reads {}",
+        v.name,
+        v.file
+    );
+    written
+}
+
+/// One case's outcome as `conform --json` reports it.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub status: String,
+    pub stage: String,
+}
+
+/// Runs `reflectbump --validation conform` (isolated workers, the default) with the
+/// variant's SPIR-V; returns the exit code and every case's outcome.
+pub fn conform(
+    exe: &Path,
+    spirv: &Path,
+    out: &Path,
+    extra: &[&str],
+) -> (Option<i32>, BTreeMap<String, Outcome>) {
+    let json = out.join("results.json");
+    let status = Command::new(exe)
+        .args(["--validation", "conform"])
+        .args(extra)
+        .arg(format!("--out={}", out.display()))
+        .arg(format!("--json={}", json.display()))
+        .env("REFLECTBUMP_SPIRV_DIR", spirv)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("run reflectbump");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("results.json")).unwrap();
+    let cases = doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["name"].as_str().unwrap().to_string(),
+                Outcome {
+                    status: c["status"].as_str().unwrap().to_string(),
+                    stage: c["failing_stage"].as_str().unwrap_or("").to_string(),
+                },
+            )
+        })
+        .collect();
+    (status.code(), cases)
+}

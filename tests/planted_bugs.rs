@@ -1,0 +1,118 @@
+//! Planted bugs through the path users run: each wrong variant of the GLSL makes `conform`
+//! (isolated workers, validation on) Fail and name the stage the bug is in; each legitimate
+//! rewrite of the same mathematics passes. examples/planted_bugs.rs runs the whole case tree
+//! per variant for the README's catch matrix.
+
+mod plant;
+
+use std::path::{Path, PathBuf};
+
+fn tempdir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("reflectbump-planted-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn exe() -> &'static Path {
+    Path::new(env!("CARGO_BIN_EXE_reflectbump"))
+}
+
+/// The test's compiler is build.rs's: an edit that changes nothing gives the embedded bytes,
+/// so a variant's difference is its edit alone.
+#[test]
+fn the_test_compiler_reproduces_the_embedded_spirv() {
+    let identity = plant::Variant {
+        name: "identity",
+        what: "no change",
+        file: "include/texture_shader.glsl",
+        from: "return 2.0 * c - 1.0;",
+        to: "return 2.0 * c - 1.0;",
+        stage: None,
+        quick_filter: "",
+    };
+    let dir = tempdir("identity");
+    let written = plant::compile(&identity, &dir);
+    assert!(
+        written.contains(&"reflect.frag.probes".to_string()),
+        "{written:?}"
+    );
+    let embedded = [
+        ("reflect.frag", reflectbump::vk::shaders::REFLECT_FRAG),
+        (
+            "reflect.frag.probes",
+            reflectbump::vk::shaders::REFLECT_PROBES_FRAG,
+        ),
+        ("offset.frag", reflectbump::vk::shaders::OFFSET_FRAG),
+    ];
+    for (module, bytes) in embedded {
+        let compiled = std::fs::read(dir.join(format!("{module}.spv"))).unwrap();
+        assert!(
+            compiled == bytes,
+            "{module}: the test's shaderc build differs from build.rs's"
+        );
+    }
+}
+
+fn run_variant(v: &plant::Variant) {
+    let dir = tempdir(v.name);
+    let spirv = dir.join("spirv");
+    let written = plant::compile(v, &spirv);
+    let (code, cases) = plant::conform(
+        exe(),
+        &spirv,
+        &dir.join("out"),
+        &["--size=64x64", &format!("--filter={}", v.quick_filter)],
+    );
+    assert!(!cases.is_empty(), "{}: no case ran", v.name);
+    match v.stage {
+        Some(stage) => {
+            assert_eq!(
+                code,
+                Some(1),
+                "{}: a planted bug must fail the run: {cases:?}",
+                v.name
+            );
+            for (name, o) in &cases {
+                assert_eq!(o.status, "Fail", "{} not caught by {name}: {o:?}", v.name);
+                assert_eq!(o.stage, stage, "{} in {name}: wrong stage named", v.name);
+            }
+        }
+        None => {
+            assert_eq!(
+                code,
+                Some(0),
+                "{}: a legitimate rewrite must pass: {cases:?}",
+                v.name
+            );
+            assert!(
+                cases.values().all(|o| o.status == "Pass"),
+                "{}: {cases:?}",
+                v.name
+            );
+        }
+    }
+    eprintln!("{}: {written:?} -> {cases:?}", v.name);
+}
+
+#[test]
+fn every_planted_bug_fails_at_its_stage_and_every_rewrite_passes() {
+    let names: Vec<&str> = plant::VARIANTS.iter().map(|v| v.name).collect();
+    let bugs = plant::VARIANTS.iter().filter(|v| v.stage.is_some()).count();
+    assert!(bugs >= 10 && names.len() - bugs >= 2, "{names:?}");
+    // Two at a time: each conform run is mostly one lavapipe worker on one core.
+    std::thread::scope(|s| {
+        for pair in plant::VARIANTS.chunks(2) {
+            let handles: Vec<_> = pair
+                .iter()
+                .map(|v| s.spawn(move || run_variant(v)))
+                .collect();
+            for h in handles {
+                if let Err(e) = h.join() {
+                    std::panic::resume_unwind(e);
+                }
+            }
+        }
+    });
+}

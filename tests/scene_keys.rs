@@ -1,0 +1,172 @@
+//! Every key of the README's scene-file table, with every technique it applies to, rendered
+//! through the conformance pipeline (colours and probes against the model, validation on).
+//! A key nobody tried is a key that panics on the first user who does (`env_map` did).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use reflectbump::conform::{self, Case, CaseKind};
+use reflectbump::scene::Scene;
+
+const ALL: &[&str] = &[
+    "per-vertex",
+    "offset",
+    "offset-scale",
+    "dot-texture-2d",
+    "reflect",
+];
+/// The techniques that read stage 0's bump map (the normal, DSDT or (ds, dt, 1) map).
+const BUMPY: &[&str] = &["offset", "offset-scale", "dot-texture-2d", "reflect"];
+const CUBE: &[&str] = &["per-vertex", "reflect"];
+const ENV_2D: &[&str] = &["offset", "offset-scale", "dot-texture-2d"];
+const OFFSET: &[&str] = &["offset", "offset-scale"];
+
+/// (README key, the TOML that sets it, the mesh, the techniques it applies to).
+fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&'static str])> {
+    let t = |name: &str| textures.join(name).display().to_string();
+    vec![
+        ("normal_format rgb8", "normal_format = \"rgb8\"".into(), "torus", &["reflect"]),
+        ("normal_format hilo16", "normal_format = \"hilo16\"".into(), "torus", &["reflect"]),
+        ("width, height", "width = 40\nheight = 24".into(), "sphere", ALL),
+        ("filter", "filter = \"nearest\"".into(), "torus", ALL),
+        ("bump flat", "bump = \"flat\"".into(), "sphere", ALL),
+        ("bump large", "bump = \"large\"".into(), "quad", BUMPY),
+        ("normal_map_size", "normal_map_size = 64".into(), "torus", BUMPY),
+        ("cube_size", "cube_size = 16".into(), "sphere", ALL),
+        ("env_map_size", "env_map_size = 32".into(), "sphere", ENV_2D),
+        ("env_scale", "env_scale = 0.7".into(), "sphere", ENV_2D),
+        ("mag_scale, mag_bias", "mag_scale = 0.5\nmag_bias = 0.1".into(), "quad", &["offset-scale"]),
+        ("seed", "seed = 3".into(), "quad", BUMPY),
+        ("normal_transform", "normal_transform = \"modelview\"".into(), "torus", ALL),
+        ("[mesh] quad", "side = 1.5".into(), "quad", ALL),
+        ("[mesh] sphere", "stacks = 9\nslices = 13".into(), "sphere", ALL),
+        ("[mesh] torus", "core_radius = 0.5\ntube_radius = 0.2\nsegments = [20, 12]".into(), "torus", ALL),
+        ("[mesh] patch", "time = 1.5\ngrid = 12".into(), "patch", CUBE),
+        ("[camera]", "[camera]\nfov_y_degrees = 50.0\nnear = 0.2\nfar = 20.0\nyaw_degrees = 25.0".into(), "torus", ALL),
+        ("[placement]", "[placement]\ntranslate = [0.1, 0.0, -2.8]\nrotate_x_degrees = -50.0\nrotate_y_degrees = 15.0\nrotate_z_degrees = 5.0\nscale = [1.0, 0.8, 1.2]".into(), "torus", ALL),
+        ("[offset_matrix]", "[offset_matrix]\nrotate_degrees = 40.0\nscale = 0.7".into(), "quad", OFFSET),
+        ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
+        ("[textures] normal_map", format!("[textures]\nnormal_map = {:?}", t("normals.png")), "quad", BUMPY),
+        ("[textures] cube_faces", format!("[textures]\ncube_faces = {:?}", t("face_{face}.png")), "sphere", ALL),
+        ("[textures] env_map", format!("[textures]\nenv_map = {:?}", t("env.png")), "sphere", ENV_2D),
+        ("[textures] dsdt_map", format!("[textures]\ndsdt_map = {:?}", t("dsdt.png")), "quad", BUMPY),
+    ]
+}
+
+/// Small PNGs of every kind a scene file can name.
+fn write_textures(dir: &Path) {
+    let png = |name: &str, size: u32, f: &dyn Fn(u32, u32) -> [u8; 4]| {
+        let rgba: Vec<u8> = (0..size * size)
+            .flat_map(|i| f(i % size, i / size))
+            .collect();
+        reflectbump::report::write_png(&dir.join(name), size, size, &rgba).unwrap();
+    };
+    let wave =
+        |x: u32, y: u32| (((x * 37 + y * 11) % 64) as f64 / 64.0 * std::f64::consts::TAU).sin();
+    png("height.png", 32, &|x, y| {
+        let v = (127.5 + 100.0 * wave(x, y)) as u8;
+        [v, v, v, 255]
+    });
+    png("normals.png", 32, &|x, y| {
+        let (nx, ny) = (0.3 * wave(x, y), 0.3 * wave(y, x));
+        let nz = (1.0 - nx * nx - ny * ny).sqrt();
+        let c = |v: f64| ((v + 1.0) * 127.5).round() as u8;
+        [c(nx), c(ny), c(nz), 255]
+    });
+    png("dsdt.png", 32, &|x, y| {
+        let c = |v: f64| (128.0 + 100.0 * v).round() as u8;
+        [c(wave(x, y)), c(wave(y, x)), (x * 8) as u8, 255]
+    });
+    png("env.png", 64, &|x, y| {
+        [(x * 4) as u8, (y * 4) as u8, ((x ^ y) * 4) as u8, 255]
+    });
+    for (i, face) in ["px", "nx", "py", "ny", "pz", "nz"].iter().enumerate() {
+        png(&format!("face_{face}.png"), 16, &|x, y| {
+            [(40 * i) as u8, (x * 16) as u8, (y * 16) as u8, 255]
+        });
+    }
+}
+
+/// The snippet as a scene file: top-level keys before any table, `[mesh]` keys into the mesh.
+fn scene_text(snippet: &str, mesh: &str, technique: &str) -> String {
+    let sized = if snippet.contains("width") {
+        ""
+    } else {
+        "width = 48\nheight = 48\n"
+    };
+    if snippet.starts_with('[') || !snippet.contains('=') {
+        format!("technique = \"{technique}\"\n{sized}[mesh]\nkind = \"{mesh}\"\n\n{snippet}\n")
+    } else if snippet.contains("side")
+        || snippet.contains("stacks")
+        || snippet.contains("core_radius")
+        || snippet.contains("grid")
+    {
+        format!("technique = \"{technique}\"\n{sized}[mesh]\nkind = \"{mesh}\"\n{snippet}\n")
+    } else {
+        format!("technique = \"{technique}\"\n{sized}{snippet}\n[mesh]\nkind = \"{mesh}\"\n")
+    }
+}
+
+#[test]
+fn every_documented_key_renders_with_every_technique_it_applies_to() {
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("reflectbump-keys-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    write_textures(&dir);
+    let ctx = common::context();
+    let mut ran = 0;
+    for (key, snippet, mesh, techniques) in keys(&dir) {
+        for technique in techniques {
+            let text = scene_text(&snippet, mesh, technique);
+            let scene = Scene::from_toml(&text, &dir)
+                .unwrap_or_else(|e| panic!("{key} with {technique}: {e:#}\n{text}"));
+            let case = Case {
+                name: format!("{key} / {technique}"),
+                kind: CaseKind::Scene(Box::new(scene)),
+            };
+            let r = conform::run_case(&ctx, &case, Some(&dir.join("out")), "reflectbump");
+            assert!(
+                r.status == conform::Status::Pass || r.status == conform::Status::QualityWarning,
+                "{key} with {technique}: {} {}\n{text}",
+                r.status.name(),
+                r.detail
+            );
+            ran += 1;
+        }
+    }
+    assert_eq!(ctx.message_count(), 0, "validation messages");
+    assert!(ran >= 70, "{ran} renders");
+}
+
+/// The bug the issue found: a user's 2D map with the offset techniques no longer needs (or
+/// makes) a cube, and the picture is the user's map.
+#[test]
+fn a_users_env_map_is_what_the_offset_techniques_show() {
+    let dir: PathBuf =
+        std::env::temp_dir().join(format!("reflectbump-envmap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    write_textures(&dir);
+    for technique in OFFSET {
+        let text = scene_text(
+            &format!(
+                "[textures]\nenv_map = {:?}",
+                dir.join("env.png").display().to_string()
+            ),
+            "quad",
+            technique,
+        );
+        let scene = Scene::from_toml(&text, &dir).unwrap();
+        let prepared = reflectbump::Prepared::new(&scene).unwrap();
+        assert!(
+            prepared.cube.is_none(),
+            "{technique}: no stage reads a cube"
+        );
+        let env = prepared.env.as_ref().unwrap();
+        assert_eq!(
+            (env.width, env.height),
+            (64, 64),
+            "{technique}: the user's map"
+        );
+    }
+}
