@@ -195,7 +195,12 @@ fn a_device_without_shader_float16_reports_not_supported() {
     assert!(got.len() >= 8, "{got:?}");
     assert!(got.iter().all(|(_, s)| s == "NotSupported"), "{got:?}");
     let bad = run(binary()
-        .args(["--disable-feature=wideLines", "render", "quad", "--size=8x8"])
+        .args([
+            "--disable-feature=wideLines",
+            "render",
+            "quad",
+            "--size=8x8",
+        ])
         .arg(format!("--out={}", dir.join("x.png").display())));
     assert_eq!(bad.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("shaderFloat16"));

@@ -178,7 +178,7 @@ pub fn run(cli: &Cli, args: &ConformArgs, file: &Path) -> Result<u8> {
     std::fs::write(args.out.join("matrix.md"), &table).context("write matrix.md")?;
     print!("{table}");
     // The worst outcome wins: could not run (3), a regression (1), an improvement (2).
-    Ok(if codes.iter().any(|c| *c == Some(3)) {
+    Ok(if codes.contains(&Some(3)) {
         3
     } else if codes.iter().any(|c| !matches!(c, Some(0) | Some(2))) {
         1

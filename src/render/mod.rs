@@ -10,6 +10,7 @@ use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
 use crate::scene::Vertex;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
+use crate::vk::inject;
 use crate::vk::memory::{create_sampler, Address, Buffer, Image};
 use crate::vk::shaders;
 use crate::vk::sync::{image_barrier, memory_barrier, pipeline_barrier};
@@ -17,6 +18,9 @@ use crate::vk::timing::TimestampPair;
 use crate::vk::Context;
 
 // Mirrors glsl/include/bindings.glsl; tests/unit.rs checks that they agree.
+mod parts;
+use parts::Parts;
+
 pub const BINDING_STAGE0_TEXTURE: u32 = 0;
 pub const BINDING_ENV_CUBE: u32 = 1;
 pub const BINDING_ENV_2D: u32 = 2;
@@ -239,8 +243,7 @@ impl Renderer {
 
         // The stages' textures, each with its own sampler (filter and address mode); a cube's six
         // layers go in Vulkan order +X -X +Y -Y +Z -Z.
-        let mut images = Vec::new();
-        let mut samplers = Vec::new();
+        let mut parts = Parts::new(ctx);
         for bound in &input.textures {
             let image = match bound.texture {
                 TextureRef::D2(t) => Image::sampled_with_data(
@@ -267,12 +270,15 @@ impl Renderer {
                     )?
                 }
             };
-            images.push(image);
+            parts.images.push(image);
             let filter = match input.filter {
                 Filter::Linear => vk::Filter::LINEAR,
                 Filter::Nearest => vk::Filter::NEAREST,
             };
-            samplers.push(create_sampler(ctx, filter, bound.address)?);
+            inject::step("renderer.sampler")?;
+            parts
+                .samplers
+                .push(create_sampler(ctx, filter, bound.address)?);
         }
 
         // One set with the program's textures, all read in the fragment stage.
@@ -289,9 +295,11 @@ impl Renderer {
                 })
                 .collect();
             let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+            inject::step("renderer.set-layout")?;
             unsafe { device.create_descriptor_set_layout(&info, None) }
                 .context("vkCreateDescriptorSetLayout")?
         };
+        parts.set_layout = set_layout;
         let descriptor_pool = {
             let sizes = [vk::DescriptorPoolSize::default()
                 .ty(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
@@ -299,21 +307,26 @@ impl Renderer {
             let info = vk::DescriptorPoolCreateInfo::default()
                 .max_sets(1)
                 .pool_sizes(&sizes);
+            inject::step("renderer.descriptor-pool")?;
             unsafe { device.create_descriptor_pool(&info, None) }
                 .context("vkCreateDescriptorPool")?
         };
+        parts.descriptor_pool = descriptor_pool;
         let set = {
             let layouts = [set_layout];
             let info = vk::DescriptorSetAllocateInfo::default()
                 .descriptor_pool(descriptor_pool)
                 .set_layouts(&layouts);
+            // Freed with its pool.
+            inject::step("renderer.descriptor-set")?;
             unsafe { device.allocate_descriptor_sets(&info) }.context("vkAllocateDescriptorSets")?
                 [0]
         };
         {
-            let infos: Vec<[vk::DescriptorImageInfo; 1]> = images
+            let infos: Vec<[vk::DescriptorImageInfo; 1]> = parts
+                .images
                 .iter()
-                .zip(&samplers)
+                .zip(&parts.samplers)
                 .map(|(image, &sampler)| {
                     [vk::DescriptorImageInfo::default()
                         .sampler(sampler)
@@ -349,9 +362,11 @@ impl Renderer {
             let info = vk::PipelineLayoutCreateInfo::default()
                 .set_layouts(&layouts)
                 .push_constant_ranges(push);
+            inject::step("renderer.pipeline-layout")?;
             unsafe { device.create_pipeline_layout(&info, None) }
                 .context("vkCreatePipelineLayout")?
         };
+        parts.pipeline_layout = pipeline_layout;
 
         // The colour target, then the probe attachments in the program's output locations.
         let target_formats: Vec<vk::Format> = std::iter::once(COLOR_FORMAT)
@@ -364,6 +379,7 @@ impl Renderer {
         // The technique's fragment program, specialised by its constants.
         let pipeline = {
             let (frag_name, frag_spirv, constants) = fragment_program(input);
+            inject::step("renderer.vertex-module")?;
             let vert =
                 shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
             // The module's name as build.rs wrote it, so REFLECTBUMP_SPIRV_DIR can replace it.
@@ -372,7 +388,9 @@ impl Renderer {
             } else {
                 frag_name.to_string()
             };
-            let frag = shaders::create_module(ctx, &module_name, frag_spirv)?;
+            let frag = inject::step("renderer.fragment-module")
+                .and_then(|()| shaders::create_module(ctx, &module_name, frag_spirv))
+                .inspect_err(|_| unsafe { device.destroy_shader_module(vert, None) })?;
             let spec_entries: Vec<_> = constants
                 .iter()
                 .enumerate()
@@ -471,113 +489,83 @@ impl Renderer {
                 .dynamic_state(&dynamic)
                 .layout(pipeline_layout)
                 .push_next(&mut rendering);
-            let created = unsafe {
+            let created = inject::step("renderer.pipeline").map(|()| unsafe {
                 device.create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-            };
+            });
             // The modules are only needed while the pipeline is created.
             unsafe {
                 device.destroy_shader_module(vert, None);
                 device.destroy_shader_module(frag, None);
             }
-            created
+            created?
                 .map_err(|(_, e)| e)
                 .context("vkCreateGraphicsPipelines")?[0]
         };
+        parts.pipeline = pipeline;
 
-        let targets: Vec<Image> = target_formats
-            .iter()
-            .enumerate()
-            .map(|(i, &format)| {
-                let name = if i == 0 {
-                    "colour target".to_string()
-                } else {
-                    format!("probe {i}")
-                };
-                let usage =
-                    vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-                Image::new(ctx, &name, format, extent, false, usage)
-            })
-            .collect::<Result<_>>()?;
+        for (i, &format) in target_formats.iter().enumerate() {
+            let name = if i == 0 {
+                "colour target".to_string()
+            } else {
+                format!("probe {i}")
+            };
+            let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+            let target = Image::new(ctx, &name, format, extent, false, usage)?;
+            parts.targets.push(target);
+        }
         let pixels = u64::from(input.width) * u64::from(input.height);
         // Where each target's texels start in the read-back buffer: 4 bytes a pixel for the
         // colour, 16 for a probe.
         let texel_bytes = |i: usize| if i == 0 { 4 } else { 16 };
-        let offsets: Vec<u64> = (0..targets.len())
+        let offsets: Vec<u64> = (0..target_formats.len())
             .scan(0u64, |at, i| {
                 let start = *at;
                 *at += pixels * texel_bytes(i);
                 Some(start)
             })
             .collect();
-        let readback_size: u64 = (0..targets.len()).map(|i| pixels * texel_bytes(i)).sum();
-        let depth = Image::new(
+        let readback_size: u64 = (0..target_formats.len())
+            .map(|i| pixels * texel_bytes(i))
+            .sum();
+        parts.depth = Some(Image::new(
             ctx,
             "depth target",
             DEPTH_FORMAT,
             extent,
             false,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-        )?;
-        let vertex_buffer = Buffer::with_data(
+        )?);
+        parts.vertex_buffer = Some(Buffer::with_data(
             ctx,
             "vertices",
             as_bytes(input.vertices),
             vk::BufferUsageFlags::VERTEX_BUFFER,
-        )?;
-        let index_buffer = Buffer::with_data(
+        )?);
+        parts.index_buffer = Some(Buffer::with_data(
             ctx,
             "indices",
             as_bytes(input.indices),
             vk::BufferUsageFlags::INDEX_BUFFER,
-        )?;
-        let readback = Buffer::new(
+        )?);
+        parts.readback = Some(Buffer::new(
             ctx,
             "readback",
             readback_size,
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
-        )?;
-        let timestamps = TimestampPair::new(ctx)?;
-
-        let statistics = ctx
-            .info
-            .pipeline_statistics
-            .then(|| {
-                let info = vk::QueryPoolCreateInfo::default()
-                    .query_type(vk::QueryType::PIPELINE_STATISTICS)
-                    .query_count(1)
-                    .pipeline_statistics(
-                        vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS,
-                    );
-                unsafe { device.create_query_pool(&info, None) }
-                    .context("vkCreateQueryPool (statistics)")
-            })
-            .transpose()?;
-        Ok(Self {
-            width: input.width,
-            height: input.height,
-            extent,
-            clear: input.clear,
-            technique: input.technique,
-            offset: input.offset,
-            index_count: input.indices.len() as u32,
-            probes: input.probes,
-            images,
-            samplers,
-            set_layout,
-            descriptor_pool,
-            set,
-            pipeline_layout,
-            pipeline,
-            targets,
-            offsets,
-            depth,
-            vertex_buffer,
-            index_buffer,
-            readback,
-            timestamps,
-            statistics,
-        })
+        )?);
+        inject::step("renderer.queries")?;
+        parts.timestamps = Some(TimestampPair::new(ctx)?);
+        if ctx.info.pipeline_statistics {
+            let info = vk::QueryPoolCreateInfo::default()
+                .query_type(vk::QueryType::PIPELINE_STATISTICS)
+                .query_count(1)
+                .pipeline_statistics(vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS);
+            let pool = unsafe { device.create_query_pool(&info, None) }
+                .context("vkCreateQueryPool (statistics)")?;
+            parts.statistics = Some(pool);
+        }
+        parts.finish(input, extent, set, offsets)
     }
 
     /// The same barrier on the colour target and every probe attachment.
@@ -847,29 +835,6 @@ impl Renderer {
 
     /// Destroys every object, in reverse creation order.
     pub fn destroy(self, ctx: &Context) {
-        let device = &ctx.device;
-        if let Some(pool) = self.statistics {
-            unsafe { device.destroy_query_pool(pool, None) };
-        }
-        self.timestamps.destroy(ctx);
-        self.readback.destroy(ctx);
-        self.index_buffer.destroy(ctx);
-        self.vertex_buffer.destroy(ctx);
-        self.depth.destroy(ctx);
-        for t in self.targets {
-            t.destroy(ctx);
-        }
-        unsafe {
-            device.destroy_pipeline(self.pipeline, None);
-            device.destroy_pipeline_layout(self.pipeline_layout, None);
-            device.destroy_descriptor_pool(self.descriptor_pool, None);
-            device.destroy_descriptor_set_layout(self.set_layout, None);
-            for sampler in self.samplers {
-                device.destroy_sampler(sampler, None);
-            }
-        }
-        for image in self.images {
-            image.destroy(ctx);
-        }
+        drop(Parts::from_renderer(ctx, self));
     }
 }

@@ -6,6 +6,7 @@ use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
+use super::inject;
 use anyhow::{bail, Context as _, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
@@ -192,6 +193,9 @@ impl Context {
             unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
 
         let messages = Arc::new(MessageCounter::default());
+        // Declared after `messages`, so dropped before it: the messengers' user data outlives
+        // every call into them.
+        let mut partial = Partial::default();
 
         let instance = {
             if options.validation {
@@ -225,47 +229,39 @@ impl Context {
             let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
             let mut features =
                 vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+            // Chained into the create info, a messenger also hears vkCreateInstance and
+            // vkDestroyInstance: the object tracker's report of objects left at the end.
+            let mut instance_messages = messenger_info(&messages);
             let mut info = vk::InstanceCreateInfo::default()
                 .application_info(&app)
                 .enabled_layer_names(&layers)
                 .enabled_extension_names(&extensions);
             if options.validation {
-                info = info.push_next(&mut features);
+                info = info
+                    .push_next(&mut features)
+                    .push_next(&mut instance_messages);
             }
-            unsafe { entry.create_instance(&info, None) }.context("vkCreateInstance")?
+            inject::step("context.instance")?;
+            let created = unsafe { entry.create_instance(&info, None) };
+            partial
+                .instance
+                .insert(created.context("vkCreateInstance")?)
+                .clone()
         };
 
         // Warnings count as much as errors: a test run fails on any of them. INFO and VERBOSE are
         // the loader's own chatter (layer discovery), not findings about this program.
-        let debug = if options.validation {
+        if options.validation {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
-            let info = vk::DebugUtilsMessengerCreateInfoEXT::default()
-                .message_severity(
-                    vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-                        | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
-                )
-                .message_type(
-                    vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-                        | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-                        | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
-                )
-                .pfn_user_callback(Some(debug_callback))
-                .user_data(Arc::as_ptr(&messages) as *mut c_void);
-            let messenger = unsafe { loader.create_debug_utils_messenger(&info, None) }
-                .context("vkCreateDebugUtilsMessengerEXT")?;
-            Some((loader, messenger))
-        } else {
-            None
-        };
+            inject::step("context.debug-messenger")?;
+            let messenger =
+                unsafe { loader.create_debug_utils_messenger(&messenger_info(&messages), None) }
+                    .context("vkCreateDebugUtilsMessengerEXT")?;
+            partial.debug = Some((loader, messenger));
+        }
 
         let (physical_device, queue_family, verdicts) =
-            match pick_physical_device(&instance, options.device.as_deref()) {
-                Ok(found) => found,
-                Err(e) => {
-                    destroy_instance(&instance, &debug);
-                    return Err(e);
-                }
-            };
+            pick_physical_device(&instance, options.device.as_deref())?;
         if options.verbose {
             for v in &verdicts {
                 eprintln!("{v}");
@@ -277,7 +273,6 @@ impl Context {
                 "shaderFloat16" => info.shader_float16 = false,
                 "pipelineStatisticsQuery" => info.pipeline_statistics = false,
                 other => {
-                    destroy_instance(&instance, &debug);
                     bail!(
                         "--disable-feature {other:?}: not an optional feature of this program \
                          (they are: {})",
@@ -319,17 +314,17 @@ impl Context {
                 .enabled_features(&core)
                 .push_next(&mut features13)
                 .push_next(&mut features12);
-            match unsafe { instance.create_device(physical_device, &info, None) } {
-                Ok(d) => d,
-                Err(e) => {
-                    destroy_instance(&instance, &debug);
-                    return Err(anyhow::Error::new(e).context("vkCreateDevice"));
-                }
-            }
+            inject::step("context.device")?;
+            let created = unsafe { instance.create_device(physical_device, &info, None) };
+            partial
+                .device
+                .insert(created.context("vkCreateDevice")?)
+                .clone()
         };
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 
         // Leaks are logged on shutdown (AllocatorDebugSettings::default does so).
+        inject::step("context.allocator")?;
         let allocator = Allocator::new(&AllocatorCreateDesc {
             instance: instance.clone(),
             device: device.clone(),
@@ -339,6 +334,7 @@ impl Context {
             allocation_sizes: Default::default(),
         })
         .context("gpu-allocator Allocator::new")?;
+        partial.allocator = Some(allocator);
 
         // Short-lived one-time command buffers, and the viewer's per-frame ones, which it
         // resets and re-records (RESET_COMMAND_BUFFER).
@@ -349,9 +345,17 @@ impl Context {
                     vk::CommandPoolCreateFlags::TRANSIENT
                         | vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER,
                 );
+            inject::step("context.command-pool")?;
             unsafe { device.create_command_pool(&info, None) }.context("vkCreateCommandPool")?
         };
+        partial.command_pool = command_pool;
 
+        // Every step succeeded: the context takes it all, and `partial` drops empty.
+        let allocator = partial.allocator.take().context("the allocator was made")?;
+        let debug = partial.debug.take();
+        partial.command_pool = vk::CommandPool::null();
+        partial.device = None;
+        partial.instance = None;
         Ok(Self {
             allocator: std::mem::ManuallyDrop::new(Mutex::new(allocator)),
             device,
@@ -418,12 +422,66 @@ impl Drop for Context {
         unsafe {
             // Errors here cannot be acted on; the objects are destroyed either way.
             let _ = self.device.device_wait_idle();
+            // gpu-allocator reports leaks through `log`, which this program does not install:
+            // say it here, where every run and every test sees it.
+            let live = self.live_allocations();
+            if live > 0 {
+                eprintln!("gpu-allocator: {live} allocations still live at vkDestroyDevice");
+            }
             // The allocator frees its memory blocks and reports leaks, so it goes before the device.
             std::mem::ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_command_pool(self.command_pool, None);
             self.device.destroy_device(None);
         }
         destroy_instance(&self.instance, &self.debug);
+    }
+}
+
+/// The messenger's settings: warnings count as much as errors, since a test run fails on any of
+/// them; INFO and VERBOSE are the loader's own chatter (layer discovery), not findings about
+/// this program. Its user data is the counter, which must outlive the messenger.
+fn messenger_info(messages: &Arc<MessageCounter>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+    vk::DebugUtilsMessengerCreateInfoEXT::default()
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
+        .message_type(
+            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+        )
+        .pfn_user_callback(Some(debug_callback))
+        .user_data(Arc::as_ptr(messages) as *mut c_void)
+}
+
+/// What `Context::new` has made so far. Dropped when a step fails, it destroys what exists in
+/// reverse creation order, so no `?` in `new` leaks; when every step succeeds `new` takes it
+/// all out and it drops empty.
+#[derive(Default)]
+struct Partial {
+    instance: Option<ash::Instance>,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    device: Option<ash::Device>,
+    allocator: Option<Allocator>,
+    command_pool: vk::CommandPool,
+}
+
+impl Drop for Partial {
+    fn drop(&mut self) {
+        // The allocator frees its memory blocks through the device, so it goes first.
+        drop(self.allocator.take());
+        if let Some(device) = self.device.take() {
+            // SAFETY: the device and its pool were made here and never handed out, so nothing
+            // else uses them; a null pool is ignored (vkDestroyCommandPool).
+            unsafe {
+                device.destroy_command_pool(self.command_pool, None);
+                device.destroy_device(None);
+            }
+        }
+        if let Some(instance) = self.instance.take() {
+            destroy_instance(&instance, &self.debug.take());
+        }
     }
 }
 

@@ -15,6 +15,16 @@ pub struct Buffer {
     allocation: Allocation,
 }
 
+/// Returns an allocation to gpu-allocator. A failed free only means the allocator already lost
+/// track of it; its leak report (`Context::live_allocations`) shows that.
+fn free(ctx: &Context, allocation: Allocation) {
+    let _ = ctx
+        .allocator
+        .lock()
+        .expect("allocator lock")
+        .free(allocation);
+}
+
 impl Buffer {
     pub fn new(
         ctx: &Context,
@@ -28,10 +38,13 @@ impl Buffer {
             .size(size)
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        crate::vk::inject::step("buffer")?;
         let buffer = unsafe { device.create_buffer(&info, None) }
             .with_context(|| format!("vkCreateBuffer {name}"))?;
+        // From here each failed step destroys what the steps before it made.
+        let destroy_buffer = || unsafe { device.destroy_buffer(buffer, None) };
         let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
-        let allocation = ctx
+        let allocated = ctx
             .allocator
             .lock()
             .expect("allocator lock")
@@ -42,9 +55,15 @@ impl Buffer {
                 linear: true,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
-            .with_context(|| format!("allocate {size} bytes for {name}"))?;
-        unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) }
-            .with_context(|| format!("vkBindBufferMemory {name}"))?;
+            .with_context(|| format!("allocate {size} bytes for {name}"));
+        let allocation = allocated.inspect_err(|_| destroy_buffer())?;
+        let bound =
+            unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) };
+        if let Err(e) = bound {
+            free(ctx, allocation);
+            destroy_buffer();
+            return Err(e).with_context(|| format!("vkBindBufferMemory {name}"));
+        }
         Ok(Self {
             buffer,
             size,
@@ -66,7 +85,13 @@ impl Buffer {
             usage,
             MemoryLocation::CpuToGpu,
         )?;
-        buffer.mapped_mut()?[..bytes.len()].copy_from_slice(bytes);
+        match buffer.mapped_mut() {
+            Ok(mapped) => mapped[..bytes.len()].copy_from_slice(bytes),
+            Err(e) => {
+                buffer.destroy(ctx);
+                return Err(e);
+            }
+        }
         Ok(buffer)
     }
 
@@ -86,12 +111,7 @@ impl Buffer {
 
     pub fn destroy(self, ctx: &Context) {
         unsafe { ctx.device.destroy_buffer(self.buffer, None) };
-        // A failed free only means the allocator already lost track; its leak report shows it.
-        let _ = ctx
-            .allocator
-            .lock()
-            .expect("allocator lock")
-            .free(self.allocation);
+        free(ctx, self.allocation);
     }
 }
 
@@ -142,10 +162,13 @@ impl Image {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
+        crate::vk::inject::step("image")?;
         let image = unsafe { device.create_image(&info, None) }
             .with_context(|| format!("vkCreateImage {name} {format:?} {extent:?}"))?;
+        // From here each failed step destroys what the steps before it made.
+        let destroy_image = || unsafe { device.destroy_image(image, None) };
         let requirements = unsafe { device.get_image_memory_requirements(image) };
-        let allocation = ctx
+        let allocated = ctx
             .allocator
             .lock()
             .expect("allocator lock")
@@ -156,9 +179,15 @@ impl Image {
                 linear: false,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
-            .with_context(|| format!("allocate memory for image {name}"))?;
-        unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) }
-            .with_context(|| format!("vkBindImageMemory {name}"))?;
+            .with_context(|| format!("allocate memory for image {name}"));
+        let allocation = allocated.inspect_err(|_| destroy_image())?;
+        let bound =
+            unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) };
+        if let Err(e) = bound {
+            free(ctx, allocation);
+            destroy_image();
+            return Err(e).with_context(|| format!("vkBindImageMemory {name}"));
+        }
         let view_info = vk::ImageViewCreateInfo::default()
             .image(image)
             .view_type(if cube {
@@ -173,8 +202,16 @@ impl Image {
                     .level_count(1)
                     .layer_count(layers),
             );
-        let view = unsafe { device.create_image_view(&view_info, None) }
-            .with_context(|| format!("vkCreateImageView {name}"))?;
+        let view = match crate::vk::inject::step("image-view")
+            .and_then(|()| Ok(unsafe { device.create_image_view(&view_info, None) }?))
+        {
+            Ok(view) => view,
+            Err(e) => {
+                free(ctx, allocation);
+                destroy_image();
+                return Err(e.context(format!("vkCreateImageView {name}")));
+            }
+        };
         Ok(Self {
             image,
             view,
@@ -207,12 +244,18 @@ impl Image {
         );
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
         let image = Self::new(ctx, name, format, extent, cube, usage)?;
-        let staging = Buffer::with_data(
+        let staging = match Buffer::with_data(
             ctx,
             &format!("{name} staging"),
             &layers.concat(),
             vk::BufferUsageFlags::TRANSFER_SRC,
-        )?;
+        ) {
+            Ok(b) => b,
+            Err(e) => {
+                image.destroy(ctx);
+                return Err(e);
+            }
+        };
         let regions: Vec<vk::BufferImageCopy> = (0..layers.len())
             .map(|layer| {
                 vk::BufferImageCopy::default()
@@ -291,11 +334,7 @@ impl Image {
             ctx.device.destroy_image_view(self.view, None);
             ctx.device.destroy_image(self.image, None);
         }
-        let _ = ctx
-            .allocator
-            .lock()
-            .expect("allocator lock")
-            .free(self.allocation);
+        free(ctx, self.allocation);
     }
 }
 
