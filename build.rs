@@ -36,7 +36,11 @@ fn main() {
         let text = std::fs::read_to_string(path).expect("readable shader source");
         // Fragment programs are also built with PROBES defined: the probe variant writes the
         // stages' intermediate values to extra float attachments, and the plain one stays lean.
-        let variants: &[Option<&str>] = if kind == shaderc::ShaderKind::Fragment {
+        // The benchmark floors have no stages to probe.
+        let is_floor = path
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("floor_"));
+        let variants: &[Option<&str>] = if kind == shaderc::ShaderKind::Fragment && !is_floor {
             &[None, Some("PROBES")]
         } else {
             &[None]

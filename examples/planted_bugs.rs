@@ -45,7 +45,7 @@ fn main() {
         let row = format!(
             "| `{}`{kind} | {} | {} | {} | {} | {} |\n",
             v.name,
-            v.what,
+            v.what.replace('|', "\\|"),
             failed.len(),
             cases.len(),
             if named.is_empty() {

@@ -235,6 +235,47 @@ pub struct ScalePoint {
     pub gpu_ms: f64,
 }
 
+/// The table's columns, header and width, in the order `table_row` fills them: one list, so a
+/// header cannot sit over another column's value.
+pub const TABLE_COLUMNS: [(&str, usize); 14] = [
+    ("variant", 22),
+    ("median_ms", 9),
+    ("p5", 8),
+    ("p95", 8),
+    ("stddev", 8),
+    ("Mpix/s", 7),
+    ("fs_inv", 8),
+    ("spirv", 6),
+    ("/fill", 7),
+    ("/fetch", 7),
+    ("angle_max", 10),
+    ("angle_p99", 10),
+    ("c_max", 6),
+    ("c_mean", 7),
+];
+
+/// One variant's cells, in `TABLE_COLUMNS` order.
+pub fn table_row(r: &VariantResult) -> Vec<String> {
+    vec![
+        r.name.clone(),
+        format!("{:.3}", r.gpu_ms.median),
+        format!("{:.3}", r.gpu_ms.p5),
+        format!("{:.3}", r.gpu_ms.p95),
+        format!("{:.3}", r.gpu_ms.stddev),
+        format!("{:.1}", r.mpix_per_s),
+        r.fragment_invocations
+            .map(|v| v.to_string())
+            .unwrap_or_else(|| "-".into()),
+        r.spirv_instructions.to_string(),
+        format!("{:.3}", r.ratio_to_fill),
+        format!("{:.3}", r.ratio_to_fetch),
+        format!("{:.3e}", r.angle_max),
+        format!("{:.3e}", r.angle_p99),
+        r.colour_max.to_string(),
+        format!("{:.3}", r.colour_mean),
+    ]
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
     pub device: serde_json::Value,
@@ -511,40 +552,20 @@ pub fn fit_slope(pts: &[(f64, f64)]) -> f64 {
 
 impl Report {
     pub fn table(&self) -> String {
-        let mut s = format!(
-            "{:22} {:>9} {:>8} {:>8} {:>8} {:>7} {:>8} {:>7} {:>7} {:>10} {:>10} {:>6} {:>7}\n",
-            "variant",
-            "median_ms",
-            "p5",
-            "p95",
-            "stddev",
-            "Mpix/s",
-            "fs_inv",
-            "/fill",
-            "/fetch",
-            "angle_max",
-            "angle_p99",
-            "c_max",
-            "c_mean"
-        );
+        let line = |cells: Vec<String>| -> String {
+            let mut out = String::new();
+            for (i, ((_, width), cell)) in TABLE_COLUMNS.iter().zip(cells).enumerate() {
+                if i == 0 {
+                    out += &format!("{cell:width$}");
+                } else {
+                    out += &format!(" {cell:>width$}");
+                }
+            }
+            out + "\n"
+        };
+        let mut s = line(TABLE_COLUMNS.iter().map(|(h, _)| h.to_string()).collect());
         for r in &self.variants {
-            s += &format!(
-                "{:22} {:9.3} {:8.3} {:8.3} {:8.3} {:7.1} {:>8} {:5} {:7.3} {:7.3} {:10.3e} {:10.3e} {:6} {:7.3}\n",
-                r.name,
-                r.gpu_ms.median,
-                r.gpu_ms.p5,
-                r.gpu_ms.p95,
-                r.gpu_ms.stddev,
-                r.mpix_per_s,
-                r.fragment_invocations.map(|v| v.to_string()).unwrap_or_else(|| "-".into()),
-                r.spirv_instructions,
-                r.ratio_to_fill,
-                r.ratio_to_fetch,
-                r.angle_max,
-                r.angle_p99,
-                r.colour_max,
-                r.colour_mean
-            );
+            s += &line(table_row(r));
         }
         for (name, all, large) in &self.scale_exponents {
             s += &format!(
@@ -555,11 +576,13 @@ impl Report {
         s
     }
 
-    /// JSON, per-frame CSV, and the speed-against-error plot (PNG and SVG), into `dir`.
+    /// The table, JSON, per-frame CSV, and the speed-against-error plot (PNG and SVG), into
+    /// `dir`.
     pub fn write(&self, dir: &Path) -> Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
         std::fs::write(dir.join("bench.json"), serde_json::to_string_pretty(self)?)
             .context("write bench.json")?;
+        std::fs::write(dir.join("table.txt"), self.table()).context("write table.txt")?;
         let mut csv = String::from("variant,frame,gpu_ms,cpu_ms\n");
         for r in &self.variants {
             for (i, (g, c)) in r.frames.iter().enumerate() {

@@ -3,8 +3,9 @@
 //!
 //! Data flows one way: a [`scene::Scene`] is prepared once ([`Prepared`]); the GPU path
 //! ([`render`]) and the CPU model ([`model`]) both consume it; [`compare`] judges the GPU's
-//! image against the model; [`report`] writes the results. This file is the one place that
-//! wires those stages together.
+//! image against the model; [`report`] writes the results. This file holds the steps; the one
+//! function that runs a case through all of them, for `conform`, the tests and the gallery
+//! alike, is [`conform::run_case`].
 
 pub mod bench;
 pub mod compare;
@@ -208,6 +209,15 @@ fn draw_input<'a>(
             "shaderFloat16".into()
         ));
     }
+    if let Some(cube) = &p.cube {
+        let max = ctx.info.max_image_dimension_cube;
+        if cube.size > max {
+            anyhow::bail!(vk::context::SetupError::NotSupported(format!(
+                "a {}-texel cube face: maxImageDimensionCube is {max}",
+                cube.size
+            )));
+        }
+    }
     let params = p.params();
     Ok(render::DrawInput {
         width: p.scene.width,
@@ -271,38 +281,4 @@ pub fn check(model: &ModelFrame, frame: &render::Frame) -> Comparison {
         OUTPUT_ROUNDING,
         |x, y| model.candidates(x, y),
     )
-}
-
-/// One conformance case's outcome.
-pub struct CaseOutcome {
-    pub name: String,
-    pub comparison: Comparison,
-    pub gpu_ms: f64,
-    /// Largest difference between the f32-mirror reference and the f64 truth, 8-bit steps.
-    pub reference_vs_truth: u8,
-    pub frame: render::Frame,
-    pub reference: Vec<u8>,
-}
-
-/// Renders, models and compares one scene.
-pub fn run_case(ctx: &vk::Context, scene: &Scene) -> Result<CaseOutcome> {
-    let prepared = Prepared::new(scene)?;
-    let frame = render(ctx, &prepared)?;
-    let model = model_frame(&prepared, &ctx.info);
-    let comparison = check(&model, &frame);
-    let reference_vs_truth = model
-        .reference
-        .iter()
-        .zip(&model.truth)
-        .map(|(a, b)| a.abs_diff(*b))
-        .max()
-        .unwrap_or(0);
-    Ok(CaseOutcome {
-        name: scene.name(),
-        comparison,
-        gpu_ms: frame.gpu_ms,
-        reference_vs_truth,
-        reference: model.reference,
-        frame,
-    })
 }

@@ -129,6 +129,7 @@ impl Technique {
         )
     }
 
+    /// The program as NV_texture_shader names its stages, e.g. "TEXTURE_2D; DOT_PRODUCT_NV; ..."
     pub fn describe(self) -> String {
         self.stages()
             .iter()

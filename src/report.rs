@@ -14,11 +14,16 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()
 }
 
 /// result.png, reference.png and error-mask.png of a failing case, in `dir`.
-pub fn write_failure_artefacts(dir: &Path, outcome: &crate::CaseOutcome) -> Result<()> {
-    let (w, h) = (outcome.frame.width, outcome.frame.height);
-    write_png(&dir.join("result.png"), w, h, &outcome.frame.rgba)?;
-    write_png(&dir.join("reference.png"), w, h, &outcome.reference)?;
-    write_png(&dir.join("error-mask.png"), w, h, &outcome.comparison.mask)
+pub fn write_failure_artefacts(
+    dir: &Path,
+    frame: &crate::render::Frame,
+    reference: &[u8],
+    comparison: &crate::compare::Comparison,
+) -> Result<()> {
+    let (w, h) = (frame.width, frame.height);
+    write_png(&dir.join("result.png"), w, h, &frame.rgba)?;
+    write_png(&dir.join("reference.png"), w, h, reference)?;
+    write_png(&dir.join("error-mask.png"), w, h, &comparison.mask)
 }
 
 /// A mask of two RGBA8 images: white where any channel differs, black elsewhere, opaque.

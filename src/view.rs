@@ -175,6 +175,7 @@ impl Gpu {
             disabled_features: Vec::new(),
         })?;
         let surface =
+            // SAFETY: the handles come from a live winit window, which outlives the surface.
             unsafe { ash_window::create_surface(&ctx.entry, &ctx.instance, display, handle, None) }
                 .context("vkCreate*SurfaceKHR")?;
         let surface_loader = ash::khr::surface::Instance::new(&ctx.entry, &ctx.instance);
@@ -185,15 +186,18 @@ impl Gpu {
                     .command_pool(ctx.command_pool)
                     .level(vk::CommandBufferLevel::PRIMARY)
                     .command_buffer_count(1);
+                // SAFETY: the create info and what it points to outlive the call; the parent is alive.
                 let cmd = unsafe { device.allocate_command_buffers(&alloc) }
                     .context("vkAllocateCommandBuffers")?[0];
                 let acquired =
+                    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
                     unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
                         .context("vkCreateSemaphore")?;
                 // Signalled, so the first wait on it returns at once.
                 let fence_info =
                     vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
                 let done =
+                    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
                     unsafe { device.create_fence(&fence_info, None) }.context("vkCreateFence")?;
                 Ok(FrameSync {
                     cmd,
@@ -222,6 +226,7 @@ impl Gpu {
 
     /// (Re)creates the swapchain at the window's size, and the renderer at the swapchain's.
     fn recreate(&mut self, present_mode: vk::PresentModeKHR, probe: Option<usize>) -> Result<()> {
+        // SAFETY: the fence or device stays alive while waited on.
         unsafe { self.ctx.device.device_wait_idle() }.context("vkDeviceWaitIdle")?;
         let size = self.window.inner_size();
         if size.width == 0 || size.height == 0 {
@@ -241,9 +246,11 @@ impl Gpu {
             old.destroy();
         }
         for s in self.rendered.drain(..) {
+            // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
             unsafe { self.ctx.device.destroy_semaphore(s, None) };
         }
         for _ in &sc.images {
+            // SAFETY: the create info and what it points to outlive the call; the parent is alive.
             let s = unsafe {
                 self.ctx
                     .device
@@ -260,6 +267,7 @@ impl Gpu {
 
     /// Prepares `scene` and a renderer for it (with probes when a probe is shown).
     fn rebuild(&mut self, scene: Scene, probe: Option<usize>) -> Result<()> {
+        // SAFETY: the fence or device stays alive while waited on.
         unsafe { self.ctx.device.device_wait_idle() }.context("vkDeviceWaitIdle")?;
         if let Some(r) = self.renderer.take() {
             r.destroy(&self.ctx);
@@ -288,7 +296,11 @@ impl Gpu {
         };
         let device = &self.ctx.device;
         let f = &self.frames[self.frame];
+        // SAFETY: the fence or device stays alive while waited on.
         unsafe { device.wait_for_fences(&[f.done], true, u64::MAX) }.context("vkWaitForFences")?;
+        // SAFETY: the swapchain and this slot's semaphore are alive, and the semaphore is
+        // unsignalled: its last wait was in this slot's previous submission, which the fence
+        // above has seen complete.
         let index = match unsafe {
             sc.loader
                 .acquire_next_image(sc.swapchain, u64::MAX, f.acquired, vk::Fence::null())
@@ -300,6 +312,7 @@ impl Gpu {
             }
             Err(e) => return Err(anyhow::Error::new(e).context("vkAcquireNextImageKHR")),
         };
+        // SAFETY: the fence or device stays alive while waited on.
         unsafe { device.reset_fences(&[f.done]) }.context("vkResetFences")?;
         let image = sc.images[index as usize];
         let (source, _) = renderer.target(probe.unwrap_or(0)).context("target")?;
@@ -323,6 +336,8 @@ impl Gpu {
             )?);
         }
         let cmd = f.cmd;
+        // SAFETY: this slot's fence was waited for above, so its command buffer is not in use;
+        // it comes from a pool made with RESET_COMMAND_BUFFER.
         unsafe {
             device
                 .reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty())
@@ -385,6 +400,7 @@ impl Gpu {
             .dst_offsets([vk::Offset3D::default(), corner]);
         // Same size, so NEAREST copies texel for texel; the blit converts RGBA to the
         // swapchain's BGRA.
+        // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
         unsafe {
             device.cmd_blit_image(
                 cmd,
@@ -422,6 +438,7 @@ impl Gpu {
                     height: extent.height,
                     depth: 1,
                 });
+            // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
             unsafe {
                 device.cmd_copy_image_to_buffer(
                     cmd,
@@ -459,6 +476,7 @@ impl Gpu {
             ),
         );
         pipeline_barrier(device, cmd, &[], &[to_present]);
+        // SAFETY: the buffer comes from this device's pool and no submission is using it.
         unsafe { device.end_command_buffer(cmd) }.context("vkEndCommandBuffer")?;
 
         let waits = [vk::SemaphoreSubmitInfo::default()
@@ -472,6 +490,7 @@ impl Gpu {
             .wait_semaphore_infos(&waits)
             .command_buffer_infos(&cmds)
             .signal_semaphore_infos(&signals)];
+        // SAFETY: recorded command buffers, semaphores and fence in the states the spec requires; all outlive the wait that follows.
         unsafe { device.queue_submit2(self.ctx.queue, &submit, f.done) }
             .context("vkQueueSubmit2")?;
         let swapchains = [sc.swapchain];
@@ -481,12 +500,14 @@ impl Gpu {
             .wait_semaphores(&wait)
             .swapchains(&swapchains)
             .image_indices(&indices);
+        // SAFETY: recorded command buffers, semaphores and fence in the states the spec requires; all outlive the wait that follows.
         let presented = unsafe { sc.loader.queue_present(self.ctx.queue, &present) };
         self.frame = (self.frame + 1) % FRAMES_IN_FLIGHT;
 
         // The title shows the GPU time once the frame is done; a screenshot waits for it anyway.
         let mut out = None;
         if shot {
+            // SAFETY: the fence or device stays alive while waited on.
             unsafe { device.wait_for_fences(&[f.done], true, u64::MAX) }
                 .context("vkWaitForFences")?;
             let bytes = self.screenshot.as_ref().expect("made above").mapped()?;
@@ -506,7 +527,7 @@ impl Gpu {
         if let Ok(ms) = renderer.last_gpu_ms(&self.ctx) {
             self.window.set_title(&format!(
                 "reflectbump: {} ({ms:.2} GPU ms)",
-                self.prepared.scene.name()
+                crate::conform::case_name(&self.prepared.scene)
             ));
         }
         match presented {
@@ -521,6 +542,7 @@ impl Gpu {
 
     fn destroy(mut self) {
         let device = &self.ctx.device;
+        // SAFETY: the fence or device stays alive while waited on.
         unsafe {
             let _ = device.device_wait_idle();
         }
@@ -530,6 +552,7 @@ impl Gpu {
         if let Some(b) = self.screenshot.take() {
             b.destroy(&self.ctx);
         }
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe {
             for f in &self.frames {
                 device.destroy_semaphore(f.acquired, None);
@@ -543,6 +566,7 @@ impl Gpu {
         if let Some(sc) = self.swapchain.take() {
             sc.destroy();
         }
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe { self.surface_loader.destroy_surface(self.surface, None) };
         // The context (device, instance) drops last.
     }

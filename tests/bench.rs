@@ -10,7 +10,16 @@ fn quick_bench_writes_a_complete_report() {
         .status()
         .unwrap();
     assert_eq!(status.code(), Some(0));
+    // Every row has as many cells as the header has columns (none holds a space).
+    let table = std::fs::read_to_string(dir.join("table.txt")).unwrap();
+    let mut lines = table.lines().take_while(|l| !l.starts_with("time ~"));
+    let header = lines.next().unwrap().split_whitespace().count();
+    assert_eq!(header, reflectbump::bench::TABLE_COLUMNS.len());
+    for row in lines {
+        assert_eq!(row.split_whitespace().count(), header, "{row}");
+    }
     for f in [
+        "table.txt",
         "bench.json",
         "frames.csv",
         "speed-vs-error.png",

@@ -3,40 +3,19 @@
 //! variant that draws other colours, a device without a feature, driver configurations from
 //! the command line and from a matrix file. Every run goes through the binary users run.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{binary, results, tempdir};
+
+use std::path::Path;
 use std::process::{Command, Output};
 
 use reflectbump::conform::FAULT_VAR;
-
-fn tempdir(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("reflectbump-drivers-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_reflectbump"))
-}
 
 fn run(cmd: &mut Command) -> Output {
     let out = cmd.output().expect("run reflectbump");
     eprintln!("{}", String::from_utf8_lossy(&out.stdout));
     eprintln!("{}", String::from_utf8_lossy(&out.stderr));
     out
-}
-
-/// `test,status` of results.csv.
-fn results(dir: &Path) -> Vec<(String, String)> {
-    std::fs::read_to_string(dir.join("results.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut f = l.split(',');
-            (f.next().unwrap().to_string(), f.next().unwrap().to_string())
-        })
-        .collect()
 }
 
 fn listed(args: &[&str]) -> Vec<String> {
@@ -255,7 +234,7 @@ fn driver_settings_reach_the_driver_from_env_and_from_a_matrix_file() {
     );
 
     let bad = run(binary().args(["conform", "--env=NOEQUALS"]));
-    assert_eq!(bad.status.code(), Some(2), "clap refuses a malformed --env");
+    assert_eq!(bad.status.code(), Some(3), "a malformed --env is bad input");
     std::fs::write(&matrix, "[[config]]\nnam = \"x\"\n").unwrap();
     let bad = run(binary()
         .arg("conform")

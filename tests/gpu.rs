@@ -5,6 +5,7 @@
 mod common;
 use common::context;
 
+use reflectbump::conform::{self, Case, CaseKind, Status};
 use reflectbump::program::Technique;
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
@@ -37,37 +38,27 @@ fn covered_pixels(p: &Prepared, ctx: &Context) -> usize {
 /// model, and the object covers a good part of the frame.
 fn passes(technique: Technique) {
     let ctx = context();
-    // The conformance tree's LINEAR scene cases of this technique.
-    let scenes: Vec<Scene> = reflectbump::conform::scene_cases(SIZE, SIZE)
-        .iter()
-        .filter_map(|c| c.scene().cloned())
-        .filter(|s| s.technique == technique && s.filter == reflectbump::model::Filter::Linear)
+    // The conformance tree's LINEAR scene cases of this technique, through the pipeline
+    // `conform` runs: colours against the model, the probe variant's colours against the
+    // plain program's, every probed stage within its bound.
+    let cases: Vec<Case> = conform::scene_cases(SIZE, SIZE)
+        .into_iter()
+        .filter(|c| {
+            c.scene().is_some_and(|s| {
+                s.technique == technique && s.filter == reflectbump::model::Filter::Linear
+            })
+        })
         .collect();
-    assert!(!scenes.is_empty());
-    for scene in scenes {
-        let outcome = reflectbump::run_case(&ctx, &scene).expect("case runs");
-        let c = &outcome.comparison;
-        println!(
-            "{}: max_err {} failed {} candidate_accepted {} corner {} gpu_ms {:.3}",
-            outcome.name,
-            c.max_error,
-            c.failed,
-            c.candidate_accepted,
-            c.any_accepted,
-            outcome.gpu_ms
-        );
-        assert!(
-            c.passed(),
-            "{}: {} pixels fail, first at {:?}",
-            outcome.name,
-            c.failed,
-            c.first_failure
-        );
-        let prepared = prepare(&scene);
+    assert!(!cases.is_empty());
+    for case in &cases {
+        let r = conform::run_case(&ctx, case, None, "reflectbump conform");
+        println!("{}", r.line());
+        assert_eq!(r.status, Status::Pass, "{}", r.line());
+        let prepared = prepare(case.scene().expect("a scene case"));
         assert!(
             covered_pixels(&prepared, &ctx) > (SIZE * SIZE / 10) as usize,
             "{}",
-            outcome.name
+            case.name
         );
     }
     assert_no_messages(&ctx);
@@ -235,10 +226,12 @@ fn transposed_offset_matrix_fails() {
         let [_, a2, a3, _] = scene.offset_matrix.column_major();
         assert!((a2 - a3).abs() > 0.2, "the matrix must be asymmetric");
         let truth = prepare(&scene);
-        assert!(reflectbump::run_case(&ctx, &scene)
-            .unwrap()
-            .comparison
-            .passed());
+        let case = Case {
+            name: conform::case_name(&scene),
+            kind: CaseKind::Scene(Box::new(scene.clone())),
+        };
+        let r = conform::run_case(&ctx, &case, None, "reflectbump conform");
+        assert_eq!(r.status, Status::Pass, "{}", r.line());
         let mut transposed = scene.clone();
         transposed.offset_matrix.rotate_degrees = -30.0;
         let (failed, covered) = failures_against(&ctx, &truth, &prepare(&transposed));

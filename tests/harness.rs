@@ -2,10 +2,9 @@
 //! process isolation with injected faults, determinism and leaks.
 
 mod common;
-use common::context;
+use common::{binary, context, results as read_results, tempdir};
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use proptest::prelude::*;
 use reflectbump::conform::{self, CaseResult, RunVerdict, Status};
@@ -170,12 +169,6 @@ fn bad_scene_files_name_the_problem() {
     assert!(e.contains("behind the eye"), "{e}");
 }
 
-fn tempdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("reflectbump-test-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn bad_texture_files_name_the_problem() {
     let dir = tempdir("textures");
@@ -336,21 +329,6 @@ fn every_case_runs_without_messages_or_leaks() {
         0,
         "gpu-allocator reports live allocations"
     );
-}
-
-fn binary() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_reflectbump"))
-}
-
-fn read_results(dir: &Path) -> Vec<(String, String)> {
-    std::fs::read_to_string(dir.join("results.csv"))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut f = l.split(',');
-            (f.next().unwrap().to_string(), f.next().unwrap().to_string())
-        })
-        .collect()
 }
 
 #[test]

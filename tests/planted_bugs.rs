@@ -1,19 +1,13 @@
 //! Planted bugs through the path users run: each wrong variant of the GLSL makes `conform`
 //! (isolated workers, validation on) Fail and name the stage the bug is in; each legitimate
 //! rewrite of the same mathematics passes. examples/planted_bugs.rs runs the whole case tree
-//! per variant for the README's catch matrix.
+//! per variant for the catch matrix in docs/conformance.md.
 
+mod common;
 mod plant;
 
-use std::path::{Path, PathBuf};
-
-fn tempdir(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("reflectbump-planted-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use common::tempdir;
+use std::path::Path;
 
 fn exe() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_reflectbump"))

@@ -1,4 +1,4 @@
-//! Every key of the README's scene-file table, with every technique it applies to, rendered
+//! Every key of the scene-file table (docs/scene-files.md), with every technique it applies to, rendered
 //! through the conformance pipeline (colours and probes against the model, validation on).
 //! A key nobody tried is a key that panics on the first user who does (`env_map` did).
 
@@ -22,7 +22,7 @@ const CUBE: &[&str] = &["per-vertex", "reflect"];
 const ENV_2D: &[&str] = &["offset", "offset-scale", "dot-texture-2d"];
 const OFFSET: &[&str] = &["offset", "offset-scale"];
 
-/// (README key, the TOML that sets it, the mesh, the techniques it applies to).
+/// (documented key, the TOML that sets it, the mesh, the techniques it applies to).
 fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&'static str])> {
     let t = |name: &str| textures.join(name).display().to_string();
     vec![

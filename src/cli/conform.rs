@@ -12,12 +12,13 @@ use anyhow::{bail, Context as _, Result};
 use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
 use reflectbump::vk::{Context, DeviceInfo};
 
-use crate::{context, parse_size, Cli};
+use super::parse;
+use crate::{context, Cli};
 
 #[derive(clap::Args)]
 pub struct ConformArgs {
     /// Image size of the built-in cases, WxH.
-    #[arg(long, default_value = "256x256", value_parser = parse_size)]
+    #[arg(long, default_value = "256x256", value_parser = parse::size)]
     pub(super) size: (u32, u32),
     /// Run these scene files (TOML) instead of the built-in cases.
     #[arg(long = "scene", value_name = "FILE")]

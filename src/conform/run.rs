@@ -219,15 +219,8 @@ fn run_scene_case(
     if status != Status::Pass {
         if let Some(out) = out {
             let dir = out.join(&case.name);
-            let outcome = crate::CaseOutcome {
-                name: case.name.clone(),
-                comparison: strict.clone(),
-                gpu_ms: frame.gpu_ms,
-                reference_vs_truth: 0,
-                reference: model.reference.clone(),
-                frame,
-            };
-            write_artefacts(&dir, &outcome, &probed, scene, rerun)?;
+            report::write_failure_artefacts(&dir, &frame, &model.reference, &strict)?;
+            write_artefacts(&dir, &frame, &probed, scene, rerun)?;
         }
     }
     let result = CaseResult {
@@ -248,22 +241,21 @@ fn run_scene_case(
     Ok((result, Some(images)))
 }
 
-/// A failing scene case's artefacts in `dir`: the images, the probes, the scene file and the
+/// The rest of a failing scene case's artefacts in `dir`: the probes, the scene file and the
 /// command that re-runs it; where the probe variant drew other colours, its image and the
 /// mask of the pixels that differ.
 fn write_artefacts(
     dir: &Path,
-    outcome: &crate::CaseOutcome,
+    frame: &crate::render::Frame,
     probed: &crate::render::Frame,
     scene: &crate::scene::Scene,
     rerun: &str,
 ) -> Result<()> {
-    report::write_failure_artefacts(dir, outcome)?;
     report::write_probes(dir, probed)?;
-    if probed.rgba != outcome.frame.rgba {
+    if probed.rgba != frame.rgba {
         let (w, h) = (probed.width, probed.height);
         report::write_png(&dir.join("probe-variant.png"), w, h, &probed.rgba)?;
-        let mask = report::difference_mask(&outcome.frame.rgba, &probed.rgba);
+        let mask = report::difference_mask(&frame.rgba, &probed.rgba);
         report::write_png(&dir.join("probe-variant-diff-mask.png"), w, h, &mask)?;
     }
     std::fs::write(dir.join("scene.toml"), scene.to_toml()?)
@@ -351,15 +343,17 @@ fn run_ties_case(ctx: &Context, case: &Case) -> Result<CaseResult> {
         })
         .collect::<Vec<_>>()
         .join("; ");
-    let mut r = CaseResult::without_figures(
-        &case.name,
-        if passed { Status::Pass } else { Status::Fail },
-        detail,
-    );
+    Ok(pass_or_fail(case, passed, detail, "face"))
+}
+
+/// A case without image figures: Pass, or Fail charged to `stage`.
+fn pass_or_fail(case: &Case, passed: bool, detail: String, stage: &str) -> CaseResult {
+    let status = if passed { Status::Pass } else { Status::Fail };
+    let mut r = CaseResult::without_figures(&case.name, status, detail);
     if !passed {
-        r.failing_stage = "face".into();
+        r.failing_stage = stage.into();
     }
-    Ok(r)
+    r
 }
 
 fn run_near_singular_case(case: &Case) -> CaseResult {
@@ -370,14 +364,6 @@ fn run_near_singular_case(case: &Case) -> CaseResult {
         .map(|(c, a, b)| format!("cond {c:.0e}: R moves {a:.2e} rad (bound {b:.2e})"))
         .collect::<Vec<_>>()
         .join("; ");
-    let mut r = CaseResult::without_figures(
-        &case.name,
-        if passed { Status::Pass } else { Status::Fail },
-        detail,
-    );
-    if !passed {
-        // M^-T feeds the texel-matrix rows, so a wrong one shows first in the dot products.
-        r.failing_stage = "dots".into();
-    }
-    r
+    // M^-T feeds the texel-matrix rows, so a wrong one shows first in the dot products.
+    pass_or_fail(case, passed, detail, "dots")
 }

@@ -22,7 +22,7 @@ pub struct StageStat {
     /// Pixels where the bound is infinite (a divisor interval reaches 0): only finiteness is
     /// checked there.
     pub unbounded: usize,
-    /// Largest |GPU - truth| (radians for `direction`).
+    /// Largest |GPU - truth| (radians for `lookup` of a cube direction).
     #[serde(with = "crate::json_float")]
     pub max_observed: f64,
     /// Largest observed / allowed; > 1 is a failure.
@@ -253,7 +253,8 @@ impl ModelFrame<'_> {
         );
         let p = &self.params;
         let texel = || {
-            let (lo, hi) = self.stage0_box(super::present(self.textures.stage0, "stage-0"), &tcs);
+            let (lo, hi) =
+                self.stage0_box(super::shade::present(self.textures.stage0, "stage-0"), &tcs);
             box_of(lo, hi)
         };
         let mut b = StageBoxes::default();

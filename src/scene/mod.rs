@@ -17,9 +17,9 @@ use crate::texture::{self, CubeMap, HeightField, NormalFormat, Texture2d};
 pub use mesh::Mesh;
 
 /// One vertex as the vertex shader reads it: clip-space position, then the (s, t, r, q) of
-/// texture-shader stages 0..3. `#[repr(C)]` because its bytes are the vertex buffer.
+/// texture-shader stages 0..3. `#[repr(C)]` and `Pod` because its bytes are the vertex buffer.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Vertex {
     pub clip: [f32; 4],
     pub tc: [[f32; 4]; 4],
@@ -421,18 +421,6 @@ impl Scene {
 
     pub fn kind(&self) -> SceneKind {
         self.mesh.kind()
-    }
-
-    /// quad.reflect.rgb8, torus.offset, ...: the normal format only where the technique has one.
-    pub fn name(&self) -> String {
-        let mut name = format!("{}.{}", self.kind().name(), self.technique.name());
-        if self.technique.uses_normal_format() {
-            name = format!("{name}.{}", self.normal_format.name());
-        }
-        if self.bump != BumpScale::Normal {
-            name = format!("{name}.{}-bumps", self.bump.name());
-        }
-        name
     }
 
     pub fn mesh(&self) -> Mesh {

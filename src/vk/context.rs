@@ -1,13 +1,15 @@
 //! The Vulkan context: instance (with the validation layer when asked), debug messenger, the
-//! physical-device choice with one reason per device, the logical device, its queue, the
-//! allocator and a command pool. Everything else borrows a `Context`.
+//! logical device on the physical device `vk::device` picks, its queue, the allocator and a
+//! command pool. Everything else borrows a `Context`.
 
 use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
+use super::device::{device_info, disable_features, pick_physical_device};
+pub use super::device::{list_devices, DeviceInfo, DeviceVerdict, OPTIONAL_FEATURES};
 use super::inject;
-use anyhow::{bail, Context as _, Result};
+use anyhow::{Context as _, Result};
 use ash::vk;
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
@@ -31,49 +33,6 @@ pub struct ContextOptions {
     pub disabled_features: Vec<String>,
 }
 
-/// The optional device features the program uses, by their Vulkan names; everything else it
-/// needs is required of the device (`reject_reason`).
-pub const OPTIONAL_FEATURES: [&str; 2] = ["shaderFloat16", "pipelineStatisticsQuery"];
-
-/// One line of the device choice: why a device was taken or left.
-#[derive(Clone, Debug)]
-pub struct DeviceVerdict {
-    pub index: usize,
-    pub name: String,
-    pub device_type: vk::PhysicalDeviceType,
-    pub rejected: Option<String>,
-}
-
-impl std::fmt::Display for DeviceVerdict {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let kind = device_type_name(self.device_type);
-        match &self.rejected {
-            None => write!(f, "accept [{}] {} ({kind})", self.index, self.name),
-            Some(why) => write!(f, "reject [{}] {} ({kind}): {why}", self.index, self.name),
-        }
-    }
-}
-
-/// Device facts that the renderer, the model and the reports need.
-#[derive(Clone, Debug)]
-pub struct DeviceInfo {
-    pub name: String,
-    pub device_type: vk::PhysicalDeviceType,
-    pub api_version: u32,
-    pub driver_info: String,
-    pub timestamp_period_ns: f32,
-    pub timestamp_valid_bits: u32,
-    pub sub_pixel_precision_bits: u32,
-    pub sub_texel_precision_bits: u32,
-    pub max_image_dimension_2d: u32,
-    pub max_image_dimension_cube: u32,
-    /// shaderFloat16 is supported and enabled (the fp16 reflect variant needs it).
-    pub shader_float16: bool,
-    /// pipelineStatisticsQuery is supported and enabled (the benchmark counts fragment-shader
-    /// invocations with it).
-    pub pipeline_statistics: bool,
-}
-
 /// Counts every message of the debug messenger, so a test can fail on any of them.
 #[derive(Default)]
 pub struct MessageCounter {
@@ -86,9 +45,11 @@ impl MessageCounter {
     }
 }
 
+/// The instance, the device and what every object of a run is made from. Its handles are
+/// public for recording commands; what carries an invariant is not: the allocator must be
+/// dropped before the device (in `Drop`), so only `vk::memory` reaches it.
 pub struct Context {
-    // Destroyed by hand in `Drop`, in reverse creation order.
-    pub allocator: std::mem::ManuallyDrop<Mutex<Allocator>>,
+    pub(super) allocator: std::mem::ManuallyDrop<Mutex<Allocator>>,
     pub device: ash::Device,
     pub queue: vk::Queue,
     pub queue_family: u32,
@@ -133,6 +94,7 @@ unsafe extern "system" fn debug_callback(
     // messenger exists; `data` is valid for the duration of the call (VkDebugUtilsMessengerCallbackDataEXT).
     let counter = unsafe { &*(user as *const MessageCounter) };
     counter.count.fetch_add(1, Ordering::SeqCst);
+    // SAFETY: as above, `data` is valid during the call.
     let message = unsafe { (*data).message_as_c_str() }
         .map(|m| m.to_string_lossy().into_owned())
         .unwrap_or_default();
@@ -140,56 +102,11 @@ unsafe extern "system" fn debug_callback(
     vk::FALSE
 }
 
-fn device_type_name(t: vk::PhysicalDeviceType) -> &'static str {
-    match t {
-        vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
-        vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
-        vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
-        vk::PhysicalDeviceType::CPU => "CPU",
-        _ => "other",
-    }
-}
-
-/// Higher is preferred: discrete > integrated > virtual > CPU > other.
-fn device_type_rank(t: vk::PhysicalDeviceType) -> u32 {
-    match t {
-        vk::PhysicalDeviceType::DISCRETE_GPU => 4,
-        vk::PhysicalDeviceType::INTEGRATED_GPU => 3,
-        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
-        vk::PhysicalDeviceType::CPU => 1,
-        _ => 0,
-    }
-}
-
-/// Formats and the features they must support: sampled images with linear filtering for the
-/// textures, colour attachment and transfer source for the target, depth attachment.
-const REQUIRED_FORMATS: &[(vk::Format, vk::FormatFeatureFlags)] = &[
-    (
-        vk::Format::R8G8B8A8_UNORM,
-        vk::FormatFeatureFlags::from_raw(
-            vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR.as_raw()
-                | vk::FormatFeatureFlags::COLOR_ATTACHMENT.as_raw()
-                | vk::FormatFeatureFlags::TRANSFER_SRC.as_raw()
-                | vk::FormatFeatureFlags::TRANSFER_DST.as_raw(),
-        ),
-    ),
-    (
-        vk::Format::R16G16_SNORM,
-        vk::FormatFeatureFlags::from_raw(
-            vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR.as_raw()
-                | vk::FormatFeatureFlags::TRANSFER_DST.as_raw(),
-        ),
-    ),
-    (
-        vk::Format::D32_SFLOAT,
-        vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT,
-    ),
-];
-
 impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self> {
         // Loading at run time lets one binary run on lavapipe and on any installed driver.
         let entry =
+            // SAFETY: loading the Vulkan loader runs its own initialisation only.
             unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
 
         let messages = Arc::new(MessageCounter::default());
@@ -197,57 +114,10 @@ impl Context {
         // every call into them.
         let mut partial = Partial::default();
 
-        let instance = {
-            if options.validation {
-                let layers = unsafe { entry.enumerate_instance_layer_properties() }
-                    .context("vkEnumerateInstanceLayerProperties")?;
-                let found = layers
-                    .iter()
-                    .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
-                if !found {
-                    return Err(SetupError::NoValidationLayer.into());
-                }
-            }
-            let app = vk::ApplicationInfo::default()
-                .application_name(c"reflectbump")
-                .api_version(vk::API_VERSION_1_3);
-            let layers = if options.validation {
-                vec![VALIDATION_LAYER.as_ptr()]
-            } else {
-                vec![]
-            };
-            let mut extensions = if options.validation {
-                vec![
-                    ash::ext::debug_utils::NAME.as_ptr(),
-                    ash::ext::validation_features::NAME.as_ptr(),
-                ]
-            } else {
-                vec![]
-            };
-            extensions.extend_from_slice(&options.window_extensions);
-            // Synchronization validation finds missing barriers, which core validation cannot.
-            let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
-            let mut features =
-                vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
-            // Chained into the create info, a messenger also hears vkCreateInstance and
-            // vkDestroyInstance: the object tracker's report of objects left at the end.
-            let mut instance_messages = messenger_info(&messages);
-            let mut info = vk::InstanceCreateInfo::default()
-                .application_info(&app)
-                .enabled_layer_names(&layers)
-                .enabled_extension_names(&extensions);
-            if options.validation {
-                info = info
-                    .push_next(&mut features)
-                    .push_next(&mut instance_messages);
-            }
-            inject::step("context.instance")?;
-            let created = unsafe { entry.create_instance(&info, None) };
-            partial
-                .instance
-                .insert(created.context("vkCreateInstance")?)
-                .clone()
-        };
+        let instance = partial
+            .instance
+            .insert(create_instance(&entry, options, &messages)?)
+            .clone();
 
         // Warnings count as much as errors: a test run fails on any of them. INFO and VERBOSE are
         // the loader's own chatter (layer discovery), not findings about this program.
@@ -255,6 +125,7 @@ impl Context {
             let loader = ash::ext::debug_utils::Instance::new(&entry, &instance);
             inject::step("context.debug-messenger")?;
             let messenger =
+                // SAFETY: the create info and what it points to outlive the call; the parent is alive.
                 unsafe { loader.create_debug_utils_messenger(&messenger_info(&messages), None) }
                     .context("vkCreateDebugUtilsMessengerEXT")?;
             partial.debug = Some((loader, messenger));
@@ -268,59 +139,19 @@ impl Context {
             }
         }
         let mut info = device_info(&instance, physical_device, queue_family);
-        for name in &options.disabled_features {
-            match name.as_str() {
-                "shaderFloat16" => info.shader_float16 = false,
-                "pipelineStatisticsQuery" => info.pipeline_statistics = false,
-                other => {
-                    bail!(
-                        "--disable-feature {other:?}: not an optional feature of this program \
-                         (they are: {})",
-                        OPTIONAL_FEATURES.join(", ")
-                    )
-                }
-            }
-        }
+        disable_features(&mut info, &options.disabled_features)?;
 
-        let device = {
-            let priorities = [1.0];
-            let queues = [vk::DeviceQueueCreateInfo::default()
-                .queue_family_index(queue_family)
-                .queue_priorities(&priorities)];
-            // Only the Vulkan 1.3 features the renderer uses (checked in `reject_reason`).
-            // maintenance4 lets a vertex stage write outputs that a fragment program does not
-            // read (VUID-RuntimeSpirv-OpEntryPoint-07754 relaxed), so all programs share one
-            // vertex shader.
-            let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
-                .dynamic_rendering(true)
-                .synchronization2(true)
-                .maintenance4(true);
-            // shaderFloat16 only where the device has it: the fp16 variant is NotSupported
-            // elsewhere.
-            let mut features12 =
-                vk::PhysicalDeviceVulkan12Features::default().shader_float16(info.shader_float16);
-            let core = vk::PhysicalDeviceFeatures::default()
-                .pipeline_statistics_query(info.pipeline_statistics);
-            // A window presents through a swapchain; headless work needs no extension.
-            let device_extensions: Vec<*const std::ffi::c_char> =
-                if options.window_extensions.is_empty() {
-                    vec![]
-                } else {
-                    vec![ash::khr::swapchain::NAME.as_ptr()]
-                };
-            let info = vk::DeviceCreateInfo::default()
-                .queue_create_infos(&queues)
-                .enabled_extension_names(&device_extensions)
-                .enabled_features(&core)
-                .push_next(&mut features13)
-                .push_next(&mut features12);
-            inject::step("context.device")?;
-            let created = unsafe { instance.create_device(physical_device, &info, None) };
-            partial
-                .device
-                .insert(created.context("vkCreateDevice")?)
-                .clone()
-        };
+        let device = partial
+            .device
+            .insert(create_device(
+                &instance,
+                physical_device,
+                queue_family,
+                &info,
+                options,
+            )?)
+            .clone();
+        // SAFETY: a query of live handles; ash sizes the output.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 
         // Leaks are logged on shutdown (AllocatorDebugSettings::default does so).
@@ -336,18 +167,7 @@ impl Context {
         .context("gpu-allocator Allocator::new")?;
         partial.allocator = Some(allocator);
 
-        // Short-lived one-time command buffers, and the viewer's per-frame ones, which it
-        // resets and re-records (RESET_COMMAND_BUFFER).
-        let command_pool = {
-            let info = vk::CommandPoolCreateInfo::default()
-                .queue_family_index(queue_family)
-                .flags(
-                    vk::CommandPoolCreateFlags::TRANSIENT
-                        | vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER,
-                );
-            inject::step("context.command-pool")?;
-            unsafe { device.create_command_pool(&info, None) }.context("vkCreateCommandPool")?
-        };
+        let command_pool = create_command_pool(&device, queue_family)?;
         partial.command_pool = command_pool;
 
         // Every step succeeded: the context takes it all, and `partial` drops empty.
@@ -393,6 +213,7 @@ impl Context {
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let cmd = unsafe { device.allocate_command_buffers(&alloc) }
             .context("vkAllocateCommandBuffers")?[0];
         let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
@@ -400,15 +221,18 @@ impl Context {
         let result = (|| {
             let begin = vk::CommandBufferBeginInfo::default()
                 .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            // SAFETY: the buffer comes from this device's pool and no submission is using it.
             unsafe { device.begin_command_buffer(cmd, &begin) }.context("vkBeginCommandBuffer")?;
             record(cmd);
             unsafe { device.end_command_buffer(cmd) }.context("vkEndCommandBuffer")?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+            // SAFETY: the fence or device stays alive while waited on.
             unsafe { device.queue_submit2(self.queue, &submit, fence) }
                 .context("vkQueueSubmit2")?;
             unsafe { device.wait_for_fences(&[fence], true, u64::MAX) }.context("vkWaitForFences")
         })();
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe {
             device.destroy_fence(fence, None);
             device.free_command_buffers(self.command_pool, &[cmd]);
@@ -419,6 +243,7 @@ impl Context {
 
 impl Drop for Context {
     fn drop(&mut self) {
+        // SAFETY: the fence or device stays alive while waited on.
         unsafe {
             // Errors here cannot be acted on; the objects are destroyed either way.
             let _ = self.device.device_wait_idle();
@@ -435,6 +260,118 @@ impl Drop for Context {
         }
         destroy_instance(&self.instance, &self.debug);
     }
+}
+
+/// The instance, with the validation layer, synchronization validation and a messenger for
+/// vkCreateInstance / vkDestroyInstance where `options.validation` asks for them.
+fn create_instance(
+    entry: &ash::Entry,
+    options: &ContextOptions,
+    messages: &Arc<MessageCounter>,
+) -> Result<ash::Instance> {
+    if options.validation {
+        // SAFETY: a query of live handles; ash sizes the output.
+        let layers = unsafe { entry.enumerate_instance_layer_properties() }
+            .context("vkEnumerateInstanceLayerProperties")?;
+        let found = layers
+            .iter()
+            .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
+        if !found {
+            return Err(SetupError::NoValidationLayer.into());
+        }
+    }
+    let app = vk::ApplicationInfo::default()
+        .application_name(c"reflectbump")
+        .api_version(vk::API_VERSION_1_3);
+    let layers = if options.validation {
+        vec![VALIDATION_LAYER.as_ptr()]
+    } else {
+        vec![]
+    };
+    let mut extensions = if options.validation {
+        vec![
+            ash::ext::debug_utils::NAME.as_ptr(),
+            ash::ext::validation_features::NAME.as_ptr(),
+        ]
+    } else {
+        vec![]
+    };
+    extensions.extend_from_slice(&options.window_extensions);
+    // Synchronization validation finds missing barriers, which core validation cannot.
+    let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+    // Chained into the create info, a messenger also hears vkCreateInstance and
+    // vkDestroyInstance: the object tracker's report of objects left at the end.
+    let mut instance_messages = messenger_info(messages);
+    let mut info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layers)
+        .enabled_extension_names(&extensions);
+    if options.validation {
+        info = info
+            .push_next(&mut features)
+            .push_next(&mut instance_messages);
+    }
+    inject::step("context.instance")?;
+    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
+    unsafe { entry.create_instance(&info, None) }.context("vkCreateInstance")
+}
+
+/// The device with one queue of `queue_family` and only the features the program uses.
+fn create_device(
+    instance: &ash::Instance,
+    physical_device: vk::PhysicalDevice,
+    queue_family: u32,
+    device_info: &DeviceInfo,
+    options: &ContextOptions,
+) -> Result<ash::Device> {
+    let priorities = [1.0];
+    let queues = [vk::DeviceQueueCreateInfo::default()
+        .queue_family_index(queue_family)
+        .queue_priorities(&priorities)];
+    // Only the Vulkan 1.3 features the renderer uses (checked in `reject_reason`).
+    // maintenance4 lets a vertex stage write outputs that a fragment program does not
+    // read (VUID-RuntimeSpirv-OpEntryPoint-07754 relaxed), so all programs share one
+    // vertex shader.
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+        .dynamic_rendering(true)
+        .synchronization2(true)
+        .maintenance4(true);
+    // shaderFloat16 only where the device has it: the fp16 variant is NotSupported
+    // elsewhere.
+    let mut features12 =
+        vk::PhysicalDeviceVulkan12Features::default().shader_float16(device_info.shader_float16);
+    let core = vk::PhysicalDeviceFeatures::default()
+        .pipeline_statistics_query(device_info.pipeline_statistics);
+    // A window presents through a swapchain; headless work needs no extension.
+    let device_extensions: Vec<*const std::ffi::c_char> = if options.window_extensions.is_empty() {
+        vec![]
+    } else {
+        vec![ash::khr::swapchain::NAME.as_ptr()]
+    };
+    let info = vk::DeviceCreateInfo::default()
+        .queue_create_infos(&queues)
+        .enabled_extension_names(&device_extensions)
+        .enabled_features(&core)
+        .push_next(&mut features13)
+        .push_next(&mut features12);
+    inject::step("context.device")?;
+    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
+    unsafe { instance.create_device(physical_device, &info, None) }.context("vkCreateDevice")
+}
+
+/// Short-lived one-time command buffers, and the viewer's per-frame ones, which it resets and
+/// re-records (RESET_COMMAND_BUFFER).
+fn create_command_pool(device: &ash::Device, queue_family: u32) -> Result<vk::CommandPool> {
+    let info = vk::CommandPoolCreateInfo::default()
+        .queue_family_index(queue_family)
+        .flags(
+            vk::CommandPoolCreateFlags::TRANSIENT
+                | vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER,
+        );
+    inject::step("context.command-pool")?;
+    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
+    unsafe { device.create_command_pool(&info, None) }.context("vkCreateCommandPool")
 }
 
 /// The messenger's settings: warnings count as much as errors, since a test run fails on any of
@@ -489,195 +426,11 @@ fn destroy_instance(
     instance: &ash::Instance,
     debug: &Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
 ) {
+    // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
     unsafe {
         if let Some((loader, messenger)) = debug {
             loader.destroy_debug_utils_messenger(*messenger, None);
         }
         instance.destroy_instance(None);
-    }
-}
-
-/// Why a physical device cannot run the renderer, or `None` when it can.
-fn reject_reason(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<String> {
-    let props = unsafe { instance.get_physical_device_properties(pd) };
-    if props.api_version < vk::API_VERSION_1_3 {
-        return Some(format!(
-            "Vulkan {}.{} < 1.3 (dynamic rendering and synchronization2 are core in 1.3)",
-            vk::api_version_major(props.api_version),
-            vk::api_version_minor(props.api_version)
-        ));
-    }
-    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
-    unsafe { instance.get_physical_device_features2(pd, &mut f2) };
-    if f13.dynamic_rendering == vk::FALSE {
-        return Some("feature dynamicRendering is missing".into());
-    }
-    if f13.synchronization2 == vk::FALSE {
-        return Some("feature synchronization2 is missing".into());
-    }
-    if f13.maintenance4 == vk::FALSE {
-        return Some("feature maintenance4 is missing".into());
-    }
-    if graphics_queue_family(instance, pd).is_none() {
-        return Some("no queue family supports graphics with timestamps".into());
-    }
-    for (format, needed) in REQUIRED_FORMATS {
-        let fp = unsafe { instance.get_physical_device_format_properties(pd, *format) };
-        if !fp.optimal_tiling_features.contains(*needed) {
-            return Some(format!(
-                "format {format:?} lacks {needed:?} with optimal tiling"
-            ));
-        }
-    }
-    None
-}
-
-fn graphics_queue_family(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Option<u32> {
-    let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-    families
-        .iter()
-        .position(|f| {
-            f.queue_flags.contains(vk::QueueFlags::GRAPHICS) && f.timestamp_valid_bits > 0
-        })
-        .map(|i| i as u32)
-}
-
-fn pick_physical_device(
-    instance: &ash::Instance,
-    wanted: Option<&str>,
-) -> Result<(vk::PhysicalDevice, u32, Vec<DeviceVerdict>)> {
-    let devices =
-        unsafe { instance.enumerate_physical_devices() }.context("vkEnumeratePhysicalDevices")?;
-    let mut verdicts = Vec::new();
-    let mut best: Option<(u32, usize)> = None;
-    for (index, &pd) in devices.iter().enumerate() {
-        let props = unsafe { instance.get_physical_device_properties(pd) };
-        let name = props
-            .device_name_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|_| "<unnamed>".into());
-        let mut rejected = reject_reason(instance, pd);
-        if rejected.is_none() {
-            if let Some(w) = wanted {
-                let matches = match w.parse::<usize>() {
-                    Ok(i) => i == index,
-                    Err(_) => name.to_lowercase().contains(&w.to_lowercase()),
-                };
-                if !matches {
-                    rejected = Some(format!("--device {w} selects another device"));
-                }
-            }
-        }
-        if rejected.is_none() {
-            let rank = device_type_rank(props.device_type);
-            // Ties keep enumeration order, so the choice is stable from run to run.
-            if best.is_none_or(|(r, _)| rank > r) {
-                best = Some((rank, index));
-            }
-        }
-        verdicts.push(DeviceVerdict {
-            index,
-            name,
-            device_type: props.device_type,
-            rejected,
-        });
-    }
-    match best {
-        Some((_, index)) => {
-            let pd = devices[index];
-            let family = graphics_queue_family(instance, pd).expect("checked in reject_reason");
-            for v in verdicts
-                .iter_mut()
-                .filter(|v| v.rejected.is_none() && v.index != index)
-            {
-                v.rejected = Some(format!("device [{index}] is preferred"));
-            }
-            Ok((pd, family, verdicts))
-        }
-        None => {
-            let lines: Vec<String> = if verdicts.is_empty() {
-                vec!["  (the loader reports no physical device)".into()]
-            } else {
-                verdicts.iter().map(|v| format!("  {v}")).collect()
-            };
-            bail!(SetupError::NoDevice(lines.join("\n")))
-        }
-    }
-}
-
-/// The verdict lines for every device, without creating a logical device.
-pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
-    let entry = unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
-    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
-    let info = vk::InstanceCreateInfo::default().application_info(&app);
-    let instance = unsafe { entry.create_instance(&info, None) }.context("vkCreateInstance")?;
-    let result = (|| {
-        let devices = unsafe { instance.enumerate_physical_devices() }
-            .context("vkEnumeratePhysicalDevices")?;
-        let chosen = pick_physical_device(&instance, None)
-            .ok()
-            .map(|(pd, _, _)| pd);
-        let mut out = Vec::new();
-        for (index, &pd) in devices.iter().enumerate() {
-            let props = unsafe { instance.get_physical_device_properties(pd) };
-            let name = props
-                .device_name_as_c_str()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let mut rejected = reject_reason(&instance, pd);
-            if rejected.is_none() && chosen != Some(pd) {
-                rejected = Some("another device is preferred".into());
-            }
-            let info = graphics_queue_family(&instance, pd).map(|q| device_info(&instance, pd, q));
-            out.push((
-                DeviceVerdict {
-                    index,
-                    name,
-                    device_type: props.device_type,
-                    rejected,
-                },
-                info,
-            ));
-        }
-        Ok(out)
-    })();
-    unsafe { instance.destroy_instance(None) };
-    result
-}
-
-fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u32) -> DeviceInfo {
-    let mut driver = vk::PhysicalDeviceDriverProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
-    unsafe { instance.get_physical_device_properties2(pd, &mut props2) };
-    let props = props2.properties;
-    let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
-    let limits = props.limits;
-    DeviceInfo {
-        name: props
-            .device_name_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        device_type: props.device_type,
-        api_version: props.api_version,
-        driver_info: driver
-            .driver_info_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        timestamp_period_ns: limits.timestamp_period,
-        timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
-        sub_pixel_precision_bits: limits.sub_pixel_precision_bits,
-        sub_texel_precision_bits: limits.sub_texel_precision_bits,
-        max_image_dimension_2d: limits.max_image_dimension2_d,
-        max_image_dimension_cube: limits.max_image_dimension_cube,
-        pipeline_statistics: unsafe { instance.get_physical_device_features(pd) }
-            .pipeline_statistics_query
-            == vk::TRUE,
-        shader_float16: {
-            let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
-            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);
-            unsafe { instance.get_physical_device_features2(pd, &mut f2) };
-            f12.shader_float16 == vk::TRUE
-        },
     }
 }

@@ -39,9 +39,11 @@ impl Buffer {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         crate::vk::inject::step("buffer")?;
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let buffer = unsafe { device.create_buffer(&info, None) }
             .with_context(|| format!("vkCreateBuffer {name}"))?;
         // From here each failed step destroys what the steps before it made.
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         let destroy_buffer = || unsafe { device.destroy_buffer(buffer, None) };
         let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
         let allocated = ctx
@@ -58,6 +60,7 @@ impl Buffer {
             .with_context(|| format!("allocate {size} bytes for {name}"));
         let allocation = allocated.inspect_err(|_| destroy_buffer())?;
         let bound =
+            // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
             unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) };
         if let Err(e) = bound {
             free(ctx, allocation);
@@ -110,6 +113,7 @@ impl Buffer {
     }
 
     pub fn destroy(self, ctx: &Context) {
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe { ctx.device.destroy_buffer(self.buffer, None) };
         free(ctx, self.allocation);
     }
@@ -163,9 +167,11 @@ impl Image {
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         crate::vk::inject::step("image")?;
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let image = unsafe { device.create_image(&info, None) }
             .with_context(|| format!("vkCreateImage {name} {format:?} {extent:?}"))?;
         // From here each failed step destroys what the steps before it made.
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         let destroy_image = || unsafe { device.destroy_image(image, None) };
         let requirements = unsafe { device.get_image_memory_requirements(image) };
         let allocated = ctx
@@ -182,6 +188,7 @@ impl Image {
             .with_context(|| format!("allocate memory for image {name}"));
         let allocation = allocated.inspect_err(|_| destroy_image())?;
         let bound =
+            // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
             unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) };
         if let Err(e) = bound {
             free(ctx, allocation);
@@ -203,6 +210,7 @@ impl Image {
                     .layer_count(layers),
             );
         let view = match crate::vk::inject::step("image-view")
+            // SAFETY: the create info and what it points to outlive the call; the parent is alive.
             .and_then(|()| Ok(unsafe { device.create_image_view(&view_info, None) }?))
         {
             Ok(view) => view,
@@ -292,6 +300,7 @@ impl Image {
                 ),
             );
             pipeline_barrier(device, cmd, &[], &[to_dst]);
+            // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
             unsafe {
                 device.cmd_copy_buffer_to_image(
                     cmd,
@@ -330,6 +339,7 @@ impl Image {
     }
 
     pub fn destroy(self, ctx: &Context) {
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe {
             ctx.device.destroy_image_view(self.view, None);
             ctx.device.destroy_image(self.image, None);
@@ -366,5 +376,6 @@ pub fn create_sampler(ctx: &Context, filter: vk::Filter, address: Address) -> Re
         .address_mode_v(mode)
         .address_mode_w(mode)
         .max_lod(0.0);
+    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
 }

@@ -2,6 +2,7 @@
 //! and out of buffers and images, and records barriers and timestamps.
 
 pub mod context;
+pub mod device;
 pub mod inject;
 pub mod memory;
 pub mod shaders;

@@ -97,6 +97,7 @@ pub fn create_module(ctx: &Context, name: &str, embedded: &[u8]) -> Result<vk::S
     let words = ash::util::read_spv(&mut std::io::Cursor::new(bytes))
         .with_context(|| format!("{origin}: the SPIR-V is malformed"))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
+    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     unsafe { ctx.device.create_shader_module(&info, None) }
         .with_context(|| format!("vkCreateShaderModule {origin}"))
 }

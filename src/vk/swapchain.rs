@@ -26,6 +26,7 @@ impl Swapchain {
         old: vk::SwapchainKHR,
     ) -> Result<Self> {
         let pd = ctx.physical_device;
+        // SAFETY: a query of live handles; ash sizes the output.
         let supported = unsafe {
             surface_loader.get_physical_device_surface_support(pd, ctx.queue_family, surface)
         }
@@ -33,6 +34,7 @@ impl Swapchain {
         if !supported {
             bail!("the device's graphics queue cannot present to this window's surface");
         }
+        // SAFETY: a query of live handles; ash sizes the output.
         let caps = unsafe { surface_loader.get_physical_device_surface_capabilities(pd, surface) }
             .context("vkGetPhysicalDeviceSurfaceCapabilitiesKHR")?;
         let formats = unsafe { surface_loader.get_physical_device_surface_formats(pd, surface) }
@@ -50,6 +52,7 @@ impl Swapchain {
             .copied()
             .context("the surface offers no B8G8R8A8_UNORM or R8G8B8A8_UNORM format")?;
         let modes =
+            // SAFETY: a query of live handles; ash sizes the output.
             unsafe { surface_loader.get_physical_device_surface_present_modes(pd, surface) }
                 .context("vkGetPhysicalDeviceSurfacePresentModesKHR")?;
         // FIFO is the one mode every surface must offer ("Surface Queries").
@@ -91,6 +94,7 @@ impl Swapchain {
             .clipped(true)
             .old_swapchain(old);
         let swapchain =
+            // SAFETY: the create info and what it points to outlive the call; the parent is alive.
             unsafe { loader.create_swapchain(&info, None) }.context("vkCreateSwapchainKHR")?;
         let images =
             unsafe { loader.get_swapchain_images(swapchain) }.context("vkGetSwapchainImagesKHR")?;
@@ -104,6 +108,7 @@ impl Swapchain {
     }
 
     pub fn destroy(self) {
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe { self.loader.destroy_swapchain(self.swapchain, None) };
     }
 }

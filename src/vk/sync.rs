@@ -52,5 +52,6 @@ pub fn pipeline_barrier(
     let dependency = vk::DependencyInfo::default()
         .memory_barriers(memory)
         .image_memory_barriers(images);
+    // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
     unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
 }

@@ -21,6 +21,7 @@ impl TimestampPair {
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::TIMESTAMP)
             .query_count(2);
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let pool = unsafe { ctx.device.create_query_pool(&info, None) }
             .context("vkCreateQueryPool (timestamps)")?;
         Ok(Self { pool })
@@ -28,11 +29,13 @@ impl TimestampPair {
 
     /// Resets the pair; must be recorded outside a rendering scope.
     pub fn reset(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
         unsafe { ctx.device.cmd_reset_query_pool(cmd, self.pool, 0, 2) };
     }
 
     /// Writes timestamp 0 (begin) or 1 (end) once all earlier commands have completed.
     pub fn write(&self, ctx: &Context, cmd: vk::CommandBuffer, index: u32) {
+        // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
         unsafe {
             ctx.device.cmd_write_timestamp2(
                 cmd,
@@ -47,6 +50,7 @@ impl TimestampPair {
     pub fn elapsed_ms(&self, ctx: &Context) -> Result<f64> {
         let mut ticks = [0u64; 2];
         // 64_BIT because valid bits may exceed 32; WAIT so both values are available.
+        // SAFETY: a query of live handles; ash sizes the output.
         unsafe {
             ctx.device.get_query_pool_results(
                 self.pool,
@@ -68,6 +72,7 @@ impl TimestampPair {
     }
 
     pub fn destroy(self, ctx: &Context) {
+        // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe { ctx.device.destroy_query_pool(self.pool, None) };
     }
 }

@@ -1,4 +1,6 @@
-//! What the GPU test files share.
+//! What the test files share: a validated context, the binary, scratch folders, results.csv.
+
+#![allow(dead_code)] // each test file uses its own part
 
 use reflectbump::vk::{Context, ContextOptions};
 
@@ -13,4 +15,29 @@ pub fn context() -> Context {
         disabled_features: Vec::new(),
     })
     .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
+}
+
+/// The release binary the tests drive, as users run it.
+pub fn binary() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+}
+
+/// An empty scratch folder of this test process.
+pub fn tempdir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("reflectbump-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `(test, status)` of a run's results.csv.
+pub fn results(dir: &std::path::Path) -> Vec<(String, String)> {
+    std::fs::read_to_string(dir.join("results.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let mut f = l.split(',');
+            (f.next().unwrap().to_string(), f.next().unwrap().to_string())
+        })
+        .collect()
 }

@@ -4,7 +4,7 @@
 //! workers, validation on). The normal binary carries none of them.
 //!
 //! Used by tests/planted_bugs.rs (a few cases per variant) and examples/planted_bugs.rs (the
-//! whole case tree per variant: the README's catch matrix).
+//! whole case tree per variant: the catch matrix in docs/conformance.md).
 
 #![allow(dead_code)] // each user takes a different part
 
@@ -171,7 +171,7 @@ pub const VARIANTS: &[Variant] = &[
     },
     Variant {
         name: "rewrite-normalized-lookup",
-        what: "the cube fetched at normalize(R): a cube lookup does not depend on |R|",
+        what: "the cube fetched at normalize(R): a cube lookup does not depend on the length of R",
         file: RP,
         from: "out_color = texture(env_cube, r);",
         to: "out_color = texture(env_cube, normalize(r));",

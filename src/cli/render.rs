@@ -1,0 +1,110 @@
+//! `reflectbump render` and `reflectbump gallery`: pictures, with the probes and their stage
+//! bounds on request.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use reflectbump::model::Filter;
+use reflectbump::program::{ReflectForm, Technique};
+use reflectbump::scene::{Scene, SceneKind};
+use reflectbump::texture::NormalFormat;
+
+use super::parse;
+use crate::{context, Cli};
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// A built-in scene: quad, sphere, torus or patch.
+    #[arg(required_unless_present = "scene_file", value_parser = parse::scene_kind)]
+    scene: Option<SceneKind>,
+    /// A scene file (TOML) instead of a built-in scene.
+    #[arg(long = "scene", value_name = "FILE", conflicts_with = "scene")]
+    scene_file: Option<PathBuf>,
+    /// per-vertex, offset, offset-scale, dot-texture-2d or reflect.
+    #[arg(long, default_value = "reflect", value_parser = parse::technique)]
+    technique: Technique,
+    #[arg(long, default_value = "rgb8", value_parser = parse::format)]
+    format: NormalFormat,
+    /// Texture filtering: linear or nearest.
+    #[arg(long, default_value = "linear", value_parser = parse::filter)]
+    sampling: Filter,
+    /// Image size, WxH.
+    #[arg(long, default_value = "512x512", value_parser = parse::size)]
+    size: (u32, u32),
+    #[arg(long, default_value = "out/render.png")]
+    out: PathBuf,
+    /// Also write the stages' probe images (OpenEXR, RGBA32F) into this folder.
+    #[arg(long, value_name = "DIR")]
+    probes: Option<PathBuf>,
+    /// The reflect stage's formulation: division, normalize, division-free or fp16.
+    #[arg(long, default_value = "division", value_parser = parse::form)]
+    form: ReflectForm,
+}
+
+#[derive(clap::Args)]
+pub struct GalleryArgs {
+    #[arg(long, default_value = "out/gallery")]
+    out: PathBuf,
+    /// Tile size in pixels.
+    #[arg(long, default_value_t = 192)]
+    tile: u32,
+}
+
+fn scene(a: &RenderArgs) -> Result<Scene> {
+    match (a.scene, &a.scene_file) {
+        (_, Some(file)) => Scene::load(file),
+        (Some(kind), None) => {
+            let mut s = Scene::new(kind, a.technique, a.format, a.size.0, a.size.1)?;
+            s.filter = a.sampling;
+            s.reflect_form = a.form;
+            Ok(s)
+        }
+        (None, None) => bail!("name a built-in scene or give --scene FILE"),
+    }
+}
+
+pub fn run(cli: &Cli, a: &RenderArgs) -> Result<u8> {
+    let scene = scene(a)?;
+    let prepared = reflectbump::Prepared::new(&scene)?;
+    let ctx = context(cli, true)?;
+    let frame = match &a.probes {
+        Some(dir) => {
+            let frame = reflectbump::render_with_probes(&ctx, &prepared)?;
+            for path in reflectbump::report::write_probes(dir, &frame)? {
+                println!("probe -> {}", path.display());
+            }
+            if let Some(probes) = frame.probes.as_ref() {
+                let report = reflectbump::model_frame(&prepared, &ctx.info).check_probes(probes);
+                for s in &report.stages {
+                    println!(
+                        "  stage {:8} checked {:6} max observed {:.3e} observed/allowed {:.3}",
+                        s.stage, s.checked, s.max_observed, s.max_ratio
+                    );
+                }
+            }
+            frame
+        }
+        None => reflectbump::render(&ctx, &prepared)?,
+    };
+    reflectbump::report::write_png(&a.out, frame.width, frame.height, &frame.rgba)?;
+    println!("program: {}", scene.technique.describe());
+    println!(
+        "{} -> {} ({:.3} GPU ms on {})",
+        reflectbump::conform::case_name(&scene),
+        a.out.display(),
+        frame.gpu_ms,
+        ctx.info.name
+    );
+    Ok(u8::from(ctx.message_count() > 0))
+}
+
+pub fn gallery(cli: &Cli, a: &GalleryArgs) -> Result<u8> {
+    if a.tile == 0 {
+        bail!("--tile must be at least 1 pixel");
+    }
+    let ctx = context(cli, true)?;
+    for line in reflectbump::gallery::write_gallery(&ctx, &a.out, a.tile)? {
+        println!("{line}");
+    }
+    Ok(u8::from(ctx.message_count() > 0))
+}

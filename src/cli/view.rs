@@ -1,0 +1,48 @@
+//! `reflectbump view`: a scene in a window.
+
+use anyhow::Result;
+use reflectbump::program::Technique;
+use reflectbump::scene::{Scene, SceneKind};
+use reflectbump::texture::NormalFormat;
+
+use super::parse;
+use crate::Cli;
+
+#[derive(clap::Args)]
+pub struct ViewArgs {
+    /// quad, sphere, torus or patch.
+    #[arg(default_value = "torus", value_parser = parse::scene_kind)]
+    scene: SceneKind,
+    #[arg(long, default_value = "reflect", value_parser = parse::technique)]
+    technique: Technique,
+    #[arg(long, default_value = "hilo16", value_parser = parse::format)]
+    format: NormalFormat,
+    /// Window size, WxH.
+    #[arg(long, default_value = "512x512", value_parser = parse::size)]
+    size: (u32, u32),
+    /// fifo (every surface has it), mailbox or immediate.
+    #[arg(long, default_value = "fifo", value_parser = parse::present_mode)]
+    present_mode: ash::vk::PresentModeKHR,
+    /// Commands run one per frame, e.g. "rotate 30; technique offset; screenshot a.png; quit".
+    #[arg(long)]
+    script: Option<String>,
+}
+
+pub fn run(cli: &Cli, a: &ViewArgs) -> Result<u8> {
+    let scene = Scene::new(a.scene, a.technique, a.format, a.size.0, a.size.1)?;
+    let script = match &a.script {
+        Some(s) => reflectbump::view::parse_script(s)?,
+        None => Vec::new(),
+    };
+    let messages = reflectbump::view::run(reflectbump::view::ViewOptions {
+        scene,
+        present_mode: a.present_mode,
+        script,
+        validation: cli.validation,
+        device: cli.device.clone(),
+    })?;
+    if messages > 0 {
+        eprintln!("{messages} validation messages");
+    }
+    Ok(u8::from(messages > 0))
+}

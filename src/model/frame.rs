@@ -1,0 +1,177 @@
+//! The model's frame: the reference image (f32 mirror of the GLSL), the truth (f64), and per
+//! pixel what the verifier needs; the precision the device's limits allow.
+
+use super::raster::{interpolate, Fragment, Raster};
+use super::shade::{shade, Params, SampleChoice, StageValues, Textures};
+use super::ModelFrame;
+use crate::scene::Vertex;
+
+/// What the verifier may vary, all from device limits or the spec's arithmetic.
+#[derive(Clone, Copy, Debug)]
+pub struct Precision {
+    /// subPixelPrecisionBits: where a vertex may land, hence where attributes are evaluated.
+    pub sub_pixel_bits: u32,
+    /// subTexelPrecisionBits: filter weights may snap to this many fractional bits either way.
+    pub sub_texel_bits: u32,
+    /// Relative error of a dependent coordinate from fp32 arithmetic (see `coordinate_error`).
+    pub coordinate_relative_error: f64,
+}
+
+impl Precision {
+    pub fn for_device(sub_pixel_bits: u32, sub_texel_bits: u32) -> Self {
+        Self {
+            sub_pixel_bits,
+            sub_texel_bits,
+            coordinate_relative_error: coordinate_error(),
+        }
+    }
+}
+
+/// Relative error budget of a dependent coordinate in fp32. The longest chain, R: the decode
+/// (2 ops), three dot products (5 ops each, any order), the reflect formula (two dots, a
+/// multiply, a 2.5 ULP division, a multiply and a subtract) - about 20 rounding steps of
+/// 2^-24, 2^-19.7, rounded up to 2^-18 to cover the cancellation between k n and e at moderate
+/// conditioning. Within that band the face and the face coordinates are in doubt (Vulkan
+/// "Cube Map Face Selection": ties are implementation-defined).
+pub fn coordinate_error() -> f64 {
+    2f64.powi(-18)
+}
+
+pub fn to_unorm8(c: [f64; 4]) -> [u8; 4] {
+    c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+}
+
+/// The geometry a frame is drawn from.
+pub struct Geometry<'a> {
+    pub vertices: &'a [Vertex],
+    pub indices: &'a [u32],
+    pub width: u32,
+    pub height: u32,
+    pub cull_back: bool,
+}
+
+impl<'a> ModelFrame<'a> {
+    pub fn new(
+        geometry: Geometry<'a>,
+        params: Params,
+        textures: Textures<'a>,
+        precision: Precision,
+        clear: [f64; 4],
+    ) -> Self {
+        let Geometry {
+            vertices,
+            indices,
+            width,
+            height,
+            cull_back,
+        } = geometry;
+        // An edge within two sub-pixel units of a pixel centre may fall either way: the spec
+        // leaves the snapping rule open (round or truncate: up to one unit per vertex), and an
+        // implementation's f32 viewport transform may land on the other side of a rounding
+        // boundary than this model's, which moves a vertex by one more unit.
+        let edge_epsilon = 2.0 * 2f64.powi(-(precision.sub_pixel_bits as i32));
+        let raster = Raster::new(
+            vertices,
+            indices,
+            width,
+            height,
+            precision.sub_pixel_bits,
+            cull_back,
+            edge_epsilon,
+        );
+        let mut reference = Vec::with_capacity((width * height * 4) as usize);
+        let mut truth = Vec::with_capacity((width * height * 4) as usize);
+        for y in 0..height {
+            for x in 0..width {
+                let (r, t) = match raster.at(x, y).nominal {
+                    Some(f) => {
+                        let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
+                        let none = SampleChoice::default();
+                        (
+                            shade::<f32>(&params, &textures, &tc, &none).color,
+                            shade::<f64>(&params.truth(), &textures, &tc, &none).color,
+                        )
+                    }
+                    None => (clear, clear),
+                };
+                reference.extend_from_slice(&to_unorm8(r));
+                truth.extend_from_slice(&to_unorm8(t));
+            }
+        }
+        Self {
+            width,
+            height,
+            reference,
+            truth,
+            clear,
+            raster,
+            vertices,
+            params,
+            textures,
+            precision,
+        }
+    }
+
+    /// The interpolated texture coordinates of the fragment kept at (x, y), if any.
+    fn nominal_coordinates(&self, x: u32, y: u32) -> Option<[[f64; 4]; 4]> {
+        let f = self.raster.at(x, y).nominal?;
+        Some(interpolate(
+            self.vertices,
+            &self.raster.triangles[f.triangle],
+            f.bary,
+        ))
+    }
+
+    /// The exact (f64) stage values at (x, y), if a fragment is kept there.
+    pub fn truth_at(&self, x: u32, y: u32) -> Option<StageValues> {
+        let tc = self.nominal_coordinates(x, y)?;
+        Some(shade::<f64>(
+            &self.params.truth(),
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
+    }
+
+    /// The CPU model's own throughput: covered pixels shaded per second (f32 mirror, the
+    /// reference image's work) on `threads` threads, and how many pixels that was.
+    pub fn shading_rate(&self, threads: usize) -> (f64, usize) {
+        use rayon::prelude::*;
+        let covered: Vec<(usize, Fragment)> = self
+            .raster
+            .pixels
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| c.nominal.map(|f| (i, f)))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        let start = std::time::Instant::now();
+        let sum: f64 = pool.install(|| {
+            covered
+                .par_iter()
+                .map(|(_, f)| {
+                    let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+                    shade::<f32>(&self.params, &self.textures, &tc, &SampleChoice::default()).color
+                        [0]
+                })
+                .sum()
+        });
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        std::hint::black_box(sum);
+        (covered.len() as f64 / seconds / 1e6, covered.len())
+    }
+
+    /// The stage values of the fragment this model keeps at (x, y), if any.
+    pub fn stages_at(&self, x: u32, y: u32) -> Option<StageValues> {
+        let tc = self.nominal_coordinates(x, y)?;
+        Some(shade::<f32>(
+            &self.params,
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
+    }
+}

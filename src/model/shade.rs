@@ -1,0 +1,207 @@
+//! The scene's texture-shader program, interpreted for one fragment: the stage-0 fetch, the
+//! dot products, the dependent fetch. Generic over the float type (f32 mirrors the GLSL, f64
+//! is the truth); sampling is f64 with explicit filter weights.
+
+use super::sample::{self, Axis, Wrap};
+use super::stages::{self, decode_normal, Real};
+use super::Filter;
+use crate::program::Technique;
+use crate::texture::{CubeMap, NormalFormat, Texture2d};
+
+/// The textures the program's stages fetch; which ones are present depends on the technique.
+#[derive(Clone, Copy)]
+pub struct Textures<'a> {
+    /// Stage 0's 2D map (normal map, DSDT, or (ds, dt, 1)); REPEAT.
+    pub stage0: Option<&'a Texture2d>,
+    /// The MAG channel of DSDT_MAG, sampled with stage 0's coordinates; REPEAT.
+    pub mag: Option<&'a Texture2d>,
+    pub cube: Option<&'a CubeMap>,
+    /// The 2D environment map of the offset techniques; CLAMP_TO_EDGE.
+    pub env: Option<&'a Texture2d>,
+    pub filter: Filter,
+}
+
+/// The program's constant state: what glTexEnv set in 2001, push constants here.
+#[derive(Clone, Copy, Debug)]
+pub struct Params {
+    pub technique: Technique,
+    pub normal_format: NormalFormat,
+    /// OFFSET_TEXTURE_MATRIX_NV (a1, a2, a3, a4).
+    pub offset_matrix: [f32; 4],
+    pub mag_scale: f32,
+    pub mag_bias: f32,
+    /// The formulation of the reflect stage the GPU program uses.
+    pub reflect_form: crate::program::ReflectForm,
+}
+
+impl Params {
+    /// The exact program: the truth uses the division form (every formulation has the same
+    /// direction in exact arithmetic).
+    pub fn truth(self) -> Self {
+        Self {
+            reflect_form: crate::program::ReflectForm::Division,
+            ..self
+        }
+    }
+}
+
+/// Filter footprints fixed by the caller instead of computed from the coordinates.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SampleChoice {
+    pub stage0: Option<(Axis, Axis)>,
+}
+
+/// Every intermediate value of a program at one fragment; the fields a technique does not
+/// compute stay zero.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StageValues {
+    /// The filtered stage-0 texel.
+    pub texel: [f64; 4],
+    /// The decoded stage-0 operand (normal, or (ds, dt, 1)).
+    pub n: [f64; 3],
+    /// The DOT_PRODUCT results.
+    pub n_prime: [f64; 3],
+    /// e = (q1, q2, q3).
+    pub e: [f64; 3],
+    /// The cube-map direction (reflect, per-vertex).
+    pub r: [f64; 3],
+    /// The dependent 2D coordinates (offset, dot-texture-2d).
+    pub st_prime: [f64; 2],
+    /// The OFFSET_TEXTURE_2D_SCALE factor.
+    pub scale: f64,
+    pub face: usize,
+    pub face_st: [f64; 2],
+    pub color: [f64; 4],
+    /// The seamless cube footprint needed a corner texel.
+    pub corner: bool,
+}
+
+fn fetch_2d(
+    tex: &Texture2d,
+    wrap: Wrap,
+    filter: Filter,
+    st: [f64; 2],
+    fixed: Option<(Axis, Axis)>,
+) -> [f64; 4] {
+    match filter {
+        Filter::Linear => {
+            let (sa, ta) = fixed.unwrap_or((
+                Axis::linear(st[0], tex.width),
+                Axis::linear(st[1], tex.height),
+            ));
+            sample::texture2d_linear(tex, wrap, sa, ta)
+        }
+        Filter::Nearest => sample::texture2d_nearest(tex, wrap, st[0], st[1]),
+    }
+}
+
+/// TEXTURE_CUBE_MAP at direction r: (colour, face, face coordinates, corner).
+fn fetch_cube(cube: &CubeMap, filter: Filter, r: [f64; 3]) -> ([f64; 4], usize, [f64; 2], bool) {
+    let face = sample::select_face(r);
+    let st = sample::face_coords(face, r);
+    let (color, corner) = match filter {
+        Filter::Linear => sample::cube_linear(
+            cube,
+            face,
+            Axis::linear(st[0], cube.size),
+            Axis::linear(st[1], cube.size),
+        ),
+        Filter::Nearest => (sample::cube_nearest(cube, face, st), false),
+    };
+    (color, face, st, corner)
+}
+
+/// The stage-0 operand of the 2D techniques: (ds, dt) or (ds, dt, 1), signed, as filtered.
+pub(super) fn signed_operand<T: Real>(texel: [f64; 4]) -> [T; 3] {
+    [T::of(texel[0]), T::of(texel[1]), T::of(texel[2])]
+}
+
+pub(super) fn present<'a, T>(t: Option<&'a T>, what: &str) -> &'a T {
+    t.unwrap_or_else(|| panic!("the program needs the {what} texture; Prepared provides it"))
+}
+
+/// Runs the program on one fragment's interpolated texture coordinates.
+pub fn shade<T: Real>(
+    params: &Params,
+    tex: &Textures,
+    tc: &[[f64; 4]; 4],
+    choice: &SampleChoice,
+) -> StageValues {
+    let mut v = StageValues::default();
+    // Stage 0 is a TEXTURE_2D fetch in every program but per-vertex; q0 = 1, so s/q = s.
+    let st0 = [tc[0][0], tc[0][1]];
+    if params.technique != Technique::PerVertex {
+        v.texel = fetch_2d(
+            present(tex.stage0, "stage-0"),
+            Wrap::Repeat,
+            tex.filter,
+            st0,
+            choice.stage0,
+        );
+    }
+    let to64 = |a: [T; 3]| a.map(Into::into);
+    // The 2D environment fetch of the offset techniques' last stage (CLAMP_TO_EDGE).
+    let env_fetch = |st: [f64; 2]| {
+        fetch_2d(
+            present(tex.env, "environment"),
+            Wrap::ClampToEdge,
+            tex.filter,
+            st,
+            None,
+        )
+    };
+    match params.technique {
+        Technique::Reflect => {
+            let n = decode_normal::<T>(params.normal_format, v.texel);
+            let n_prime = [
+                stages::dot_product(tc[1], n),
+                stages::dot_product(tc[2], n),
+                stages::dot_product(tc[3], n),
+            ];
+            let e = [T::of(tc[1][3]), T::of(tc[2][3]), T::of(tc[3][3])];
+            let r = stages::reflect_by_form(params.reflect_form, n_prime, e);
+            (v.n, v.n_prime, v.e, v.r) = (to64(n), to64(n_prime), to64(e), to64(r));
+            (v.color, v.face, v.face_st, v.corner) =
+                fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
+        }
+        Technique::PerVertex => {
+            v.r = [tc[0][0], tc[0][1], tc[0][2]].map(|c| T::of(c).into());
+            (v.color, v.face, v.face_st, v.corner) =
+                fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
+        }
+        Technique::Offset | Technique::OffsetScale => {
+            let op = signed_operand::<T>(v.texel);
+            let st =
+                stages::offset_coords([tc[1][0], tc[1][1]], params.offset_matrix, [op[0], op[1]]);
+            v.n = to64(op);
+            v.st_prime = st.map(Into::into);
+            v.color = env_fetch(v.st_prime);
+            if params.technique == Technique::OffsetScale {
+                let mag = fetch_2d(
+                    present(tex.mag, "mag"),
+                    Wrap::Repeat,
+                    tex.filter,
+                    st0,
+                    choice.stage0,
+                )[0];
+                let scale = stages::offset_scale(T::of(mag), params.mag_scale, params.mag_bias);
+                v.scale = scale.into();
+                for c in 0..3 {
+                    v.color[c] = (T::of(v.color[c]) * scale).into();
+                }
+            }
+        }
+        Technique::DotTexture2d => {
+            let op = signed_operand::<T>(v.texel);
+            let d = [
+                stages::dot_product(tc[1], op),
+                stages::dot_product(tc[2], op),
+            ];
+            v.n = to64(op);
+            v.n_prime = [d[0].into(), d[1].into(), 0.0];
+            v.st_prime = [v.n_prime[0], v.n_prime[1]];
+            v.color = env_fetch(v.st_prime);
+        }
+    }
+    v
+}

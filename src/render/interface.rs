@@ -1,0 +1,29 @@
+//! The shader interface, mirrored from glsl/include/bindings.glsl and stage_inputs.glsl:
+//! binding numbers, vertex locations, specialization constants, target formats. tests/unit.rs
+//! checks that the two sides agree.
+
+use ash::vk;
+
+pub const BINDING_STAGE0_TEXTURE: u32 = 0;
+pub const BINDING_ENV_CUBE: u32 = 1;
+pub const BINDING_ENV_2D: u32 = 2;
+pub const BINDING_MAG: u32 = 3;
+pub const LOCATION_POSITION: u32 = 0;
+pub const LOCATION_TEXCOORD0: u32 = 1;
+pub const SPEC_NORMAL_FORMAT: u32 = 0;
+pub const SPEC_OFFSET_SCALE: u32 = 1;
+pub const SPEC_REFLECT_FORM: u32 = 2;
+pub const REFLECT_FORM_DIVISION: i32 = 0;
+pub const REFLECT_FORM_NORMALIZE: i32 = 1;
+pub const REFLECT_FORM_DIVISION_FREE: i32 = 2;
+pub const NORMAL_FORMAT_RGB8_EXPAND: i32 = 0;
+pub const NORMAL_FORMAT_SIGNED_HILO16: i32 = 1;
+pub const NORMAL_FORMAT_FLOAT: i32 = 2;
+
+pub const COLOR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// The number of probe attachments (glsl/include/stage_inputs.glsl): operand, dots, eye,
+/// lookup.
+pub const PROBE_COUNT: usize = 4;
+pub const PROBE_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;

@@ -1,0 +1,85 @@
+//! Which fragment program a draw runs: the technique's SPIR-V (plain or probe variant) and its
+//! specialization constants.
+
+use super::interface::*;
+use super::{DrawInput, Floor};
+use crate::program::{ReflectForm, Technique};
+use crate::texture::NormalFormat;
+use crate::vk::shaders;
+
+/// The size of the fragment program a draw would use, in SPIR-V instructions (before
+/// specialization, so every branch of a formulation switch counts).
+pub fn fragment_instructions(input: &DrawInput) -> usize {
+    shaders::instruction_count(fragment_program(input).1)
+}
+
+/// The fragment program of a technique: its SPIR-V (plain or probe variant) and its
+/// specialization constants.
+pub(super) fn fragment_program(
+    input: &DrawInput,
+) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
+    let pick = |plain, probes| if input.probes { probes } else { plain };
+    match input.floor {
+        Some(Floor::Fill) => return ("floor_fill.frag", shaders::FLOOR_FILL_FRAG, vec![]),
+        Some(Floor::Fetch) => return ("floor_fetch.frag", shaders::FLOOR_FETCH_FRAG, vec![]),
+        None => {}
+    }
+    match input.technique {
+        Technique::Reflect => {
+            let format = match input.normal_format {
+                NormalFormat::Rgb8 => NORMAL_FORMAT_RGB8_EXPAND,
+                NormalFormat::Hilo8 | NormalFormat::Hilo16 => NORMAL_FORMAT_SIGNED_HILO16,
+                NormalFormat::Rgba16f => NORMAL_FORMAT_FLOAT,
+            };
+            let form = match input.reflect_form {
+                ReflectForm::Division | ReflectForm::Fp16 => REFLECT_FORM_DIVISION,
+                ReflectForm::Normalize => REFLECT_FORM_NORMALIZE,
+                ReflectForm::DivisionFree => REFLECT_FORM_DIVISION_FREE,
+            };
+            let constants = vec![(SPEC_NORMAL_FORMAT, format), (SPEC_REFLECT_FORM, form)];
+            if input.reflect_form == ReflectForm::Fp16 {
+                (
+                    "reflect_fp16.frag",
+                    pick(
+                        shaders::REFLECT_FP16_FRAG,
+                        shaders::REFLECT_FP16_PROBES_FRAG,
+                    ),
+                    constants,
+                )
+            } else {
+                (
+                    "reflect.frag",
+                    pick(shaders::REFLECT_FRAG, shaders::REFLECT_PROBES_FRAG),
+                    constants,
+                )
+            }
+        }
+        Technique::PerVertex => (
+            "per_vertex.frag",
+            pick(shaders::PER_VERTEX_FRAG, shaders::PER_VERTEX_PROBES_FRAG),
+            vec![],
+        ),
+        Technique::Offset | Technique::OffsetScale => {
+            let scale = i32::from(input.technique == Technique::OffsetScale);
+            (
+                "offset.frag",
+                pick(shaders::OFFSET_FRAG, shaders::OFFSET_PROBES_FRAG),
+                vec![(SPEC_OFFSET_SCALE, scale)],
+            )
+        }
+        Technique::DotTexture2d => (
+            "dot_texture_2d.frag",
+            pick(
+                shaders::DOT_TEXTURE_2D_FRAG,
+                shaders::DOT_TEXTURE_2D_PROBES_FRAG,
+            ),
+            vec![],
+        ),
+    }
+}
+
+pub(super) fn uses_push_constants(t: Technique) -> bool {
+    // A floor program declares no push constants, but the offset techniques' layout does: the
+    // push is harmless there, so only the technique decides.
+    matches!(t, Technique::Offset | Technique::OffsetScale)
+}

@@ -1,0 +1,79 @@
+//! Running a recorded frame and reading back what it drew and how long it took.
+
+use anyhow::{Context as _, Result};
+use ash::vk;
+
+use super::{Frame, FrameTiming, Renderer};
+use crate::vk::Context;
+
+impl Renderer {
+    /// The colour target (0) or a probe attachment (1..=4) and its format.
+    pub fn target(&self, index: usize) -> Option<(vk::Image, vk::Format)> {
+        self.targets.get(index).map(|t| (t.image, t.format))
+    }
+
+    /// GPU time of the last frame recorded, once it has completed.
+    pub fn last_gpu_ms(&self, ctx: &Context) -> Result<f64> {
+        self.timestamps.elapsed_ms(ctx)
+    }
+
+    /// Draws one frame and measures it: GPU time from the timestamps, CPU time around submit
+    /// and wait, and fragment-shader invocations where the device counts them.
+    pub fn frame(&self, ctx: &Context) -> Result<FrameTiming> {
+        let start = std::time::Instant::now();
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, false))?;
+        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        let fragment_invocations = match self.statistics {
+            Some(pool) => {
+                let mut count = [0u64; 1];
+                // SAFETY: a query of live handles; ash sizes the output.
+                unsafe {
+                    ctx.device.get_query_pool_results(
+                        pool,
+                        0,
+                        &mut count,
+                        vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                    )
+                }
+                .context("vkGetQueryPoolResults (statistics)")?;
+                Some(count[0])
+            }
+            None => None,
+        };
+        Ok(FrameTiming {
+            gpu_ms: self.timestamps.elapsed_ms(ctx)?,
+            cpu_ms,
+            fragment_invocations,
+        })
+    }
+
+    /// Draws one frame and reads every target back.
+    pub fn read_back(&self, ctx: &Context) -> Result<Frame> {
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
+        let pixels = u64::from(self.width) * u64::from(self.height);
+        let readback = &self.readback;
+        let offsets = &self.offsets;
+        let bytes = readback.mapped()?;
+        let colour_len = (pixels * 4) as usize;
+        let probes = self.probes.then(|| {
+            std::array::from_fn(|k| {
+                let start = offsets[k + 1] as usize;
+                bytes[start..start + (pixels * 16) as usize]
+                    .chunks_exact(16)
+                    .map(|t| {
+                        std::array::from_fn(|c| {
+                            f32::from_ne_bytes(t[4 * c..4 * c + 4].try_into().expect("4 bytes"))
+                        })
+                    })
+                    .collect()
+            })
+        });
+        Ok(Frame {
+            width: self.width,
+            height: self.height,
+            rgba: bytes[..colour_len].to_vec(),
+            probes,
+            gpu_ms: self.timestamps.elapsed_ms(ctx)?,
+        })
+    }
+}

@@ -1,0 +1,206 @@
+//! Recording one frame: barriers, the draw between timestamps, the copies into the read-back
+//! buffer.
+
+use ash::vk;
+
+use super::program::uses_push_constants;
+use super::Renderer;
+use crate::vk::sync::{image_barrier, memory_barrier, pipeline_barrier};
+use crate::vk::Context;
+
+impl Renderer {
+    /// The same barrier on the colour target and every probe attachment.
+    fn targets_barrier(
+        &self,
+        src: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+        dst: (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout),
+    ) -> Vec<vk::ImageMemoryBarrier2<'static>> {
+        self.targets
+            .iter()
+            .map(|t| image_barrier(t.image, t.aspect, 1, src, dst))
+            .collect()
+    }
+
+    /// Records one frame: clear, draw between timestamps (and the statistics query), and with
+    /// `copy` the copies of every target into the read-back buffer.
+    pub(super) fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: bool) {
+        let device = &ctx.device;
+
+        self.timestamps.reset(ctx, cmd);
+        if let Some(pool) = self.statistics {
+            // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
+            unsafe { device.cmd_reset_query_pool(cmd, pool, 0, 1) };
+        }
+        // The targets' old contents are discarded; clears are the first writes. The source
+        // stage waits for the previous frame's copy or blit out of them (write-after-read,
+        // when frames overlap in the viewer).
+        let mut to_attachments = self.targets_barrier(
+            (
+                vk::PipelineStageFlags2::ALL_TRANSFER,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED,
+            ),
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+        );
+        let to_depth = image_barrier(
+            self.depth.image,
+            self.depth.aspect,
+            1,
+            (
+                vk::PipelineStageFlags2::NONE,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED,
+            ),
+            (
+                vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS
+                    | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ
+                    | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
+                vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+            ),
+        );
+        to_attachments.push(to_depth);
+        pipeline_barrier(device, cmd, &[], &to_attachments);
+        self.timestamps.write(ctx, cmd, 0);
+
+        let [r, g, b, a] = self.clear;
+        let color_attachments: Vec<_> = self
+            .targets
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                // Probes clear to 0: a pixel no fragment reaches reads as zero everywhere.
+                let clear = if i == 0 { [r, g, b, a] } else { [0.0; 4] };
+                vk::RenderingAttachmentInfo::default()
+                    .image_view(t.view)
+                    .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(vk::AttachmentLoadOp::CLEAR)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: clear },
+                    })
+            })
+            .collect();
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(self.depth.view)
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            });
+        let rendering = vk::RenderingInfo::default()
+            .render_area(self.extent.into())
+            .layer_count(1)
+            .color_attachments(&color_attachments)
+            .depth_attachment(&depth_attachment);
+        // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
+        unsafe {
+            device.cmd_begin_rendering(cmd, &rendering);
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline);
+            let viewport = vk::Viewport {
+                x: 0.0,
+                y: 0.0,
+                width: self.width as f32,
+                height: self.height as f32,
+                min_depth: 0.0,
+                max_depth: 1.0,
+            };
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(cmd, 0, &[self.extent.into()]);
+            device.cmd_bind_descriptor_sets(
+                cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                self.pipeline_layout,
+                0,
+                &[self.set],
+                &[],
+            );
+            if uses_push_constants(self.technique) {
+                device.cmd_push_constants(
+                    cmd,
+                    self.pipeline_layout,
+                    vk::ShaderStageFlags::FRAGMENT,
+                    0,
+                    bytemuck::bytes_of(&self.offset),
+                );
+            }
+            device.cmd_bind_vertex_buffers(cmd, 0, &[self.vertex_buffer.buffer], &[0]);
+            device.cmd_bind_index_buffer(cmd, self.index_buffer.buffer, 0, vk::IndexType::UINT32);
+            if let Some(pool) = self.statistics {
+                device.cmd_begin_query(cmd, pool, 0, vk::QueryControlFlags::empty());
+            }
+            device.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
+            if let Some(pool) = self.statistics {
+                device.cmd_end_query(cmd, pool, 0);
+            }
+            device.cmd_end_rendering(cmd);
+        }
+        self.timestamps.write(ctx, cmd, 1);
+
+        if !copy {
+            return;
+        }
+        // Colour attachment writes -> copy reads (read-after-write on every target).
+        let to_copy = self.targets_barrier(
+            (
+                vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+                vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            ),
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_READ,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            ),
+        );
+        pipeline_barrier(device, cmd, &[], &to_copy);
+        for (t, &offset) in self.targets.iter().zip(&self.offsets) {
+            let region = vk::BufferImageCopy::default()
+                .buffer_offset(offset)
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(vk::ImageAspectFlags::COLOR)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: self.width,
+                    height: self.height,
+                    depth: 1,
+                });
+            // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
+            unsafe {
+                device.cmd_copy_image_to_buffer(
+                    cmd,
+                    t.image,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    self.readback.buffer,
+                    &[region],
+                )
+            };
+        }
+        // Copy writes -> host reads: the host may read the buffer only after this (Vulkan
+        // "Host Write Ordering Guarantees" covers the other direction only).
+        let to_host = memory_barrier(
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+            (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
+        );
+        pipeline_barrier(device, cmd, &[to_host], &[]);
+    }
+
+    /// Records a frame into the caller's command buffer (the viewer's): afterwards the colour
+    /// target is in COLOR_ATTACHMENT_OPTIMAL, written at COLOR_ATTACHMENT_OUTPUT.
+    pub fn record_into(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        self.record(ctx, cmd, false);
+    }
+}
