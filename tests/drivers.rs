@@ -242,3 +242,37 @@ fn driver_settings_reach_the_driver_from_env_and_from_a_matrix_file() {
     assert_eq!(bad.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("matrix file"));
 }
+
+/// The CI matrix stays true to the tree: every configuration has its baseline, and every
+/// baseline entry names a case that exists, with a known status and a reason above it.
+#[test]
+fn the_driver_matrix_and_its_baselines_name_real_cases() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/driver-configs");
+    let matrix: toml::Table = std::fs::read_to_string(dir.join("matrix.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let names: std::collections::BTreeSet<String> = reflectbump::conform::case_tree(256, 256)
+        .into_iter()
+        .map(|c| c.name)
+        .collect();
+    let configs = matrix["config"].as_array().unwrap();
+    assert!(configs.len() >= 5);
+    for config in configs {
+        let file = dir.join(
+            config["baseline"]
+                .as_str()
+                .expect("every config has a baseline"),
+        );
+        let text = std::fs::read_to_string(&file).unwrap();
+        assert!(
+            text.starts_with('#'),
+            "{}: the reason comes first",
+            file.display()
+        );
+        let baseline = reflectbump::conform::read_baseline(&file).unwrap();
+        for name in baseline.keys() {
+            assert!(names.contains(name), "{}: no case {name}", file.display());
+        }
+    }
+}
