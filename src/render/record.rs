@@ -5,7 +5,7 @@ use ash::vk;
 
 use super::program::uses_push_constants;
 use super::Renderer;
-use crate::vk::sync::{image_barrier, memory_barrier, pipeline_barrier};
+use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
 use crate::vk::Context;
 
 impl Renderer {
@@ -186,16 +186,7 @@ impl Renderer {
                 )
             };
         }
-        // Copy writes -> host reads: the host may read the buffer only after this (Vulkan
-        // "Host Write Ordering Guarantees" covers the other direction only).
-        let to_host = memory_barrier(
-            (
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-            (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
-        );
-        pipeline_barrier(device, cmd, &[to_host], &[]);
+        copy_to_host_barrier(device, cmd);
     }
 
     /// Records a frame into the caller's command buffer (the viewer's): afterwards the colour

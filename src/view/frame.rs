@@ -7,7 +7,7 @@ use ash::vk;
 use super::gpu::Gpu;
 use super::FRAMES_IN_FLIGHT;
 use crate::vk::memory::Buffer;
-use crate::vk::sync::{image_barrier, memory_barrier, pipeline_barrier};
+use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
 
 /// An image barrier's source or destination: stage, access, layout.
 type Scope = (vk::PipelineStageFlags2, vk::AccessFlags2, vk::ImageLayout);
@@ -245,15 +245,7 @@ impl Gpu {
                 &[copy],
             )
         };
-        // Copy writes -> host reads of the screenshot.
-        let to_host = memory_barrier(
-            (
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-            (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
-        );
-        pipeline_barrier(device, cmd, &[to_host], &[]);
+        copy_to_host_barrier(device, cmd);
         copy_read
     }
 

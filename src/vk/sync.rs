@@ -55,3 +55,16 @@ pub fn pipeline_barrier(
     // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
     unsafe { device.cmd_pipeline_barrier2(cmd, &dependency) };
 }
+
+/// Copy writes -> host reads: the host may read a buffer a copy wrote only after this (Vulkan
+/// "Host Write Ordering Guarantees" covers the other direction only). Every read-back ends so.
+pub fn copy_to_host_barrier(device: &ash::Device, cmd: vk::CommandBuffer) {
+    let to_host = memory_barrier(
+        (
+            vk::PipelineStageFlags2::COPY,
+            vk::AccessFlags2::TRANSFER_WRITE,
+        ),
+        (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
+    );
+    pipeline_barrier(device, cmd, &[to_host], &[]);
+}
