@@ -24,8 +24,19 @@ impl Renderer {
     /// Records one frame: clear, draw between timestamps (and the statistics query), and with
     /// `copy` the copies of every target into the read-back buffer.
     pub(super) fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: bool) {
-        let device = &ctx.device;
+        self.record_transitions(ctx, cmd);
+        self.timestamps.write(ctx, cmd, 0);
+        self.record_draw(ctx, cmd);
+        self.timestamps.write(ctx, cmd, 1);
+        if copy {
+            self.record_copies(ctx, cmd);
+        }
+    }
 
+    /// Resets the queries and moves every target and the depth buffer into its attachment
+    /// layout.
+    fn record_transitions(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        let device = &ctx.device;
         self.timestamps.reset(ctx, cmd);
         if let Some(pool) = self.statistics {
             // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
@@ -65,8 +76,12 @@ impl Renderer {
         );
         to_attachments.push(to_depth);
         pipeline_barrier(device, cmd, &[], &to_attachments);
-        self.timestamps.write(ctx, cmd, 0);
+    }
 
+    /// The draw: dynamic rendering that clears every attachment, the pipeline, its set and
+    /// push constants, the mesh (inside the statistics query).
+    fn record_draw(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        let device = &ctx.device;
         let [r, g, b, a] = self.clear;
         let color_attachments: Vec<_> = self
             .targets
@@ -143,11 +158,12 @@ impl Renderer {
             }
             device.cmd_end_rendering(cmd);
         }
-        self.timestamps.write(ctx, cmd, 1);
+    }
 
-        if !copy {
-            return;
-        }
+    /// Every target copied into the read-back buffer at its offset, then made visible to the
+    /// host.
+    fn record_copies(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+        let device = &ctx.device;
         // Colour attachment writes -> copy reads (read-after-write on every target).
         let to_copy = self.targets_barrier(
             (
