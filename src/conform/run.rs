@@ -210,12 +210,6 @@ fn run_scene_case(
             )
         }
     };
-    let images = Images {
-        width: frame.width,
-        height: frame.height,
-        plain: frame.rgba.clone(),
-        probed: probed.rgba.clone(),
-    };
     if status != Status::Pass {
         if let Some(out) = out {
             let dir = out.join(&case.name);
@@ -223,6 +217,13 @@ fn run_scene_case(
             write_artefacts(&dir, &frame, &probed, scene, rerun)?;
         }
     }
+    // The images go to `--repeat`'s comparison; the artefacts above were their last other use.
+    let images = Images {
+        width: frame.width,
+        height: frame.height,
+        plain: frame.rgba,
+        probed: probed.rgba,
+    };
     let result = CaseResult {
         name: case.name.clone(),
         status,
