@@ -84,8 +84,9 @@ fn cases(args: &ConformArgs) -> Result<Vec<Case>> {
     }
 }
 
-/// The arguments a worker needs to rebuild the same case list.
-fn child_args(cli: &Cli, args: &ConformArgs) -> Vec<String> {
+/// The arguments a child `conform` needs to rebuild the same case list, writing into `out_dir`
+/// (a worker, or a driver configuration of `--matrix`).
+pub(super) fn child_args(cli: &Cli, args: &ConformArgs, out_dir: &std::path::Path) -> Vec<String> {
     let mut out = Vec::new();
     if cli.validation {
         out.push("--validation".into());
@@ -98,7 +99,7 @@ fn child_args(cli: &Cli, args: &ConformArgs) -> Vec<String> {
     }
     out.push("conform".into());
     out.push(format!("--size={}x{}", args.size.0, args.size.1));
-    out.push(format!("--out={}", args.out.display()));
+    out.push(format!("--out={}", out_dir.display()));
     for s in &args.scenes {
         out.push(format!("--scene={}", s.display()));
     }
@@ -240,7 +241,13 @@ fn run_in_workers(
     let exe = std::env::current_exe().context("locate the reflectbump executable")?;
     // The limit is per case, and a repeated case runs `repeat` times before it reports.
     let timeout = Duration::from_secs_f64(args.timeout.max(0.001) * f64::from(args.repeat));
-    let results = conform::run_isolated(&exe, &child_args(cli, args), selected, timeout, print)?;
+    let results = conform::run_isolated(
+        &exe,
+        &child_args(cli, args, &args.out),
+        selected,
+        timeout,
+        print,
+    )?;
     Ok((results, ctx.info.clone()))
 }
 

@@ -79,24 +79,10 @@ fn load(file: &Path) -> Result<Vec<Config>> {
 fn command(cli: &Cli, args: &ConformArgs, config: &Config, out: &Path) -> Result<Command> {
     let exe = std::env::current_exe().context("locate the reflectbump executable")?;
     let mut cmd = Command::new(exe);
-    if cli.validation {
-        cmd.arg("--validation");
-    }
-    if let Some(d) = &cli.device {
-        cmd.arg(format!("--device={d}"));
-    }
-    for f in &cli.disabled_features {
-        cmd.arg(format!("--disable-feature={f}"));
-    }
-    cmd.arg("conform")
-        .arg(format!("--size={}x{}", args.size.0, args.size.1))
-        .arg(format!("--out={}", out.display()))
+    // The same options as a worker gets, then this configuration's own outputs and selection.
+    cmd.args(super::conform::child_args(cli, args, out))
         .arg(format!("--json={}", out.join("results.json").display()))
-        .arg(format!("--repeat={}", args.repeat))
         .arg(format!("--timeout={}", args.timeout));
-    for s in &args.scenes {
-        cmd.arg(format!("--scene={}", s.display()));
-    }
     if let Some(f) = &args.filter {
         cmd.arg(format!("--filter={f}"));
     }
