@@ -98,6 +98,17 @@ impl Prepared {
         })
     }
 
+    /// Moves the object: only the per-vertex data depends on the placement, so the textures
+    /// stay as they are (the viewer's drag).
+    pub fn place(&mut self, placement: scene::Placement) -> Result<()> {
+        let mut scene = self.scene.clone();
+        scene.placement = placement;
+        let vertices = scene.vertices(&self.mesh);
+        scene.check_in_front(vertices.iter().map(|v| v.clip[3]))?;
+        (self.scene, self.vertices) = (scene, vertices);
+        Ok(())
+    }
+
     fn params(&self) -> Params {
         Params {
             technique: self.scene.technique,

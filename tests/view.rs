@@ -70,8 +70,9 @@ fn scripted_viewer_matches_the_headless_renders() {
     std::fs::create_dir_all(&dir).unwrap();
     let shot = |n: &str| dir.join(n);
     let script = format!(
-        "screenshot {}; rotate 30; technique offset; screenshot {}; resize 300x200; screenshot {}; probe 4; screenshot {}; quit",
+        "screenshot {}; drag 25 0; rotate 10; drag 25 0; screenshot {}; technique offset; screenshot {}; resize 300x200; screenshot {}; probe 4; screenshot {}; quit",
         shot("a.png").display(),
+        shot("turned.png").display(),
         shot("b.png").display(),
         shot("c.png").display(),
         shot("d.png").display()
@@ -91,11 +92,22 @@ fn scripted_viewer_matches_the_headless_renders() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    // Exit 0: no validation message through the frames, the technique switch and the resize.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // Exit 0: no validation message through the frames, the drags, the technique switch and
+    // the resize.
     assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stdout.contains("keys:"), "the key map prints at start");
+    let before = stats_at(&stdout, "a.png");
+    let after = stats_at(&stdout, "turned.png");
+    // A drag rewrites vertices and nothing else: no renderer (pipeline, textures) is built,
+    // and both frame slots took the new vertices (one upload each at least).
+    assert_eq!(after["rebuilds"], before["rebuilds"], "{stdout}");
+    assert!(after["uploads"] >= before["uploads"] + 2.0, "{stdout}");
+    // Every frame is counted, and none is counted as overlapping more often than drawn.
+    let last = stats_line(stdout.lines().last().unwrap_or(""));
     assert!(
-        String::from_utf8_lossy(&out.stdout).contains("keys:"),
-        "the key map prints at start"
+        last["frames"] >= 5.0 && last["overlapped"] <= last["frames"],
+        "{stdout}"
     );
 
     let ctx = common::context();
@@ -128,16 +140,18 @@ fn scripted_viewer_matches_the_headless_renders() {
         gpu_ms: 0.0,
     };
     assert!(reflectbump::check(&model, &window_frame).passed());
-    // b: turned by 30 degrees and switched to the offset technique.
-    let mut turned = Scene::new(
-        SceneKind::Torus,
-        reflectbump::program::Technique::Offset,
-        NormalFormat::Hilo16,
-        256,
-        256,
-    )
-    .unwrap();
-    turned.placement.rotate_y_degrees += 30.0;
+    // turned: two drags of 25 pixels (0.4 degrees each) and a rotate, added in the same order.
+    let mut turned = scene.clone();
+    for degrees in [25.0 * 0.4, 10.0, 25.0 * 0.4] {
+        turned.placement.rotate_y_degrees += degrees;
+    }
+    let (frame, _) = headless(&turned);
+    assert!(
+        png_rgba(&shot("turned.png")).2 == frame.rgba,
+        "the dragged frame differs from the headless render of the turned scene"
+    );
+    // b: the same turn, switched to the offset technique.
+    turned.technique = reflectbump::program::Technique::Offset;
     let (frame, _) = headless(&turned);
     assert!(
         png_rgba(&shot("b.png")).2 == frame.rgba,
@@ -155,6 +169,30 @@ fn scripted_viewer_matches_the_headless_renders() {
     // d: the lookup probe as false colour differs from the colour image.
     assert!(png_rgba(&shot("d.png")).2 != c);
     assert_eq!(ctx.message_count(), 0);
+}
+
+/// The counters printed after "screenshot -> ...NAME (" (see src/view/gpu.rs `ViewStats`).
+fn stats_at(stdout: &str, name: &str) -> std::collections::HashMap<String, f64> {
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("screenshot -> ") && l.contains(name))
+        .unwrap_or_else(|| panic!("no screenshot line for {name}: {stdout}"));
+    stats_line(line)
+}
+
+/// `frames 10, overlapped 0, rebuilds 1, uploads 10, gpu_ms 5.0` as a map.
+fn stats_line(line: &str) -> std::collections::HashMap<String, f64> {
+    let inner = line
+        .rsplit_once('(')
+        .map_or(line, |(_, s)| s.trim_end_matches(')'));
+    let inner = inner.strip_prefix("viewer: ").unwrap_or(inner);
+    inner
+        .split(", ")
+        .filter_map(|kv| {
+            let (k, v) = kv.split_once(' ')?;
+            Some((k.to_string(), v.parse().ok()?))
+        })
+        .collect()
 }
 
 #[test]
@@ -177,9 +215,10 @@ fn view_without_a_display_names_the_problem() {
 fn bad_scripts_are_refused() {
     use reflectbump::view::{parse_script, Step};
     assert_eq!(
-        parse_script("rotate 30; quit").unwrap(),
-        vec![Step::Rotate(30.0), Step::Quit]
+        parse_script("rotate 30; drag 4 -2; quit").unwrap(),
+        vec![Step::Rotate(30.0), Step::Drag(4.0, -2.0), Step::Quit]
     );
+    assert!(parse_script("drag 4").is_err());
     assert!(parse_script("spin 3")
         .unwrap_err()
         .to_string()

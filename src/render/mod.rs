@@ -87,6 +87,14 @@ pub struct Frame {
     pub gpu_ms: f64,
 }
 
+/// What one frame in flight owns in the viewer: the vertices it draws (a drag rewrites a
+/// slot's copy once that slot's previous frame is done) and the timestamps it writes (read
+/// once the same wait has seen the frame complete).
+pub struct Slot<'a> {
+    pub vertices: vk::Buffer,
+    pub timestamps: &'a TimestampPair,
+}
+
 /// Timings of one frame.
 #[derive(Clone, Copy, Debug)]
 pub struct FrameTiming {

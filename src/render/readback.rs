@@ -12,11 +12,6 @@ impl Renderer {
         self.targets.get(index).map(|t| (t.image, t.format))
     }
 
-    /// GPU time of the last frame recorded, once it has completed.
-    pub fn last_gpu_ms(&self, ctx: &Context) -> Result<f64> {
-        self.timestamps.elapsed_ms(ctx)
-    }
-
     /// Draws one frame and measures it: GPU time from the timestamps, CPU time around submit
     /// and wait, and fragment-shader invocations where the device counts them.
     pub fn frame(&self, ctx: &Context) -> Result<FrameTiming> {

@@ -4,7 +4,7 @@
 use ash::vk;
 
 use super::program::uses_push_constants;
-use super::Renderer;
+use super::{Renderer, Slot};
 use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
 use crate::vk::Context;
 
@@ -24,21 +24,42 @@ impl Renderer {
     /// Records one frame: clear, draw between timestamps (and the statistics query), and with
     /// `copy` the copies of every target into the read-back buffer.
     pub(super) fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: bool) {
-        self.record_transitions(ctx, cmd);
-        self.timestamps.write(ctx, cmd, 0);
-        self.record_draw(ctx, cmd);
-        self.timestamps.write(ctx, cmd, 1);
+        let own = Slot {
+            vertices: self.vertex_buffer.buffer,
+            timestamps: &self.timestamps,
+        };
+        self.record_frame(ctx, cmd, &own, self.statistics);
         if copy {
             self.record_copies(ctx, cmd);
         }
     }
 
+    /// Transitions, then the draw between the slot's timestamps.
+    fn record_frame(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        slot: &Slot,
+        statistics: Option<vk::QueryPool>,
+    ) {
+        self.record_transitions(ctx, cmd, slot, statistics);
+        slot.timestamps.write(ctx, cmd, 0);
+        self.record_draw(ctx, cmd, slot.vertices, statistics);
+        slot.timestamps.write(ctx, cmd, 1);
+    }
+
     /// Resets the queries and moves every target and the depth buffer into its attachment
     /// layout.
-    fn record_transitions(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+    fn record_transitions(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        slot: &Slot,
+        statistics: Option<vk::QueryPool>,
+    ) {
         let device = &ctx.device;
-        self.timestamps.reset(ctx, cmd);
-        if let Some(pool) = self.statistics {
+        slot.timestamps.reset(ctx, cmd);
+        if let Some(pool) = statistics {
             // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
             unsafe { device.cmd_reset_query_pool(cmd, pool, 0, 1) };
         }
@@ -61,9 +82,11 @@ impl Renderer {
             self.depth.image,
             self.depth.aspect,
             1,
+            // The previous frame's depth writes (write-after-write when the viewer's frames
+            // overlap); its contents are discarded (Vulkan "Image Layout Transitions").
             (
-                vk::PipelineStageFlags2::NONE,
-                vk::AccessFlags2::NONE,
+                vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS,
+                vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE,
                 vk::ImageLayout::UNDEFINED,
             ),
             (
@@ -80,7 +103,13 @@ impl Renderer {
 
     /// The draw: dynamic rendering that clears every attachment, the pipeline, its set and
     /// push constants, the mesh (inside the statistics query).
-    fn record_draw(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+    fn record_draw(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        vertices: vk::Buffer,
+        statistics: Option<vk::QueryPool>,
+    ) {
         let device = &ctx.device;
         let [r, g, b, a] = self.clear;
         let color_attachments: Vec<_> = self
@@ -147,13 +176,13 @@ impl Renderer {
                     bytemuck::bytes_of(&self.offset),
                 );
             }
-            device.cmd_bind_vertex_buffers(cmd, 0, &[self.vertex_buffer.buffer], &[0]);
+            device.cmd_bind_vertex_buffers(cmd, 0, &[vertices], &[0]);
             device.cmd_bind_index_buffer(cmd, self.index_buffer.buffer, 0, vk::IndexType::UINT32);
-            if let Some(pool) = self.statistics {
+            if let Some(pool) = statistics {
                 device.cmd_begin_query(cmd, pool, 0, vk::QueryControlFlags::empty());
             }
             device.cmd_draw_indexed(cmd, self.index_count, 1, 0, 0, 0);
-            if let Some(pool) = self.statistics {
+            if let Some(pool) = statistics {
                 device.cmd_end_query(cmd, pool, 0);
             }
             device.cmd_end_rendering(cmd);
@@ -205,9 +234,12 @@ impl Renderer {
         copy_to_host_barrier(device, cmd);
     }
 
-    /// Records a frame into the caller's command buffer (the viewer's): afterwards the colour
-    /// target is in COLOR_ATTACHMENT_OPTIMAL, written at COLOR_ATTACHMENT_OUTPUT.
-    pub fn record_into(&self, ctx: &Context, cmd: vk::CommandBuffer) {
-        self.record(ctx, cmd, false);
+    /// Records a frame into the caller's command buffer (the viewer's), drawing the slot's
+    /// vertices between the slot's timestamps, so that frames in flight share no per-frame
+    /// data; afterwards the colour target is in COLOR_ATTACHMENT_OPTIMAL, written at
+    /// COLOR_ATTACHMENT_OUTPUT. The statistics query stays out: one pool cannot serve frames
+    /// in flight.
+    pub fn record_into(&self, ctx: &Context, cmd: vk::CommandBuffer, slot: &Slot) {
+        self.record_frame(ctx, cmd, slot, None);
     }
 }

@@ -28,6 +28,10 @@ pub(super) struct App {
     pub(super) validation_messages: usize,
 }
 
+/// A trackball of two angles: a horizontal drag turns about y, a vertical one about x, this
+/// many degrees per pixel.
+const DRAG_DEGREES: f64 = 0.4;
+
 /// The value after `current` in `all`, wrapping round.
 fn cycle<T: Copy + PartialEq>(all: &[T], current: T) -> T {
     let i = all.iter().position(|x| *x == current).unwrap_or(0);
@@ -41,7 +45,8 @@ impl App {
         };
         let mut scene = gpu.prepared.scene.clone();
         match step {
-            Step::Rotate(d) => scene.placement.rotate_y_degrees += d,
+            Step::Rotate(d) => return gpu.turn(d, 0.0),
+            Step::Drag(dx, dy) => return gpu.turn(dx * DRAG_DEGREES, dy * DRAG_DEGREES),
             Step::Technique(t) => {
                 // Scene::new names the valid techniques when this one does not apply; the
                 // current camera and placement stay.
@@ -118,13 +123,9 @@ impl ApplicationHandler for App {
             }
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor = (position.x, position.y);
-                if let (Some((x, y)), Some(gpu)) = (self.drag, self.gpu.as_mut()) {
-                    // A trackball of two angles: horizontal drag turns about y, vertical about x.
-                    let mut scene = gpu.prepared.scene.clone();
-                    scene.placement.rotate_y_degrees += (position.x - x) * 0.4;
-                    scene.placement.rotate_x_degrees += (position.y - y) * 0.4;
+                if let Some((x, y)) = self.drag {
                     self.drag = Some((position.x, position.y));
-                    gpu.rebuild(scene, self.probe)
+                    self.apply(event_loop, Step::Drag(position.x - x, position.y - y))
                 } else {
                     Ok(())
                 }
@@ -170,8 +171,14 @@ impl ApplicationHandler for App {
                 {
                     Some(Ok(Some((w, h, rgba)))) => {
                         let path = shot.expect("asked for");
-                        crate::report::write_png(&path, w, h, &rgba)
-                            .map(|()| println!("screenshot -> {}", path.display()))
+                        let stats = self.gpu.as_ref().map(|g| g.stats.to_string());
+                        crate::report::write_png(&path, w, h, &rgba).map(|()| {
+                            println!(
+                                "screenshot -> {} ({})",
+                                path.display(),
+                                stats.unwrap_or_default()
+                            )
+                        })
                     }
                     Some(Ok(None)) => {
                         // No frame this time (swapchain recreated): ask again.

@@ -6,6 +6,7 @@ use ash::vk;
 
 use super::gpu::Gpu;
 use super::FRAMES_IN_FLIGHT;
+use crate::render::Slot;
 use crate::vk::memory::Buffer;
 use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
 
@@ -59,11 +60,10 @@ impl Gpu {
         present_mode: vk::PresentModeKHR,
         probe: Option<usize>,
     ) -> Result<Option<u32>> {
+        self.finish_slot()?;
         let sc = self.swapchain.as_ref().context("swapchain")?;
         let device = &self.ctx.device;
         let f = &self.frames[self.frame];
-        // SAFETY: the fence or device stays alive while waited on.
-        unsafe { device.wait_for_fences(&[f.done], true, u64::MAX) }.context("vkWaitForFences")?;
         // SAFETY: the swapchain and this slot's semaphore are alive, and the semaphore is
         // unsignalled: its last wait was in this slot's previous submission, which the fence
         // above has seen complete.
@@ -84,23 +84,23 @@ impl Gpu {
         Ok(Some(index))
     }
 
-    /// A host-visible buffer the size of the swapchain image, for a screenshot.
-    fn ensure_screenshot_buffer(&mut self) -> Result<()> {
-        let extent = self.swapchain.as_ref().context("swapchain")?.extent;
-        let bytes = u64::from(extent.width) * u64::from(extent.height) * 4;
-        if self.screenshot.as_ref().is_some_and(|b| b.size == bytes) {
-            return Ok(());
+    /// Waits for this slot's previous frame (submitted FRAMES_IN_FLIGHT frames ago, so the
+    /// frame just before it may still be running), then takes its GPU time from the
+    /// timestamps it wrote and gives the slot the current vertices.
+    fn finish_slot(&mut self) -> Result<()> {
+        let f = &mut self.frames[self.frame];
+        // SAFETY: the fence stays alive while waited on.
+        unsafe { self.ctx.device.wait_for_fences(&[f.done], true, u64::MAX) }
+            .context("vkWaitForFences")?;
+        if f.timed {
+            // The fence saw the frame complete, so its queries are available: no stall.
+            self.stats.gpu_ms = f.timestamps.elapsed_ms_ready(&self.ctx)?;
         }
-        if let Some(b) = self.screenshot.take() {
-            b.destroy(&self.ctx);
+        if f.placed != self.placement {
+            f.upload(&self.ctx, &self.prepared.vertices)?;
+            f.placed = self.placement;
+            self.stats.uploads += 1;
         }
-        self.screenshot = Some(Buffer::new(
-            &self.ctx,
-            "screenshot",
-            bytes,
-            vk::BufferUsageFlags::TRANSFER_DST,
-            gpu_allocator::MemoryLocation::GpuToCpu,
-        )?);
         Ok(())
     }
 
@@ -126,7 +126,12 @@ impl Gpu {
                 .begin_command_buffer(cmd, &begin)
                 .context("vkBeginCommandBuffer")?;
         }
-        renderer.record_into(&self.ctx, cmd);
+        let f = &self.frames[self.frame];
+        let slot = Slot {
+            vertices: f.vertices.as_ref().context("slot vertices")?.buffer,
+            timestamps: &f.timestamps,
+        };
+        renderer.record_into(&self.ctx, cmd, &slot);
         self.record_blit(cmd, source, image, sc.extent);
         let mut last = (
             vk::PipelineStageFlags2::BLIT,
@@ -251,10 +256,13 @@ impl Gpu {
 
     /// Submits the slot's command buffer (waiting for the acquire at the blit, signalling the
     /// image's own semaphore and the slot's fence) and queues the image for presentation.
-    fn submit_and_present(&self, index: u32) -> Result<Result<bool, vk::Result>> {
+    fn submit_and_present(&mut self, index: u32) -> Result<Result<bool, vk::Result>> {
+        self.count_overlap()?;
+        let f = &mut self.frames[self.frame];
+        f.timed = true;
+        let f = &self.frames[self.frame];
         let sc = self.swapchain.as_ref().context("swapchain")?;
         let device = &self.ctx.device;
-        let f = &self.frames[self.frame];
         let waits = [vk::SemaphoreSubmitInfo::default()
             .semaphore(f.acquired)
             .stage_mask(vk::PipelineStageFlags2::BLIT)];
@@ -280,6 +288,20 @@ impl Gpu {
         // SAFETY: the image was acquired and its render semaphore is signalled by the
         // submission above; the swapchain outlives the present.
         Ok(unsafe { sc.loader.queue_present(self.ctx.queue, &present) })
+    }
+
+    /// Counts this submission as overlapped when the previous frame's fence is still
+    /// unsignalled: the CPU is a frame ahead of the GPU, which is what two slots are for.
+    fn count_overlap(&mut self) -> Result<()> {
+        self.stats.frames += 1;
+        let previous = &self.frames[(self.frame + FRAMES_IN_FLIGHT - 1) % FRAMES_IN_FLIGHT];
+        // SAFETY: the fence is alive; reading its status has no other requirement.
+        let done = unsafe { self.ctx.device.get_fence_status(previous.done) }
+            .context("vkGetFenceStatus")?;
+        if !done {
+            self.stats.overlapped += 1;
+        }
+        Ok(())
     }
 
     /// Waits for slot `slot`'s frame and returns the screenshot as RGBA8.
@@ -308,12 +330,9 @@ impl Gpu {
         Ok((sc.extent.width, sc.extent.height, rgba))
     }
 
-    /// The title shows the GPU time once the frame is done.
+    /// The title shows the GPU time of the last frame that finished.
     fn show_gpu_time(&self) {
-        let Some(renderer) = &self.renderer else {
-            return;
-        };
-        if let Ok(ms) = renderer.last_gpu_ms(&self.ctx) {
+        if let Some(ms) = self.stats.gpu_ms {
             self.window.set_title(&format!(
                 "reflectbump: {} ({ms:.2} GPU ms)",
                 crate::conform::case_name(&self.prepared.scene)

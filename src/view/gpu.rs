@@ -8,17 +8,55 @@ use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
 use super::{ViewOptions, FRAMES_IN_FLIGHT};
-use crate::scene::Scene;
+use crate::scene::{Scene, Vertex};
+use crate::vk::memory::Buffer;
 use crate::vk::swapchain::Swapchain;
+use crate::vk::timing::TimestampPair;
 use crate::vk::{Context, ContextOptions};
 use crate::{renderer, Prepared};
 
-/// Per-frame synchronisation: the command buffer, the semaphore the acquire signals and the
-/// fence the submission signals.
+/// What one frame in flight owns: the command buffer, the semaphore the acquire signals, the
+/// fence the submission signals, and the per-frame data the next frame must not overwrite
+/// while this one runs: its timestamps and its copy of the vertices.
 pub(super) struct FrameSync {
     pub(super) cmd: vk::CommandBuffer,
     pub(super) acquired: vk::Semaphore,
     pub(super) done: vk::Fence,
+    pub(super) timestamps: TimestampPair,
+    /// Written since the slot's last fence wait: its timestamps hold a finished frame.
+    pub(super) timed: bool,
+    pub(super) vertices: Option<Buffer>,
+    /// The `Gpu::placement` generation `vertices` holds.
+    pub(super) placed: u64,
+}
+
+/// What the viewer did, printed when it closes and with each screenshot: the tests read it to
+/// see that drags rebuild nothing and that frames overlap.
+#[derive(Default)]
+pub(super) struct ViewStats {
+    pub(super) frames: u64,
+    /// Frames submitted while the previous frame was still on the GPU.
+    pub(super) overlapped: u64,
+    /// Renderers built (pipeline, textures): start, technique, format, probe, resize.
+    pub(super) rebuilds: u64,
+    /// Vertex-buffer writes after a turn.
+    pub(super) uploads: u64,
+    /// GPU time of the last finished frame, from its own timestamps.
+    pub(super) gpu_ms: Option<f64>,
+}
+
+impl std::fmt::Display for ViewStats {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(
+            f,
+            "frames {}, overlapped {}, rebuilds {}, uploads {}",
+            self.frames, self.overlapped, self.rebuilds, self.uploads
+        )?;
+        match self.gpu_ms {
+            Some(ms) => write!(f, ", gpu_ms {ms:.3}"),
+            None => Ok(()),
+        }
+    }
 }
 
 pub(super) struct Gpu {
@@ -32,8 +70,11 @@ pub(super) struct Gpu {
     pub(super) frames: Vec<FrameSync>,
     pub(super) frame: usize,
     pub(super) prepared: Prepared,
+    /// Bumped by every turn; a slot whose `placed` differs rewrites its vertices.
+    pub(super) placement: u64,
     pub(super) renderer: Option<crate::render::Renderer>,
-    pub(super) screenshot: Option<crate::vk::memory::Buffer>,
+    pub(super) screenshot: Option<Buffer>,
+    pub(super) stats: ViewStats,
 }
 
 impl Gpu {
@@ -61,32 +102,8 @@ impl Gpu {
             unsafe { ash_window::create_surface(&ctx.entry, &ctx.instance, display, handle, None) }
                 .context("vkCreate*SurfaceKHR")?;
         let surface_loader = ash::khr::surface::Instance::new(&ctx.entry, &ctx.instance);
-        let device = &ctx.device;
         let frames = (0..FRAMES_IN_FLIGHT)
-            .map(|_| {
-                let alloc = vk::CommandBufferAllocateInfo::default()
-                    .command_pool(ctx.command_pool)
-                    .level(vk::CommandBufferLevel::PRIMARY)
-                    .command_buffer_count(1);
-                // SAFETY: the create info and what it points to outlive the call; the parent is alive.
-                let cmd = unsafe { device.allocate_command_buffers(&alloc) }
-                    .context("vkAllocateCommandBuffers")?[0];
-                let acquired =
-                    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
-                    unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
-                        .context("vkCreateSemaphore")?;
-                // Signalled, so the first wait on it returns at once.
-                let fence_info =
-                    vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
-                let done =
-                    // SAFETY: the create info and what it points to outlive the call; the parent is alive.
-                    unsafe { device.create_fence(&fence_info, None) }.context("vkCreateFence")?;
-                Ok(FrameSync {
-                    cmd,
-                    acquired,
-                    done,
-                })
-            })
+            .map(|_| FrameSync::new(&ctx))
             .collect::<Result<Vec<_>>>()?;
         let prepared = Prepared::new(&o.scene)?;
         let mut gpu = Gpu {
@@ -99,8 +116,10 @@ impl Gpu {
             frames,
             frame: 0,
             prepared,
+            placement: 0,
             renderer: None,
             screenshot: None,
+            stats: ViewStats::default(),
         };
         gpu.recreate(o.present_mode, None)?;
         Ok(gpu)
@@ -166,6 +185,41 @@ impl Gpu {
             renderer(&self.ctx, textures_prepared, None)?
         };
         self.renderer = Some(r);
+        self.stats.rebuilds += 1;
+        // The technique or the size may change the vertices: every slot rewrites its copy.
+        self.placement += 1;
+        Ok(())
+    }
+
+    /// Turns the object by `y` degrees about the vertical axis and `x` about the horizontal
+    /// one: only the vertices change, so the renderer (pipeline, textures) stays, nothing
+    /// waits for the GPU, and each slot picks the new vertices up at its next frame.
+    pub(super) fn turn(&mut self, y: f64, x: f64) -> Result<()> {
+        let mut placement = self.prepared.scene.placement;
+        placement.rotate_y_degrees += y;
+        placement.rotate_x_degrees += x;
+        self.prepared.place(placement)?;
+        self.placement += 1;
+        Ok(())
+    }
+
+    /// A host-visible buffer the size of the swapchain image, for a screenshot.
+    pub(super) fn ensure_screenshot_buffer(&mut self) -> Result<()> {
+        let extent = self.swapchain.as_ref().context("swapchain")?.extent;
+        let bytes = u64::from(extent.width) * u64::from(extent.height) * 4;
+        if self.screenshot.as_ref().is_some_and(|b| b.size == bytes) {
+            return Ok(());
+        }
+        if let Some(b) = self.screenshot.take() {
+            b.destroy(&self.ctx);
+        }
+        self.screenshot = Some(Buffer::new(
+            &self.ctx,
+            "screenshot",
+            bytes,
+            vk::BufferUsageFlags::TRANSFER_DST,
+            gpu_allocator::MemoryLocation::GpuToCpu,
+        )?);
         Ok(())
     }
 
@@ -183,14 +237,12 @@ impl Gpu {
         }
         // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe {
-            for f in &self.frames {
-                device.destroy_semaphore(f.acquired, None);
-                device.destroy_fence(f.done, None);
-                device.free_command_buffers(self.ctx.command_pool, &[f.cmd]);
-            }
             for s in &self.rendered {
                 device.destroy_semaphore(*s, None);
             }
+        }
+        for f in std::mem::take(&mut self.frames) {
+            f.destroy(&self.ctx);
         }
         if let Some(sc) = self.swapchain.take() {
             sc.destroy();
@@ -198,5 +250,70 @@ impl Gpu {
         // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         unsafe { self.surface_loader.destroy_surface(self.surface, None) };
         // The context (device, instance) drops last.
+    }
+}
+
+impl FrameSync {
+    fn new(ctx: &Context) -> Result<Self> {
+        let device = &ctx.device;
+        let alloc = vk::CommandBufferAllocateInfo::default()
+            .command_pool(ctx.command_pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
+        let cmd = unsafe { device.allocate_command_buffers(&alloc) }
+            .context("vkAllocateCommandBuffers")?[0];
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
+        let acquired =
+            unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }
+                .context("vkCreateSemaphore")?;
+        // Signalled, so the first wait on it returns at once.
+        let fence_info = vk::FenceCreateInfo::default().flags(vk::FenceCreateFlags::SIGNALED);
+        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
+        let done = unsafe { device.create_fence(&fence_info, None) }.context("vkCreateFence")?;
+        Ok(Self {
+            cmd,
+            acquired,
+            done,
+            timestamps: TimestampPair::new(ctx)?,
+            timed: false,
+            vertices: None,
+            placed: u64::MAX,
+        })
+    }
+
+    /// Writes `vertices` into this slot's buffer (made or regrown as needed). Only called
+    /// after the slot's fence wait: no frame is reading the buffer.
+    pub(super) fn upload(&mut self, ctx: &Context, vertices: &[Vertex]) -> Result<()> {
+        let bytes: &[u8] = bytemuck::cast_slice(vertices);
+        if self.vertices.as_ref().map(|b| b.size) != Some(bytes.len() as u64) {
+            if let Some(old) = self.vertices.take() {
+                old.destroy(ctx);
+            }
+            self.vertices = Some(Buffer::new(
+                ctx,
+                "viewer vertices",
+                bytes.len() as u64,
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+                gpu_allocator::MemoryLocation::CpuToGpu,
+            )?);
+        }
+        let buffer = self.vertices.as_mut().context("vertex buffer")?;
+        buffer.mapped_mut()?[..bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
+    fn destroy(self, ctx: &Context) {
+        let device = &ctx.device;
+        // SAFETY: made from this parent; the caller waited for the device to be idle.
+        unsafe {
+            device.destroy_semaphore(self.acquired, None);
+            device.destroy_fence(self.done, None);
+            device.free_command_buffers(ctx.command_pool, &[self.cmd]);
+        }
+        self.timestamps.destroy(ctx);
+        if let Some(b) = self.vertices {
+            b.destroy(ctx);
+        }
     }
 }

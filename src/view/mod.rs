@@ -55,6 +55,7 @@ pub fn run(options: ViewOptions) -> Result<usize> {
     println!("{KEY_MAP}");
     event_loop.run_app(&mut app).context("event loop")?;
     if let Some(gpu) = app.gpu.take() {
+        println!("viewer: {}", gpu.stats);
         app.validation_messages = gpu.ctx.message_count();
         gpu.destroy();
     }

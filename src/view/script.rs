@@ -15,6 +15,8 @@ keys: drag = turn the object | T technique | F normal format | R reflect formula
 #[derive(Clone, Debug, PartialEq)]
 pub enum Step {
     Rotate(f64),
+    /// A mouse drag by (dx, dy) pixels, through the same path as the mouse.
+    Drag(f64, f64),
     Technique(Technique),
     Format(NormalFormat),
     Form(ReflectForm),
@@ -33,6 +35,10 @@ pub fn parse_script(s: &str) -> Result<Vec<Step>> {
             let (cmd, arg) = c.split_once(' ').map(|(a, b)| (a, b.trim())).unwrap_or((c, ""));
             Ok(match cmd {
                 "rotate" => Step::Rotate(arg.parse().with_context(|| format!("rotate {arg:?}: degrees expected"))?),
+                "drag" => {
+                    let (x, y) = arg.split_once(' ').with_context(|| format!("drag {arg:?}: DX DY expected"))?;
+                    Step::Drag(x.trim().parse()?, y.trim().parse()?)
+                }
                 "technique" => Step::Technique(Technique::parse(arg)?),
                 "format" => Step::Format(
                     NormalFormat::ALL.into_iter().find(|f| f.name() == arg).with_context(|| format!("unknown format {arg:?}"))?,
@@ -51,7 +57,7 @@ pub fn parse_script(s: &str) -> Result<Vec<Step>> {
                 }
                 "quit" => Step::Quit,
                 other => bail!(
-                    "unknown script command {other:?}; the commands are rotate DEG, technique NAME, format NAME, \
+                    "unknown script command {other:?}; the commands are rotate DEG, drag DX DY, technique NAME, format NAME, \
                      form NAME, probe N|off, screenshot FILE, resize WxH, quit"
                 ),
             })

@@ -48,18 +48,34 @@ impl TimestampPair {
 
     /// Milliseconds between the two timestamps of a completed submission.
     pub fn elapsed_ms(&self, ctx: &Context) -> Result<f64> {
+        // WAIT so both values are available.
+        self.query(ctx, vk::QueryResultFlags::WAIT)?
+            .context("vkGetQueryPoolResults (timestamps) with WAIT returned NOT_READY")
+    }
+
+    /// The same without waiting: `None` while the frame that writes them has not finished
+    /// (the viewer asks only after its fence said it has, so the read never stalls).
+    pub fn elapsed_ms_ready(&self, ctx: &Context) -> Result<Option<f64>> {
+        self.query(ctx, vk::QueryResultFlags::empty())
+    }
+
+    fn query(&self, ctx: &Context, flags: vk::QueryResultFlags) -> Result<Option<f64>> {
         let mut ticks = [0u64; 2];
-        // 64_BIT because valid bits may exceed 32; WAIT so both values are available.
+        // 64_BIT because valid bits may exceed 32.
         // SAFETY: a query of live handles; ash sizes the output.
-        unsafe {
+        let read = unsafe {
             ctx.device.get_query_pool_results(
                 self.pool,
                 0,
                 &mut ticks,
-                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                vk::QueryResultFlags::TYPE_64 | flags,
             )
+        };
+        match read {
+            Ok(()) => {}
+            Err(vk::Result::NOT_READY) => return Ok(None),
+            Err(e) => return Err(e).context("vkGetQueryPoolResults (timestamps)"),
         }
-        .context("vkGetQueryPoolResults (timestamps)")?;
         let bits = ctx.info.timestamp_valid_bits;
         let mask = if bits >= 64 {
             u64::MAX
@@ -68,7 +84,9 @@ impl TimestampPair {
         };
         // Wrapping difference: the counter may overflow once between the two writes.
         let delta = (ticks[1] & mask).wrapping_sub(ticks[0] & mask) & mask;
-        Ok(delta as f64 * f64::from(ctx.info.timestamp_period_ns) * 1e-6)
+        Ok(Some(
+            delta as f64 * f64::from(ctx.info.timestamp_period_ns) * 1e-6,
+        ))
     }
 
     pub fn destroy(self, ctx: &Context) {
