@@ -26,4 +26,26 @@ pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// The number of probe attachments (glsl/include/stage_inputs.glsl): operand, dots, eye,
 /// lookup.
 pub const PROBE_COUNT: usize = 4;
+
+/// A probe attachment, in attachment order after the colour target (1..=4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Probe {
+    /// The stage-0 operand the program read (the decoded normal, or (ds, dt)).
+    Operand,
+    /// The texel-matrix dot products.
+    Dots,
+    /// The eye vector.
+    Eye,
+    /// The coordinates of the dependent lookup (R, or (s', t')).
+    Lookup,
+}
+
+impl Probe {
+    pub const ALL: [Probe; PROBE_COUNT] = [Probe::Operand, Probe::Dots, Probe::Eye, Probe::Lookup];
+
+    /// Its index in `Frame::probes`.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
 pub const PROBE_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;

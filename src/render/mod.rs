@@ -87,6 +87,13 @@ pub struct Frame {
     pub gpu_ms: f64,
 }
 
+impl Frame {
+    /// One probe attachment's values (with `DrawInput::probes`).
+    pub fn probe(&self, probe: Probe) -> Option<&[[f32; 4]]> {
+        self.probes.as_ref().map(|p| p[probe.index()].as_slice())
+    }
+}
+
 /// What one frame in flight owns in the viewer: the vertices it draws (a drag rewrites a
 /// slot's copy once that slot's previous frame is done) and the timestamps it writes (read
 /// once the same wait has seen the frame complete).

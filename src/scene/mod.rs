@@ -4,16 +4,18 @@
 
 pub mod file;
 pub mod mesh;
+mod setup;
+mod sources;
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context as _, Result};
+use anyhow::{bail, Result};
 use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
-use crate::texture::{self, CubeMap, HeightField, NormalFormat, Texture2d};
+use crate::texture::NormalFormat;
 pub use mesh::Mesh;
 
 /// One vertex as the vertex shader reads it: clip-space position, then the (s, t, r, q) of
@@ -439,177 +441,5 @@ impl Scene {
     /// The patch is seen from both sides as it moves; the closed meshes cull back faces.
     pub fn cull_back_faces(&self) -> bool {
         self.kind() != SceneKind::Patch
-    }
-
-    /// The height field: the user's PNG, or the procedural one.
-    pub fn height_field(&self) -> Result<HeightField> {
-        match &self.textures.height_map {
-            Some(path) => HeightField::from_png(path),
-            None => Ok(HeightField::procedural(self.normal_map_size, self.seed)),
-        }
-    }
-
-    /// Unit normals with their grid size: the user's normal map, or the height field's.
-    fn normals(&self) -> Result<(u32, Vec<DVec3>)> {
-        match &self.textures.normal_map {
-            Some(path) => texture::normals_from_png(path),
-            None => {
-                let h = self.height_field()?;
-                Ok((h.size, h.normals(self.bump.factor())))
-            }
-        }
-    }
-
-    pub fn normal_map(&self) -> Result<Texture2d> {
-        let (size, normals) = self.normals()?;
-        Ok(self.normal_format.encode(size, &normals))
-    }
-
-    /// Stage 0 of the offset techniques: DSDT (ds, dt), and the MAG map beside it.
-    pub fn dsdt_and_mag_maps(&self) -> Result<(Texture2d, Texture2d)> {
-        if let Some(path) = &self.textures.dsdt_map {
-            let (dsdt, _, mag) = texture::dsdt_from_png(path)?;
-            return Ok((dsdt, mag));
-        }
-        let (size, normals) = self.normals()?;
-        Ok((
-            texture::dsdt_map(size, &normals),
-            texture::mag_map(&self.height_field()?),
-        ))
-    }
-
-    /// Stage 0 of DOT_PRODUCT_TEXTURE_2D: (ds, dt, 1).
-    pub fn dsdt_one_map(&self) -> Result<Texture2d> {
-        if let Some(path) = &self.textures.dsdt_map {
-            return Ok(texture::dsdt_from_png(path)?.1);
-        }
-        let (size, normals) = self.normals()?;
-        Ok(texture::dsdt_one_map(size, &normals))
-    }
-
-    pub fn cube_map(&self) -> Result<CubeMap> {
-        match &self.textures.cube_faces {
-            Some(pattern) => CubeMap::from_pngs(pattern),
-            None => Ok(CubeMap::procedural(self.cube_size)),
-        }
-    }
-
-    /// The 2D environment map: the user's PNG, or a sphere map of the cube.
-    /// The 2D environment map: the user's PNG, or a sphere map baked from `cube`.
-    pub fn env_map(&self, cube: Option<&CubeMap>) -> Result<Texture2d> {
-        match &self.textures.env_map {
-            Some(path) => {
-                let img = texture::load_png_rgba8(path)?;
-                let (width, height) = img.dimensions();
-                let format = texture::TexelFormat::Rgba8Unorm;
-                Ok(Texture2d {
-                    width,
-                    height,
-                    format,
-                    bytes: img.into_raw(),
-                })
-            }
-            None => {
-                let cube = cube.context("internal: the sphere-map bake needs the cube map")?;
-                Ok(texture::sphere_map(cube, self.env_map_size))
-            }
-        }
-    }
-
-    pub fn modelview(&self) -> DMat4 {
-        self.camera.view() * self.placement.model()
-    }
-
-    /// The matrix that carries normals into eye space: M^-T (upper 3x3) or, for the
-    /// negative test, M itself.
-    pub fn normal_matrix(&self) -> DMat3 {
-        let m = DMat3::from_mat4(self.modelview());
-        match self.normal_transform {
-            NormalTransform::InverseTranspose => m.inverse().transpose(),
-            NormalTransform::Modelview => m,
-        }
-    }
-    /// Per-vertex set-up (the paper's NV_vertex_program work), per technique. Stage i gets
-    /// texture coordinates tc[i]; the vertex shader passes them through.
-    ///
-    /// - reflect: stage 0 (s, t, 0, 1); stages 1..3 (T_i0, T_i1, T_i2, e_i), the rows of the
-    ///   texel matrix T = C M^-T S and the unnormalized eye vector e = -C p_eye, with C the
-    ///   eye -> cube rotation and S = [T B N] as columns (S = I on the quad).
-    /// - per-vertex: stage 0 (r, 1) with r = C (u - 2 n (n.u)), u the normalized eye-space
-    ///   position, n the unit eye-space normal (GL's REFLECTION_MAP texgen + texture matrix).
-    /// - offset, offset-scale: stage 0 (s, t, 0, 1) of the DSDT map; stage 1 the sphere-map
-    ///   coordinates 0.5 + 0.5 env_scale n_eye.xy of the vertex normal.
-    /// - dot-texture-2d: stage 0 (s, t, 0, 1) of the (ds, dt, 1) map; stage 1 (M00, M01, s1),
-    ///   stage 2 (M10, M11, t1), with (s1, t1) the sphere-map coordinates and M the per-vertex
-    ///   derivative of those coordinates with respect to (ds, dt): the eye-space tangent and
-    ///   binormal, scaled like the normal's xy.
-    pub fn vertices(&self, mesh: &Mesh) -> Vec<Vertex> {
-        let modelview = self.modelview();
-        let projection = self
-            .camera
-            .projection(f64::from(self.width) / f64::from(self.height));
-        let normal_matrix = self.normal_matrix();
-        let to_cube = self.camera.eye_to_cube();
-        let half = 0.5 * self.env_scale;
-        mesh.vertices
-            .iter()
-            .map(|v| {
-                let eye = modelview * v.position.extend(1.0);
-                let clip = projection * eye;
-                let st = [v.uv.x as f32, v.uv.y as f32, 0.0, 1.0];
-                let n_eye = normal_matrix * v.normal;
-                let tc = match self.technique {
-                    Technique::Reflect => {
-                        let e = to_cube * -eye.truncate();
-                        let texel_matrix = to_cube
-                            * normal_matrix
-                            * DMat3::from_cols(v.tangent, v.binormal, v.normal);
-                        let row = |i: usize| {
-                            let r = texel_matrix.row(i);
-                            [r.x as f32, r.y as f32, r.z as f32, e[i] as f32]
-                        };
-                        [st, row(0), row(1), row(2)]
-                    }
-                    Technique::PerVertex => {
-                        let u = eye.truncate().normalize();
-                        let n = n_eye.normalize();
-                        let r = to_cube * (u - 2.0 * n * n.dot(u));
-                        [
-                            [r.x as f32, r.y as f32, r.z as f32, 1.0],
-                            [0.0; 4],
-                            [0.0; 4],
-                            [0.0; 4],
-                        ]
-                    }
-                    Technique::Offset | Technique::OffsetScale => {
-                        let n = n_eye.normalize();
-                        let env = [
-                            (0.5 + half * n.x) as f32,
-                            (0.5 + half * n.y) as f32,
-                            0.0,
-                            1.0,
-                        ];
-                        [st, env, [0.0; 4], [0.0; 4]]
-                    }
-                    Technique::DotTexture2d => {
-                        let len = n_eye.length();
-                        let n = n_eye / len;
-                        let t = normal_matrix * v.tangent * (half / len);
-                        let b = normal_matrix * v.binormal * (half / len);
-                        let (s1, t1) = ((0.5 + half * n.x) as f32, (0.5 + half * n.y) as f32);
-                        [
-                            st,
-                            [t.x as f32, b.x as f32, s1, 0.0],
-                            [t.y as f32, b.y as f32, t1, 0.0],
-                            [0.0; 4],
-                        ]
-                    }
-                };
-                Vertex {
-                    clip: clip.as_vec4().to_array(),
-                    tc,
-                }
-            })
-            .collect()
     }
 }

@@ -1,0 +1,225 @@
+//! Running the bench: every variant's frames interleaved, the ratios to the floors, each
+//! variant's errors, the resolution sweep, and the CPU model's rate on the same frame.
+
+use anyhow::Result;
+
+use super::errors::errors;
+use super::{
+    fit_slope, stats, variants, BenchOptions, Key, Report, ScalePoint, Variant, VariantResult,
+};
+use crate::program::ReflectForm;
+use crate::render::Renderer;
+use crate::scene::Scene;
+use crate::vk::Context;
+use crate::{model_frame, renderer, Prepared};
+
+/// The variants the resolution sweep times at every size.
+const SWEPT: [Key; 3] = [Key::FloorFetch, Key::EmbmConstant, Key::Reflect];
+
+/// Runs the benchmark; `progress` is told each step (for the progress bar).
+pub fn run(
+    ctx: &Context,
+    o: &BenchOptions,
+    mut progress: impl FnMut(&str, u64, u64),
+) -> Result<Report> {
+    let vs: Vec<Variant> = variants(o)
+        .into_iter()
+        .filter(|v| v.scene.reflect_form != ReflectForm::Fp16 || ctx.info.shader_float16)
+        .collect();
+    let prepared: Vec<Prepared> = vs
+        .iter()
+        .map(|v| Prepared::new(&v.scene))
+        .collect::<Result<_>>()?;
+    let total = ((o.warmup + o.frames) * vs.len() + vs.len()) as u64;
+    let mut step = 0;
+    let mut tick = |name: &str| {
+        step += 1;
+        progress(name, step, total);
+    };
+    let mut results = time_variants(ctx, o, &vs, &prepared, &mut tick)?;
+    let floor = |key: Key| {
+        vs.iter()
+            .position(|v| v.key == key)
+            .map_or(f64::NAN, |i| results[i].gpu_ms.median)
+    };
+    let (fill, fetch) = (floor(Key::FloorFill), floor(Key::FloorFetch));
+    for ((r, v), p) in results.iter_mut().zip(&vs).zip(&prepared) {
+        r.ratio_to_fill = r.gpu_ms.median / fill;
+        r.ratio_to_fetch = r.gpu_ms.median / fetch;
+        r.spirv_instructions = crate::fragment_instructions(ctx, p, v.floor)?;
+        errors(ctx, v, o.error_size, r)?;
+        tick(&format!("errors {}", r.name));
+    }
+    let scale = sweep(ctx, o, &vs)?;
+    let reflect = vs
+        .iter()
+        .position(|v| v.key == Key::Reflect)
+        .expect("the variants include reflect");
+    let cpu_model = cpu_model(o, &prepared[reflect], &results[reflect], ctx);
+    Ok(Report {
+        device: device_json(ctx),
+        settings: serde_json::json!({
+            "width": o.width, "height": o.height, "frames": o.frames, "warmup": o.warmup,
+            "error_size": o.error_size, "sweep_sizes": o.sweep_sizes,
+            "sweep_frames": o.sweep_frames, "scene": "torus", "interleaved": true,
+        }),
+        variants: results,
+        scale_exponents: scale_exponents(&scale),
+        scale,
+        cpu_model,
+    })
+}
+
+/// Times every variant's frames, interleaved A B C ... A B C ... so that drift hits every
+/// variant alike; the warm-up rounds are discarded (llvmpipe compiles shaders on the first
+/// draw).
+fn time_variants(
+    ctx: &Context,
+    o: &BenchOptions,
+    vs: &[Variant],
+    prepared: &[Prepared],
+    tick: &mut impl FnMut(&str),
+) -> Result<Vec<VariantResult>> {
+    let renderers: Vec<Renderer> = vs
+        .iter()
+        .zip(prepared)
+        .map(|(v, p)| renderer(ctx, p, v.floor))
+        .collect::<Result<_>>()?;
+    let mut results: Vec<VariantResult> = vs
+        .iter()
+        .map(|v| VariantResult {
+            name: v.key.name(),
+            group: v.group.into(),
+            ..Default::default()
+        })
+        .collect();
+    let timed = (|| {
+        for round in 0..o.warmup + o.frames {
+            for (r, out) in renderers.iter().zip(results.iter_mut()) {
+                let t = r.frame(ctx)?;
+                if round >= o.warmup {
+                    out.frames.push((t.gpu_ms, t.cpu_ms));
+                    out.fragment_invocations = t.fragment_invocations;
+                }
+                tick(&out.name);
+            }
+        }
+        Ok::<(), anyhow::Error>(())
+    })();
+    for r in renderers {
+        r.destroy(ctx);
+    }
+    timed?;
+    let pixels = f64::from(o.width) * f64::from(o.height);
+    for r in &mut results {
+        let gpu: Vec<f64> = r.frames.iter().map(|f| f.0).collect();
+        let cpu: Vec<f64> = r.frames.iter().map(|f| f.1).collect();
+        r.gpu_ms = stats(&gpu);
+        r.cpu_ms = stats(&cpu);
+        r.mpix_per_s = pixels / (r.gpu_ms.median * 1e3);
+    }
+    Ok(results)
+}
+
+/// The median GPU time of the swept variants at each size.
+fn sweep(ctx: &Context, o: &BenchOptions, vs: &[Variant]) -> Result<Vec<ScalePoint>> {
+    let mut scale = Vec::new();
+    for key in SWEPT {
+        let v = vs
+            .iter()
+            .find(|v| v.key == key)
+            .expect("the variants include every swept one");
+        for &side in &o.sweep_sizes {
+            let p = Prepared::new(&Scene {
+                width: side,
+                height: side,
+                ..v.scene.clone()
+            })?;
+            let r = renderer(ctx, &p, v.floor)?;
+            let mut times = Vec::new();
+            let run = (|| {
+                for k in 0..o.warmup + o.sweep_frames {
+                    let t = r.frame(ctx)?;
+                    if k >= o.warmup {
+                        times.push(t.gpu_ms);
+                    }
+                }
+                Ok::<(), anyhow::Error>(())
+            })();
+            r.destroy(ctx);
+            run?;
+            scale.push(ScalePoint {
+                variant: key.name(),
+                side,
+                pixels: u64::from(side) * u64::from(side),
+                gpu_ms: stats(&times).median,
+            });
+        }
+    }
+    Ok(scale)
+}
+
+/// The fitted k of time ~ pixels^k per swept variant, over all sizes and over the sizes of
+/// 1024^2 pixels and more (where a frame's fixed cost no longer dominates).
+fn scale_exponents(scale: &[ScalePoint]) -> Vec<(String, f64, f64)> {
+    SWEPT
+        .iter()
+        .map(|key| {
+            let name = key.name();
+            let pts = |min: u64| -> Vec<(f64, f64)> {
+                scale
+                    .iter()
+                    .filter(|p| p.variant == name && p.pixels >= min)
+                    .map(|p| ((p.pixels as f64).ln(), p.gpu_ms.ln()))
+                    .collect()
+            };
+            let all = fit_slope(&pts(0));
+            let large = pts(1024 * 1024);
+            let large_fit = if large.len() >= 2 {
+                fit_slope(&large)
+            } else {
+                all
+            };
+            (name, all, large_fit)
+        })
+        .collect()
+}
+
+/// The CPU model against the device on the reflect variant's bench frame.
+fn cpu_model(
+    o: &BenchOptions,
+    p: &Prepared,
+    timed: &VariantResult,
+    ctx: &Context,
+) -> serde_json::Value {
+    let model = model_frame(p, &ctx.info);
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let (one, covered) = model.shading_rate(1);
+    let (all, _) = model.shading_rate(threads);
+    let device_rate = covered as f64 / (timed.gpu_ms.median * 1e3);
+    serde_json::json!({
+        "frame": format!("{}x{}", o.width, o.height),
+        "covered_pixels": covered,
+        "threads": threads,
+        "one_thread_mpix_per_s": one,
+        "all_threads_mpix_per_s": all,
+        "device_mpix_per_s": device_rate,
+        "all_threads_over_device": all / device_rate,
+    })
+}
+
+fn device_json(ctx: &Context) -> serde_json::Value {
+    let i = &ctx.info;
+    let v = i.api_version;
+    serde_json::json!({
+        "name": i.name,
+        "driver_info": i.driver_info,
+        "device_type": format!("{:?}", i.device_type),
+        "api_version": format!("{}.{}.{}", ash::vk::api_version_major(v),
+            ash::vk::api_version_minor(v), ash::vk::api_version_patch(v)),
+        "timestamp_period_ns": i.timestamp_period_ns,
+        "timestamp_valid_bits": i.timestamp_valid_bits,
+    })
+}

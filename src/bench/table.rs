@@ -1,0 +1,97 @@
+//! The bench's outputs: the text table (one column list, so a header cannot sit over another
+//! column's value), bench.json, frames.csv and the speed-against-error plot.
+
+use std::path::Path;
+
+use anyhow::{Context as _, Result};
+
+use super::{Report, VariantResult};
+
+/// The table's columns, header and width, in the order `table_row` fills them: one list, so a
+/// header cannot sit over another column's value.
+pub const TABLE_COLUMNS: [(&str, usize); 14] = [
+    ("variant", 22),
+    ("median_ms", 9),
+    ("p5", 8),
+    ("p95", 8),
+    ("stddev", 8),
+    ("Mpix/s", 7),
+    ("fs_inv", 8),
+    ("spirv", 6),
+    ("/fill", 7),
+    ("/fetch", 7),
+    ("angle_max", 10),
+    ("angle_p99", 10),
+    ("c_max", 6),
+    ("c_mean", 7),
+];
+
+/// One variant's cells, in `TABLE_COLUMNS` order.
+pub fn table_row(r: &VariantResult) -> Vec<String> {
+    vec![
+        r.name.clone(),
+        format!("{:.3}", r.gpu_ms.median),
+        format!("{:.3}", r.gpu_ms.p5),
+        format!("{:.3}", r.gpu_ms.p95),
+        format!("{:.3}", r.gpu_ms.stddev),
+        format!("{:.1}", r.mpix_per_s),
+        r.fragment_invocations
+            .map(|v| v.to_string())
+            .unwrap_or_else(|| "-".into()),
+        r.spirv_instructions.to_string(),
+        format!("{:.3}", r.ratio_to_fill),
+        format!("{:.3}", r.ratio_to_fetch),
+        format!("{:.3e}", r.angle_max),
+        format!("{:.3e}", r.angle_p99),
+        r.colour_max.to_string(),
+        format!("{:.3}", r.colour_mean),
+    ]
+}
+
+impl Report {
+    pub fn table(&self) -> String {
+        let line = |cells: Vec<String>| -> String {
+            let mut out = String::new();
+            for (i, ((_, width), cell)) in TABLE_COLUMNS.iter().zip(cells).enumerate() {
+                if i == 0 {
+                    out += &format!("{cell:width$}");
+                } else {
+                    out += &format!(" {cell:>width$}");
+                }
+            }
+            out + "\n"
+        };
+        let mut s = line(TABLE_COLUMNS.iter().map(|(h, _)| h.to_string()).collect());
+        for r in &self.variants {
+            s += &line(table_row(r));
+        }
+        for (name, all, large) in &self.scale_exponents {
+            s += &format!(
+                "time ~ pixels^{all:.3} for {name} (sizes >= 1024^2: pixels^{large:.3})\n"
+            );
+        }
+        s += &format!("CPU model: {}\n", self.cpu_model);
+        s
+    }
+
+    /// The table, JSON, per-frame CSV, and the speed-against-error plot (PNG and SVG), into
+    /// `dir`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
+        std::fs::write(dir.join("bench.json"), serde_json::to_string_pretty(self)?)
+            .context("write bench.json")?;
+        std::fs::write(dir.join("table.txt"), self.table()).context("write table.txt")?;
+        let mut csv = String::from("variant,frame,gpu_ms,cpu_ms\n");
+        for r in &self.variants {
+            for (i, (g, c)) in r.frames.iter().enumerate() {
+                csv += &format!("{},{i},{g:.6},{c:.6}\n", r.name);
+            }
+        }
+        std::fs::write(dir.join("frames.csv"), csv).context("write frames.csv")?;
+        crate::plot::speed_vs_error(
+            self,
+            &dir.join("speed-vs-error.png"),
+            &dir.join("speed-vs-error.svg"),
+        )
+    }
+}

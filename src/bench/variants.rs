@@ -1,0 +1,152 @@
+//! The benchmarked configurations, all on the torus: the two floor passes every time is
+//! divided by, the paper's techniques, the reflect formulations, the normal formats, cube sizes
+//! and NEAREST against LINEAR.
+
+use super::BenchOptions;
+use crate::model::Filter;
+use crate::program::{ReflectForm, Technique};
+use crate::render::Floor;
+use crate::scene::{Scene, SceneKind};
+use crate::texture::NormalFormat;
+
+/// A variant's name, as a type: the run finds its floors and main variants by key, and the
+/// reports print `name()`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Key {
+    FloorFill,
+    FloorFetch,
+    PerVertex,
+    EmbmConstant,
+    EmbmPerVertex2x2,
+    Reflect,
+    Form(ReflectForm),
+    Format(NormalFormat),
+    Cube(u32),
+    Nearest,
+}
+
+impl Key {
+    pub fn name(self) -> String {
+        match self {
+            Key::FloorFill => "floor.fill".into(),
+            Key::FloorFetch => "floor.fetch".into(),
+            Key::PerVertex => "per-vertex".into(),
+            Key::EmbmConstant => "embm.constant".into(),
+            Key::EmbmPerVertex2x2 => "embm.per-vertex-2x2".into(),
+            Key::Reflect => "reflect".into(),
+            Key::Form(f) => format!("reflect.{}", f.name()),
+            Key::Format(f) => format!("reflect.{}", f.name()),
+            Key::Cube(size) => format!("reflect.cube{size}"),
+            Key::Nearest => "reflect.nearest".into(),
+        }
+    }
+}
+
+/// One benchmarked configuration.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    pub key: Key,
+    pub group: &'static str,
+    pub scene: Scene,
+    pub floor: Option<Floor>,
+}
+
+fn torus(technique: Technique, format: NormalFormat, w: u32, h: u32) -> Scene {
+    Scene::new(SceneKind::Torus, technique, format, w, h)
+        .expect("every technique applies to the torus")
+}
+
+/// The variants on the torus: the floors, the paper's techniques, the reflect formulations,
+/// the normal formats, cube sizes 64..2048, NEAREST against LINEAR.
+pub fn variants(o: &BenchOptions) -> Vec<Variant> {
+    let (w, h) = (o.width, o.height);
+    let reflect = || torus(Technique::Reflect, NormalFormat::Hilo16, w, h);
+    let mut v = vec![
+        Variant {
+            key: Key::FloorFill,
+            group: "floor",
+            scene: reflect(),
+            floor: Some(Floor::Fill),
+        },
+        Variant {
+            key: Key::FloorFetch,
+            group: "floor",
+            scene: reflect(),
+            floor: Some(Floor::Fetch),
+        },
+        Variant {
+            key: Key::PerVertex,
+            group: "technique",
+            scene: torus(Technique::PerVertex, NormalFormat::Hilo16, w, h),
+            floor: None,
+        },
+        Variant {
+            key: Key::EmbmConstant,
+            group: "technique",
+            scene: torus(Technique::Offset, NormalFormat::Hilo16, w, h),
+            floor: None,
+        },
+        Variant {
+            key: Key::EmbmPerVertex2x2,
+            group: "technique",
+            scene: torus(Technique::DotTexture2d, NormalFormat::Hilo16, w, h),
+            floor: None,
+        },
+        Variant {
+            key: Key::Reflect,
+            group: "technique",
+            scene: reflect(),
+            floor: None,
+        },
+    ];
+    for form in [
+        ReflectForm::Normalize,
+        ReflectForm::DivisionFree,
+        ReflectForm::Fp16,
+    ] {
+        let mut s = reflect();
+        s.reflect_form = form;
+        v.push(Variant {
+            key: Key::Form(form),
+            group: "formulation",
+            scene: s,
+            floor: None,
+        });
+    }
+    for format in [
+        NormalFormat::Rgb8,
+        NormalFormat::Hilo8,
+        NormalFormat::Rgba16f,
+    ] {
+        v.push(Variant {
+            key: Key::Format(format),
+            group: "normal format",
+            scene: torus(Technique::Reflect, format, w, h),
+            floor: None,
+        });
+    }
+    let cubes: &[u32] = if o.quick {
+        &[64, 256]
+    } else {
+        &[64, 256, 512, 1024, 2048]
+    };
+    for &size in cubes {
+        let mut s = reflect();
+        s.cube_size = size;
+        v.push(Variant {
+            key: Key::Cube(size),
+            group: "cube size",
+            scene: s,
+            floor: None,
+        });
+    }
+    let mut s = reflect();
+    s.filter = Filter::Nearest;
+    v.push(Variant {
+        key: Key::Nearest,
+        group: "filter",
+        scene: s,
+        floor: None,
+    });
+    v
+}
