@@ -1,0 +1,138 @@
+//! Where the arithmetic meets its edges: a near-singular modelview (on the CPU) and cube-map
+//! lookups exactly on face edges and corners.
+
+use anyhow::Result;
+use glam::DMat3;
+use serde::{Deserialize, Serialize};
+
+use crate::model::Filter;
+use crate::program::Technique;
+use crate::scene::{Mesh, Scene, SceneKind, Vertex};
+use crate::texture::{CubeMap, NormalFormat};
+use crate::vk::Context;
+use crate::Prepared;
+
+/// The near-singular modelview case, on the CPU: M = R diag(1, 1, 1/c) R' for condition numbers
+/// c up to 1e6, M^-T in f32 (glam) against f64, and the largest angle this moves R by over a set
+/// of normals and eyes. Returns (condition number, max angle in radians, first-order bound
+/// c * 2^-24 * 8) per c.
+pub fn near_singular_modelview() -> Vec<(f64, f64, f64)> {
+    let rot = DMat3::from_axis_angle(glam::DVec3::new(0.3, 1.0, 0.2).normalize(), 0.7);
+    let normals: Vec<glam::DVec3> = (0..64)
+        .map(|i| {
+            let a = i as f64 * 0.37;
+            glam::DVec3::new(a.sin() * 0.6, (a * 1.7).cos() * 0.6, 1.0).normalize()
+        })
+        .collect();
+    let eyes = [
+        glam::DVec3::new(0.2, 0.3, 1.0),
+        glam::DVec3::new(-0.6, 0.1, 0.8),
+    ];
+    [1e2, 1e4, 1e6]
+        .into_iter()
+        .map(|c| {
+            let m =
+                rot * DMat3::from_diagonal(glam::DVec3::new(1.0, 1.0, 1.0 / c)) * rot.transpose();
+            let exact = m.inverse().transpose();
+            let single = m.as_mat3().inverse().transpose().as_dmat3();
+            let mut worst: f64 = 0.0;
+            for n in &normals {
+                for e in &eyes {
+                    let r = |t: DMat3| {
+                        let np = t * *n;
+                        (2.0 * np * np.dot(*e) / np.dot(np) - *e).normalize()
+                    };
+                    worst = worst.max(r(exact).angle_between(r(single)));
+                }
+            }
+            (c, worst, c * f64::from(f32::EPSILON) * 8.0)
+        })
+        .collect()
+}
+
+/// Directions on cube edges and corners, and with -0.0 components, looked up by the per-vertex
+/// program (no guard) with NEAREST filtering; which face the device chose is found by matching
+/// the pixel against each face's texel there.
+pub const TIE_DIRECTIONS: [[f32; 3]; 9] = [
+    [1.0, 1.0, 0.3],
+    [1.0, 0.3, 1.0],
+    [0.3, 1.0, 1.0],
+    [1.0, 1.0, 1.0],
+    [-1.0, 1.0, -1.0],
+    [1.0, -1.0, -1.0],
+    [-0.0, 1.0, 0.5],
+    [0.5, -0.0, -1.0],
+    [0.0, 0.0, -0.0],
+];
+
+/// One tie direction's outcome: the faces the spec allows and the one the device took.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TieOutcome {
+    pub direction: [f32; 3],
+    pub allowed: Vec<usize>,
+    pub chosen: Vec<usize>,
+    pub accepted: bool,
+}
+
+pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
+    use crate::model::sample::{candidate_faces, face_coords};
+    let cube = CubeMap::procedural(16);
+    let mut out = Vec::new();
+    for d in TIE_DIRECTIONS {
+        let mut scene = Scene::new(
+            SceneKind::Quad,
+            Technique::PerVertex,
+            NormalFormat::Rgb8,
+            8,
+            8,
+        )?;
+        scene.filter = Filter::Nearest;
+        let tc0 = [d[0], d[1], d[2], 1.0];
+        let v = |x: f32, y: f32| Vertex {
+            clip: [x, y, 0.5, 1.0],
+            tc: [tc0, [0.0; 4], [0.0; 4], [0.0; 4]],
+        };
+        let p = Prepared {
+            scene,
+            mesh: Mesh {
+                vertices: Vec::new(),
+                indices: vec![0, 3, 2, 0, 2, 1],
+            },
+            vertices: vec![v(-1.0, -1.0), v(1.0, -1.0), v(1.0, 1.0), v(-1.0, 1.0)],
+            stage0: None,
+            mag: None,
+            cube: Some(cube.clone()),
+            env: None,
+        };
+        let frame = crate::render(ctx, &p)?;
+        let pixel = &frame.rgba[..4];
+        let r = d.map(f64::from);
+        let zero = r.iter().all(|c| *c == 0.0);
+        // The faces whose NEAREST texel at this direction (clamped to the face) is the pixel.
+        let chosen: Vec<usize> = (0..6)
+            .filter(|&f| {
+                let (_, _, ma) = crate::model::sample::face_components(f, r);
+                let st = if ma > 0.0 {
+                    face_coords(f, r)
+                } else {
+                    [0.5, 0.5]
+                };
+                let t = crate::model::sample::cube_nearest(&cube, f, st.map(|c| c.clamp(0.0, 1.0)));
+                (0..4).all(|k| (t[k] * 255.0 - f64::from(pixel[k])).abs() <= 1.0)
+            })
+            .collect();
+        let allowed = if zero {
+            (0..6).collect()
+        } else {
+            candidate_faces(r, crate::model::coordinate_error())
+        };
+        let accepted = zero || chosen.iter().any(|f| allowed.contains(f));
+        out.push(TieOutcome {
+            direction: d,
+            allowed,
+            chosen,
+            accepted,
+        });
+    }
+    Ok(out)
+}

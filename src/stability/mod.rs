@@ -1,0 +1,176 @@
+//! Numerical stability on hard inputs: exhaustive and random sweeps of the normal encodings,
+//! and named hard cases (tiny, zero and grazing normals, zero and extreme eye vectors, extreme
+//! texel-matrix scales, cube edges and corners, a near-singular modelview, a coarse mesh, huge
+//! bumps), each run with every formulation of the reflect stage and judged by the per-pixel
+//! bounds of `model::bounds` (docs/error-bounds.md).
+
+use anyhow::{Context as _, Result};
+use glam::Mat3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::model::bounds::direction_check;
+use crate::model::Filter;
+use crate::program::{ReflectForm, Technique};
+use crate::scene::{Mesh, Scene, SceneKind, Vertex};
+use crate::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
+use crate::vk::Context;
+use crate::{render_with_probes, Prepared};
+
+mod edges;
+mod hard;
+mod sweep;
+
+pub use edges::{cube_ties, near_singular_modelview, TieOutcome, TIE_DIRECTIONS};
+pub use hard::Hard;
+pub use sweep::Sweep;
+
+/// Side of the tiles the sweeps are drawn in: 2^20 texels, one per pixel.
+pub const TILE: u32 = 1024;
+
+/// Constant stage inputs of a probe grid: the texel-matrix rows and the eye vector.
+#[derive(Clone, Copy, Debug)]
+pub struct Inputs {
+    pub rows: [[f32; 3]; 3],
+    pub eye: [f32; 3],
+}
+
+const IDENTITY: [[f32; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// A rotation about (1, 1, 1) by 40 degrees with a non-uniform scale: a texel matrix that is
+/// neither orthonormal nor symmetric.
+fn skewed_rows() -> [[f32; 3]; 3] {
+    let m = Mat3::from_axis_angle(glam::Vec3::ONE.normalize(), 40f32.to_radians())
+        * Mat3::from_diagonal(glam::Vec3::new(1.3, 0.7, 1.0));
+    [0, 1, 2].map(|i| m.row(i).to_array())
+}
+
+/// What one grid draw measured.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct GridStats {
+    pub pixels: usize,
+    pub non_finite: usize,
+    /// Largest angle between the GPU's R and the truth, radians.
+    pub max_angle: f64,
+    /// Largest observed / allowed angle in the formulation's own precision.
+    pub max_ratio: f64,
+    /// The same against the fp32 bound (differs from max_ratio only for fp16).
+    pub max_ratio_fp32: f64,
+    /// Pixels whose bound is unbounded (a divisor interval reaches 0; the guard may fire).
+    pub unbounded: usize,
+}
+
+impl GridStats {
+    fn merge(&mut self, o: GridStats) {
+        self.pixels += o.pixels;
+        self.non_finite += o.non_finite;
+        self.max_angle = self.max_angle.max(o.max_angle);
+        self.max_ratio = self.max_ratio.max(o.max_ratio);
+        self.max_ratio_fp32 = self.max_ratio_fp32.max(o.max_ratio_fp32);
+        self.unbounded += o.unbounded;
+    }
+}
+
+/// A full-screen quad whose stage-0 coordinates hit one texel centre per pixel (NEAREST), with
+/// constant rows and eye vector: the stage inputs are known exactly at every pixel.
+fn grid_prepared(
+    texels: Texture2d,
+    format: NormalFormat,
+    form: ReflectForm,
+    inputs: Inputs,
+) -> Result<Prepared> {
+    let (w, h) = (texels.width, texels.height);
+    let mut scene = Scene::new(SceneKind::Quad, Technique::Reflect, format, w, h)?;
+    scene.filter = Filter::Nearest;
+    scene.reflect_form = form;
+    scene.cube_size = 16;
+    let row = |i: usize| {
+        let r = inputs.rows[i];
+        [r[0], r[1], r[2], inputs.eye[i]]
+    };
+    // Clip (-1, -1) is the framebuffer's top-left corner; stage-0 (0, 0) is texel (0, 0).
+    let corner = |x: f32, y: f32, s: f32, t: f32| Vertex {
+        clip: [x, y, 0.5, 1.0],
+        tc: [[s, t, 0.0, 1.0], row(0), row(1), row(2)],
+    };
+    let vertices = vec![
+        corner(-1.0, -1.0, 0.0, 0.0),
+        corner(1.0, -1.0, 1.0, 0.0),
+        corner(1.0, 1.0, 1.0, 1.0),
+        corner(-1.0, 1.0, 0.0, 1.0),
+    ];
+    // Counter-clockwise in framebuffer space (y down), so front-facing.
+    let mesh = Mesh {
+        vertices: Vec::new(),
+        indices: vec![0, 3, 2, 0, 2, 1],
+    };
+    Ok(Prepared {
+        scene,
+        mesh,
+        vertices,
+        stage0: Some(texels),
+        mag: None,
+        cube: Some(CubeMap::procedural(16)),
+        env: None,
+    })
+}
+
+/// Draws a grid with probes and checks R at every pixel.
+pub fn run_grid(
+    ctx: &Context,
+    texels: Texture2d,
+    format: NormalFormat,
+    form: ReflectForm,
+    inputs: Inputs,
+) -> Result<GridStats> {
+    let p = grid_prepared(texels, format, form, inputs)?;
+    let frame = render_with_probes(ctx, &p)?;
+    let lookup = &frame.probes.as_ref().context("probe draw without probes")?[3];
+    let tex = p.stage0.as_ref().expect("grid texture");
+    let rows = inputs.rows.map(|r| r.map(f64::from));
+    let eye = inputs.eye.map(f64::from);
+    let w = tex.width as usize;
+    let stats = lookup
+        .par_iter()
+        .enumerate()
+        .fold(GridStats::default, |mut s, (i, r)| {
+            let gpu = [r[0], r[1], r[2]].map(f64::from);
+            s.pixels += 1;
+            if gpu.iter().any(|v| !v.is_finite()) {
+                s.non_finite += 1;
+                return s;
+            }
+            let texel = tex.texel((i % w) as u32, (i / w) as u32);
+            let (observed, bound) = direction_check(format, texel, rows, eye, form, gpu);
+            let (_, bound32) =
+                direction_check(format, texel, rows, eye, ReflectForm::Division, gpu);
+            let ratio = |b: f64| {
+                if observed == 0.0 {
+                    0.0
+                } else if b == 0.0 {
+                    f64::INFINITY
+                } else {
+                    observed / b
+                }
+            };
+            s.max_angle = s.max_angle.max(observed);
+            s.max_ratio = s.max_ratio.max(ratio(bound));
+            s.max_ratio_fp32 = s.max_ratio_fp32.max(ratio(bound32));
+            s.unbounded += usize::from(bound >= std::f64::consts::PI);
+            s
+        })
+        .reduce(GridStats::default, |mut a, b| {
+            a.merge(b);
+            a
+        });
+    Ok(stats)
+}
+
+fn texture(width: u32, height: u32, format: TexelFormat, bytes: Vec<u8>) -> Texture2d {
+    Texture2d {
+        width,
+        height,
+        format,
+        bytes,
+    }
+}
