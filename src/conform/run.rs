@@ -8,9 +8,11 @@ use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
 use super::{Case, CaseKind, CaseResult, Status};
-use crate::compare::{self, OUTPUT_ROUNDING};
-use crate::model::Precision;
+use crate::compare::{self, Comparison, OUTPUT_ROUNDING};
+use crate::model::bounds::ProbeReport;
+use crate::model::{ModelFrame, Precision};
 use crate::program::ReflectForm;
+use crate::render::Frame;
 use crate::stability::{GridStats, Hard, Sweep};
 use crate::vk::context::SetupError;
 use crate::vk::Context;
@@ -129,17 +131,8 @@ fn run_scene_case(
     fault: Fault,
 ) -> Result<(CaseResult, Option<Images>)> {
     let prepared = Prepared::new(scene)?;
-    let mut frame = render(ctx, &prepared)?;
-    let corrupt = fault.corrupts_frame();
-    if corrupt {
-        corrupt_frame(&mut frame);
-    }
+    let (frame, probed) = draw_plain_and_probed(ctx, &prepared, fault)?;
     let gpu_ms = frame.gpu_ms;
-    // The probe variant must draw the same colours, and its stages must stay in bounds.
-    let mut probed = crate::render_with_probes(ctx, &prepared)?;
-    if fault == Fault::ProbeDiffers {
-        corrupt_frame(&mut probed);
-    }
     let probes = probed
         .probes
         .as_ref()
@@ -151,64 +144,16 @@ fn run_scene_case(
     let model = model_frame_with(&prepared, device);
     let strict = crate::check(&model, &frame);
     let report = model.check_probes(probes);
-    let probe_colour_differs = probed.rgba != frame.rgba && !corrupt;
+    // The probe variant must draw the same colours (unless a fault corrupted the plain frame).
+    let probe_colour_differs = probed.rgba != frame.rgba && !fault.corrupts_frame();
     let (status, failing_stage, detail) = if probe_colour_differs {
         (
             Status::Fail,
             COLOUR_STAGE.to_string(),
             "the probe variant draws other colours than the plain program".to_string(),
         )
-    } else if report.non_finite > 0 {
-        let stage = report
-            .first_non_finite_stage()
-            .unwrap_or(COLOUR_STAGE)
-            .to_string();
-        let detail = format!(
-            "{} pixels with NaN or Inf in a probe, first in stage {stage}",
-            report.non_finite
-        );
-        (Status::Fail, stage, detail)
-    } else if let Some(stage) = report.first_failing_stage() {
-        (
-            Status::Fail,
-            stage.stage.clone(),
-            format!(
-                "stage {} out of bounds: observed/allowed {:.3} at {:?}",
-                stage.stage,
-                stage.max_ratio,
-                stage.worst_pixel.unwrap_or_default()
-            ),
-        )
-    } else if strict.passed() {
-        (Status::Pass, String::new(), String::new())
     } else {
-        let min = SPEC_MINIMUM_PRECISION_BITS;
-        let relaxed_model = model_frame_with(&prepared, Precision::for_device(min, min));
-        let relaxed = compare::compare(
-            &frame.rgba,
-            &relaxed_model.reference,
-            model.width,
-            model.height,
-            OUTPUT_ROUNDING,
-            |x, y| relaxed_model.candidates(x, y),
-        );
-        if relaxed.passed() {
-            (
-                Status::QualityWarning,
-                String::new(),
-                format!("passes only with {min} sub-pixel and sub-texel bits"),
-            )
-        } else {
-            let at = strict.first_failure.unwrap_or_default();
-            (
-                Status::Fail,
-                COLOUR_STAGE.to_string(),
-                format!(
-                    "stage {COLOUR_STAGE}: {} pixels fail, first at {at:?}; every probed stage in bounds",
-                    strict.failed
-                ),
-            )
-        }
+        stage_verdict(&report).unwrap_or_else(|| colour_verdict(&prepared, &model, &frame, &strict))
     };
     if status != Status::Pass {
         if let Some(out) = out {
@@ -240,6 +185,89 @@ fn run_scene_case(
         failing_stage,
     };
     Ok((result, Some(images)))
+}
+
+/// The plain frame and the probe variant's, with the fault's corruption applied.
+fn draw_plain_and_probed(
+    ctx: &Context,
+    prepared: &Prepared,
+    fault: Fault,
+) -> Result<(Frame, Frame)> {
+    let mut frame = render(ctx, prepared)?;
+    if fault.corrupts_frame() {
+        corrupt_frame(&mut frame);
+    }
+    let mut probed = crate::render_with_probes(ctx, prepared)?;
+    if fault == Fault::ProbeDiffers {
+        corrupt_frame(&mut probed);
+    }
+    Ok((frame, probed))
+}
+
+/// A failing verdict from the probed stages, first non-finite values, then the first stage
+/// out of its bounds; `None` when every stage is in bounds.
+fn stage_verdict(report: &ProbeReport) -> Option<(Status, String, String)> {
+    if report.non_finite > 0 {
+        let stage = report
+            .first_non_finite_stage()
+            .unwrap_or(COLOUR_STAGE)
+            .to_string();
+        let detail = format!(
+            "{} pixels with NaN or Inf in a probe, first in stage {stage}",
+            report.non_finite
+        );
+        return Some((Status::Fail, stage, detail));
+    }
+    let stage = report.first_failing_stage()?;
+    Some((
+        Status::Fail,
+        stage.stage.clone(),
+        format!(
+            "stage {} out of bounds: observed/allowed {:.3} at {:?}",
+            stage.stage,
+            stage.max_ratio,
+            stage.worst_pixel.unwrap_or_default()
+        ),
+    ))
+}
+
+/// The verdict on the colours once every stage is in bounds: Pass with the device's precision,
+/// QualityWarning with only the spec's minimum precision, else Fail at `colour`.
+fn colour_verdict(
+    prepared: &Prepared,
+    model: &ModelFrame,
+    frame: &Frame,
+    strict: &Comparison,
+) -> (Status, String, String) {
+    if strict.passed() {
+        return (Status::Pass, String::new(), String::new());
+    }
+    let min = SPEC_MINIMUM_PRECISION_BITS;
+    let relaxed_model = model_frame_with(prepared, Precision::for_device(min, min));
+    let relaxed = compare::compare(
+        &frame.rgba,
+        &relaxed_model.reference,
+        model.width,
+        model.height,
+        OUTPUT_ROUNDING,
+        |x, y| relaxed_model.candidates(x, y),
+    );
+    if relaxed.passed() {
+        return (
+            Status::QualityWarning,
+            String::new(),
+            format!("passes only with {min} sub-pixel and sub-texel bits"),
+        );
+    }
+    let at = strict.first_failure.unwrap_or_default();
+    (
+        Status::Fail,
+        COLOUR_STAGE.to_string(),
+        format!(
+            "stage {COLOUR_STAGE}: {} pixels fail, first at {at:?}; every probed stage in bounds",
+            strict.failed
+        ),
+    )
 }
 
 /// The rest of a failing scene case's artefacts in `dir`: the probes, the scene file and the

@@ -86,113 +86,11 @@ impl Raster {
         cull_back: bool,
         edge_epsilon: f64,
     ) -> Self {
-        let screen: Vec<([f64; 2], f64, f64, [f64; 2])> = vertices
-            .iter()
-            .map(|v| {
-                let [x, y, z, w] = v.clip;
-                // f32 like the GPU's perspective divide and viewport transform, then snapped.
-                let (xd, yd, zd) = (x / w, y / w, z / w);
-                let xf = (xd * 0.5 + 0.5) * width as f32;
-                let yf = (yd * 0.5 + 0.5) * height as f32;
-                let p = [
-                    snap(f64::from(xf), sub_pixel_bits),
-                    snap(f64::from(yf), sub_pixel_bits),
-                ];
-                (
-                    p,
-                    f64::from(zd),
-                    1.0 / f64::from(w),
-                    [f64::from(xf), f64::from(yf)],
-                )
-            })
-            .collect();
-
-        let mut triangles = Vec::new();
-        for tri in indices.chunks_exact(3) {
-            let idx = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            if idx.iter().any(|&i| vertices[i].clip[3] <= 0.0) {
-                // Scenes keep every vertex in front of the eye; clipping is not modelled.
-                continue;
-            }
-            let p = idx.map(|i| screen[i].0);
-            // Vulkan's a = -1/2 sum(x_i y_{i+1} - x_{i+1} y_i); a > 0 is front-facing with CCW.
-            let a = -0.5
-                * (0..3)
-                    .map(|i| {
-                        let j = (i + 1) % 3;
-                        p[i][0] * p[j][1] - p[j][0] * p[i][1]
-                    })
-                    .sum::<f64>();
-            if a == 0.0 || (cull_back && a < 0.0) {
-                continue;
-            }
-            // Canonical orientation: edge functions positive inside.
-            let mut order = idx;
-            if edge(p[0], p[1], p[2]) < 0.0 {
-                order.swap(1, 2);
-            }
-            let p = order.map(|i| screen[i].0);
-            triangles.push(ScreenTriangle {
-                vertices: order,
-                p,
-                exact: order.map(|i| screen[i].3),
-                z: order.map(|i| screen[i].1),
-                inv_w: order.map(|i| screen[i].2),
-                area2: edge(p[0], p[1], p[2]),
-            });
-        }
-
-        let mut raw: Vec<Vec<Fragment>> = vec![Vec::new(); (width * height) as usize];
-        for (t, tri) in triangles.iter().enumerate() {
-            let min_x = tri.p.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min) - edge_epsilon;
-            let max_x = tri.p.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max) + edge_epsilon;
-            let min_y = tri.p.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min) - edge_epsilon;
-            let max_y = tri.p.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max) + edge_epsilon;
-            let x0 = (min_x - 0.5).floor().max(0.0) as u32;
-            let y0 = (min_y - 0.5).floor().max(0.0) as u32;
-            let x1 = ((max_x - 0.5).ceil().max(0.0) as u32).min(width.saturating_sub(1));
-            let y1 = ((max_y - 0.5).ceil().max(0.0) as u32).min(height.saturating_sub(1));
-            if min_x > f64::from(width) || min_y > f64::from(height) || max_x < 0.0 || max_y < 0.0 {
-                continue;
-            }
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    if let Some(f) = tri.fragment_at(t, f64::from(x) + 0.5, f64::from(y) + 0.5) {
-                        if f.covered || f.edge_distance < edge_epsilon {
-                            raw[(y * width + x) as usize].push(f);
-                        }
-                    }
-                }
-            }
-        }
-
-        let pixels = raw
+        let screen = screen_vertices(vertices, width, height, sub_pixel_bits);
+        let triangles = set_up_triangles(vertices, indices, &screen, cull_back);
+        let pixels = scan(&triangles, width, height, edge_epsilon)
             .into_iter()
-            .map(|frags| {
-                // Depth test LESS in draw order: an equal depth keeps the earlier fragment.
-                let mut nominal: Option<Fragment> = None;
-                for f in frags.iter().filter(|f| f.covered) {
-                    if nominal.is_none_or(|n| f.depth < n.depth) {
-                        nominal = Some(*f);
-                    }
-                }
-                let sure_depth = frags
-                    .iter()
-                    .filter(|f| f.covered && f.edge_distance >= edge_epsilon)
-                    .map(|f| f.depth)
-                    .fold(f64::INFINITY, f64::min);
-                let alternatives = frags
-                    .iter()
-                    .filter(|f| f.edge_distance < edge_epsilon && f.depth <= sure_depth)
-                    .filter(|f| nominal.is_none_or(|n| n.triangle != f.triangle))
-                    .copied()
-                    .collect();
-                PixelCoverage {
-                    nominal,
-                    alternatives,
-                    background_possible: sure_depth == f64::INFINITY,
-                }
-            })
+            .map(|frags| resolve(&frags, edge_epsilon))
             .collect();
         Self {
             width,
@@ -268,4 +166,134 @@ pub fn interpolate(vertices: &[Vertex], tri: &ScreenTriangle, bary: [f64; 3]) ->
         }
     }
     out
+}
+
+/// A vertex on the screen: its snapped position, depth, 1/w and unsnapped position.
+type ScreenVertex = ([f64; 2], f64, f64, [f64; 2]);
+
+/// Every vertex through the perspective divide and the viewport transform in f32 like the
+/// GPU's, then snapped to the sub-pixel grid (Vulkan "Rasterization", subPixelPrecisionBits).
+fn screen_vertices(vertices: &[Vertex], width: u32, height: u32, bits: u32) -> Vec<ScreenVertex> {
+    vertices
+        .iter()
+        .map(|v| {
+            let [x, y, z, w] = v.clip;
+            let (xd, yd, zd) = (x / w, y / w, z / w);
+            let xf = (xd * 0.5 + 0.5) * width as f32;
+            let yf = (yd * 0.5 + 0.5) * height as f32;
+            let p = [snap(f64::from(xf), bits), snap(f64::from(yf), bits)];
+            (
+                p,
+                f64::from(zd),
+                1.0 / f64::from(w),
+                [f64::from(xf), f64::from(yf)],
+            )
+        })
+        .collect()
+}
+
+/// The triangles that survive culling (Vulkan "Basic Polygon Rasterization": zero area, and
+/// back faces with CCW front faces), each turned so its edge functions are positive inside.
+fn set_up_triangles(
+    vertices: &[Vertex],
+    indices: &[u32],
+    screen: &[ScreenVertex],
+    cull_back: bool,
+) -> Vec<ScreenTriangle> {
+    let mut triangles = Vec::new();
+    for tri in indices.chunks_exact(3) {
+        let idx = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+        if idx.iter().any(|&i| vertices[i].clip[3] <= 0.0) {
+            // Scenes keep every vertex in front of the eye; clipping is not modelled.
+            continue;
+        }
+        let p = idx.map(|i| screen[i].0);
+        // Vulkan's a = -1/2 sum(x_i y_{i+1} - x_{i+1} y_i); a > 0 is front-facing with CCW.
+        let a = -0.5
+            * (0..3)
+                .map(|i| {
+                    let j = (i + 1) % 3;
+                    p[i][0] * p[j][1] - p[j][0] * p[i][1]
+                })
+                .sum::<f64>();
+        if a == 0.0 || (cull_back && a < 0.0) {
+            continue;
+        }
+        let mut order = idx;
+        if edge(p[0], p[1], p[2]) < 0.0 {
+            order.swap(1, 2);
+        }
+        let p = order.map(|i| screen[i].0);
+        triangles.push(ScreenTriangle {
+            vertices: order,
+            p,
+            exact: order.map(|i| screen[i].3),
+            z: order.map(|i| screen[i].1),
+            inv_w: order.map(|i| screen[i].2),
+            area2: edge(p[0], p[1], p[2]),
+        });
+    }
+    triangles
+}
+
+/// Each pixel's fragments: those whose centre is covered, and those within `edge_epsilon` of
+/// an edge (which a device may or may not cover).
+fn scan(
+    triangles: &[ScreenTriangle],
+    width: u32,
+    height: u32,
+    edge_epsilon: f64,
+) -> Vec<Vec<Fragment>> {
+    let mut raw: Vec<Vec<Fragment>> = vec![Vec::new(); (width * height) as usize];
+    for (t, tri) in triangles.iter().enumerate() {
+        let min =
+            |c: usize| tri.p.iter().map(|p| p[c]).fold(f64::INFINITY, f64::min) - edge_epsilon;
+        let max =
+            |c: usize| tri.p.iter().map(|p| p[c]).fold(f64::NEG_INFINITY, f64::max) + edge_epsilon;
+        let (min_x, max_x, min_y, max_y) = (min(0), max(0), min(1), max(1));
+        if min_x > f64::from(width) || min_y > f64::from(height) || max_x < 0.0 || max_y < 0.0 {
+            continue;
+        }
+        let x0 = (min_x - 0.5).floor().max(0.0) as u32;
+        let y0 = (min_y - 0.5).floor().max(0.0) as u32;
+        let x1 = ((max_x - 0.5).ceil().max(0.0) as u32).min(width.saturating_sub(1));
+        let y1 = ((max_y - 0.5).ceil().max(0.0) as u32).min(height.saturating_sub(1));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if let Some(f) = tri.fragment_at(t, f64::from(x) + 0.5, f64::from(y) + 0.5) {
+                    if f.covered || f.edge_distance < edge_epsilon {
+                        raw[(y * width + x) as usize].push(f);
+                    }
+                }
+            }
+        }
+    }
+    raw
+}
+
+/// One pixel's coverage: the fragment the depth test keeps (LESS in draw order, so an equal
+/// depth keeps the earlier one), and the edge fragments that could have won instead.
+fn resolve(frags: &[Fragment], edge_epsilon: f64) -> PixelCoverage {
+    let mut nominal: Option<Fragment> = None;
+    for f in frags.iter().filter(|f| f.covered) {
+        if nominal.is_none_or(|n| f.depth < n.depth) {
+            nominal = Some(*f);
+        }
+    }
+    let sure_depth = frags
+        .iter()
+        .filter(|f| f.covered && f.edge_distance >= edge_epsilon)
+        .map(|f| f.depth)
+        .fold(f64::INFINITY, f64::min);
+    let alternatives = frags
+        .iter()
+        .filter(|f| f.edge_distance < edge_epsilon && f.depth <= sure_depth)
+        .filter(|f| nominal.is_none_or(|n| n.triangle != f.triangle))
+        .copied()
+        .collect();
+    PixelCoverage {
+        nominal,
+        alternatives,
+        background_possible: sure_depth == f64::INFINITY,
+    }
 }

@@ -72,18 +72,6 @@ impl Scene {
 
     /// Rejects values the program cannot render sensibly, naming the key and the range.
     pub fn validate(&self) -> Result<()> {
-        let finite = |name: &str, v: f64| {
-            ensure!(v.is_finite(), "{name} = {v} is not a finite number");
-            Ok(())
-        };
-        let within = |name: &str, v: f64, lo: f64, hi: f64| {
-            finite(name, v)?;
-            ensure!(
-                (lo..=hi).contains(&v),
-                "{name} = {v} is outside [{lo}, {hi}]"
-            );
-            Ok(())
-        };
         ensure!(
             self.width > 0 && self.height > 0,
             "width and height must be at least 1 (got {}x{})",
@@ -106,6 +94,20 @@ impl Scene {
                 "{name} = {v} is outside [1, {MAX_TEXTURE}]"
             );
         }
+        self.validate_view()?;
+        within("offset_matrix.scale", self.offset_matrix.scale, -8.0, 8.0)?;
+        within("env_scale", self.env_scale, -8.0, 8.0)?;
+        within("mag_scale", self.mag_scale, -1e3, 1e3)?;
+        within("mag_bias", self.mag_bias, -1e3, 1e3)?;
+        self.mesh.validate()?;
+        if !self.kind().techniques().contains(&self.technique) {
+            Scene::new(self.kind(), self.technique, self.normal_format, 1, 1)?;
+        }
+        Ok(())
+    }
+
+    /// The camera and the placement: finite, in range, and an invertible modelview.
+    fn validate_view(&self) -> Result<()> {
         let c = &self.camera;
         within("camera.fov_y_degrees", c.fov_y_degrees, 1.0, 170.0)?;
         within("camera.near", c.near, 1e-6, 1e6)?;
@@ -139,11 +141,27 @@ impl Scene {
         ] {
             within(name, v, -3600.0, 3600.0)?;
         }
-        within("offset_matrix.scale", self.offset_matrix.scale, -8.0, 8.0)?;
-        within("env_scale", self.env_scale, -8.0, 8.0)?;
-        within("mag_scale", self.mag_scale, -1e3, 1e3)?;
-        within("mag_bias", self.mag_bias, -1e3, 1e3)?;
-        match self.mesh {
+        Ok(())
+    }
+
+    /// After the per-vertex set-up: every vertex must lie in front of the eye, since clipping
+    /// is not modelled.
+    pub fn check_in_front(&self, clip_w: impl Iterator<Item = f32>) -> Result<()> {
+        for w in clip_w {
+            ensure!(
+                w.is_finite() && w > 0.0,
+                "part of the object lies behind the eye (clip w = {w}); move it in front of the \
+                 camera (placement.translate with z < 0, and beyond camera.near)"
+            );
+        }
+        Ok(())
+    }
+}
+
+impl MeshSpec {
+    /// The mesh's parameters in range (the segment counts cap the CPU model's work).
+    fn validate(&self) -> Result<()> {
+        match *self {
             MeshSpec::Quad { side } => within("mesh.side", side, 1e-6, 1e6)?,
             MeshSpec::Sphere { stacks, slices } => {
                 ensure!(
@@ -177,22 +195,20 @@ impl Scene {
                 );
             }
         }
-        if !self.kind().techniques().contains(&self.technique) {
-            Scene::new(self.kind(), self.technique, self.normal_format, 1, 1)?;
-        }
         Ok(())
     }
+}
 
-    /// After the per-vertex set-up: every vertex must lie in front of the eye, since clipping
-    /// is not modelled.
-    pub fn check_in_front(&self, clip_w: impl Iterator<Item = f32>) -> Result<()> {
-        for w in clip_w {
-            ensure!(
-                w.is_finite() && w > 0.0,
-                "part of the object lies behind the eye (clip w = {w}); move it in front of the \
-                 camera (placement.translate with z < 0, and beyond camera.near)"
-            );
-        }
-        Ok(())
-    }
+fn finite(name: &str, v: f64) -> Result<()> {
+    ensure!(v.is_finite(), "{name} = {v} is not a finite number");
+    Ok(())
+}
+
+fn within(name: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    finite(name, v)?;
+    ensure!(
+        (lo..=hi).contains(&v),
+        "{name} = {v} is outside [{lo}, {hi}]"
+    );
+    Ok(())
 }
