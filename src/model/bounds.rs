@@ -301,11 +301,6 @@ impl ModelFrame<'_> {
             })
             .collect();
         let mut non_finite = 0;
-        let cube_lookup = matches!(
-            self.params.technique,
-            Technique::Reflect | Technique::PerVertex
-        );
-        let err = self.precision.coordinate_relative_error;
         for y in 0..self.height {
             for x in 0..self.width {
                 let at = (y * self.width + x) as usize;
@@ -317,83 +312,15 @@ impl ModelFrame<'_> {
                     }
                     continue;
                 }
-                let Some((b, truth)) = self.stage_boxes(x, y) else {
-                    continue;
-                };
-                let mut record = |i: usize, observed: f64, ratio: f64, unbounded: bool| {
+                for (i, m) in self.pixel_measures(x, y, &gpu) {
                     let s = &mut stats[i];
                     s.checked += 1;
-                    s.unbounded += usize::from(unbounded);
-                    s.max_observed = s.max_observed.max(observed);
-                    if ratio > s.max_ratio {
-                        s.max_ratio = ratio;
+                    s.unbounded += usize::from(m.unbounded);
+                    s.max_observed = s.max_observed.max(m.observed);
+                    if m.ratio > s.max_ratio {
+                        s.max_ratio = m.ratio;
                         s.worst_pixel = Some((x, y));
                     }
-                };
-                let lookup_truth = if cube_lookup {
-                    truth.r
-                } else {
-                    [truth.st_prime[0], truth.st_prime[1], 0.0]
-                };
-                let component_stages = [
-                    (0, b.operand, truth.n),
-                    (1, b.dots, truth.n_prime),
-                    (2, b.eye, truth.e),
-                ];
-                for (i, bx, t) in component_stages {
-                    let Some(bx) = bx else { continue };
-                    let g = [gpu[i][0], gpu[i][1], gpu[i][2]];
-                    let observed = (0..3).map(|k| (g[k] - t[k]).abs()).fold(0.0, f64::max);
-                    let ratio = (0..3)
-                        .map(|k| component_ratio(g[k], t[k], bx[k]))
-                        .fold(0.0, f64::max);
-                    let unbounded = bx.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite());
-                    record(i, observed, ratio, unbounded);
-                }
-                let Some(lb) = b.lookup else { continue };
-                let g = [gpu[3][0], gpu[3][1], gpu[3][2]];
-                if cube_lookup {
-                    let bound = angle_bound(lb, lookup_truth);
-                    let observed = angle(g, lookup_truth);
-                    let ratio = if observed == 0.0 {
-                        0.0
-                    } else if bound == 0.0 {
-                        f64::INFINITY
-                    } else {
-                        observed / bound
-                    };
-                    record(3, observed, ratio, bound >= std::f64::consts::PI);
-                    // Face coordinates: on the truth's face, or any face a tie allows.
-                    let face = sample::select_face(lookup_truth);
-                    let gpu_face = sample::select_face(g);
-                    let faces = sample::candidate_faces(lookup_truth, err.max(bound));
-                    if gpu_face == face {
-                        let st_t = sample::face_coords(face, lookup_truth);
-                        let st_g = sample::face_coords(face, g);
-                        let observed = (st_t[0] - st_g[0]).abs().max((st_t[1] - st_g[1]).abs());
-                        let allowed = face_bound(lb, face, st_t) + err;
-                        let ratio = if observed == 0.0 {
-                            0.0
-                        } else {
-                            observed / allowed
-                        };
-                        record(4, observed, ratio, allowed >= 1.0);
-                    } else {
-                        let ratio = if faces.contains(&gpu_face) {
-                            0.0
-                        } else {
-                            f64::INFINITY
-                        };
-                        record(4, 0.0, ratio, false);
-                    }
-                } else {
-                    let observed = (0..2)
-                        .map(|k| (g[k] - lookup_truth[k]).abs())
-                        .fold(0.0, f64::max);
-                    let ratio = (0..2)
-                        .map(|k| component_ratio(g[k], lookup_truth[k], lb[k]))
-                        .fold(0.0, f64::max);
-                    record(3, observed, ratio, false);
                 }
             }
         }
@@ -402,6 +329,52 @@ impl ModelFrame<'_> {
             stages: stats,
             non_finite,
         }
+    }
+
+    /// One pixel's probes against their boxes, as (index into `STAGES`, measure) for each
+    /// stage the program has; none where the pixel is not covered.
+    fn pixel_measures(&self, x: u32, y: u32, gpu: &[[f64; 4]; 4]) -> Vec<(usize, Measure)> {
+        let Some((b, truth)) = self.stage_boxes(x, y) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        let component_stages = [
+            (0, b.operand, truth.n),
+            (1, b.dots, truth.n_prime),
+            (2, b.eye, truth.e),
+        ];
+        for (i, bx, t) in component_stages {
+            let Some(bx) = bx else { continue };
+            let g = [gpu[i][0], gpu[i][1], gpu[i][2]];
+            let measure = Measure {
+                observed: (0..3).map(|k| (g[k] - t[k]).abs()).fold(0.0, f64::max),
+                ratio: (0..3)
+                    .map(|k| component_ratio(g[k], t[k], bx[k]))
+                    .fold(0.0, f64::max),
+                unbounded: bx.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite()),
+            };
+            out.push((i, measure));
+        }
+        let Some(lb) = b.lookup else { return out };
+        let g = [gpu[3][0], gpu[3][1], gpu[3][2]];
+        if matches!(
+            self.params.technique,
+            Technique::Reflect | Technique::PerVertex
+        ) {
+            let err = self.precision.coordinate_relative_error;
+            out.extend(cube_lookup_measures(lb, truth.r, g, err));
+        } else {
+            let t = [truth.st_prime[0], truth.st_prime[1]];
+            let measure = Measure {
+                observed: (0..2).map(|k| (g[k] - t[k]).abs()).fold(0.0, f64::max),
+                ratio: (0..2)
+                    .map(|k| component_ratio(g[k], t[k], lb[k]))
+                    .fold(0.0, f64::max),
+                unbounded: false,
+            };
+            out.push((3, measure));
+        }
+        out
     }
 }
 
@@ -426,4 +399,56 @@ pub fn direction_check(
     let truth = stages::reflect_by_form(ReflectForm::Division, n_prime, e);
     let bound = angle_bound(reflect_box(bound_form, dots, e_iv), truth);
     (angle(gpu, truth), bound)
+}
+
+/// One stage at one pixel: the largest |GPU - truth|, its ratio to what the bound allows, and
+/// whether the bound is unbounded there.
+struct Measure {
+    observed: f64,
+    ratio: f64,
+    unbounded: bool,
+}
+
+/// A cube lookup's two measures: the angle of the GPU's R from the truth against its bound
+/// (`lookup`), and the face coordinates on the truth's face, or any face a tie allows (`face`).
+fn cube_lookup_measures(lb: Iv3, truth: [f64; 3], g: [f64; 3], err: f64) -> [(usize, Measure); 2] {
+    let bound = angle_bound(lb, truth);
+    let observed = angle(g, truth);
+    let ratio = if observed == 0.0 {
+        0.0
+    } else if bound == 0.0 {
+        f64::INFINITY
+    } else {
+        observed / bound
+    };
+    let lookup = Measure {
+        observed,
+        ratio,
+        unbounded: bound >= std::f64::consts::PI,
+    };
+    let face = sample::select_face(truth);
+    let gpu_face = sample::select_face(g);
+    let face_measure = if gpu_face == face {
+        let st_t = sample::face_coords(face, truth);
+        let st_g = sample::face_coords(face, g);
+        let observed = (st_t[0] - st_g[0]).abs().max((st_t[1] - st_g[1]).abs());
+        let allowed = face_bound(lb, face, st_t) + err;
+        Measure {
+            observed,
+            ratio: if observed == 0.0 {
+                0.0
+            } else {
+                observed / allowed
+            },
+            unbounded: allowed >= 1.0,
+        }
+    } else {
+        let allowed = sample::candidate_faces(truth, err.max(bound)).contains(&gpu_face);
+        Measure {
+            observed: 0.0,
+            ratio: if allowed { 0.0 } else { f64::INFINITY },
+            unbounded: false,
+        }
+    };
+    [(3, lookup), (4, face_measure)]
 }
