@@ -137,55 +137,8 @@ impl<'a> ModelFrame<'a> {
     fn fragment_outcome(&self, f: &Fragment, x: u32, y: u32) -> Expect {
         let tri = &self.raster.triangles[f.triangle];
         let tcs = self.jittered_coordinates(tri, f, x, y);
-        let p = &self.params;
-        // The corners of stage 0's texel box in the channels the program reads: the dependent
-        // coordinates are smooth in the texel, and over a box this small their linearisation
-        // error is second order in the box size.
-        let corners = |tex: &Texture2d, channels: usize| {
-            let (lo, hi) = self.stage0_box(tex, &tcs);
-            (0..(1u32 << channels))
-                .map(|corner| {
-                    let mut texel = lo;
-                    for k in 0..channels {
-                        if corner & (1 << k) != 0 {
-                            texel[k] = hi[k];
-                        }
-                    }
-                    texel
-                })
-                .collect::<Vec<_>>()
-        };
-        match p.technique {
-            Technique::Reflect => {
-                let tex = present(self.textures.stage0, "stage-0");
-                let (lo, hi, one_quad) = self.stage0_box_quads(tex, &tcs);
-                if !one_quad {
-                    // A box over several quads is too large for its corners to bound R (the map
-                    // from texel to R is far from linear there): enclose R by interval
-                    // arithmetic instead.
-                    return self.cube_outcome_box(self.reflect_lookup_box(&tcs, lo, hi));
-                }
-                let channels = match p.normal_format {
-                    NormalFormat::Rgb8 | NormalFormat::Rgba16f => 3,
-                    NormalFormat::Hilo8 | NormalFormat::Hilo16 => 2,
-                };
-                let mut directions = Vec::new();
-                for texel in corners(present(self.textures.stage0, "stage-0"), channels) {
-                    let n = decode_normal::<f32>(p.normal_format, texel);
-                    for tc in &tcs {
-                        let n_prime = [
-                            stages::dot_product(tc[1], n),
-                            stages::dot_product(tc[2], n),
-                            stages::dot_product(tc[3], n),
-                        ];
-                        let e = [tc[1][3] as f32, tc[2][3] as f32, tc[3][3] as f32];
-                        directions.push(
-                            stages::reflect_by_form(p.reflect_form, n_prime, e).map(f64::from),
-                        );
-                    }
-                }
-                self.cube_outcome(&directions)
-            }
+        match self.params.technique {
+            Technique::Reflect => self.reflect_outcome(&tcs),
             Technique::PerVertex => {
                 let directions: Vec<[f64; 3]> = tcs
                     .iter()
@@ -193,48 +146,106 @@ impl<'a> ModelFrame<'a> {
                     .collect();
                 self.cube_outcome(&directions)
             }
-            Technique::Offset | Technique::OffsetScale => {
-                let mut coords = Vec::new();
-                for texel in corners(present(self.textures.stage0, "stage-0"), 2) {
-                    for tc in &tcs {
-                        let d = [texel[0] as f32, texel[1] as f32];
-                        coords.push(
-                            stages::offset_coords([tc[1][0], tc[1][1]], p.offset_matrix, d)
-                                .map(f64::from),
-                        );
+            Technique::Offset | Technique::OffsetScale => self.offset_outcome(&tcs),
+            Technique::DotTexture2d => self.dot_texture_2d_outcome(&tcs),
+        }
+    }
+
+    /// The corners of stage 0's texel box in the channels the program reads: the dependent
+    /// coordinates are smooth in the texel, and over a box this small their linearisation
+    /// error is second order in the box size.
+    fn stage0_corners(&self, tcs: &[[[f64; 4]; 4]], channels: usize) -> Vec<[f64; 4]> {
+        let tex = present(self.textures.stage0, "stage-0");
+        let (lo, hi) = self.stage0_box(tex, tcs);
+        (0..(1u32 << channels))
+            .map(|corner| {
+                let mut texel = lo;
+                for k in 0..channels {
+                    if corner & (1 << k) != 0 {
+                        texel[k] = hi[k];
                     }
                 }
-                let (mut lo, mut hi) = self.env_range(&coords);
-                if p.technique == Technique::OffsetScale {
-                    // The scale is monotone in mag, and every factor is >= 0.
-                    let (mlo, mhi) = self.stage0_box(present(self.textures.mag, "mag"), &tcs);
-                    let slo = stages::offset_scale(mlo[0], p.mag_scale, p.mag_bias);
-                    let shi = stages::offset_scale(mhi[0], p.mag_scale, p.mag_bias);
-                    for c in 0..3 {
-                        lo[c] *= slo;
-                        hi[c] *= shi;
-                    }
-                }
-                Expect::Range { lo, hi }
-            }
-            Technique::DotTexture2d => {
-                let mut coords = Vec::new();
-                for texel in corners(present(self.textures.stage0, "stage-0"), 3) {
-                    let op = signed_operand::<f32>(texel);
-                    for tc in &tcs {
-                        coords.push(
-                            [
-                                stages::dot_product(tc[1], op),
-                                stages::dot_product(tc[2], op),
-                            ]
-                            .map(f64::from),
-                        );
-                    }
-                }
-                let (lo, hi) = self.env_range(&coords);
-                Expect::Range { lo, hi }
+                texel
+            })
+            .collect()
+    }
+
+    /// DOT_PRODUCT_REFLECT_CUBE_MAP: R at every corner of the normal's texel box and every
+    /// jittered coordinate set.
+    fn reflect_outcome(&self, tcs: &[[[f64; 4]; 4]]) -> Expect {
+        let p = &self.params;
+        let tex = present(self.textures.stage0, "stage-0");
+        let (lo, hi, one_quad) = self.stage0_box_quads(tex, tcs);
+        if !one_quad {
+            // A box over several quads is too large for its corners to bound R (the map
+            // from texel to R is far from linear there): enclose R by interval
+            // arithmetic instead.
+            return self.cube_outcome_box(self.reflect_lookup_box(tcs, lo, hi));
+        }
+        let channels = match p.normal_format {
+            NormalFormat::Rgb8 | NormalFormat::Rgba16f => 3,
+            NormalFormat::Hilo8 | NormalFormat::Hilo16 => 2,
+        };
+        let mut directions = Vec::new();
+        for texel in self.stage0_corners(tcs, channels) {
+            let n = decode_normal::<f32>(p.normal_format, texel);
+            for tc in tcs {
+                let n_prime = [
+                    stages::dot_product(tc[1], n),
+                    stages::dot_product(tc[2], n),
+                    stages::dot_product(tc[3], n),
+                ];
+                let e = [tc[1][3] as f32, tc[2][3] as f32, tc[3][3] as f32];
+                directions.push(stages::reflect_by_form(p.reflect_form, n_prime, e).map(f64::from));
             }
         }
+        self.cube_outcome(&directions)
+    }
+
+    /// OFFSET_TEXTURE_2D (and _SCALE): the offset coordinates at every DSDT corner, and the
+    /// scale's range from the mag texel's.
+    fn offset_outcome(&self, tcs: &[[[f64; 4]; 4]]) -> Expect {
+        let p = &self.params;
+        let mut coords = Vec::new();
+        for texel in self.stage0_corners(tcs, 2) {
+            for tc in tcs {
+                let d = [texel[0] as f32, texel[1] as f32];
+                coords.push(
+                    stages::offset_coords([tc[1][0], tc[1][1]], p.offset_matrix, d).map(f64::from),
+                );
+            }
+        }
+        let (mut lo, mut hi) = self.env_range(&coords);
+        if p.technique == Technique::OffsetScale {
+            // The scale is monotone in mag, and every factor is >= 0.
+            let (mlo, mhi) = self.stage0_box(present(self.textures.mag, "mag"), tcs);
+            let slo = stages::offset_scale(mlo[0], p.mag_scale, p.mag_bias);
+            let shi = stages::offset_scale(mhi[0], p.mag_scale, p.mag_bias);
+            for c in 0..3 {
+                lo[c] *= slo;
+                hi[c] *= shi;
+            }
+        }
+        Expect::Range { lo, hi }
+    }
+
+    /// DOT_PRODUCT_TEXTURE_2D: the two dot products at every corner of the operand's box.
+    fn dot_texture_2d_outcome(&self, tcs: &[[[f64; 4]; 4]]) -> Expect {
+        let mut coords = Vec::new();
+        for texel in self.stage0_corners(tcs, 3) {
+            let op = signed_operand::<f32>(texel);
+            for tc in tcs {
+                coords.push(
+                    [
+                        stages::dot_product(tc[1], op),
+                        stages::dot_product(tc[2], op),
+                    ]
+                    .map(f64::from),
+                );
+            }
+        }
+        let (lo, hi) = self.env_range(&coords);
+        Expect::Range { lo, hi }
     }
 
     /// The colour range of 2D environment fetches at any of `coords`, widened by their fp32

@@ -234,6 +234,33 @@ fn create_pipeline(
     Ok(())
 }
 
+/// The one vertex buffer binding and its five attributes, at `Vertex`'s field offsets: the
+/// clip-space position and the four (s, t, r, q) sets (glsl/texture_shader.vert).
+fn vertex_layout() -> (
+    [vk::VertexInputBindingDescription; 1],
+    Vec<vk::VertexInputAttributeDescription>,
+) {
+    let vertex_bindings = [vk::VertexInputBindingDescription::default()
+        .binding(0)
+        .stride(std::mem::size_of::<Vertex>() as u32)
+        .input_rate(vk::VertexInputRate::VERTEX)];
+    let mut vertex_attributes = vec![vk::VertexInputAttributeDescription::default()
+        .location(LOCATION_POSITION)
+        .binding(0)
+        .format(vk::Format::R32G32B32A32_SFLOAT)
+        .offset(std::mem::offset_of!(Vertex, clip) as u32)];
+    for set in 0..4u32 {
+        vertex_attributes.push(
+            vk::VertexInputAttributeDescription::default()
+                .location(LOCATION_TEXCOORD0 + set)
+                .binding(0)
+                .format(vk::Format::R32G32B32A32_SFLOAT)
+                .offset((std::mem::offset_of!(Vertex, tc) + 16 * set as usize) as u32),
+        );
+    }
+    (vertex_bindings, vertex_attributes)
+}
+
 /// The pipeline's state, declared: vertex layout of `Vertex`, triangle lists, dynamic viewport
 /// and scissor, back-face culling where the scene closes, depth test, no blending, and dynamic
 /// rendering into `target_formats` and the depth format.
@@ -273,24 +300,7 @@ fn graphics_pipeline(
             .name(c"main")
             .specialization_info(&spec),
     ];
-    let vertex_bindings = [vk::VertexInputBindingDescription::default()
-        .binding(0)
-        .stride(std::mem::size_of::<Vertex>() as u32)
-        .input_rate(vk::VertexInputRate::VERTEX)];
-    let mut vertex_attributes = vec![vk::VertexInputAttributeDescription::default()
-        .location(LOCATION_POSITION)
-        .binding(0)
-        .format(vk::Format::R32G32B32A32_SFLOAT)
-        .offset(std::mem::offset_of!(Vertex, clip) as u32)];
-    for set in 0..4u32 {
-        vertex_attributes.push(
-            vk::VertexInputAttributeDescription::default()
-                .location(LOCATION_TEXCOORD0 + set)
-                .binding(0)
-                .format(vk::Format::R32G32B32A32_SFLOAT)
-                .offset((std::mem::offset_of!(Vertex, tc) + 16 * set as usize) as u32),
-        );
-    }
+    let (vertex_bindings, vertex_attributes) = vertex_layout();
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(&vertex_bindings)
         .vertex_attribute_descriptions(&vertex_attributes);

@@ -264,70 +264,9 @@ impl Image {
                 return Err(e);
             }
         };
-        let regions: Vec<vk::BufferImageCopy> = (0..layers.len())
-            .map(|layer| {
-                vk::BufferImageCopy::default()
-                    .buffer_offset((layer * layer_bytes) as u64)
-                    .image_subresource(
-                        vk::ImageSubresourceLayers::default()
-                            .aspect_mask(vk::ImageAspectFlags::COLOR)
-                            .base_array_layer(layer as u32)
-                            .layer_count(1),
-                    )
-                    .image_extent(vk::Extent3D {
-                        width: extent.width,
-                        height: extent.height,
-                        depth: 1,
-                    })
-            })
-            .collect();
-        let device = &ctx.device;
-        let submitted = ctx.one_time_submit(|cmd| {
-            // Nothing to wait for: the old contents are discarded (UNDEFINED).
-            let to_dst = image_barrier(
-                image.image,
-                image.aspect,
-                image.layers,
-                (
-                    vk::PipelineStageFlags2::NONE,
-                    vk::AccessFlags2::NONE,
-                    vk::ImageLayout::UNDEFINED,
-                ),
-                (
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_WRITE,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                ),
-            );
-            pipeline_barrier(device, cmd, &[], &[to_dst]);
-            // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
-            unsafe {
-                device.cmd_copy_buffer_to_image(
-                    cmd,
-                    staging.buffer,
-                    image.image,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                    &regions,
-                )
-            };
-            // Copy writes -> fragment-shader sampled reads (read-after-write).
-            let to_read = image_barrier(
-                image.image,
-                image.aspect,
-                image.layers,
-                (
-                    vk::PipelineStageFlags2::COPY,
-                    vk::AccessFlags2::TRANSFER_WRITE,
-                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-                ),
-                (
-                    vk::PipelineStageFlags2::FRAGMENT_SHADER,
-                    vk::AccessFlags2::SHADER_SAMPLED_READ,
-                    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-                ),
-            );
-            pipeline_barrier(device, cmd, &[], &[to_read]);
-        });
+        let regions = layer_regions(layers.len(), layer_bytes, extent);
+        let submitted =
+            ctx.one_time_submit(|cmd| image.record_upload(ctx, cmd, &staging, &regions));
         staging.destroy(ctx);
         match submitted {
             Ok(()) => Ok(image),
@@ -336,6 +275,62 @@ impl Image {
                 Err(e.context(format!("upload {name}")))
             }
         }
+    }
+
+    /// Records the copy of `staging` into every layer, between the two layout transitions
+    /// (Vulkan "Copying Data Between Buffers and Images").
+    fn record_upload(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        staging: &Buffer,
+        regions: &[vk::BufferImageCopy],
+    ) {
+        let device = &ctx.device;
+        // Nothing to wait for: the old contents are discarded (UNDEFINED).
+        let to_dst = image_barrier(
+            self.image,
+            self.aspect,
+            self.layers,
+            (
+                vk::PipelineStageFlags2::NONE,
+                vk::AccessFlags2::NONE,
+                vk::ImageLayout::UNDEFINED,
+            ),
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            ),
+        );
+        pipeline_barrier(device, cmd, &[], &[to_dst]);
+        // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
+        unsafe {
+            device.cmd_copy_buffer_to_image(
+                cmd,
+                staging.buffer,
+                self.image,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                regions,
+            )
+        };
+        // Copy writes -> fragment-shader sampled reads (read-after-write).
+        let to_read = image_barrier(
+            self.image,
+            self.aspect,
+            self.layers,
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            ),
+            (
+                vk::PipelineStageFlags2::FRAGMENT_SHADER,
+                vk::AccessFlags2::SHADER_SAMPLED_READ,
+                vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            ),
+        );
+        pipeline_barrier(device, cmd, &[], &[to_read]);
     }
 
     pub fn destroy(self, ctx: &Context) {
@@ -378,4 +373,29 @@ pub fn create_sampler(ctx: &Context, filter: vk::Filter, address: Address) -> Re
         .max_lod(0.0);
     // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
+}
+
+/// One copy region per layer, each `layer_bytes` after the last, the whole extent.
+fn layer_regions(
+    layers: usize,
+    layer_bytes: usize,
+    extent: vk::Extent2D,
+) -> Vec<vk::BufferImageCopy> {
+    (0..layers)
+        .map(|layer| {
+            vk::BufferImageCopy::default()
+                .buffer_offset((layer * layer_bytes) as u64)
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(vk::ImageAspectFlags::COLOR)
+                        .base_array_layer(layer as u32)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                })
+        })
+        .collect()
 }
