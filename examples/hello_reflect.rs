@@ -216,6 +216,17 @@ impl Gpu {
         (buffer, memory, ptr.cast())
     }
 
+    /// A host-visible buffer holding a copy of `bytes`.
+    unsafe fn buffer_with(
+        &self,
+        bytes: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> (vk::Buffer, vk::DeviceMemory) {
+        let (buffer, memory, ptr) = self.buffer(bytes.len() as u64, usage);
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr, bytes.len());
+        (buffer, memory)
+    }
+
     /// A 2D image (or a cube: 6 layers, CUBE_COMPATIBLE) in device-local memory, and a view.
     unsafe fn image(
         &self,
@@ -268,6 +279,23 @@ impl Gpu {
             d.create_image_view(&view_info, None).unwrap(),
         )
     }
+}
+
+/// A buffer-image copy of one layer ("Copying Data Between Buffers and Images"), tightly packed.
+fn region(offset: u64, layer: u32, size: (u32, u32)) -> vk::BufferImageCopy {
+    vk::BufferImageCopy::default()
+        .buffer_offset(offset)
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .base_array_layer(layer)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width: size.0,
+            height: size.1,
+            depth: 1,
+        })
 }
 
 fn colour_range(layers: u32) -> vk::ImageSubresourceRange {
@@ -391,19 +419,11 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         target_usage,
     );
     let texels = [scene.normal.as_slice(), scene.cube.as_slice()].concat();
-    let (staging, staging_mem, ptr) =
-        gpu.buffer(texels.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC);
-    std::ptr::copy_nonoverlapping(texels.as_ptr(), ptr, texels.len());
-    let vbytes: Vec<u8> = scene
-        .vertices
-        .iter()
-        .flat_map(|f| f.to_le_bytes())
-        .collect();
-    let (vbuf, vmem, ptr) = gpu.buffer(vbytes.len() as u64, vk::BufferUsageFlags::VERTEX_BUFFER);
-    std::ptr::copy_nonoverlapping(vbytes.as_ptr(), ptr, vbytes.len());
-    let ibytes: Vec<u8> = scene.indices.iter().flat_map(|i| i.to_le_bytes()).collect();
-    let (ibuf, imem, ptr) = gpu.buffer(ibytes.len() as u64, vk::BufferUsageFlags::INDEX_BUFFER);
-    std::ptr::copy_nonoverlapping(ibytes.as_ptr(), ptr, ibytes.len());
+    let (staging, staging_mem) = gpu.buffer_with(&texels, vk::BufferUsageFlags::TRANSFER_SRC);
+    let vertex_bytes = bytemuck::cast_slice(&scene.vertices);
+    let (vbuf, vmem) = gpu.buffer_with(vertex_bytes, vk::BufferUsageFlags::VERTEX_BUFFER);
+    let index_bytes = bytemuck::cast_slice(&scene.indices);
+    let (ibuf, imem) = gpu.buffer_with(index_bytes, vk::BufferUsageFlags::INDEX_BUFFER);
     let frame_bytes = u64::from(scene.width * scene.height * 4);
     let (readback, readback_mem, readback_ptr) =
         gpu.buffer(frame_bytes, vk::BufferUsageFlags::TRANSFER_DST);
@@ -485,26 +505,13 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
     // 7. Pipeline ("Graphics Pipelines"): the two programs, 80-byte vertices with five vec4
     //    attributes, triangle lists, dynamic viewport and scissor, no depth (one quad), and
     //    dynamic rendering into one RGBA8 attachment ("Dynamic Rendering").
-    let vert = device
-        .create_shader_module(
-            &vk::ShaderModuleCreateInfo::default().code(&spirv(
-                VERTEX_GLSL,
-                shaderc::ShaderKind::Vertex,
-                "hello.vert",
-            )),
-            None,
-        )
-        .unwrap();
-    let frag = device
-        .create_shader_module(
-            &vk::ShaderModuleCreateInfo::default().code(&spirv(
-                FRAGMENT_GLSL,
-                shaderc::ShaderKind::Fragment,
-                "hello.frag",
-            )),
-            None,
-        )
-        .unwrap();
+    let module = |source, kind, name| {
+        let code = spirv(source, kind, name);
+        let info = vk::ShaderModuleCreateInfo::default().code(&code);
+        device.create_shader_module(&info, None).unwrap()
+    };
+    let vert = module(VERTEX_GLSL, shaderc::ShaderKind::Vertex, "hello.vert");
+    let frag = module(FRAGMENT_GLSL, shaderc::ShaderKind::Fragment, "hello.frag");
     let stages = [
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
@@ -611,21 +618,6 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         barrier(cube_img, 6, none, copy_dst),
     ]);
     let normal_bytes = scene.normal.len() as u64;
-    let region = |offset, layer, size: (u32, u32)| {
-        vk::BufferImageCopy::default()
-            .buffer_offset(offset)
-            .image_subresource(
-                vk::ImageSubresourceLayers::default()
-                    .aspect_mask(vk::ImageAspectFlags::COLOR)
-                    .base_array_layer(layer)
-                    .layer_count(1),
-            )
-            .image_extent(vk::Extent3D {
-                width: size.0,
-                height: size.1,
-                depth: 1,
-            })
-    };
     device.cmd_copy_buffer_to_image(
         cmd,
         staging,
@@ -698,17 +690,7 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
     // 11. Read-back: attachment writes before the copy, the copy before host reads
     //     ("Host Write Ordering Guarantees" and the HOST access scope).
     pipeline_barrier(&[barrier(target, 1, attachment, copy_src)]);
-    let whole = vk::BufferImageCopy::default()
-        .image_subresource(
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(vk::ImageAspectFlags::COLOR)
-                .layer_count(1),
-        )
-        .image_extent(vk::Extent3D {
-            width: scene.width,
-            height: scene.height,
-            depth: 1,
-        });
+    let whole = region(0, 0, (scene.width, scene.height));
     device.cmd_copy_image_to_buffer(cmd, target, L::TRANSFER_SRC_OPTIMAL, readback, &[whole]);
     let to_host = [vk::MemoryBarrier2::default()
         .src_stage_mask(S::COPY)
