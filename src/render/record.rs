@@ -101,23 +101,20 @@ impl Renderer {
         pipeline_barrier(device, cmd, &[], &to_attachments);
     }
 
-    /// The draw: dynamic rendering that clears every attachment, the pipeline, its set and
-    /// push constants, the mesh (inside the statistics query).
-    fn record_draw(
+    /// Every target cleared and stored (probes clear to 0, so a pixel no fragment reaches
+    /// reads as zero everywhere), and the depth buffer cleared to 1 and not kept.
+    fn attachments(
         &self,
-        ctx: &Context,
-        cmd: vk::CommandBuffer,
-        vertices: vk::Buffer,
-        statistics: Option<vk::QueryPool>,
+    ) -> (
+        Vec<vk::RenderingAttachmentInfo<'_>>,
+        vk::RenderingAttachmentInfo<'_>,
     ) {
-        let device = &ctx.device;
         let [r, g, b, a] = self.clear;
         let color_attachments: Vec<_> = self
             .targets
             .iter()
             .enumerate()
             .map(|(i, t)| {
-                // Probes clear to 0: a pixel no fragment reaches reads as zero everywhere.
                 let clear = if i == 0 { [r, g, b, a] } else { [0.0; 4] };
                 vk::RenderingAttachmentInfo::default()
                     .image_view(t.view)
@@ -140,6 +137,20 @@ impl Renderer {
                     stencil: 0,
                 },
             });
+        (color_attachments, depth_attachment)
+    }
+
+    /// The draw: dynamic rendering that clears every attachment, the pipeline, its set and
+    /// push constants, the mesh (inside the statistics query).
+    fn record_draw(
+        &self,
+        ctx: &Context,
+        cmd: vk::CommandBuffer,
+        vertices: vk::Buffer,
+        statistics: Option<vk::QueryPool>,
+    ) {
+        let device = &ctx.device;
+        let (color_attachments, depth_attachment) = self.attachments();
         let rendering = vk::RenderingInfo::default()
             .render_area(self.extent.into())
             .layer_count(1)

@@ -90,6 +90,63 @@ impl App {
         })
     }
 
+    /// A key press: Esc quits, B cycles the bump scale, the rest go through the key map.
+    fn key(&mut self, event_loop: &ActiveEventLoop, key: &Key) -> Result<()> {
+        match key {
+            Key::Named(NamedKey::Escape) => {
+                event_loop.exit();
+                Ok(())
+            }
+            Key::Character(c) if c.as_str() == "b" => {
+                let Some(g) = self.gpu.as_mut() else {
+                    return Ok(());
+                };
+                let mut scene = g.prepared.scene.clone();
+                scene.bump = match scene.bump {
+                    BumpScale::Normal => BumpScale::Large,
+                    BumpScale::Large => BumpScale::Flat,
+                    _ => BumpScale::Normal,
+                };
+                g.rebuild(scene, self.probe)
+            }
+            Key::Character(c) => match self.next_key(&c.to_lowercase()) {
+                Some(step) => self.apply(event_loop, step),
+                None => Ok(()),
+            },
+            _ => Ok(()),
+        }
+    }
+
+    /// Draws a frame, and writes the screenshot a step asked for once a frame carries it.
+    fn redraw(&mut self) -> Result<()> {
+        let shot = self.pending_screenshot.take();
+        let (mode, probe) = (self.options.present_mode, self.probe);
+        match self
+            .gpu
+            .as_mut()
+            .map(|g| g.draw(probe, mode, shot.is_some()))
+        {
+            Some(Ok(Some((w, h, rgba)))) => {
+                let path = shot.expect("asked for");
+                let stats = self.gpu.as_ref().map(|g| g.stats.to_string());
+                crate::report::write_png(&path, w, h, &rgba).map(|()| {
+                    println!(
+                        "screenshot -> {} ({})",
+                        path.display(),
+                        stats.unwrap_or_default()
+                    )
+                })
+            }
+            Some(Ok(None)) => {
+                // No frame this time (swapchain recreated): ask again.
+                self.pending_screenshot = shot;
+                Ok(())
+            }
+            Some(Err(e)) => Err(e),
+            None => Ok(()),
+        }
+    }
+
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: anyhow::Error) {
         self.error = Some(e);
         event_loop.exit();
@@ -139,56 +196,9 @@ impl ApplicationHandler for App {
                 Ok(())
             }
             WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
-                match &event.logical_key {
-                    Key::Named(NamedKey::Escape) => {
-                        event_loop.exit();
-                        Ok(())
-                    }
-                    Key::Character(c) if c.as_str() == "b" => {
-                        let g = self.gpu.as_mut().expect("window events come after resumed");
-                        let mut scene = g.prepared.scene.clone();
-                        scene.bump = match scene.bump {
-                            BumpScale::Normal => BumpScale::Large,
-                            BumpScale::Large => BumpScale::Flat,
-                            _ => BumpScale::Normal,
-                        };
-                        g.rebuild(scene, self.probe)
-                    }
-                    Key::Character(c) => match self.next_key(&c.to_lowercase()) {
-                        Some(step) => self.apply(event_loop, step),
-                        None => Ok(()),
-                    },
-                    _ => Ok(()),
-                }
+                self.key(event_loop, &event.logical_key)
             }
-            WindowEvent::RedrawRequested => {
-                let shot = self.pending_screenshot.take();
-                let (mode, probe) = (self.options.present_mode, self.probe);
-                match self
-                    .gpu
-                    .as_mut()
-                    .map(|g| g.draw(probe, mode, shot.is_some()))
-                {
-                    Some(Ok(Some((w, h, rgba)))) => {
-                        let path = shot.expect("asked for");
-                        let stats = self.gpu.as_ref().map(|g| g.stats.to_string());
-                        crate::report::write_png(&path, w, h, &rgba).map(|()| {
-                            println!(
-                                "screenshot -> {} ({})",
-                                path.display(),
-                                stats.unwrap_or_default()
-                            )
-                        })
-                    }
-                    Some(Ok(None)) => {
-                        // No frame this time (swapchain recreated): ask again.
-                        self.pending_screenshot = shot;
-                        Ok(())
-                    }
-                    Some(Err(e)) => Err(e),
-                    None => Ok(()),
-                }
-            }
+            WindowEvent::RedrawRequested => self.redraw(),
             _ => Ok(()),
         };
         if let Err(e) = result {

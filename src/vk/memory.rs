@@ -146,26 +146,7 @@ impl Image {
         } else {
             vk::ImageAspectFlags::COLOR
         };
-        let info = vk::ImageCreateInfo::default()
-            .flags(if cube {
-                vk::ImageCreateFlags::CUBE_COMPATIBLE
-            } else {
-                Default::default()
-            })
-            .image_type(vk::ImageType::TYPE_2D)
-            .format(format)
-            .extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            })
-            .mip_levels(1)
-            .array_layers(layers)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(usage)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .initial_layout(vk::ImageLayout::UNDEFINED);
+        let info = image_info(format, extent, layers, usage);
         crate::vk::inject::step("image")?;
         // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let image = unsafe { device.create_image(&info, None) }
@@ -173,6 +154,7 @@ impl Image {
         // From here each failed step destroys what the steps before it made.
         // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
         let destroy_image = || unsafe { device.destroy_image(image, None) };
+        // SAFETY: `image` is alive and made from this device.
         let requirements = unsafe { device.get_image_memory_requirements(image) };
         let allocated = ctx
             .allocator
@@ -195,20 +177,7 @@ impl Image {
             destroy_image();
             return Err(e).with_context(|| format!("vkBindImageMemory {name}"));
         }
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(image)
-            .view_type(if cube {
-                vk::ImageViewType::CUBE
-            } else {
-                vk::ImageViewType::TYPE_2D
-            })
-            .format(format)
-            .subresource_range(
-                vk::ImageSubresourceRange::default()
-                    .aspect_mask(aspect)
-                    .level_count(1)
-                    .layer_count(layers),
-            );
+        let view_info = view_info(image, format, layers, aspect);
         let view = match crate::vk::inject::step("image-view")
             // SAFETY: the create info and what it points to outlive the call; the parent is alive.
             .and_then(|()| Ok(unsafe { device.create_image_view(&view_info, None) }?))
@@ -398,4 +367,59 @@ fn layer_regions(
                 })
         })
         .collect()
+}
+
+/// A 2D image of one mip level, or a cube (six layers, CUBE_COMPATIBLE), in optimal tiling,
+/// starting UNDEFINED.
+fn image_info(
+    format: vk::Format,
+    extent: vk::Extent2D,
+    layers: u32,
+    usage: vk::ImageUsageFlags,
+) -> vk::ImageCreateInfo<'static> {
+    let flags = if layers == 6 {
+        vk::ImageCreateFlags::CUBE_COMPATIBLE
+    } else {
+        vk::ImageCreateFlags::empty()
+    };
+    vk::ImageCreateInfo::default()
+        .flags(flags)
+        .image_type(vk::ImageType::TYPE_2D)
+        .format(format)
+        .extent(vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        })
+        .mip_levels(1)
+        .array_layers(layers)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .tiling(vk::ImageTiling::OPTIMAL)
+        .usage(usage)
+        .sharing_mode(vk::SharingMode::EXCLUSIVE)
+        .initial_layout(vk::ImageLayout::UNDEFINED)
+}
+
+/// The view over every layer: CUBE for six, TYPE_2D for one.
+fn view_info(
+    image: vk::Image,
+    format: vk::Format,
+    layers: u32,
+    aspect: vk::ImageAspectFlags,
+) -> vk::ImageViewCreateInfo<'static> {
+    let view_type = if layers == 6 {
+        vk::ImageViewType::CUBE
+    } else {
+        vk::ImageViewType::TYPE_2D
+    };
+    vk::ImageViewCreateInfo::default()
+        .image(image)
+        .view_type(view_type)
+        .format(format)
+        .subresource_range(
+            vk::ImageSubresourceRange::default()
+                .aspect_mask(aspect)
+                .level_count(1)
+                .layer_count(layers),
+        )
 }
