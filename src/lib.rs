@@ -7,6 +7,8 @@
 //! function that runs a case through all of them, for `conform`, the tests and the gallery
 //! alike, is [`conform::run_case`].
 
+mod names;
+
 pub mod bench;
 pub mod compare;
 pub mod conform;

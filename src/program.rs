@@ -2,7 +2,7 @@
 //! NV_texture_shader operations these use exist here; the GLSL and the CPU model implement
 //! exactly these programs.
 
-use anyhow::{bail, Result};
+use anyhow::Result;
 
 /// NV_texture_shader shader operations (section 3.8.13.1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -38,8 +38,7 @@ impl Stage {
 }
 
 /// The paper's four ways to make a bumpy surface reflective (the offset one in two variants).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Technique {
     /// Per-vertex reflection mapping: r = u - 2n(n.u) per vertex, interpolated, cube fetch.
     PerVertex,
@@ -48,44 +47,20 @@ pub enum Technique {
     /// Offset bump mapping with the DSDT_MAG luminance scale.
     OffsetScale,
     /// The per-vertex 2x2 texel matrix through DOT_PRODUCT + DOT_PRODUCT_TEXTURE_2D.
-    #[serde(rename = "dot-texture-2d")]
     DotTexture2d,
     /// True reflective bump mapping: normal map, 3x3 texel matrix, per-fragment reflection.
     Reflect,
 }
 
+crate::names::named!(Technique, "technique", "techniques", {
+    PerVertex => "per-vertex",
+    Offset => "offset",
+    OffsetScale => "offset-scale",
+    DotTexture2d => "dot-texture-2d",
+    Reflect => "reflect",
+});
+
 impl Technique {
-    pub const ALL: [Technique; 5] = [
-        Technique::PerVertex,
-        Technique::Offset,
-        Technique::OffsetScale,
-        Technique::DotTexture2d,
-        Technique::Reflect,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Technique::PerVertex => "per-vertex",
-            Technique::Offset => "offset",
-            Technique::OffsetScale => "offset-scale",
-            Technique::DotTexture2d => "dot-texture-2d",
-            Technique::Reflect => "reflect",
-        }
-    }
-
-    pub fn parse(name: &str) -> Result<Self> {
-        match Self::ALL.into_iter().find(|t| t.name() == name) {
-            Some(t) => Ok(t),
-            None => {
-                let names: Vec<&str> = Self::ALL.iter().map(|t| t.name()).collect();
-                bail!(
-                    "unknown technique {name:?}; the techniques are: {}",
-                    names.join(", ")
-                )
-            }
-        }
-    }
-
     /// The texture-shader program, stage 0 first.
     pub fn stages(self) -> &'static [Stage] {
         match self {
@@ -141,10 +116,7 @@ impl Technique {
 
 /// Formulations of DOT_PRODUCT_REFLECT_CUBE_MAP's R (all followed by the defined-behaviour
 /// guard of glsl/include/texture_shader.glsl, `defined_direction`).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ReflectForm {
     /// The paper's R = 2 N (N.E) / (N.N) - E.
     #[default]
@@ -157,20 +129,11 @@ pub enum ReflectForm {
     Fp16,
 }
 
-impl ReflectForm {
-    pub const ALL: [ReflectForm; 4] = [
-        ReflectForm::Division,
-        ReflectForm::Normalize,
-        ReflectForm::DivisionFree,
-        ReflectForm::Fp16,
-    ];
+crate::names::named!(ReflectForm, "formulation", "formulations", {
+    Division => "division",
+    Normalize => "normalize",
+    DivisionFree => "division-free",
+    Fp16 => "fp16",
+});
 
-    pub fn name(self) -> &'static str {
-        match self {
-            ReflectForm::Division => "division",
-            ReflectForm::Normalize => "normalize",
-            ReflectForm::DivisionFree => "division-free",
-            ReflectForm::Fp16 => "fp16",
-        }
-    }
-}
+impl ReflectForm {}

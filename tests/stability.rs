@@ -15,7 +15,7 @@ use reflectbump::{model_frame, render, render_with_probes, Prepared};
 #[test]
 fn probe_mode_does_not_change_the_colours() {
     let ctx = context();
-    for technique in Technique::ALL {
+    for technique in Technique::NAMED.iter().copied() {
         let scene =
             Scene::new(SceneKind::Torus, technique, NormalFormat::Hilo16, 128, 128).unwrap();
         let p = Prepared::new(&scene).unwrap();

@@ -423,3 +423,57 @@ fn bezier_patch_is_evaluated_with_an_orthonormal_frame() {
     assert!((flat.vertices[0].position - DVec3::new(-1.5, -1.5, 0.0)).length() < 1e-12);
     assert!((flat.vertices[0].normal - DVec3::Z).length() < 1e-12);
 }
+
+/// Each enumerated option has one name table: `name`, `parse`, clap's possible values and the
+/// serde string (scene files, JSON) all read it, and a wrong name lists the right ones.
+#[test]
+fn every_option_has_one_name_table() {
+    use clap::ValueEnum;
+    fn check<T>(values: &[T], what: &str)
+    where
+        T: ValueEnum + serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+        T: Copy + std::fmt::Display,
+    {
+        for &v in values {
+            let name = v.to_string();
+            let possible = v.to_possible_value().expect("every value is offered");
+            assert_eq!(
+                possible.get_name(),
+                name,
+                "{what}: clap and the table differ"
+            );
+            let json = serde_json::to_string(&v).unwrap();
+            assert_eq!(
+                json,
+                format!("\"{name}\""),
+                "{what}: serde and the table differ"
+            );
+            assert_eq!(serde_json::from_str::<T>(&json).unwrap(), v);
+        }
+        let e = serde_json::from_str::<T>("\"no-such-name\"")
+            .unwrap_err()
+            .to_string();
+        let first = values[0].to_string();
+        assert!(e.contains(what) && e.contains(&first), "{e}");
+    }
+    use reflectbump::conform::Status;
+    use reflectbump::model::Filter;
+    use reflectbump::program::{ReflectForm, Technique};
+    use reflectbump::scene::{BumpScale, NormalTransform, SceneKind};
+    use reflectbump::texture::NormalFormat;
+    use reflectbump::vk::swapchain::PresentMode;
+    check(Technique::NAMED, "technique");
+    check(ReflectForm::NAMED, "formulation");
+    check(NormalFormat::NAMED, "normal format");
+    check(Filter::NAMED, "filter");
+    check(SceneKind::NAMED, "scene");
+    check(BumpScale::NAMED, "bump scale");
+    check(NormalTransform::NAMED, "normal transform");
+    check(PresentMode::NAMED, "present mode");
+    check(Status::NAMED, "status");
+    assert_eq!(Technique::parse("reflect").unwrap(), Technique::Reflect);
+    assert!(Technique::parse("glow")
+        .unwrap_err()
+        .to_string()
+        .contains("the techniques are: per-vertex, offset, offset-scale, dot-texture-2d, reflect"));
+}

@@ -14,19 +14,19 @@ use crate::{context, Cli};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
-    /// A built-in scene: quad, sphere, torus or patch.
-    #[arg(required_unless_present = "scene_file", value_parser = parse::scene_kind)]
+    /// A built-in scene.
+    #[arg(required_unless_present = "scene_file", value_enum)]
     scene: Option<SceneKind>,
     /// A scene file (TOML) instead of a built-in scene.
     #[arg(long = "scene", value_name = "FILE", conflicts_with = "scene")]
     scene_file: Option<PathBuf>,
-    /// per-vertex, offset, offset-scale, dot-texture-2d or reflect.
-    #[arg(long, default_value = "reflect", value_parser = parse::technique)]
+    /// The technique (its texture-shader program).
+    #[arg(long, default_value = "reflect", value_enum)]
     technique: Technique,
-    #[arg(long, default_value = "rgb8", value_parser = parse::format)]
+    #[arg(long, default_value = "rgb8", value_enum)]
     format: NormalFormat,
-    /// Texture filtering: linear or nearest.
-    #[arg(long, default_value = "linear", value_parser = parse::filter)]
+    /// Texture filtering.
+    #[arg(long, default_value = "linear", value_enum)]
     sampling: Filter,
     /// Image size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
@@ -36,8 +36,8 @@ pub struct RenderArgs {
     /// Also write the stages' probe images (OpenEXR, RGBA32F) into this folder.
     #[arg(long, value_name = "DIR")]
     probes: Option<PathBuf>,
-    /// The reflect stage's formulation: division, normalize, division-free or fp16.
-    #[arg(long, default_value = "division", value_parser = parse::form)]
+    /// The reflect stage's formulation.
+    #[arg(long, default_value = "division", value_enum)]
     form: ReflectForm,
 }
 

@@ -4,25 +4,26 @@ use anyhow::Result;
 use reflectbump::program::Technique;
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
+use reflectbump::vk::swapchain::PresentMode;
 
 use super::parse;
 use crate::Cli;
 
 #[derive(clap::Args)]
 pub struct ViewArgs {
-    /// quad, sphere, torus or patch.
-    #[arg(default_value = "torus", value_parser = parse::scene_kind)]
+    /// A built-in scene.
+    #[arg(default_value = "torus", value_enum)]
     scene: SceneKind,
-    #[arg(long, default_value = "reflect", value_parser = parse::technique)]
+    #[arg(long, default_value = "reflect", value_enum)]
     technique: Technique,
-    #[arg(long, default_value = "hilo16", value_parser = parse::format)]
+    #[arg(long, default_value = "hilo16", value_enum)]
     format: NormalFormat,
     /// Window size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
     size: (u32, u32),
-    /// fifo (every surface has it), mailbox or immediate.
-    #[arg(long, default_value = "fifo", value_parser = parse::present_mode)]
-    present_mode: ash::vk::PresentModeKHR,
+    /// The present mode (fifo is the one every surface has).
+    #[arg(long, default_value = "fifo", value_enum)]
+    present_mode: PresentMode,
     /// Commands run one per frame, e.g. "rotate 30; technique offset; screenshot a.png; quit".
     #[arg(long)]
     script: Option<String>,
@@ -36,7 +37,7 @@ pub fn run(cli: &Cli, a: &ViewArgs) -> Result<u8> {
     };
     let messages = reflectbump::view::run(reflectbump::view::ViewOptions {
         scene,
-        present_mode: a.present_mode,
+        present_mode: a.present_mode.vk(),
         script,
         validation: cli.validation,
         device: cli.device.clone(),

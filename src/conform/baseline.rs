@@ -24,9 +24,8 @@ pub fn read_baseline(path: &Path) -> Result<BTreeMap<String, Status>> {
                 i + 1
             );
         };
-        let status = Status::parse(status.trim()).with_context(|| {
-            format!("{}:{}: unknown status {status:?} (Pass, Fail, QualityWarning, NotSupported, ResourceError, Crash, Timeout)", path.display(), i + 1)
-        })?;
+        let status = Status::parse(status.trim())
+            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", path.display(), i + 1))?;
         out.insert(name.trim().to_string(), status);
     }
     Ok(out)

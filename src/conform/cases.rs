@@ -90,7 +90,7 @@ pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
         });
     }
     for hard in Hard::ALL {
-        for form in ReflectForm::ALL {
+        for &form in ReflectForm::NAMED {
             let name = format!("hard.{}.{}", hard.name(), form.name());
             cases.push(Case {
                 name,
@@ -113,7 +113,7 @@ pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
 /// bump scale (where a bump map is read), LINEAR; and the normal-bump cases again NEAREST.
 pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
     let mut cases = Vec::new();
-    for kind in crate::scene::SceneKind::ALL {
+    for &kind in crate::scene::SceneKind::NAMED {
         for &technique in kind.techniques() {
             let formats: &[NormalFormat] = if technique.uses_normal_format() {
                 &NormalFormat::ALL

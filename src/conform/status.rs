@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The VK-GL-CTS status vocabulary (framework/qphelper/qpTestLog.h).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Status {
     Pass,
     /// Passes only the relaxed bound: the spec's minimum precision limits, not the device's.
@@ -21,35 +21,18 @@ pub enum Status {
     Flake,
 }
 
+crate::names::named!(Status, "status", "statuses", {
+    Pass => "Pass",
+    QualityWarning => "QualityWarning",
+    NotSupported => "NotSupported",
+    Fail => "Fail",
+    ResourceError => "ResourceError",
+    Crash => "Crash",
+    Timeout => "Timeout",
+    Flake => "Flake",
+});
+
 impl Status {
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Pass => "Pass",
-            Status::QualityWarning => "QualityWarning",
-            Status::NotSupported => "NotSupported",
-            Status::Fail => "Fail",
-            Status::ResourceError => "ResourceError",
-            Status::Crash => "Crash",
-            Status::Timeout => "Timeout",
-            Status::Flake => "Flake",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Self> {
-        [
-            Status::Pass,
-            Status::QualityWarning,
-            Status::NotSupported,
-            Status::Fail,
-            Status::ResourceError,
-            Status::Crash,
-            Status::Timeout,
-            Status::Flake,
-        ]
-        .into_iter()
-        .find(|st| st.name() == s)
-    }
-
     /// deqp-runner's success set: a warning, a skip or a flake does not fail a run.
     pub fn is_success(self) -> bool {
         matches!(

@@ -25,21 +25,18 @@ pub use shade::{shade, Params, SampleChoice, StageValues, Textures};
 pub use stages::{decode_normal, reflect_cube_dir, Real};
 pub use verify::Expect;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Filter {
     Nearest,
     Linear,
 }
 
-impl Filter {
-    pub fn name(self) -> &'static str {
-        match self {
-            Filter::Nearest => "nearest",
-            Filter::Linear => "linear",
-        }
-    }
-}
+crate::names::named!(Filter, "filter", "filters", {
+    Nearest => "nearest",
+    Linear => "linear",
+});
+
+impl Filter {}
 
 /// The model's frame: the reference image (f32 mirror), the truth (f64) and, per pixel, enough
 /// to verify a result pixel that misses the reference.

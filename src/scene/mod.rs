@@ -30,15 +30,18 @@ pub struct Vertex {
 /// Which matrix carries normals into cube-map (eye) space. Only `InverseTranspose` is right
 /// (the paper: "the upper 3x3 of the inverse transpose of the MODELVIEW matrix");
 /// `Modelview` is the classic mistake, kept so a negative test can show the comparator failing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum NormalTransform {
     InverseTranspose,
     Modelview,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+crate::names::named!(NormalTransform, "normal transform", "normal transforms", {
+    InverseTranspose => "inverse-transpose",
+    Modelview => "modelview",
+});
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SceneKind {
     /// `dot_product_reflect`: one bumpy reflective quad, object-space normal map.
     Quad,
@@ -50,43 +53,21 @@ pub enum SceneKind {
     Patch,
 }
 
+crate::names::named!(SceneKind, "scene", "scenes", {
+    Quad => "quad",
+    Sphere => "sphere",
+    Torus => "torus",
+    Patch => "patch",
+});
+
 impl SceneKind {
-    pub const ALL: [SceneKind; 4] = [
-        SceneKind::Quad,
-        SceneKind::Sphere,
-        SceneKind::Torus,
-        SceneKind::Patch,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            SceneKind::Quad => "quad",
-            SceneKind::Torus => "torus",
-            SceneKind::Sphere => "sphere",
-            SceneKind::Patch => "patch",
-        }
-    }
-
     /// The techniques that make sense on this scene. The patch is the demo of the true
     /// reflective program, shown beside its per-vertex baseline; its moving, self-overlapping
     /// surface has no single sphere-map orientation for the offset techniques.
     pub fn techniques(self) -> &'static [Technique] {
         match self {
-            SceneKind::Quad | SceneKind::Sphere | SceneKind::Torus => &Technique::ALL,
+            SceneKind::Quad | SceneKind::Sphere | SceneKind::Torus => Technique::NAMED,
             SceneKind::Patch => &[Technique::PerVertex, Technique::Reflect],
-        }
-    }
-
-    pub fn parse(name: &str) -> Result<Self> {
-        match Self::ALL.into_iter().find(|k| k.name() == name) {
-            Some(k) => Ok(k),
-            None => {
-                let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
-                bail!(
-                    "unknown scene {name:?}; the scenes are: {}",
-                    names.join(", ")
-                )
-            }
         }
     }
 }
@@ -181,8 +162,7 @@ impl OffsetMatrix {
 }
 
 /// Bump strength: the paper's "if perturbation is too great, weird results".
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BumpScale {
     /// No bumps at all: a control under which every technique reduces to its smooth form.
     Flat,
@@ -192,16 +172,14 @@ pub enum BumpScale {
     Huge,
 }
 
-impl BumpScale {
-    pub fn name(self) -> &'static str {
-        match self {
-            BumpScale::Flat => "flat",
-            BumpScale::Normal => "normal",
-            BumpScale::Large => "large",
-            BumpScale::Huge => "huge",
-        }
-    }
+crate::names::named!(BumpScale, "bump scale", "bump scales", {
+    Flat => "flat",
+    Normal => "normal",
+    Large => "large",
+    Huge => "huge",
+});
 
+impl BumpScale {
     pub fn factor(self) -> f64 {
         match self {
             BumpScale::Flat => 0.0,

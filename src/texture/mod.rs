@@ -190,8 +190,7 @@ impl HeightField {
 }
 
 /// The two normal-map encodings of the true-reflective program.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum NormalFormat {
     /// RGB8 in R8G8B8A8_UNORM, decoded with EXPAND_NORMAL (2c - 1).
     Rgb8,
@@ -203,21 +202,19 @@ pub enum NormalFormat {
     Rgba16f,
 }
 
+crate::names::named!(NormalFormat, "normal format", "normal formats", {
+    Rgb8 => "rgb8",
+    Hilo8 => "hilo8",
+    Hilo16 => "hilo16",
+    Rgba16f => "rgba16f",
+});
+
 impl NormalFormat {
     pub const ALL: [NormalFormat; 3] = [
         NormalFormat::Rgb8,
         NormalFormat::Hilo8,
         NormalFormat::Hilo16,
     ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            NormalFormat::Rgb8 => "rgb8",
-            NormalFormat::Hilo8 => "hilo8",
-            NormalFormat::Hilo16 => "hilo16",
-            NormalFormat::Rgba16f => "rgba16f",
-        }
-    }
 
     pub fn texel_format(self) -> TexelFormat {
         match self {

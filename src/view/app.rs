@@ -79,7 +79,7 @@ impl App {
         Some(match key {
             "t" => Step::Technique(cycle(scene.kind().techniques(), scene.technique)),
             "f" => Step::Format(cycle(&NormalFormat::ALL, scene.normal_format)),
-            "r" => Step::Form(cycle(&ReflectForm::ALL, scene.reflect_form)),
+            "r" => Step::Form(cycle(ReflectForm::NAMED, scene.reflect_form)),
             "p" => Step::Probe(match self.probe {
                 None => Some(1),
                 Some(4) => None,

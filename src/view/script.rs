@@ -41,10 +41,10 @@ pub fn parse_script(s: &str) -> Result<Vec<Step>> {
                 }
                 "technique" => Step::Technique(Technique::parse(arg)?),
                 "format" => Step::Format(
-                    NormalFormat::ALL.into_iter().find(|f| f.name() == arg).with_context(|| format!("unknown format {arg:?}"))?,
+                    NormalFormat::parse(arg)?,
                 ),
                 "form" => Step::Form(
-                    ReflectForm::ALL.into_iter().find(|f| f.name() == arg).with_context(|| format!("unknown formulation {arg:?}"))?,
+                    ReflectForm::parse(arg)?,
                 ),
                 "probe" => Step::Probe(match arg {
                     "off" => None,

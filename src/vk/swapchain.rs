@@ -6,6 +6,31 @@ use ash::vk;
 
 use super::context::Context;
 
+/// The present modes the viewer offers: FIFO (every surface has it), MAILBOX, IMMEDIATE
+/// (Vulkan "WSI Swapchain", VkPresentModeKHR).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PresentMode {
+    Fifo,
+    Mailbox,
+    Immediate,
+}
+
+crate::names::named!(PresentMode, "present mode", "present modes", {
+    Fifo => "fifo",
+    Mailbox => "mailbox",
+    Immediate => "immediate",
+});
+
+impl PresentMode {
+    pub fn vk(self) -> vk::PresentModeKHR {
+        match self {
+            PresentMode::Fifo => vk::PresentModeKHR::FIFO,
+            PresentMode::Mailbox => vk::PresentModeKHR::MAILBOX,
+            PresentMode::Immediate => vk::PresentModeKHR::IMMEDIATE,
+        }
+    }
+}
+
 pub struct Swapchain {
     pub loader: ash::khr::swapchain::Device,
     pub swapchain: vk::SwapchainKHR,
