@@ -157,10 +157,10 @@ fn draw(ctx: &vk::Context, p: &Prepared, probes: bool) -> Result<render::Frame> 
 pub fn renderer(
     ctx: &vk::Context,
     p: &Prepared,
-    floor: Option<render::Floor>,
+    pass: Option<render::Pass>,
 ) -> Result<render::Renderer> {
     let textures = bindings(p);
-    render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, floor)?)
+    render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, pass)?)
 }
 
 /// A renderer whose frames also fill the probe attachments (the viewer's probe view).
@@ -173,11 +173,11 @@ pub fn probe_renderer(ctx: &vk::Context, p: &Prepared) -> Result<render::Rendere
 pub fn fragment_instructions(
     ctx: &vk::Context,
     p: &Prepared,
-    floor: Option<render::Floor>,
+    pass: Option<render::Pass>,
 ) -> Result<usize> {
     let textures = bindings(p);
     Ok(render::fragment_instructions(&draw_input(
-        ctx, p, &textures, false, floor,
+        ctx, p, &textures, false, pass,
     )?))
 }
 
@@ -211,7 +211,7 @@ fn draw_input<'a>(
     p: &'a Prepared,
     textures: &[Bound<'a>],
     probes: bool,
-    floor: Option<render::Floor>,
+    pass: Option<render::Pass>,
 ) -> Result<render::DrawInput<'a>> {
     check_size(p.scene.width, p.scene.height, &ctx.info)?;
     if p.scene.technique == Technique::Reflect
@@ -250,7 +250,7 @@ fn draw_input<'a>(
         clear: CLEAR,
         probes,
         reflect_form: p.scene.reflect_form,
-        floor,
+        pass,
     })
 }
 

@@ -57,12 +57,12 @@ where
     let shown: Vec<&VariantResult> = report
         .variants
         .iter()
-        .filter(|r| r.group != "floor")
+        .filter(|r| r.errors.is_some())
         .collect();
     // An exact result would sit at 0 on a log axis: show it at the axis floor.
     let points: Vec<(f64, f64)> = shown
         .iter()
-        .map(|r| (r.ratio_to_fetch, r.angle_max.max(1e-9)))
+        .filter_map(|r| Some((r.ratio_to_fetch, r.errors?.angle_max.max(1e-9))))
         .collect();
     let x_max = points.iter().map(|p| p.0).fold(1.0, f64::max) * 1.1;
     let x_min = points

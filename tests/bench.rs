@@ -62,7 +62,10 @@ fn quick_bench_writes_a_complete_report() {
             positive(&v[key], &format!("{name}.{key}"));
         }
         assert!(v["spirv_instructions"].as_u64().unwrap() > 0, "{name}");
-        if v["group"] != "floor" {
+        if v["group"] == "floor" || v["group"] == "cost" {
+            // Not correct programs: no error is claimed for them.
+            assert!(v["angle_max"].is_null(), "{name} has an error");
+        } else {
             positive(&v["angle_max"], &format!("{name}.angle_max"));
             assert!(v["angle_mean"].as_f64().unwrap().is_finite());
         }

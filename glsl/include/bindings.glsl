@@ -17,6 +17,8 @@
 #define SPEC_NORMAL_FORMAT 0
 #define SPEC_OFFSET_SCALE 1
 #define SPEC_REFLECT_FORM 2
+// 1: the defined-behaviour guard on (every real program); 0 only for the bench's cost pass.
+#define SPEC_GUARD 3
 
 // Values of SPEC_REFLECT_FORM: the formulations of DOT_PRODUCT_REFLECT_CUBE_MAP.
 #define REFLECT_FORM_DIVISION 0

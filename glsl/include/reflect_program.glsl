@@ -10,6 +10,7 @@
 
 layout(constant_id = SPEC_NORMAL_FORMAT) const int normal_format = NORMAL_FORMAT_RGB8_EXPAND;
 layout(constant_id = SPEC_REFLECT_FORM) const int reflect_form = REFLECT_FORM_DIVISION;
+layout(constant_id = SPEC_GUARD) const bool guard = true;
 
 layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D normal_map;
 layout(binding = BINDING_ENV_CUBE) uniform samplerCube env_cube;
@@ -36,7 +37,9 @@ void main() {
         r = reflect_division(n_prime, e);
     }
 #endif
-    r = defined_direction(r, e);
+    if (guard) {
+        r = defined_direction(r, e);
+    }
     PROBE(probe_operand, vec4(n, 0.0));
     PROBE(probe_dots, vec4(n_prime, 0.0));
     PROBE(probe_eye, vec4(e, 0.0));

@@ -48,15 +48,18 @@ vec3 reflect_fp16(vec3 n, vec3 e) {
 // is unspecified). Defined here, for every formulation: a direction that is not finite and
 // non-zero becomes -E (a degenerate normal reflects nothing), and if that is zero too, -Z.
 // So no NaN, Inf or zero vector reaches the cube lookup (docs/error-bounds.md).
+//
+// Branch-free: |c| < +Inf is false for an infinite or NaN c (an ordered comparison, SPIR-V
+// OpFOrdLessThan), and mix() with a boolean vector is a select (OpSelect), so the driver gets
+// no divergent control flow; llvmpipe's SIMD pays for both sides of a branch.
+bool usable_direction(vec3 v) {
+    const float INF = uintBitsToFloat(0x7f800000u);
+    return all(lessThan(abs(v), vec3(INF))) && any(notEqual(v, vec3(0.0)));
+}
+
 vec3 defined_direction(vec3 r, vec3 e) {
-    bool bad = any(isnan(r)) || any(isinf(r)) || all(equal(r, vec3(0.0)));
-    if (bad) {
-        r = -e;
-    }
-    if (any(isnan(r)) || any(isinf(r)) || all(equal(r, vec3(0.0)))) {
-        r = vec3(0.0, 0.0, -1.0);
-    }
-    return r;
+    vec3 fallback = mix(vec3(0.0, 0.0, -1.0), -e, bvec3(usable_direction(-e)));
+    return mix(fallback, r, bvec3(usable_direction(r)));
 }
 
 // OFFSET_TEXTURE_2D_NV (3.8.13.1.8): (s', t') = (s, t) + A (ds, dt), A = [a1 a3; a2 a4] given

@@ -3,7 +3,9 @@
 
 use anyhow::{Context as _, Result};
 
-use super::{Variant, VariantResult};
+use rayon::prelude::*;
+
+use super::{Errors, Variant};
 use crate::program::{ReflectForm, Technique};
 use crate::render::Probe;
 use crate::scene::Scene;
@@ -27,16 +29,50 @@ fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
         .acos()
 }
 
-/// Errors of a variant at the error size: its reflection direction against the exact bumpy
-/// reflection (the true reflective program's f64 truth, HILO16), and its colour against its
-/// own f64 model.
-pub(super) fn errors(ctx: &Context, v: &Variant, size: u32, out: &mut VariantResult) -> Result<()> {
-    if v.floor.is_some() {
-        return Ok(());
+/// The exact directions of one truth scene, kept while consecutive variants share it (the
+/// formulations, formats and cube sizes all share the HILO16 division truth of their scene).
+#[derive(Default)]
+pub(super) struct Truths {
+    key: String,
+    directions: Vec<Option<[f64; 3]>>,
+}
+
+impl Truths {
+    /// R of the exact program (f64, HILO16, division) at every pixel of `scene`'s frame.
+    fn directions(&mut self, ctx: &Context, scene: &Scene) -> Result<&[Option<[f64; 3]>]> {
+        let key = serde_json::to_string(scene)?;
+        if key != self.key {
+            let p = Prepared::new(scene)?;
+            let truth = model_frame(&p, &ctx.info);
+            self.directions = (0..scene.width * scene.height)
+                .into_par_iter()
+                .map(|i| {
+                    truth
+                        .truth_at(i % scene.width, i / scene.width)
+                        .map(|t| t.r)
+                })
+                .collect();
+            self.key = key;
+        }
+        Ok(&self.directions)
+    }
+}
+
+/// A variant's errors on its timed frame (`size`): its reflection direction against the
+/// exact bumpy reflection (the true reflective program's f64 truth, HILO16), and its colour
+/// against its own f64 model. `None` for the floors and cost passes.
+pub(super) fn errors(
+    ctx: &Context,
+    v: &Variant,
+    (width, height): (u32, u32),
+    truths: &mut Truths,
+) -> Result<Option<Errors>> {
+    if v.pass.is_some() {
+        return Ok(None);
     }
     let sized = |s: &Scene| Scene {
-        width: size,
-        height: size,
+        width,
+        height,
         ..s.clone()
     };
     let p = Prepared::new(&sized(&v.scene))?;
@@ -49,38 +85,35 @@ pub(super) fn errors(ctx: &Context, v: &Variant, size: u32, out: &mut VariantRes
         reflect_form: ReflectForm::Division,
         ..sized(&v.scene)
     };
-    let truth_p = Prepared::new(&truth_scene)?;
-    let truth = model_frame(&truth_p, &ctx.info);
-    let mut angles = Vec::new();
-    let mut colour = Vec::new();
-    for y in 0..size {
-        for x in 0..size {
-            let at = (y * size + x) as usize;
-            let (Some(_), Some(t)) = (model.truth_at(x, y), truth.truth_at(x, y)) else {
-                continue;
-            };
+    let truth = truths.directions(ctx, &truth_scene)?;
+    let (mut angles, colour): (Vec<f64>, Vec<u8>) = (0..width * height)
+        .into_par_iter()
+        .filter_map(|i| {
+            let at = i as usize;
+            let t = truth[at]?;
+            model.covered(i % width, i / width).then_some(())?;
             let l = lookup[at].map(f64::from);
             let dir = match v.scene.technique {
                 Technique::Reflect | Technique::PerVertex => [l[0], l[1], l[2]],
                 _ => sphere_map_direction([l[0], l[1]]),
             };
-            angles.push(angle(dir, t.r));
             let e = (0..3)
                 .map(|c| frame.rgba[at * 4 + c].abs_diff(model.truth[at * 4 + c]))
                 .max()
                 .unwrap_or(0);
-            colour.push(e);
-        }
-    }
-    angles.sort_by(f64::total_cmp);
-    if let Some(&max) = angles.last() {
-        out.angle_max = max;
-        out.angle_p99 = angles[(angles.len() - 1) * 99 / 100];
-        out.angle_mean = angles.iter().sum::<f64>() / angles.len() as f64;
-    }
-    out.colour_max = colour.iter().copied().max().unwrap_or(0);
-    out.colour_mean =
-        colour.iter().map(|&c| f64::from(c)).sum::<f64>() / colour.len().max(1) as f64;
-    out.colour_over_1 = colour.iter().filter(|&&c| c > 1).count();
-    Ok(())
+            Some((angle(dir, t), e))
+        })
+        .unzip();
+    angles.par_sort_by(f64::total_cmp);
+    let Some(&angle_max) = angles.last() else {
+        return Ok(Some(Errors::default()));
+    };
+    Ok(Some(Errors {
+        angle_max,
+        angle_p99: angles[(angles.len() - 1) * 99 / 100],
+        angle_mean: angles.iter().sum::<f64>() / angles.len() as f64,
+        colour_max: colour.iter().copied().max().unwrap_or(0),
+        colour_mean: colour.iter().map(|&c| f64::from(c)).sum::<f64>() / colour.len().max(1) as f64,
+        colour_over_1: colour.iter().filter(|&&c| c > 1).count(),
+    }))
 }

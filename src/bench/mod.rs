@@ -20,13 +20,14 @@ pub struct BenchOptions {
     /// Timed frames per variant (after the warm-up).
     pub frames: usize,
     pub warmup: usize,
-    /// The size errors are measured at (the CPU model's f64 truth is expensive).
-    pub error_size: u32,
     /// Image sides of the resolution sweep.
     pub sweep_sizes: Vec<u32>,
     pub sweep_frames: usize,
     /// Fewer variants and sizes: a smoke run of a few seconds.
     pub quick: bool,
+    /// Keep only the variants whose name contains one of these (the floors and `reflect`
+    /// always run: every ratio and the CPU model's rate need them); empty keeps all.
+    pub only: Vec<String>,
 }
 
 impl BenchOptions {
@@ -36,10 +37,10 @@ impl BenchOptions {
             height: 2160,
             frames: 15,
             warmup: 3,
-            error_size: 384,
             sweep_sizes: vec![256, 512, 1024, 2048, 4096],
             sweep_frames: 5,
             quick: false,
+            only: Vec::new(),
         }
     }
 
@@ -49,10 +50,10 @@ impl BenchOptions {
             height: 256,
             frames: 3,
             warmup: 1,
-            error_size: 96,
             sweep_sizes: vec![128, 256],
             sweep_frames: 2,
             quick: true,
+            only: Vec::new(),
         }
     }
 }
@@ -101,9 +102,20 @@ pub struct VariantResult {
     /// Median GPU time over the median of the floor passes.
     pub ratio_to_fill: f64,
     pub ratio_to_fetch: f64,
+    /// What the variant buys, measured on the frame it times; none for the floors and the
+    /// cost passes, which are not correct programs.
+    #[serde(flatten)]
+    pub errors: Option<Errors>,
+    #[serde(skip)]
+    pub frames: Vec<(f64, f64)>,
+}
+
+/// A variant's errors on its timed frame.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Errors {
     /// Angle between the variant's reflection direction and the exact bumpy reflection:
-    /// max, p99, mean (radians), over covered pixels at the error size. EMBM's (s', t') is
-    /// turned back into the direction its sphere map shows.
+    /// max, p99, mean (radians), over covered pixels. EMBM's (s', t') is turned back into the
+    /// direction its sphere map shows.
     pub angle_max: f64,
     pub angle_p99: f64,
     pub angle_mean: f64,
@@ -111,8 +123,6 @@ pub struct VariantResult {
     pub colour_max: u8,
     pub colour_mean: f64,
     pub colour_over_1: usize,
-    #[serde(skip)]
-    pub frames: Vec<(f64, f64)>,
 }
 
 /// The resolution sweep of one variant.

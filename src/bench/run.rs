@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 
-use super::errors::errors;
+use super::errors::{errors, Truths};
 use super::{
     fit_slope, stats, variants, BenchOptions, Key, Report, ScalePoint, Variant, VariantResult,
 };
@@ -25,6 +25,11 @@ pub fn run(
     let vs: Vec<Variant> = variants(o)
         .into_iter()
         .filter(|v| v.scene.reflect_form != ReflectForm::Fp16 || ctx.info.shader_float16)
+        .filter(|v| {
+            let always = matches!(v.key, Key::FloorFill | Key::FloorFetch | Key::Reflect);
+            let name = v.key.name();
+            always || o.only.is_empty() || o.only.iter().any(|p| name.contains(p.as_str()))
+        })
         .collect();
     let prepared: Vec<Prepared> = vs
         .iter()
@@ -43,11 +48,12 @@ pub fn run(
             .map_or(f64::NAN, |i| results[i].gpu_ms.median)
     };
     let (fill, fetch) = (floor(Key::FloorFill), floor(Key::FloorFetch));
+    let mut truths = Truths::default();
     for ((r, v), p) in results.iter_mut().zip(&vs).zip(&prepared) {
         r.ratio_to_fill = r.gpu_ms.median / fill;
         r.ratio_to_fetch = r.gpu_ms.median / fetch;
-        r.spirv_instructions = crate::fragment_instructions(ctx, p, v.floor)?;
-        errors(ctx, v, o.error_size, r)?;
+        r.spirv_instructions = crate::fragment_instructions(ctx, p, v.pass)?;
+        r.errors = errors(ctx, v, (o.width, o.height), &mut truths)?;
         tick(&format!("errors {}", r.name));
     }
     let scale = sweep(ctx, o, &vs)?;
@@ -60,7 +66,7 @@ pub fn run(
         device: device_json(ctx),
         settings: serde_json::json!({
             "width": o.width, "height": o.height, "frames": o.frames, "warmup": o.warmup,
-            "error_size": o.error_size, "sweep_sizes": o.sweep_sizes,
+            "error_frame": format!("{}x{}", o.width, o.height), "sweep_sizes": o.sweep_sizes,
             "sweep_frames": o.sweep_frames, "scene": "torus", "interleaved": true,
         }),
         variants: results,
@@ -83,7 +89,7 @@ fn time_variants(
     let renderers: Vec<Renderer> = vs
         .iter()
         .zip(prepared)
-        .map(|(v, p)| renderer(ctx, p, v.floor))
+        .map(|(v, p)| renderer(ctx, p, v.pass))
         .collect::<Result<_>>()?;
     let mut results: Vec<VariantResult> = vs
         .iter()
@@ -125,17 +131,16 @@ fn time_variants(
 fn sweep(ctx: &Context, o: &BenchOptions, vs: &[Variant]) -> Result<Vec<ScalePoint>> {
     let mut scale = Vec::new();
     for key in SWEPT {
-        let v = vs
-            .iter()
-            .find(|v| v.key == key)
-            .expect("the variants include every swept one");
+        let Some(v) = vs.iter().find(|v| v.key == key) else {
+            continue;
+        };
         for &side in &o.sweep_sizes {
             let p = Prepared::new(&Scene {
                 width: side,
                 height: side,
                 ..v.scene.clone()
             })?;
-            let r = renderer(ctx, &p, v.floor)?;
+            let r = renderer(ctx, &p, v.pass)?;
             let mut times = Vec::new();
             let run = (|| {
                 for k in 0..o.warmup + o.sweep_frames {
@@ -164,6 +169,7 @@ fn sweep(ctx: &Context, o: &BenchOptions, vs: &[Variant]) -> Result<Vec<ScalePoi
 fn scale_exponents(scale: &[ScalePoint]) -> Vec<(String, f64, f64)> {
     SWEPT
         .iter()
+        .filter(|key| scale.iter().filter(|p| p.variant == key.name()).count() >= 2)
         .map(|key| {
             let name = key.name();
             let pts = |min: u64| -> Vec<(f64, f64)> {

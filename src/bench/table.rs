@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context as _, Result};
 
-use super::{Report, VariantResult};
+use super::{Errors, Report, VariantResult};
 
 /// The table's columns, header and width, in the order `table_row` fills them: one list, so a
 /// header cannot sit over another column's value.
@@ -26,6 +26,11 @@ pub const TABLE_COLUMNS: [(&str, usize); 14] = [
     ("c_mean", 7),
 ];
 
+/// An error cell, or "-" where the variant has no error (a floor or a cost pass).
+fn error(r: &VariantResult, cell: impl Fn(&Errors) -> String) -> String {
+    r.errors.as_ref().map_or_else(|| "-".into(), cell)
+}
+
 /// One variant's cells, in `TABLE_COLUMNS` order.
 pub fn table_row(r: &VariantResult) -> Vec<String> {
     vec![
@@ -41,10 +46,10 @@ pub fn table_row(r: &VariantResult) -> Vec<String> {
         r.spirv_instructions.to_string(),
         format!("{:.3}", r.ratio_to_fill),
         format!("{:.3}", r.ratio_to_fetch),
-        format!("{:.3e}", r.angle_max),
-        format!("{:.3e}", r.angle_p99),
-        r.colour_max.to_string(),
-        format!("{:.3}", r.colour_mean),
+        error(r, |e| format!("{:.3e}", e.angle_max)),
+        error(r, |e| format!("{:.3e}", e.angle_p99)),
+        error(r, |e| e.colour_max.to_string()),
+        error(r, |e| format!("{:.3}", e.colour_mean)),
     ]
 }
 

@@ -5,7 +5,7 @@
 use super::BenchOptions;
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
-use crate::render::Floor;
+use crate::render::Pass;
 use crate::scene::{Scene, SceneKind};
 use crate::texture::NormalFormat;
 
@@ -23,6 +23,8 @@ pub enum Key {
     Format(NormalFormat),
     Cube(u32),
     Nearest,
+    NoGuard,
+    NoDecode,
 }
 
 impl Key {
@@ -38,6 +40,8 @@ impl Key {
             Key::Format(f) => format!("reflect.{}", f.name()),
             Key::Cube(size) => format!("reflect.cube{size}"),
             Key::Nearest => "reflect.nearest".into(),
+            Key::NoGuard => "cost.no-guard".into(),
+            Key::NoDecode => "cost.no-decode".into(),
         }
     }
 }
@@ -48,7 +52,7 @@ pub struct Variant {
     pub key: Key,
     pub group: &'static str,
     pub scene: Scene,
-    pub floor: Option<Floor>,
+    pub pass: Option<Pass>,
 }
 
 fn torus(technique: Technique, format: NormalFormat, w: u32, h: u32) -> Scene {
@@ -66,37 +70,37 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
             key: Key::FloorFill,
             group: "floor",
             scene: reflect(),
-            floor: Some(Floor::Fill),
+            pass: Some(Pass::FloorFill),
         },
         Variant {
             key: Key::FloorFetch,
             group: "floor",
             scene: reflect(),
-            floor: Some(Floor::Fetch),
+            pass: Some(Pass::FloorFetch),
         },
         Variant {
             key: Key::PerVertex,
             group: "technique",
             scene: torus(Technique::PerVertex, NormalFormat::Hilo16, w, h),
-            floor: None,
+            pass: None,
         },
         Variant {
             key: Key::EmbmConstant,
             group: "technique",
             scene: torus(Technique::Offset, NormalFormat::Hilo16, w, h),
-            floor: None,
+            pass: None,
         },
         Variant {
             key: Key::EmbmPerVertex2x2,
             group: "technique",
             scene: torus(Technique::DotTexture2d, NormalFormat::Hilo16, w, h),
-            floor: None,
+            pass: None,
         },
         Variant {
             key: Key::Reflect,
             group: "technique",
             scene: reflect(),
-            floor: None,
+            pass: None,
         },
     ];
     for form in [
@@ -110,7 +114,7 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
             key: Key::Form(form),
             group: "formulation",
             scene: s,
-            floor: None,
+            pass: None,
         });
     }
     for format in [
@@ -122,7 +126,7 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
             key: Key::Format(format),
             group: "normal format",
             scene: torus(Technique::Reflect, format, w, h),
-            floor: None,
+            pass: None,
         });
     }
     let cubes: &[u32] = if o.quick {
@@ -137,7 +141,7 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
             key: Key::Cube(size),
             group: "cube size",
             scene: s,
-            floor: None,
+            pass: None,
         });
     }
     let mut s = reflect();
@@ -146,7 +150,20 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
         key: Key::Nearest,
         group: "filter",
         scene: s,
-        floor: None,
+        pass: None,
     });
+    // Where reflect's time goes: the same program with one part cut (not correct programs,
+    // so no errors are measured for them).
+    for (key, pass) in [
+        (Key::NoGuard, Pass::NoGuard),
+        (Key::NoDecode, Pass::NoDecode),
+    ] {
+        v.push(Variant {
+            key,
+            group: "cost",
+            scene: reflect(),
+            pass: Some(pass),
+        });
+    }
     v
 }

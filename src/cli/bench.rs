@@ -21,6 +21,13 @@ pub struct BenchArgs {
     /// Timed frames per variant.
     #[arg(long)]
     frames: Option<usize>,
+    /// Only the variants whose name contains this (repeatable); the floors and `reflect`
+    /// always run.
+    #[arg(long, value_name = "PART")]
+    only: Vec<String>,
+    /// Skip the resolution sweep.
+    #[arg(long)]
+    no_sweep: bool,
 }
 
 fn options(a: &BenchArgs) -> Result<BenchOptions> {
@@ -31,6 +38,10 @@ fn options(a: &BenchArgs) -> Result<BenchOptions> {
     };
     if let Some((w, h)) = a.size {
         (o.width, o.height) = (w, h);
+    }
+    o.only.clone_from(&a.only);
+    if a.no_sweep {
+        o.sweep_sizes.clear();
     }
     if let Some(n) = a.frames {
         if n == 0 {

@@ -153,10 +153,17 @@ fn angle_bound(b: Iv3, truth: [f64; 3]) -> f64 {
     {
         return std::f64::consts::PI;
     }
-    let mut worst: f64 = 0.0;
-    for v in interval::corners(b) {
-        worst = worst.max(angle(v, truth));
-    }
+    // acos falls as the cosine rises, so the widest corner is the one of least cosine: one
+    // acos instead of eight (the sweeps evaluate this for every one of 2^25 pixels).
+    let norm_truth = norm(truth);
+    let least_cosine = interval::corners(b)
+        .iter()
+        .map(|v| {
+            let d = (v[0] * truth[0] + v[1] * truth[1] + v[2] * truth[2]) / (norm(*v) * norm_truth);
+            d.clamp(-1.0, 1.0)
+        })
+        .fold(1.0, f64::min);
+    let worst = least_cosine.acos();
     if worst > std::f64::consts::FRAC_PI_2 {
         std::f64::consts::PI
     } else {
@@ -378,27 +385,40 @@ impl ModelFrame<'_> {
     }
 }
 
-/// R's check at one synthetic input (the sweeps and hard cases): the texel exact (NEAREST at
-/// a texel centre), rows and eye constant attributes (4 ULP of interpolation). Returns the
-/// observed angle between the GPU's R and the truth, and the allowed angle in `bound_form`.
-pub fn direction_check(
+/// R's check at synthetic inputs (the sweeps and hard cases): the texel exact (NEAREST at a
+/// texel centre), rows and eye constant attributes (4 ULP of interpolation), so their boxes
+/// are made once for a whole grid.
+pub struct DirectionCheck {
     format: NormalFormat,
-    texel: [f64; 4],
     rows: [[f64; 3]; 3],
     e: [f64; 3],
-    bound_form: ReflectForm,
-    gpu: [f64; 3],
-) -> (f64, f64) {
-    let t = [0, 1, 2].map(|k| Iv::point(texel[k]).convert(FP32));
-    let n_iv = decode_box(format, t);
-    let rows_iv = rows.map(|r| r.map(|c| Iv::point(c).round(4.0, FP32)));
-    let dots = rows_iv.map(|r| dot(r, n_iv, FP32));
-    let e_iv = e.map(|c| Iv::point(c).round(4.0, FP32));
-    let n = stages::decode_normal::<f64>(format, texel);
-    let n_prime = rows.map(|r| r[0] * n[0] + r[1] * n[1] + r[2] * n[2]);
-    let truth = stages::reflect_by_form(ReflectForm::Division, n_prime, e);
-    let bound = angle_bound(reflect_box(bound_form, dots, e_iv), truth);
-    (angle(gpu, truth), bound)
+    rows_iv: [Iv3; 3],
+    e_iv: Iv3,
+}
+
+impl DirectionCheck {
+    pub fn new(format: NormalFormat, rows: [[f64; 3]; 3], e: [f64; 3]) -> Self {
+        Self {
+            format,
+            rows,
+            e,
+            rows_iv: rows.map(|r| r.map(|c| Iv::point(c).round(4.0, FP32))),
+            e_iv: e.map(|c| Iv::point(c).round(4.0, FP32)),
+        }
+    }
+
+    /// The observed angle between the GPU's R and the truth at `texel`, and the allowed angle
+    /// in `bound_form`.
+    pub fn check(&self, texel: [f64; 4], bound_form: ReflectForm, gpu: [f64; 3]) -> (f64, f64) {
+        let t = [0, 1, 2].map(|k| Iv::point(texel[k]).convert(FP32));
+        let n_iv = decode_box(self.format, t);
+        let dots = self.rows_iv.map(|r| dot(r, n_iv, FP32));
+        let n = stages::decode_normal::<f64>(self.format, texel);
+        let n_prime = self.rows.map(|r| r[0] * n[0] + r[1] * n[1] + r[2] * n[2]);
+        let truth = stages::reflect_by_form(ReflectForm::Division, n_prime, self.e);
+        let bound = angle_bound(reflect_box(bound_form, dots, self.e_iv), truth);
+        (angle(gpu, truth), bound)
+    }
 }
 
 /// One stage at one pixel: the largest |GPU - truth|, its ratio to what the bound allows, and

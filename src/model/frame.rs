@@ -1,6 +1,8 @@
 //! The model's frame: the reference image (f32 mirror of the GLSL), the truth (f64), and per
 //! pixel what the verifier needs; the precision the device's limits allow.
 
+use rayon::prelude::*;
+
 use super::raster::{interpolate, Fragment, Raster};
 use super::shade::{shade, Params, SampleChoice, StageValues, Textures};
 use super::ModelFrame;
@@ -79,25 +81,33 @@ impl<'a> ModelFrame<'a> {
             cull_back,
             edge_epsilon,
         );
-        let mut reference = Vec::with_capacity((width * height * 4) as usize);
-        let mut truth = Vec::with_capacity((width * height * 4) as usize);
-        for y in 0..height {
-            for x in 0..width {
-                let (r, t) = match raster.at(x, y).nominal {
-                    Some(f) => {
-                        let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
-                        let none = SampleChoice::default();
-                        (
-                            shade::<f32>(&params, &textures, &tc, &none).color,
-                            shade::<f64>(&params.truth(), &textures, &tc, &none).color,
-                        )
-                    }
-                    None => (clear, clear),
-                };
-                reference.extend_from_slice(&to_unorm8(r));
-                truth.extend_from_slice(&to_unorm8(t));
-            }
-        }
+        // Rows in parallel (rayon): every pixel is independent, and the reference and the
+        // truth are most of a model frame's cost.
+        let rows: Vec<(Vec<u8>, Vec<u8>)> = (0..height)
+            .into_par_iter()
+            .map(|y| {
+                let mut reference = Vec::with_capacity(width as usize * 4);
+                let mut truth = Vec::with_capacity(width as usize * 4);
+                for x in 0..width {
+                    let (r, t) = match raster.at(x, y).nominal {
+                        Some(f) => {
+                            let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
+                            let none = SampleChoice::default();
+                            (
+                                shade::<f32>(&params, &textures, &tc, &none).color,
+                                shade::<f64>(&params.truth(), &textures, &tc, &none).color,
+                            )
+                        }
+                        None => (clear, clear),
+                    };
+                    reference.extend_from_slice(&to_unorm8(r));
+                    truth.extend_from_slice(&to_unorm8(t));
+                }
+                (reference, truth)
+            })
+            .collect();
+        let (reference, truth): (Vec<Vec<u8>>, Vec<Vec<u8>>) = rows.into_iter().unzip();
+        let (reference, truth) = (reference.concat(), truth.concat());
         Self {
             width,
             height,
@@ -120,6 +130,11 @@ impl<'a> ModelFrame<'a> {
             &self.raster.triangles[f.triangle],
             f.bary,
         ))
+    }
+
+    /// Whether a fragment is kept at (x, y).
+    pub fn covered(&self, x: u32, y: u32) -> bool {
+        self.raster.at(x, y).nominal.is_some()
     }
 
     /// The exact (f64) stage values at (x, y), if a fragment is kept there.

@@ -113,16 +113,18 @@ impl Iv {
     }
 
     fn mul_exact(self, o: Iv) -> Iv {
+        // 0 * inf is NaN; the product of a zero end with anything is 0 here. Written out (the
+        // sweeps call this for every one of 2^25 pixels), in the fold's order.
+        let fix = |v: f64| if v.is_nan() { 0.0 } else { v };
         let c = [
-            self.lo * o.lo,
-            self.lo * o.hi,
-            self.hi * o.lo,
-            self.hi * o.hi,
+            fix(self.lo * o.lo),
+            fix(self.lo * o.hi),
+            fix(self.hi * o.lo),
+            fix(self.hi * o.hi),
         ];
-        let c = c.map(|v| if v.is_nan() { 0.0 } else { v });
         Iv {
-            lo: c.iter().copied().fold(f64::INFINITY, f64::min),
-            hi: c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            lo: f64::INFINITY.min(c[0]).min(c[1]).min(c[2]).min(c[3]),
+            hi: f64::NEG_INFINITY.max(c[0]).max(c[1]).max(c[2]).max(c[3]),
         }
     }
 
@@ -180,12 +182,16 @@ pub type Iv3 = [Iv; 3];
 /// of their magnitudes (|fl(dot) - dot| <= 3 u sum |a_i b_i| for three terms in any order, each
 /// product and partial sum rounded once).
 pub fn dot(a: Iv3, b: Iv3, f: Format) -> Iv {
-    let p = [0, 1, 2].map(|i| a[i].mul_exact(b[i]));
+    let p = [
+        a[0].mul_exact(b[0]),
+        a[1].mul_exact(b[1]),
+        a[2].mul_exact(b[2]),
+    ];
     let sum = Iv {
-        lo: p.iter().map(|x| x.lo).sum(),
-        hi: p.iter().map(|x| x.hi).sum(),
+        lo: p[0].lo + p[1].lo + p[2].lo,
+        hi: p[0].hi + p[1].hi + p[2].hi,
     };
-    let mag: f64 = p.iter().map(|x| x.magnitude()).sum();
+    let mag = p[0].magnitude() + p[1].magnitude() + p[2].magnitude();
     let slack = 3.0 * f.ulp * mag + 3.0 * f.min_normal;
     let out = Iv {
         lo: sum.lo - slack,
@@ -231,5 +237,17 @@ pub fn hull3(a: Iv3, b: Iv3) -> Iv3 {
 
 /// The 8 corners of a box.
 pub fn corners(b: Iv3) -> [[f64; 3]; 8] {
-    std::array::from_fn(|c| [0, 1, 2].map(|k| if c & (1 << k) != 0 { b[k].hi } else { b[k].lo }))
+    let ([x0, x1], [y0, y1], [z0, z1]) =
+        ([b[0].lo, b[0].hi], [b[1].lo, b[1].hi], [b[2].lo, b[2].hi]);
+    // Corner c takes the high end of axis k where bit k of c is set.
+    [
+        [x0, y0, z0],
+        [x1, y0, z0],
+        [x0, y1, z0],
+        [x1, y1, z0],
+        [x0, y0, z1],
+        [x1, y0, z1],
+        [x0, y1, z1],
+        [x1, y1, z1],
+    ]
 }

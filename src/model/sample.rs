@@ -43,6 +43,10 @@ pub enum Wrap {
 
 impl Wrap {
     fn texel(self, i: i64, size: u32) -> u32 {
+        if (0..i64::from(size)).contains(&i) {
+            // Inside the texture both modes are the identity; the remainder is slow.
+            return i as u32;
+        }
         match self {
             Wrap::Repeat => i.rem_euclid(i64::from(size)) as u32,
             Wrap::ClampToEdge => clamp_to_edge(i, size),
@@ -55,7 +59,12 @@ fn clamp_to_edge(i: i64, size: u32) -> u32 {
 }
 
 fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
-    [0, 1, 2, 3].map(|c| a[c] + (b[c] - a[c]) * t)
+    [
+        a[0] + (b[0] - a[0]) * t,
+        a[1] + (b[1] - a[1]) * t,
+        a[2] + (b[2] - a[2]) * t,
+        a[3] + (b[3] - a[3]) * t,
+    ]
 }
 
 /// Bilinear fetch of a 2D texture.
@@ -227,6 +236,19 @@ pub fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32,
 /// texel, which Vulkan only recommends (average of the other three) and the CTS accepts as
 /// anything.
 pub fn cube_linear(cube: &CubeMap, face: usize, s: Axis, t: Axis) -> ([f64; 4], bool) {
+    let n = i64::from(cube.size);
+    if s.i0 >= 0 && t.i0 >= 0 && s.i0 + 1 < n && t.i0 + 1 < n {
+        // The whole footprint on the face (almost every fetch): the same four texels and the
+        // same lerps as below, without the edge walk.
+        let (x, y) = (s.i0 as u32, t.i0 as u32);
+        let top = lerp4(cube.texel(face, x, y), cube.texel(face, x + 1, y), s.frac);
+        let bottom = lerp4(
+            cube.texel(face, x, y + 1),
+            cube.texel(face, x + 1, y + 1),
+            s.frac,
+        );
+        return (lerp4(top, bottom, t.frac), false);
+    }
     let taps = [(0, 0), (1, 0), (0, 1), (1, 1)]
         .map(|(di, dj)| cube_texel(face, s.i0 + di, t.i0 + dj, cube.size));
     let known: Vec<[f64; 4]> = taps

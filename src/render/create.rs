@@ -205,7 +205,7 @@ fn create_pipeline(
     inject::step("renderer.vertex-module")?;
     let vert = shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
     // The module's name as build.rs wrote it, so REFLECTBUMP_SPIRV_DIR can replace it.
-    let module_name = if input.probes && input.floor.is_none() {
+    let module_name = if input.probes && input.pass.is_none() {
         format!("{frag_name}.probes")
     } else {
         frag_name.to_string()

@@ -13,6 +13,7 @@ pub const LOCATION_TEXCOORD0: u32 = 1;
 pub const SPEC_NORMAL_FORMAT: u32 = 0;
 pub const SPEC_OFFSET_SCALE: u32 = 1;
 pub const SPEC_REFLECT_FORM: u32 = 2;
+pub const SPEC_GUARD: u32 = 3;
 pub const REFLECT_FORM_DIVISION: i32 = 0;
 pub const REFLECT_FORM_NORMALIZE: i32 = 1;
 pub const REFLECT_FORM_DIVISION_FREE: i32 = 2;

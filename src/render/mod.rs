@@ -65,17 +65,24 @@ pub struct DrawInput<'a> {
     /// Draw with the probe variant of the fragment program and read its attachments back.
     pub probes: bool,
     pub reflect_form: ReflectForm,
-    /// Draw a benchmark floor instead of the technique's program.
-    pub floor: Option<Floor>,
+    /// Draw a benchmark pass instead of the technique's program.
+    pub pass: Option<Pass>,
 }
 
-/// The benchmark's floor passes, which every variant's time is divided by.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Floor {
+/// The benchmark's own passes: the two floors every variant's time is divided by, and the
+/// reflect program with one part cut out, so the bench can say what each part costs. None of
+/// them is a correct program; `conform` never draws them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
     /// A constant colour: rasterisation and pixel writes alone.
-    Fill,
+    FloorFill,
     /// The reflect program's two texture fetches with no math.
-    Fetch,
+    FloorFetch,
+    /// The reflect program without its defined-behaviour guard (SPEC_GUARD = 0).
+    NoGuard,
+    /// The reflect program reading its texel as the normal, no decode (SPEC_NORMAL_FORMAT =
+    /// NORMAL_FORMAT_FLOAT over the scene's texture).
+    NoDecode,
 }
 
 pub struct Frame {

@@ -2,7 +2,7 @@
 //! specialization constants.
 
 use super::interface::*;
-use super::{DrawInput, Floor};
+use super::{DrawInput, Pass};
 use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 use crate::vk::shaders;
@@ -19,10 +19,10 @@ pub(super) fn fragment_program(
     input: &DrawInput,
 ) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
     let pick = |plain, probes| if input.probes { probes } else { plain };
-    match input.floor {
-        Some(Floor::Fill) => return ("floor_fill.frag", shaders::FLOOR_FILL_FRAG, vec![]),
-        Some(Floor::Fetch) => return ("floor_fetch.frag", shaders::FLOOR_FETCH_FRAG, vec![]),
-        None => {}
+    match input.pass {
+        Some(Pass::FloorFill) => return ("floor_fill.frag", shaders::FLOOR_FILL_FRAG, vec![]),
+        Some(Pass::FloorFetch) => return ("floor_fetch.frag", shaders::FLOOR_FETCH_FRAG, vec![]),
+        Some(Pass::NoGuard | Pass::NoDecode) | None => {}
     }
     match input.technique {
         Technique::Reflect => {
@@ -36,7 +36,17 @@ pub(super) fn fragment_program(
                 ReflectForm::Normalize => REFLECT_FORM_NORMALIZE,
                 ReflectForm::DivisionFree => REFLECT_FORM_DIVISION_FREE,
             };
-            let constants = vec![(SPEC_NORMAL_FORMAT, format), (SPEC_REFLECT_FORM, form)];
+            let format = if input.pass == Some(Pass::NoDecode) {
+                NORMAL_FORMAT_FLOAT
+            } else {
+                format
+            };
+            let guard = i32::from(input.pass != Some(Pass::NoGuard));
+            let constants = vec![
+                (SPEC_NORMAL_FORMAT, format),
+                (SPEC_REFLECT_FORM, form),
+                (SPEC_GUARD, guard),
+            ];
             if input.reflect_form == ReflectForm::Fp16 {
                 (
                     "reflect_fp16.frag",

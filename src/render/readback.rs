@@ -52,15 +52,10 @@ impl Renderer {
         let colour_len = (pixels * 4) as usize;
         let probes = self.probes.then(|| {
             std::array::from_fn(|k| {
+                // RGBA32F texels are [f32; 4] in the host's byte order; the copy needs no
+                // alignment of the mapped bytes.
                 let start = offsets[k + 1] as usize;
-                bytes[start..start + (pixels * 16) as usize]
-                    .chunks_exact(16)
-                    .map(|t| {
-                        std::array::from_fn(|c| {
-                            f32::from_ne_bytes(t[4 * c..4 * c + 4].try_into().expect("4 bytes"))
-                        })
-                    })
-                    .collect()
+                bytemuck::pod_collect_to_vec(&bytes[start..start + (pixels * 16) as usize])
             })
         });
         Ok(Frame {

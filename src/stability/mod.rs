@@ -9,7 +9,7 @@ use glam::Mat3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::model::bounds::direction_check;
+use crate::model::bounds::DirectionCheck;
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
 use crate::scene::{Mesh, Scene, SceneKind, Vertex};
@@ -130,6 +130,7 @@ pub fn run_grid(
     let rows = inputs.rows.map(|r| r.map(f64::from));
     let eye = inputs.eye.map(f64::from);
     let w = tex.width as usize;
+    let check = DirectionCheck::new(format, rows, eye);
     let stats = lookup
         .par_iter()
         .enumerate()
@@ -141,9 +142,14 @@ pub fn run_grid(
                 return s;
             }
             let texel = tex.texel((i % w) as u32, (i / w) as u32);
-            let (observed, bound) = direction_check(format, texel, rows, eye, form, gpu);
-            let (_, bound32) =
-                direction_check(format, texel, rows, eye, ReflectForm::Division, gpu);
+            let (observed, bound) = check.check(texel, form, gpu);
+            // The fp32 division form's bound, which the other formulations are also held to;
+            // the same check when the grid is drawn in that form.
+            let bound32 = if form == ReflectForm::Division {
+                bound
+            } else {
+                check.check(texel, ReflectForm::Division, gpu).1
+            };
             let ratio = |b: f64| {
                 if observed == 0.0 {
                     0.0

@@ -9,6 +9,18 @@ use glam::DVec3;
 mod cube;
 pub use cube::{face_direction, sphere_map, CubeMap, FACE_NAMES};
 
+/// c / 255 for every 8-bit UNORM value (Vulkan "Conversion from Normalized Fixed-Point to
+/// Floating-Point"): the same quotients as dividing, looked up, as the model reads millions.
+static UNORM8: [f64; 256] = {
+    let mut table = [0.0; 256];
+    let mut c = 0;
+    while c < 256 {
+        table[c] = c as f64 / 255.0;
+        c += 1;
+    }
+    table
+};
+
 /// Texel formats the textures are stored in; the same enum tells the GPU path which
 /// `VkFormat` to create and the CPU model how to decode a texel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,7 +78,8 @@ impl TexelFormat {
         match self {
             TexelFormat::Rgba8Unorm => {
                 let c = &bytes[at..at + 4];
-                [0, 1, 2, 3].map(|i| f64::from(c[i]) / 255.0)
+                let unorm = |i: usize| UNORM8[usize::from(c[i])];
+                [unorm(0), unorm(1), unorm(2), unorm(3)]
             }
             TexelFormat::Rg16Snorm => {
                 let hi = i16::from_le_bytes([bytes[at], bytes[at + 1]]);
