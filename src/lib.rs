@@ -169,12 +169,12 @@ pub fn probe_renderer(ctx: &vk::Context, p: &Prepared) -> Result<render::Rendere
     render::Renderer::new(ctx, &draw_input(ctx, p, &textures, true, None)?)
 }
 
-/// The SPIR-V instruction count of the fragment program the prepared scene draws with.
+/// The SPIR-V size of the fragment program the prepared scene draws with.
 pub fn fragment_instructions(
     ctx: &vk::Context,
     p: &Prepared,
     pass: Option<render::Pass>,
-) -> Result<usize> {
+) -> Result<render::ProgramSize> {
     let textures = bindings(p);
     Ok(render::fragment_instructions(&draw_input(
         ctx, p, &textures, false, pass,

@@ -99,6 +99,8 @@ pub struct VariantResult {
     pub fragment_invocations: Option<u64>,
     /// SPIR-V instructions of the fragment program (where the time goes, with the fetches).
     pub spirv_instructions: usize,
+    /// The same once specialised to the variant's constants (spirv-opt; none without it).
+    pub spirv_specialised: Option<usize>,
     /// Median GPU time over the median of the floor passes.
     pub ratio_to_fill: f64,
     pub ratio_to_fetch: f64,

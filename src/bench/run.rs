@@ -52,7 +52,8 @@ pub fn run(
     for ((r, v), p) in results.iter_mut().zip(&vs).zip(&prepared) {
         r.ratio_to_fill = r.gpu_ms.median / fill;
         r.ratio_to_fetch = r.gpu_ms.median / fetch;
-        r.spirv_instructions = crate::fragment_instructions(ctx, p, v.pass)?;
+        let size = crate::fragment_instructions(ctx, p, v.pass)?;
+        (r.spirv_instructions, r.spirv_specialised) = (size.spirv, size.specialised);
         r.errors = errors(ctx, v, (o.width, o.height), &mut truths)?;
         tick(&format!("errors {}", r.name));
     }

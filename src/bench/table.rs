@@ -9,7 +9,7 @@ use super::{Errors, Report, VariantResult};
 
 /// The table's columns, header and width, in the order `table_row` fills them: one list, so a
 /// header cannot sit over another column's value.
-pub const TABLE_COLUMNS: [(&str, usize); 14] = [
+pub const TABLE_COLUMNS: [(&str, usize); 15] = [
     ("variant", 22),
     ("median_ms", 9),
     ("p5", 8),
@@ -18,6 +18,7 @@ pub const TABLE_COLUMNS: [(&str, usize); 14] = [
     ("Mpix/s", 7),
     ("fs_inv", 8),
     ("spirv", 6),
+    ("spec", 5),
     ("/fill", 7),
     ("/fetch", 7),
     ("angle_max", 10),
@@ -44,6 +45,8 @@ pub fn table_row(r: &VariantResult) -> Vec<String> {
             .map(|v| v.to_string())
             .unwrap_or_else(|| "-".into()),
         r.spirv_instructions.to_string(),
+        r.spirv_specialised
+            .map_or_else(|| "-".into(), |n| n.to_string()),
         format!("{:.3}", r.ratio_to_fill),
         format!("{:.3}", r.ratio_to_fetch),
         error(r, |e| format!("{:.3e}", e.angle_max)),

@@ -410,6 +410,9 @@ impl DirectionCheck {
     /// The observed angle between the GPU's R and the truth at `texel`, and the allowed angle
     /// in `bound_form`.
     pub fn check(&self, texel: [f64; 4], bound_form: ReflectForm, gpu: [f64; 3]) -> (f64, f64) {
+        if let Some(check) = self.defined_check(gpu) {
+            return check;
+        }
         let t = [0, 1, 2].map(|k| Iv::point(texel[k]).convert(FP32));
         let n_iv = decode_box(self.format, t);
         let dots = self.rows_iv.map(|r| dot(r, n_iv, FP32));
@@ -418,6 +421,26 @@ impl DirectionCheck {
         let truth = stages::reflect_by_form(ReflectForm::Division, n_prime, self.e);
         let bound = angle_bound(reflect_box(bound_form, dots, self.e_iv), truth);
         (angle(gpu, truth), bound)
+    }
+
+    /// Where the inputs fix R exactly, whatever the arithmetic: with E = 0 every formulation
+    /// computes R = 0 (or NaN), which the guard turns into -Z; with zero texel-matrix rows N'
+    /// is exactly 0, so R = k 0 - E = -E for any finite k and NaN otherwise, which the guard
+    /// also turns into -E. The interval bound cannot see either (it allows any direction around
+    /// a zero divisor), so these inputs are held to the defined value: -Z exactly, or -E within
+    /// E's own rounding (glsl/include/texture_shader.glsl, docs/error-bounds.md).
+    fn defined_check(&self, gpu: [f64; 3]) -> Option<(f64, f64)> {
+        let zero = |v: &[f64; 3]| v.iter().all(|c| *c == 0.0);
+        if zero(&self.e) {
+            let minus_z = [0.0, 0.0, -1.0];
+            return Some((angle(gpu, minus_z), 0.0));
+        }
+        if self.rows.iter().all(zero) {
+            let minus_e = self.e.map(|c| -c);
+            let box_ = self.e_iv.map(|c| Iv::new(-c.hi, -c.lo));
+            return Some((angle(gpu, minus_e), angle_bound(box_, minus_e)));
+        }
+        None
     }
 }
 

@@ -24,7 +24,7 @@ mod record;
 
 pub use interface::*;
 use parts::Parts;
-pub use program::fragment_instructions;
+pub use program::{fragment_instructions, ProgramSize};
 
 /// A texture a stage samples, and where.
 #[derive(Clone, Copy)]

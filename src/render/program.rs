@@ -7,10 +7,22 @@ use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 use crate::vk::shaders;
 
-/// The size of the fragment program a draw would use, in SPIR-V instructions (before
-/// specialization, so every branch of a formulation switch counts).
-pub fn fragment_instructions(input: &DrawInput) -> usize {
-    shaders::instruction_count(fragment_program(input).1)
+/// The size of the fragment program a draw would use, in SPIR-V instructions: as compiled
+/// (every branch of a formulation switch counts) and specialised to the draw's constants.
+pub fn fragment_instructions(input: &DrawInput) -> ProgramSize {
+    let (_, module, constants) = fragment_program(input);
+    ProgramSize {
+        spirv: shaders::instruction_count(module),
+        specialised: shaders::specialised_instruction_count(module, &constants, &[SPEC_GUARD]),
+    }
+}
+
+/// A program's size in SPIR-V instructions.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct ProgramSize {
+    pub spirv: usize,
+    /// After spirv-opt froze the specialization constants; `None` without spirv-opt.
+    pub specialised: Option<usize>,
 }
 
 /// The fragment program of a technique: its SPIR-V (plain or probe variant) and its

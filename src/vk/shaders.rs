@@ -45,6 +45,54 @@ pub fn instruction_count(bytes: &[u8]) -> usize {
     count
 }
 
+/// Instructions left once the specialization constants are frozen to `constants` and the
+/// module optimised (spirv-opt `--set-spec-const-default-value --freeze-spec-const
+/// --fold-spec-const-op-composite -O`): close to what a driver compiles, with the dead
+/// branches of the other formulations gone. `None` without spirv-opt (package spirv-tools).
+/// `bools` names the constants declared bool, which spirv-opt wants as true/false.
+pub fn specialised_instruction_count(
+    bytes: &[u8],
+    constants: &[(u32, i32)],
+    bools: &[u32],
+) -> Option<usize> {
+    let values: Vec<String> = constants
+        .iter()
+        .map(|&(id, v)| match bools.contains(&id) {
+            true => format!("{id}:{}", v != 0),
+            false => format!("{id}:{v}"),
+        })
+        .collect();
+    let dir = std::env::temp_dir();
+    let unique = format!("reflectbump-{}-{:p}", std::process::id(), bytes.as_ptr());
+    let (input, output) = (
+        dir.join(format!("{unique}.spv")),
+        dir.join(format!("{unique}.opt.spv")),
+    );
+    std::fs::write(&input, bytes).ok()?;
+    let mut command = std::process::Command::new("spirv-opt");
+    if !values.is_empty() {
+        command.args(["--set-spec-const-default-value", &values.join(" ")]);
+    }
+    let status = command
+        .args([
+            "--freeze-spec-const",
+            "--fold-spec-const-op-composite",
+            "-O",
+        ])
+        .arg(&input)
+        .arg("-o")
+        .arg(&output)
+        .stderr(std::process::Stdio::null())
+        .status();
+    let optimised = std::fs::read(&output);
+    let _ = std::fs::remove_file(&input);
+    let _ = std::fs::remove_file(&output);
+    match (status, optimised) {
+        (Ok(s), Ok(b)) if s.success() => Some(instruction_count(&b)),
+        _ => None,
+    }
+}
+
 /// The environment variable naming a folder of SPIR-V that replaces the embedded modules: a
 /// file `<name>.spv` there (the names build.rs writes: `reflect.frag.spv`,
 /// `reflect.frag.probes.spv`, ...) is used in place of the embedded module of that name. This is

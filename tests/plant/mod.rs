@@ -150,6 +150,15 @@ pub const VARIANTS: &[Variant] = &[
         stage: Some("dots"),
         quick_filter: r"^dot-texture-2d\.torus\.dsdt8-one\.linear\.64$",
     },
+    Variant {
+        name: "guard-fallback-sign",
+        what: "the defined-behaviour guard falls back to +E instead of -E",
+        file: TS,
+        from: "vec3 fallback = mix(vec3(0.0, 0.0, -1.0), -e, bvec3(usable_direction(-e)));",
+        to: "vec3 fallback = mix(vec3(0.0, 0.0, -1.0), e, bvec3(usable_direction(e)));",
+        stage: Some("lookup"),
+        quick_filter: r"^hard\.zero-normal\.division$",
+    },
     // Legitimate rewrites: the same mathematics, other roundings. They must pass.
     Variant {
         name: "rewrite-fma",
@@ -168,6 +177,15 @@ pub const VARIANTS: &[Variant] = &[
         to: "return (2.0 * dot(n, e) * n - dot(n, n) * e) / dot(n, n);",
         stage: None,
         quick_filter: r"^reflect\.sphere\.rgb8\.linear\.64$|^hard\.grazing\.division$",
+    },
+    Variant {
+        name: "rewrite-branchy-guard",
+        what: "the guard as two if statements (the form before it was made branch-free)",
+        file: TS,
+        from: "    vec3 fallback = mix(vec3(0.0, 0.0, -1.0), -e, bvec3(usable_direction(-e)));\n    return mix(fallback, r, bvec3(usable_direction(r)));",
+        to: "    if (!usable_direction(r)) {\n        r = -e;\n    }\n    if (!usable_direction(r)) {\n        r = vec3(0.0, 0.0, -1.0);\n    }\n    return r;",
+        stage: None,
+        quick_filter: r"^hard\.zero-normal\.division$|^hard\.zero-eye\.division$|^reflect\.torus\.hilo16\.linear\.64$",
     },
     Variant {
         name: "rewrite-normalized-lookup",
