@@ -256,13 +256,7 @@ impl Gpu {
 impl FrameSync {
     fn new(ctx: &Context) -> Result<Self> {
         let device = &ctx.device;
-        let alloc = vk::CommandBufferAllocateInfo::default()
-            .command_pool(ctx.command_pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        // SAFETY: the create info and what it points to outlive the call; the parent is alive.
-        let cmd = unsafe { device.allocate_command_buffers(&alloc) }
-            .context("vkAllocateCommandBuffers")?[0];
+        let cmd = ctx.allocate_command_buffer()?;
         // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let acquired =
             unsafe { device.create_semaphore(&vk::SemaphoreCreateInfo::default(), None) }

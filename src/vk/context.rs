@@ -206,18 +206,34 @@ impl Context {
         self.messages.count()
     }
 
-    /// Records `record` into a fresh command buffer, submits it and waits for it.
-    pub fn one_time_submit(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
-        let device = &self.device;
+    /// One primary command buffer from the context's pool; the caller frees it.
+    pub fn allocate_command_buffer(&self) -> Result<vk::CommandBuffer> {
         let alloc = vk::CommandBufferAllocateInfo::default()
             .command_pool(self.command_pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         // SAFETY: the create info and what it points to outlive the call; the parent is alive.
-        let cmd = unsafe { device.allocate_command_buffers(&alloc) }
-            .context("vkAllocateCommandBuffers")?[0];
-        let fence = unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) }
-            .context("vkCreateFence")?;
+        let buffers = unsafe { self.device.allocate_command_buffers(&alloc) }
+            .context("vkAllocateCommandBuffers")?;
+        buffers
+            .first()
+            .copied()
+            .context("vkAllocateCommandBuffers returned no buffer")
+    }
+
+    /// Records `record` into a fresh command buffer, submits it and waits for it.
+    pub fn one_time_submit(&self, record: impl FnOnce(vk::CommandBuffer)) -> Result<()> {
+        let device = &self.device;
+        let cmd = self.allocate_command_buffer()?;
+        // SAFETY: the create info outlives the call; the device is alive.
+        let fence = match unsafe { device.create_fence(&vk::FenceCreateInfo::default(), None) } {
+            Ok(f) => f,
+            Err(e) => {
+                // SAFETY: `cmd` was never submitted.
+                unsafe { device.free_command_buffers(self.command_pool, &[cmd]) };
+                return Err(e).context("vkCreateFence");
+            }
+        };
         let result = (|| {
             let begin = vk::CommandBufferBeginInfo::default()
                 .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
