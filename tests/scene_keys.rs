@@ -46,6 +46,7 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[camera]", "[camera]\nfov_y_degrees = 50.0\nnear = 0.2\nfar = 20.0\nyaw_degrees = 25.0".into(), "torus", ALL),
         ("[placement]", "[placement]\ntranslate = [0.1, 0.0, -2.8]\nrotate_x_degrees = -50.0\nrotate_y_degrees = 15.0\nrotate_z_degrees = 5.0\nscale = [1.0, 0.8, 1.2]".into(), "torus", ALL),
         ("[offset_matrix]", "[offset_matrix]\nrotate_degrees = 40.0\nscale = 0.7".into(), "quad", OFFSET),
+        ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
         ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
         ("[textures] normal_map", format!("[textures]\nnormal_map = {:?}", t("normals.png")), "quad", BUMPY),
         ("[textures] cube_faces", format!("[textures]\ncube_faces = {:?}", t("face_{face}.png")), "sphere", ALL),
@@ -169,4 +170,30 @@ fn a_users_env_map_is_what_the_offset_techniques_show() {
             "{technique}: the user's map"
         );
     }
+}
+
+/// A free offset matrix is the matrix both the GPU and the model use: the same A written as
+/// four entries draws the same picture as its rotation-and-scale form, and an asymmetric A
+/// draws another picture than its transpose (so the entries are not read transposed).
+#[test]
+fn a_free_offset_matrix_is_the_matrix_drawn() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    let frame = |snippet: &str| {
+        let text = scene_text(snippet, "quad", "offset");
+        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+        let p = reflectbump::Prepared::new(&scene).unwrap();
+        reflectbump::render(&ctx, &p).unwrap().rgba
+    };
+    let a = reflectbump::scene::OffsetMatrix::rotation(30.0, 0.5).column_major();
+    let entries = |m: [f32; 4]| format!("[offset_matrix]\nmatrix = {:?}", m.map(f64::from));
+    assert!(
+        frame(&entries(a)) == frame("[offset_matrix]\nrotate_degrees = 30.0\nscale = 0.5"),
+        "four entries and rotate/scale disagree"
+    );
+    assert!(
+        frame(&entries(a)) != frame(&entries([a[0], a[2], a[1], a[3]])),
+        "A and its transpose draw the same picture"
+    );
+    assert_eq!(ctx.message_count(), 0);
 }

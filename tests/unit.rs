@@ -341,11 +341,7 @@ fn offset_matrix_is_column_major() {
         8,
     )
     .unwrap();
-    let m = reflectbump::scene::OffsetMatrix {
-        rotate_degrees: 90.0,
-        scale: 1.0,
-    }
-    .column_major();
+    let m = reflectbump::scene::OffsetMatrix::rotation(90.0, 1.0).column_major();
     let st = offset_coords::<f64>([0.0, 0.0], m, [1.0, 0.0]);
     assert!(st[0].abs() < 1e-7 && (st[1] - 1.0).abs() < 1e-7, "{st:?}");
     assert_eq!(scene.offset_matrix.column_major(), [0.5, 0.0, -0.0, 0.5]);

@@ -68,8 +68,12 @@ pub fn case_name(scene: &Scene) -> String {
         name = format!("{name}.{}-bumps", scene.bump.name());
     }
     let rotation = scene.offset_matrix.rotate_degrees;
-    if scene.technique.uses_offset_matrix() && rotation != 0.0 {
-        name = format!("{name}.matrix-rot{rotation}");
+    if scene.technique.uses_offset_matrix() {
+        if let Some([a1, a2, a3, a4]) = scene.offset_matrix.matrix {
+            name = format!("{name}.matrix-{a1}_{a2}_{a3}_{a4}");
+        } else if rotation != 0.0 {
+            name = format!("{name}.matrix-rot{rotation}");
+        }
     }
     name
 }

@@ -45,6 +45,14 @@ impl Scene {
             Some(other) => bail!("technique must be a string, not {other}"),
             None => Technique::Reflect,
         };
+        if let Some(m) = user.get("offset_matrix").and_then(|m| m.as_table()) {
+            ensure!(
+                !(m.contains_key("matrix")
+                    && (m.contains_key("rotate_degrees") || m.contains_key("scale"))),
+                "[offset_matrix] gives matrix and rotate_degrees/scale: give either the four \
+                 entries or the rotation and scale, not both"
+            );
+        }
         let preset = Scene::new(kind, technique, NormalFormat::Rgb8, 256, 256)?;
         let mut table = toml::Table::try_from(&preset).context("serialising the built-in scene")?;
         // A [mesh] table replaces the preset's parameters only where it names them.
@@ -96,6 +104,15 @@ impl Scene {
         }
         self.validate_view()?;
         within("offset_matrix.scale", self.offset_matrix.scale, -8.0, 8.0)?;
+        for (i, v) in self
+            .offset_matrix
+            .matrix
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+        {
+            within(&format!("offset_matrix.matrix[{i}]"), v, -8.0, 8.0)?;
+        }
         within("env_scale", self.env_scale, -8.0, 8.0)?;
         within("mag_scale", self.mag_scale, -1e3, 1e3)?;
         within("mag_bias", self.mag_bias, -1e3, 1e3)?;

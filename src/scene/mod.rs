@@ -145,11 +145,28 @@ impl Placement {
 pub struct OffsetMatrix {
     pub rotate_degrees: f64,
     pub scale: f64,
+    /// The four entries themselves, (a1, a2, a3, a4) in OFFSET_TEXTURE_MATRIX_NV order, in
+    /// place of `rotate_degrees` and `scale`: a ported test's own matrix (docs/scene-files.md
+    /// maps D3D's BUMPENVMAT00..11 onto it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<[f64; 4]>,
 }
 
 impl OffsetMatrix {
+    /// scale R(angle), the paper's form.
+    pub fn rotation(rotate_degrees: f64, scale: f64) -> Self {
+        Self {
+            rotate_degrees,
+            scale,
+            matrix: None,
+        }
+    }
+
     /// (a1, a2, a3, a4), column-major as OFFSET_TEXTURE_MATRIX_NV takes them: A = [a1 a3; a2 a4].
     pub fn column_major(&self) -> [f32; 4] {
+        if let Some(m) = self.matrix {
+            return m.map(|v| v as f32);
+        }
         let (s, c) = self.rotate_degrees.to_radians().sin_cos();
         let k = self.scale;
         [
@@ -379,10 +396,7 @@ impl Scene {
             cube_size: 128,
             env_map_size: 256,
             env_scale: 1.0,
-            offset_matrix: OffsetMatrix {
-                rotate_degrees: 0.0,
-                scale: 0.5,
-            },
+            offset_matrix: OffsetMatrix::rotation(0.0, 0.5),
             mag_scale: 1.0,
             mag_bias: 0.25,
             seed: 7,
