@@ -46,6 +46,7 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[camera]", "[camera]\nfov_y_degrees = 50.0\nnear = 0.2\nfar = 20.0\nyaw_degrees = 25.0".into(), "torus", ALL),
         ("[placement]", "[placement]\ntranslate = [0.1, 0.0, -2.8]\nrotate_x_degrees = -50.0\nrotate_y_degrees = 15.0\nrotate_z_degrees = 5.0\nscale = [1.0, 0.8, 1.2]".into(), "torus", ALL),
         ("[offset_matrix]", "[offset_matrix]\nrotate_degrees = 40.0\nscale = 0.7".into(), "quad", OFFSET),
+        ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
         ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
         ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
         ("[textures] normal_map", format!("[textures]\nnormal_map = {:?}", t("normals.png")), "quad", BUMPY),
@@ -195,5 +196,48 @@ fn a_free_offset_matrix_is_the_matrix_drawn() {
         frame(&entries(a)) != frame(&entries([a[0], a[2], a[1], a[3]])),
         "A and its transpose draw the same picture"
     );
+    assert_eq!(ctx.message_count(), 0);
+}
+
+/// A scene's own expected colours are checked against the GPU's frame and reported: the
+/// colour the frame shows passes, another colour fails the case at stage `expect` (the model
+/// itself being satisfied), and the detail gives what was measured where.
+#[test]
+fn expected_colours_are_checked_and_reported() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    let base = scene_text("", "torus", "reflect");
+    let scene = Scene::from_toml(&base, &dir).unwrap();
+    let frame = reflectbump::render(&ctx, &reflectbump::Prepared::new(&scene).unwrap()).unwrap();
+    let (x, y) = (24u32, 24u32);
+    let at = ((y * frame.width + x) * 4) as usize;
+    let shown: Vec<u8> = frame.rgba[at..at + 4].to_vec();
+    let run = |rgba: &[u8], tolerance: u8| {
+        let text = format!(
+            "{base}\n[[expect]]\nat = [{x}, {y}]\nrgba = {rgba:?}\ntolerance = {tolerance}\n"
+        );
+        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+        let case = Case {
+            name: "expect".into(),
+            kind: CaseKind::Scene(Box::new(scene)),
+        };
+        conform::run_case(&ctx, &case, None, "reflectbump")
+    };
+    let ok = run(&shown, 0);
+    assert_eq!(ok.status, conform::Status::Pass, "{}", ok.detail);
+    assert!(ok.expectations[0].passed && ok.expectations[0].measured[..] == shown[..]);
+    let other: Vec<u8> = shown.iter().map(|c| c.wrapping_add(40)).collect();
+    let bad = run(&other, 3);
+    assert_eq!(bad.status, conform::Status::Fail, "{}", bad.detail);
+    assert_eq!(bad.failing_stage, "expect");
+    assert!(
+        bad.detail.contains(&format!("measured {shown:?}")),
+        "{}",
+        bad.detail
+    );
+    // A region outside the image is refused with the key named.
+    let outside = format!("{base}\n[[expect]]\nat = [47, 47, 4, 4]\nrgba = [0, 0, 0, 255]\n");
+    let e = Scene::from_toml(&outside, &dir).unwrap_err();
+    assert!(format!("{e:#}").contains("expect[0].at"), "{e:#}");
     assert_eq!(ctx.message_count(), 0);
 }

@@ -155,6 +155,13 @@ fn run_scene_case(
     } else {
         stage_verdict(&report).unwrap_or_else(|| colour_verdict(&prepared, &model, &frame, &strict))
     };
+    let expectations: Vec<_> = scene
+        .expect
+        .iter()
+        .map(|e| e.check(&frame.rgba, frame.width))
+        .collect();
+    let (status, failing_stage, detail) =
+        with_expectations((status, failing_stage, detail), &expectations);
     if status != Status::Pass {
         if let Some(out) = out {
             let dir = out.join(&case.name);
@@ -183,8 +190,34 @@ fn run_scene_case(
         stages: report.stages,
         non_finite: report.non_finite,
         failing_stage,
+        expectations,
     };
     Ok((result, Some(images)))
+}
+
+/// The stage the scene's own expectations are charged to when the model is satisfied and an
+/// expectation is not: the test's oracle and this model disagree about the picture.
+pub const EXPECT_STAGE: &str = "expect";
+
+/// The model's verdict with the scene's `[[expect]]` outcomes: each one reported in the
+/// detail, and a failing one fails a case the model passed.
+fn with_expectations(
+    (status, stage, detail): (Status, String, String),
+    outcomes: &[crate::scene::ExpectOutcome],
+) -> (Status, String, String) {
+    if outcomes.is_empty() {
+        return (status, stage, detail);
+    }
+    let listed: Vec<String> = outcomes.iter().map(|o| o.to_string()).collect();
+    let detail = [detail, listed.join("; ")]
+        .into_iter()
+        .filter(|d| !d.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ");
+    match outcomes.iter().all(|o| o.passed) || !status.is_success() {
+        true => (status, stage, detail),
+        false => (Status::Fail, EXPECT_STAGE.to_string(), detail),
+    }
 }
 
 /// The plain frame and the probe variant's, with the fault's corruption applied.

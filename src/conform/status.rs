@@ -71,9 +71,13 @@ pub struct CaseResult {
     pub non_finite: usize,
     /// The first stage, in program order, that a Fail is charged to: a probed stage
     /// (`operand`, `dots`, `eye`, `lookup`, `face`), or `colour` when every probed stage is in
-    /// bounds and the final fetch or combination is not; empty when nothing failed.
+    /// bounds and the final fetch or combination is not, or `expect` when the model passed and
+    /// one of the scene's own `[[expect]]` colours did not; empty when nothing failed.
     #[serde(default)]
     pub failing_stage: String,
+    /// The scene's own expected colours, each with what the frame showed (`[[expect]]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub expectations: Vec<crate::scene::ExpectOutcome>,
 }
 
 impl CaseResult {
@@ -92,6 +96,7 @@ impl CaseResult {
             stages: Vec::new(),
             non_finite: 0,
             failing_stage: String::new(),
+            expectations: Vec::new(),
         }
     }
 

@@ -117,6 +117,9 @@ impl Scene {
         within("mag_scale", self.mag_scale, -1e3, 1e3)?;
         within("mag_bias", self.mag_bias, -1e3, 1e3)?;
         self.mesh.validate()?;
+        for (i, e) in self.expect.iter().enumerate() {
+            e.validate(i, self.width, self.height)?;
+        }
         if !self.kind().techniques().contains(&self.technique) {
             Scene::new(self.kind(), self.technique, self.normal_format, 1, 1)?;
         }

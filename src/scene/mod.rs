@@ -2,6 +2,7 @@
 //! the texture-shader program the scene declares. `Scene::vertices` does the per-vertex set-up
 //! (the paper's NV_vertex_program work) once, for the GPU and the CPU model alike.
 
+mod expect;
 pub mod file;
 pub mod mesh;
 mod setup;
@@ -16,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
+pub use expect::{ExpectOutcome, Expectation};
 pub use mesh::Mesh;
 
 /// One vertex as the vertex shader reads it: clip-space position, then the (s, t, r, q) of
@@ -329,6 +331,9 @@ pub struct Scene {
     pub mesh: MeshSpec,
     #[serde(default, skip_serializing_if = "textures_are_procedural")]
     pub textures: TextureSources,
+    /// A ported test's own expected colours (`[[expect]]`), checked by `conform --scene`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub expect: Vec<Expectation>,
 }
 
 fn textures_are_procedural(t: &TextureSources) -> bool {
@@ -404,6 +409,7 @@ impl Scene {
             reflect_form: ReflectForm::Division,
             mesh: MeshSpec::preset(kind),
             textures: TextureSources::default(),
+            expect: Vec::new(),
         })
     }
 
