@@ -68,7 +68,9 @@ impl Prepared {
         // The 2D techniques read an environment map baked from the cube unless the scene gives
         // its own, so the cube is made only when some stage or the bake needs it.
         let needs_cube = scene.technique.uses_cube()
-            || (scene.technique.uses_env_2d() && scene.textures.env_map.is_none());
+            || (scene.technique.uses_env_2d()
+                && scene.textures.env_map.is_none()
+                && scene.textures.env.is_none());
         let cube = if needs_cube {
             Some(scene.cube_map()?)
         } else {

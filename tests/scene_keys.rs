@@ -46,6 +46,10 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[camera]", "[camera]\nfov_y_degrees = 50.0\nnear = 0.2\nfar = 20.0\nyaw_degrees = 25.0".into(), "torus", ALL),
         ("[placement]", "[placement]\ntranslate = [0.1, 0.0, -2.8]\nrotate_x_degrees = -50.0\nrotate_y_degrees = 15.0\nrotate_z_degrees = 5.0\nscale = [1.0, 0.8, 1.2]".into(), "torus", ALL),
         ("[offset_matrix]", "[offset_matrix]\nrotate_degrees = 40.0\nscale = 0.7".into(), "quad", OFFSET),
+        ("[textures.normal]", "[textures.normal]\nsize = [2, 2]\ntexels = [[0.0, 0.0], [0.3, 0.1], [-0.2, 0.4, 0.894427191], [0.0, 0.6]]".into(), "torus", &["reflect"]),
+        ("[textures.dsdt]", "[textures.dsdt]\nsize = [2, 1]\ntexels = [[0.1, -0.2], [0.3, 0.0, 0.5]]".into(), "quad", &["offset", "offset-scale", "dot-texture-2d"]),
+        ("[textures.env]", "[textures.env]\nsize = [2, 2]\ntexels = [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255], [255, 255, 255, 255]]".into(), "sphere", ENV_2D),
+        ("[textures.cube]", format!("[textures.cube]\nsize = 2\nfaces = [{}]", (0..6).map(|f| format!("[{}]", (0..4).map(|t| format!("[{}, {}, 40, 255]", 40 * f, 60 * t)).collect::<Vec<_>>().join(", "))).collect::<Vec<_>>().join(", ")), "sphere", CUBE),
         ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
         ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
         ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
@@ -239,5 +243,50 @@ fn expected_colours_are_checked_and_reported() {
     let outside = format!("{base}\n[[expect]]\nat = [47, 47, 4, 4]\nrgba = [0, 0, 0, 255]\n");
     let e = Scene::from_toml(&outside, &dir).unwrap_err();
     assert!(format!("{e:#}").contains("expect[0].at"), "{e:#}");
+    assert_eq!(ctx.message_count(), 0);
+}
+
+/// An inline texture is the texture drawn, value for value: a 1 x 1 environment map is the
+/// colour of every pixel the offset technique covers, exactly (an `[[expect]]` with tolerance
+/// 0 at the centre), and bad inline data is refused naming the key.
+#[test]
+fn inline_textures_are_drawn_exactly() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    let text = scene_text(
+        "[textures.env]\nsize = [1, 1]\ntexels = [[200, 10, 30, 255]]\n\n[[expect]]\nat = [20, 20, 8, 8]\nrgba = [200, 10, 30, 255]",
+        "quad",
+        "offset",
+    );
+    let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+    let case = Case {
+        name: "inline env".into(),
+        kind: CaseKind::Scene(Box::new(scene)),
+    };
+    let r = conform::run_case(&ctx, &case, None, "reflectbump");
+    assert_eq!(r.status, conform::Status::Pass, "{}", r.detail);
+    assert!(r.expectations[0].passed, "{}", r.detail);
+    for (bad, key) in [
+        (
+            "[textures.env]\nsize = [2, 2]\ntexels = [[1, 2, 3, 4]]",
+            "textures.env",
+        ),
+        (
+            "[textures.cube]\nsize = 1\nfaces = [[[1, 2, 3, 4]]]",
+            "textures.cube",
+        ),
+        (
+            "[textures.normal]\nsize = [1, 1]\ntexels = [[0.0, 0.0, 0.0]]",
+            "textures.normal.texels[0]",
+        ),
+        (
+            "[textures.dsdt]\nsize = [1, 1]\ntexels = [[2.0, 0.0]]",
+            "textures.dsdt.texels[0]",
+        ),
+    ] {
+        let text = scene_text(bad, "quad", "reflect");
+        let e = Scene::from_toml(&text, &dir).unwrap_err();
+        assert!(format!("{e:#}").contains(key), "{key}: {e:#}");
+    }
     assert_eq!(ctx.message_count(), 0);
 }

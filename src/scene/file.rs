@@ -117,6 +117,7 @@ impl Scene {
         within("mag_scale", self.mag_scale, -1e3, 1e3)?;
         within("mag_bias", self.mag_bias, -1e3, 1e3)?;
         self.mesh.validate()?;
+        self.textures.validate()?;
         for (i, e) in self.expect.iter().enumerate() {
             e.validate(i, self.width, self.height)?;
         }

@@ -4,6 +4,7 @@
 
 mod expect;
 pub mod file;
+pub mod inline;
 pub mod mesh;
 mod setup;
 mod sources;
@@ -278,6 +279,66 @@ pub struct TextureSources {
     pub env_map: Option<PathBuf>,
     /// A DSDT map with the D3D bias: ds = (R - 128)/127, dt = (G - 128)/127, mag = B/255.
     pub dsdt_map: Option<PathBuf>,
+    /// Inline textures (`[textures.normal]` ...), written as values: src/scene/inline.rs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal: Option<inline::InlineNormal>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dsdt: Option<inline::InlineDsdt>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub env: Option<inline::InlineRgba>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cube: Option<inline::InlineCube>,
+}
+
+impl TextureSources {
+    /// Each inline texture valid, and never beside a PNG of the same texture.
+    pub fn validate(&self) -> Result<()> {
+        let both = |inline: bool, png: bool, what: &str, key: &str| {
+            anyhow::ensure!(
+                !(inline && png),
+                "textures.{what} and textures.{key} both give the same texture: keep one"
+            );
+            Ok(())
+        };
+        both(
+            self.normal.is_some(),
+            self.normal_map.is_some(),
+            "normal",
+            "normal_map",
+        )?;
+        both(
+            self.normal.is_some(),
+            self.height_map.is_some(),
+            "normal",
+            "height_map",
+        )?;
+        both(
+            self.dsdt.is_some(),
+            self.dsdt_map.is_some(),
+            "dsdt",
+            "dsdt_map",
+        )?;
+        both(self.env.is_some(), self.env_map.is_some(), "env", "env_map")?;
+        both(
+            self.cube.is_some(),
+            self.cube_faces.is_some(),
+            "cube",
+            "cube_faces",
+        )?;
+        if let Some(t) = &self.normal {
+            t.validate()?;
+        }
+        if let Some(t) = &self.dsdt {
+            t.validate()?;
+        }
+        if let Some(t) = &self.env {
+            t.validate()?;
+        }
+        if let Some(t) = &self.cube {
+            t.validate()?;
+        }
+        Ok(())
+    }
 }
 
 impl TextureSources {

@@ -241,6 +241,11 @@ impl NormalFormat {
     /// Encodes unit normals; RGB8 rounds (n + 1) * 127.5 to nearest, HILO8 n * 127, HILO16
     /// n * 32767.
     pub fn encode(self, size: u32, normals: &[DVec3]) -> Texture2d {
+        self.encode_rect(size, size, normals)
+    }
+
+    /// The same for a `width` x `height` map (row by row).
+    pub fn encode_rect(self, width: u32, height: u32, normals: &[DVec3]) -> Texture2d {
         let mut bytes = Vec::with_capacity(normals.len() * 4);
         for n in normals {
             match self {
@@ -262,8 +267,8 @@ impl NormalFormat {
             }
         }
         Texture2d {
-            width: size,
-            height: size,
+            width,
+            height,
             format: self.texel_format(),
             bytes,
         }
