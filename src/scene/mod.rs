@@ -9,8 +9,6 @@ pub mod mesh;
 mod setup;
 mod sources;
 
-use std::path::PathBuf;
-
 use anyhow::{bail, Result};
 use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
@@ -20,6 +18,7 @@ use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 pub use expect::{ExpectOutcome, Expectation};
 pub use mesh::Mesh;
+pub use sources::TextureSources;
 
 /// One vertex as the vertex shader reads it: clip-space position, then the (s, t, r, q) of
 /// texture-shader stages 0..3. `#[repr(C)]` and `Pod` because its bytes are the vertex buffer.
@@ -260,106 +259,6 @@ impl MeshSpec {
             MeshSpec::Sphere { .. } => SceneKind::Sphere,
             MeshSpec::Torus { .. } => SceneKind::Torus,
             MeshSpec::Patch { .. } => SceneKind::Patch,
-        }
-    }
-}
-
-/// A user's own textures in place of the procedural ones (PNG files; relative paths are taken
-/// from the scene file's folder).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TextureSources {
-    /// A grey height map (red channel / 255); the normal, DSDT and MAG maps are made from it.
-    pub height_map: Option<PathBuf>,
-    /// An RGB8 normal map, n = 2c/255 - 1 (EXPAND_NORMAL), re-encoded for `normal_format`.
-    pub normal_map: Option<PathBuf>,
-    /// Six cube faces: a path with `{face}` standing for px nx py ny pz nz.
-    pub cube_faces: Option<String>,
-    /// The 2D environment map of the offset techniques.
-    pub env_map: Option<PathBuf>,
-    /// A DSDT map with the D3D bias: ds = (R - 128)/127, dt = (G - 128)/127, mag = B/255.
-    pub dsdt_map: Option<PathBuf>,
-    /// Inline textures (`[textures.normal]` ...), written as values: src/scene/inline.rs.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub normal: Option<inline::InlineNormal>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub dsdt: Option<inline::InlineDsdt>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub env: Option<inline::InlineRgba>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub cube: Option<inline::InlineCube>,
-}
-
-impl TextureSources {
-    /// Each inline texture valid, and never beside a PNG of the same texture.
-    pub fn validate(&self) -> Result<()> {
-        let both = |inline: bool, png: bool, what: &str, key: &str| {
-            anyhow::ensure!(
-                !(inline && png),
-                "textures.{what} and textures.{key} both give the same texture: keep one"
-            );
-            Ok(())
-        };
-        both(
-            self.normal.is_some(),
-            self.normal_map.is_some(),
-            "normal",
-            "normal_map",
-        )?;
-        both(
-            self.normal.is_some(),
-            self.height_map.is_some(),
-            "normal",
-            "height_map",
-        )?;
-        both(
-            self.dsdt.is_some(),
-            self.dsdt_map.is_some(),
-            "dsdt",
-            "dsdt_map",
-        )?;
-        both(self.env.is_some(), self.env_map.is_some(), "env", "env_map")?;
-        both(
-            self.cube.is_some(),
-            self.cube_faces.is_some(),
-            "cube",
-            "cube_faces",
-        )?;
-        if let Some(t) = &self.normal {
-            t.validate()?;
-        }
-        if let Some(t) = &self.dsdt {
-            t.validate()?;
-        }
-        if let Some(t) = &self.env {
-            t.validate()?;
-        }
-        if let Some(t) = &self.cube {
-            t.validate()?;
-        }
-        Ok(())
-    }
-}
-
-impl TextureSources {
-    fn resolve(&mut self, dir: &std::path::Path) {
-        for p in [
-            &mut self.height_map,
-            &mut self.normal_map,
-            &mut self.env_map,
-            &mut self.dsdt_map,
-        ]
-        .into_iter()
-        .flatten()
-        {
-            if p.is_relative() {
-                *p = dir.join(&*p);
-            }
-        }
-        if let Some(c) = &mut self.cube_faces {
-            if std::path::Path::new(c.as_str()).is_relative() {
-                *c = dir.join(c.as_str()).display().to_string();
-            }
         }
     }
 }

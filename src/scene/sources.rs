@@ -1,10 +1,14 @@
-//! Where each stage's texture comes from: the user's PNG files, or the procedural height
-//! field, normals, DSDT and cube map built from the scene's parameters.
+//! Where each stage's texture comes from: the user's PNG files or inline values, or the
+//! procedural height field, normals, DSDT and cube map built from the scene's parameters.
+
+use std::path::PathBuf;
 
 use anyhow::{Context as _, Result};
 use glam::DVec3;
 
-use super::Scene;
+use serde::{Deserialize, Serialize};
+
+use super::{inline, Scene};
 use crate::texture::{self, CubeMap, HeightField, Texture2d};
 
 impl Scene {
@@ -99,6 +103,106 @@ impl Scene {
             None => {
                 let cube = cube.context("internal: the sphere-map bake needs the cube map")?;
                 Ok(texture::sphere_map(cube, self.env_map_size))
+            }
+        }
+    }
+}
+
+/// A user's own textures in place of the procedural ones (PNG files; relative paths are taken
+/// from the scene file's folder).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextureSources {
+    /// A grey height map (red channel / 255); the normal, DSDT and MAG maps are made from it.
+    pub height_map: Option<PathBuf>,
+    /// An RGB8 normal map, n = 2c/255 - 1 (EXPAND_NORMAL), re-encoded for `normal_format`.
+    pub normal_map: Option<PathBuf>,
+    /// Six cube faces: a path with `{face}` standing for px nx py ny pz nz.
+    pub cube_faces: Option<String>,
+    /// The 2D environment map of the offset techniques.
+    pub env_map: Option<PathBuf>,
+    /// A DSDT map with the D3D bias: ds = (R - 128)/127, dt = (G - 128)/127, mag = B/255.
+    pub dsdt_map: Option<PathBuf>,
+    /// Inline textures (`[textures.normal]` ...), written as values: src/scene/inline.rs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal: Option<inline::InlineNormal>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dsdt: Option<inline::InlineDsdt>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub env: Option<inline::InlineRgba>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cube: Option<inline::InlineCube>,
+}
+
+impl TextureSources {
+    /// Each inline texture valid, and never beside a PNG of the same texture.
+    pub fn validate(&self) -> Result<()> {
+        let both = |inline: bool, png: bool, what: &str, key: &str| {
+            anyhow::ensure!(
+                !(inline && png),
+                "textures.{what} and textures.{key} both give the same texture: keep one"
+            );
+            Ok(())
+        };
+        both(
+            self.normal.is_some(),
+            self.normal_map.is_some(),
+            "normal",
+            "normal_map",
+        )?;
+        both(
+            self.normal.is_some(),
+            self.height_map.is_some(),
+            "normal",
+            "height_map",
+        )?;
+        both(
+            self.dsdt.is_some(),
+            self.dsdt_map.is_some(),
+            "dsdt",
+            "dsdt_map",
+        )?;
+        both(self.env.is_some(), self.env_map.is_some(), "env", "env_map")?;
+        both(
+            self.cube.is_some(),
+            self.cube_faces.is_some(),
+            "cube",
+            "cube_faces",
+        )?;
+        if let Some(t) = &self.normal {
+            t.validate()?;
+        }
+        if let Some(t) = &self.dsdt {
+            t.validate()?;
+        }
+        if let Some(t) = &self.env {
+            t.validate()?;
+        }
+        if let Some(t) = &self.cube {
+            t.validate()?;
+        }
+        Ok(())
+    }
+}
+
+impl TextureSources {
+    pub(super) fn resolve(&mut self, dir: &std::path::Path) {
+        for p in [
+            &mut self.height_map,
+            &mut self.normal_map,
+            &mut self.env_map,
+            &mut self.dsdt_map,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if p.is_relative() {
+                *p = dir.join(&*p);
+            }
+        }
+        if let Some(c) = &mut self.cube_faces {
+            if std::path::Path::new(c.as_str()).is_relative() {
+                *c = dir.join(c.as_str()).display().to_string();
             }
         }
     }
