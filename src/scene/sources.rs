@@ -5,7 +5,6 @@ use std::path::PathBuf;
 
 use anyhow::{Context as _, Result};
 use glam::DVec3;
-
 use serde::{Deserialize, Serialize};
 
 use super::{inline, Scene};
