@@ -28,6 +28,7 @@ pub mod vk;
 use anyhow::{ensure, Result};
 
 use compare::{Comparison, OUTPUT_ROUNDING};
+use model::sample::Wrap;
 use model::{Geometry, ModelFrame, Params, Precision, Textures};
 use program::Technique;
 use render::{
@@ -186,24 +187,26 @@ pub fn fragment_instructions(
 /// The technique's textures and where they bind.
 fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     let mut textures = Vec::new();
+    let sampling = p.scene.sampling;
     let mut bind = |binding, texture, address| {
         textures.push(Bound {
             binding,
             texture,
             address,
+            border: sampling.border,
         })
     };
     if let Some(t) = &p.stage0 {
-        bind(BINDING_STAGE0_TEXTURE, TextureRef::D2(t), Address::Repeat);
+        bind(BINDING_STAGE0_TEXTURE, TextureRef::D2(t), sampling.stage0);
     }
     if let Some(t) = &p.mag {
-        bind(BINDING_MAG, TextureRef::D2(t), Address::Repeat);
+        bind(BINDING_MAG, TextureRef::D2(t), sampling.stage0);
     }
     if let Some(c) = &p.cube {
         bind(BINDING_ENV_CUBE, TextureRef::Cube(c), Address::ClampToEdge);
     }
     if let Some(t) = &p.env {
-        bind(BINDING_ENV_2D, TextureRef::D2(t), Address::ClampToEdge);
+        bind(BINDING_ENV_2D, TextureRef::D2(t), sampling.env);
     }
     textures
 }
@@ -280,6 +283,8 @@ pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
             cube: p.cube.as_ref(),
             env: p.env.as_ref(),
             filter: p.scene.filter,
+            stage0_wrap: Wrap::of(p.scene.sampling.stage0, p.scene.sampling.border),
+            env_wrap: Wrap::of(p.scene.sampling.env, p.scene.sampling.border),
         },
         precision,
         CLEAR.map(f64::from),

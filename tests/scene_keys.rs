@@ -50,6 +50,11 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[textures.dsdt]", "[textures.dsdt]\nsize = [2, 1]\ntexels = [[0.1, -0.2], [0.3, 0.0, 0.5]]".into(), "quad", &["offset", "offset-scale", "dot-texture-2d"]),
         ("[textures.env]", "[textures.env]\nsize = [2, 2]\ntexels = [[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255], [255, 255, 255, 255]]".into(), "sphere", ENV_2D),
         ("[textures.cube]", format!("[textures.cube]\nsize = 2\nfaces = [{}]", (0..6).map(|f| format!("[{}]", (0..4).map(|t| format!("[{}, {}, 40, 255]", 40 * f, 60 * t)).collect::<Vec<_>>().join(", "))).collect::<Vec<_>>().join(", ")), "sphere", CUBE),
+        ("[sampling] stage0", "[sampling]\nstage0 = \"mirrored-repeat\"".into(), "torus", BUMPY),
+        ("[sampling] border", "[sampling]\nstage0 = \"clamp-to-border\"\nborder = \"opaque-white\"".into(), "torus", BUMPY),
+        ("[sampling] env", "env_scale = 2.5\n[sampling]\nenv = \"mirrored-repeat\"".into(), "sphere", ENV_2D),
+        ("[sampling] env border", "env_scale = 2.5\n[sampling]\nenv = \"clamp-to-border\"\nborder = \"opaque-black\"".into(), "sphere", ENV_2D),
+        ("[sampling] env repeat", "env_scale = 2.5\n[sampling]\nenv = \"repeat\"".into(), "sphere", ENV_2D),
         ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
         ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
         ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
@@ -288,5 +293,49 @@ fn inline_textures_are_drawn_exactly() {
         let e = Scene::from_toml(&text, &dir).unwrap_err();
         assert!(format!("{e:#}").contains(key), "{key}: {e:#}");
     }
+    assert_eq!(ctx.message_count(), 0);
+}
+
+/// The per-stage address modes reach the GPU's samplers and the model alike: on the torus,
+/// whose stage-0 coordinates run to 4, each mode draws its own picture, and each passes.
+#[test]
+fn address_modes_change_the_picture_and_the_model_follows() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    let mut pictures = Vec::new();
+    for mode in [
+        "repeat",
+        "mirrored-repeat",
+        "clamp-to-edge",
+        "clamp-to-border",
+    ] {
+        let text = scene_text(
+            &format!("[sampling]\nstage0 = \"{mode}\""),
+            "torus",
+            "reflect",
+        );
+        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+        let p = reflectbump::Prepared::new(&scene).unwrap();
+        let frame = reflectbump::render(&ctx, &p).unwrap();
+        let model = reflectbump::model_frame(&p, &ctx.info);
+        assert!(reflectbump::check(&model, &frame).passed(), "{mode}");
+        pictures.push((mode, frame.rgba));
+    }
+    for i in 0..pictures.len() {
+        for j in i + 1..pictures.len() {
+            assert!(
+                pictures[i].1 != pictures[j].1,
+                "{} and {} draw the same picture",
+                pictures[i].0,
+                pictures[j].0
+            );
+        }
+    }
+    let e = Scene::from_toml(
+        &scene_text("[sampling]\nstage0 = \"wrap\"", "quad", "reflect"),
+        &dir,
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("the address modes are"), "{e:#}");
     assert_eq!(ctx.message_count(), 0);
 }

@@ -32,24 +32,55 @@ impl Axis {
     }
 }
 
-/// Sampler address modes of the 2D maps ("Wrapping Operation").
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Sampler address modes of the 2D maps ("Wrapping Operation"), with the border colour the
+/// border mode reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Wrap {
-    /// The normal, DSDT and MAG maps tile over the surface.
+    /// The normal, DSDT and MAG maps tile over the surface (the demos' choice).
     Repeat,
     /// The 2D environment map, as in the offset_bump_mapping demo.
     ClampToEdge,
+    MirroredRepeat,
+    /// Outside the texture the border colour (RGBA).
+    Border([f64; 4]),
 }
 
 impl Wrap {
-    fn texel(self, i: i64, size: u32) -> u32 {
-        if (0..i64::from(size)).contains(&i) {
-            // Inside the texture both modes are the identity; the remainder is slow.
-            return i as u32;
+    pub fn of(address: crate::texture::Address, border: crate::texture::Border) -> Self {
+        use crate::texture::Address;
+        match address {
+            Address::Repeat => Wrap::Repeat,
+            Address::ClampToEdge => Wrap::ClampToEdge,
+            Address::MirroredRepeat => Wrap::MirroredRepeat,
+            Address::ClampToBorder => Wrap::Border(border.rgba()),
+        }
+    }
+
+    /// The texel index i addresses, or `None` for the border.
+    fn texel(self, i: i64, size: u32) -> Option<u32> {
+        let n = i64::from(size);
+        if (0..n).contains(&i) {
+            // Inside the texture every mode is the identity; the remainder is slow.
+            return Some(i as u32);
         }
         match self {
-            Wrap::Repeat => i.rem_euclid(i64::from(size)) as u32,
-            Wrap::ClampToEdge => clamp_to_edge(i, size),
+            Wrap::Repeat => Some(i.rem_euclid(n) as u32),
+            Wrap::ClampToEdge => Some(clamp_to_edge(i, size)),
+            Wrap::MirroredRepeat => {
+                // mirror((i mod 2n) - n) counted back from n - 1: the texture, then its mirror.
+                let t = i.rem_euclid(2 * n);
+                Some(if t < n { t } else { 2 * n - 1 - t } as u32)
+            }
+            Wrap::Border(_) => None,
+        }
+    }
+
+    /// Texel (i, j) of `tex` under this addressing: the stored texel, or the border colour.
+    fn fetch(self, tex: &Texture2d, i: i64, j: i64) -> [f64; 4] {
+        match (self.texel(i, tex.width), self.texel(j, tex.height), self) {
+            (Some(x), Some(y), _) => tex.texel(x, y),
+            (_, _, Wrap::Border(c)) => c,
+            _ => unreachable!("only the border mode leaves the texture"),
         }
     }
 }
@@ -69,21 +100,17 @@ fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
 
 /// Bilinear fetch of a 2D texture.
 pub fn texture2d_linear(tex: &Texture2d, wrap: Wrap, s: Axis, t: Axis) -> [f64; 4] {
-    let (x0, x1) = (wrap.texel(s.i0, tex.width), wrap.texel(s.i0 + 1, tex.width));
-    let (y0, y1) = (
-        wrap.texel(t.i0, tex.height),
-        wrap.texel(t.i0 + 1, tex.height),
-    );
-    let top = lerp4(tex.texel(x0, y0), tex.texel(x1, y0), s.frac);
-    let bottom = lerp4(tex.texel(x0, y1), tex.texel(x1, y1), s.frac);
+    let texel = |di: i64, dj: i64| wrap.fetch(tex, s.i0 + di, t.i0 + dj);
+    let top = lerp4(texel(0, 0), texel(1, 0), s.frac);
+    let bottom = lerp4(texel(0, 1), texel(1, 1), s.frac);
     lerp4(top, bottom, t.frac)
 }
 
 /// Nearest fetch of a 2D texture: texel floor(coord * size).
 pub fn texture2d_nearest(tex: &Texture2d, wrap: Wrap, s: f64, t: f64) -> [f64; 4] {
-    let x = wrap.texel((s * f64::from(tex.width)).floor() as i64, tex.width);
-    let y = wrap.texel((t * f64::from(tex.height)).floor() as i64, tex.height);
-    tex.texel(x, y)
+    let x = (s * f64::from(tex.width)).floor() as i64;
+    let y = (t * f64::from(tex.height)).floor() as i64;
+    wrap.fetch(tex, x, y)
 }
 
 /// The per-channel range of every texel a 2D fetch may read when its coordinates lie in
@@ -112,7 +139,7 @@ pub fn texture2d_range(
     let j1 = j1.min(j0 + i64::from(tex.height));
     for j in j0..=j1 {
         for i in i0..=i1 {
-            let t = tex.texel(wrap.texel(i, tex.width), wrap.texel(j, tex.height));
+            let t = wrap.fetch(tex, i, j);
             for k in 0..4 {
                 lo[k] = lo[k].min(t[k]);
                 hi[k] = hi[k].max(t[k]);

@@ -19,6 +19,10 @@ pub struct Textures<'a> {
     /// The 2D environment map of the offset techniques; CLAMP_TO_EDGE.
     pub env: Option<&'a Texture2d>,
     pub filter: Filter,
+    /// Stage 0's addressing (its MAG too): REPEAT unless the scene's `[sampling]` says.
+    pub stage0_wrap: Wrap,
+    /// The 2D environment map's: CLAMP_TO_EDGE unless the scene says.
+    pub env_wrap: Wrap,
 }
 
 /// The program's constant state: what glTexEnv set in 2001, push constants here.
@@ -133,7 +137,7 @@ pub fn shade<T: Real>(
     if params.technique != Technique::PerVertex {
         v.texel = fetch_2d(
             present(tex.stage0, "stage-0"),
-            Wrap::Repeat,
+            tex.stage0_wrap,
             tex.filter,
             st0,
             choice.stage0,
@@ -144,7 +148,7 @@ pub fn shade<T: Real>(
     let env_fetch = |st: [f64; 2]| {
         fetch_2d(
             present(tex.env, "environment"),
-            Wrap::ClampToEdge,
+            tex.env_wrap,
             tex.filter,
             st,
             None,
@@ -179,7 +183,7 @@ pub fn shade<T: Real>(
             if params.technique == Technique::OffsetScale {
                 let mag = fetch_2d(
                     present(tex.mag, "mag"),
-                    Wrap::Repeat,
+                    tex.stage0_wrap,
                     tex.filter,
                     st0,
                     choice.stage0,

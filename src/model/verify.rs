@@ -3,7 +3,7 @@
 //! the spec leaves open.
 
 use super::raster::{interpolate, Fragment, ScreenTriangle};
-use super::sample::{self, Axis, Wrap};
+use super::sample::{self, Axis};
 use super::shade::{present, signed_operand};
 use super::stages::{self, decode_normal};
 use super::{interval, Filter, ModelFrame};
@@ -122,11 +122,17 @@ impl<'a> ModelFrame<'a> {
         if self.textures.filter == Filter::Linear && one_quad {
             for a in sa {
                 for b in ta {
-                    widen(sample::texture2d_linear(tex, Wrap::Repeat, a, b));
+                    widen(sample::texture2d_linear(
+                        tex,
+                        self.textures.stage0_wrap,
+                        a,
+                        b,
+                    ));
                 }
             }
         } else {
-            let (l, h) = sample::texture2d_range(tex, Wrap::Repeat, self.textures.filter, s, t);
+            let (l, h) =
+                sample::texture2d_range(tex, self.textures.stage0_wrap, self.textures.filter, s, t);
             widen(l);
             widen(h);
         }
@@ -261,7 +267,7 @@ impl<'a> ModelFrame<'a> {
         }
         sample::texture2d_range(
             present(self.textures.env, "environment"),
-            Wrap::ClampToEdge,
+            self.textures.env_wrap,
             self.textures.filter,
             s,
             t,

@@ -74,7 +74,7 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
         inject::step("renderer.sampler")?;
         parts
             .samplers
-            .push(create_sampler(ctx, filter, bound.address)?);
+            .push(create_sampler(ctx, filter, bound.address, bound.border)?);
     }
 
     Ok(())

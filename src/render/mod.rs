@@ -11,7 +11,7 @@ use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
 use crate::scene::Vertex;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
-use crate::vk::memory::{Address, Buffer, Image};
+use crate::vk::memory::{Address, Border, Buffer, Image};
 use crate::vk::timing::TimestampPair;
 use crate::vk::Context;
 
@@ -38,6 +38,8 @@ pub struct Bound<'a> {
     pub binding: u32,
     pub texture: TextureRef<'a>,
     pub address: Address,
+    /// The colour CLAMP_TO_BORDER reads outside the texture.
+    pub border: Border,
 }
 
 /// The glTexEnv state of the offset stage, as the push-constant block of glsl/offset.frag.

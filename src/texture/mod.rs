@@ -9,6 +9,48 @@ use glam::DVec3;
 mod cube;
 pub use cube::{face_direction, sphere_map, CubeMap, FACE_NAMES};
 
+/// Sampler addressing of a 2D map (Vulkan "Wrapping Operation"). Cube images ignore it: they
+/// are seamless unless VK_EXT_non_seamless_cube_map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Address {
+    Repeat,
+    ClampToEdge,
+    MirroredRepeat,
+    ClampToBorder,
+}
+
+crate::names::named!(Address, "address mode", "address modes", {
+    Repeat => "repeat",
+    ClampToEdge => "clamp-to-edge",
+    MirroredRepeat => "mirrored-repeat",
+    ClampToBorder => "clamp-to-border",
+});
+
+/// The border colours every device has (VkBorderColor's predefined float colours; custom ones
+/// need VK_EXT_custom_border_color).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Border {
+    TransparentBlack,
+    OpaqueBlack,
+    OpaqueWhite,
+}
+
+crate::names::named!(Border, "border colour", "border colours", {
+    TransparentBlack => "transparent-black",
+    OpaqueBlack => "opaque-black",
+    OpaqueWhite => "opaque-white",
+});
+
+impl Border {
+    pub fn rgba(self) -> [f64; 4] {
+        match self {
+            Border::TransparentBlack => [0.0; 4],
+            Border::OpaqueBlack => [0.0, 0.0, 0.0, 1.0],
+            Border::OpaqueWhite => [1.0; 4],
+        }
+    }
+}
+
 /// c / 255 for every 8-bit UNORM value (Vulkan "Conversion from Normalized Fixed-Point to
 /// Floating-Point"): the same quotients as dividing, looked up, as the model reads millions.
 static UNORM8: [f64; 256] = {

@@ -312,15 +312,14 @@ impl Image {
     }
 }
 
-/// Sampler addressing of the 2D maps (Vulkan "Wrapping Operation"). Cube images ignore it:
-/// they are seamless unless VK_EXT_non_seamless_cube_map.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Address {
-    Repeat,
-    ClampToEdge,
-}
+pub use crate::texture::{Address, Border};
 
-pub fn create_sampler(ctx: &Context, filter: vk::Filter, address: Address) -> Result<vk::Sampler> {
+pub fn create_sampler(
+    ctx: &Context,
+    filter: vk::Filter,
+    address: Address,
+    border: Border,
+) -> Result<vk::Sampler> {
     let mipmap = if filter == vk::Filter::LINEAR {
         vk::SamplerMipmapMode::LINEAR
     } else {
@@ -329,6 +328,13 @@ pub fn create_sampler(ctx: &Context, filter: vk::Filter, address: Address) -> Re
     let mode = match address {
         Address::Repeat => vk::SamplerAddressMode::REPEAT,
         Address::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        Address::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        Address::ClampToBorder => vk::SamplerAddressMode::CLAMP_TO_BORDER,
+    };
+    let border = match border {
+        Border::TransparentBlack => vk::BorderColor::FLOAT_TRANSPARENT_BLACK,
+        Border::OpaqueBlack => vk::BorderColor::FLOAT_OPAQUE_BLACK,
+        Border::OpaqueWhite => vk::BorderColor::FLOAT_OPAQUE_WHITE,
     };
     // One mip level and min == mag filter: the LOD cannot change the result, so the implicit
     // derivatives of a dependent fetch (NV_texture_shader's "proprietary" LOD) do not matter.
@@ -339,6 +345,7 @@ pub fn create_sampler(ctx: &Context, filter: vk::Filter, address: Address) -> Re
         .address_mode_u(mode)
         .address_mode_v(mode)
         .address_mode_w(mode)
+        .border_color(border)
         .max_lod(0.0);
     // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
