@@ -82,7 +82,7 @@ const BACKGROUND: [u8; 4] = [24, 24, 24, 255];
 /// The contact sheet: rows = scene x bump scale, columns = technique (reflect with HILO16).
 pub fn contact_sheet(ctx: &Context, tile: u32) -> Result<Canvas> {
     let columns = Technique::NAMED;
-    let rows: Vec<(SceneKind, BumpScale)> = SceneKind::NAMED
+    let rows: Vec<(SceneKind, BumpScale)> = SceneKind::BUILT_IN
         .iter()
         .flat_map(|&k| [(k, BumpScale::Normal), (k, BumpScale::Large)])
         .collect();

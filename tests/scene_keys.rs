@@ -55,6 +55,7 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[sampling] env", "env_scale = 2.5\n[sampling]\nenv = \"mirrored-repeat\"".into(), "sphere", ENV_2D),
         ("[sampling] env border", "env_scale = 2.5\n[sampling]\nenv = \"clamp-to-border\"\nborder = \"opaque-black\"".into(), "sphere", ENV_2D),
         ("[sampling] env repeat", "env_scale = 2.5\n[sampling]\nenv = \"repeat\"".into(), "sphere", ENV_2D),
+        ("[mesh] vertices", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 1.0], [2.0, 0.0, 0.3, 1.0], [0.0, 2.0, 0.9, 1.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", ALL),
         ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
         ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
         ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
@@ -109,6 +110,7 @@ fn scene_text(snippet: &str, mesh: &str, technique: &str) -> String {
     if snippet.starts_with('[') || !snippet.contains('=') {
         format!("technique = \"{technique}\"\n{sized}[mesh]\nkind = \"{mesh}\"\n\n{snippet}\n")
     } else if snippet.contains("side")
+        || snippet.contains("positions")
         || snippet.contains("stacks")
         || snippet.contains("core_radius")
         || snippet.contains("grid")
@@ -337,5 +339,50 @@ fn address_modes_change_the_picture_and_the_model_follows() {
     )
     .unwrap_err();
     assert!(format!("{e:#}").contains("the address modes are"), "{e:#}");
+    assert_eq!(ctx.message_count(), 0);
+}
+
+/// Explicit vertices are the stages' raw inputs: a screen-filling quad with a flat inline
+/// normal, the identity texel matrix and E = +Z reflects straight back along +Z, so every pixel
+/// is the +Z face's colour, exactly; and bad vertex data is refused naming the key.
+#[test]
+fn explicit_vertices_are_the_stage_inputs() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    let faces: Vec<String> = (0..6)
+        .map(|f| format!("[[{}, {}, 90, 255]]", 30 * f, 200 - 20 * f))
+        .collect();
+    let text = format!(
+        "technique = \"reflect\"\nnormal_format = \"hilo16\"\nwidth = 16\nheight = 16\n\
+         [mesh]\nkind = \"vertices\"\n\
+         positions = [[-1.0, -1.0, 0.5, 1.0], [1.0, -1.0, 0.5, 1.0], [1.0, 1.0, 0.5, 1.0], [-1.0, 1.0, 0.5, 1.0]]\n\
+         indices = [0, 3, 2, 0, 2, 1]\n\
+         texcoord1 = [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]\n\
+         texcoord2 = [[0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]\n\
+         texcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]]\n\
+         [textures.normal]\nsize = [1, 1]\ntexels = [[0.0, 0.0]]\n\
+         [textures.cube]\nsize = 1\nfaces = [{}]\n\
+         [[expect]]\nat = [0, 0, 16, 16]\nrgba = [120, 120, 90, 255]\n",
+        faces.join(", ")
+    );
+    let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+    let case = Case {
+        name: "explicit".into(),
+        kind: CaseKind::Scene(Box::new(scene)),
+    };
+    let r = conform::run_case(&ctx, &case, None, "reflectbump");
+    assert_eq!(r.status, conform::Status::Pass, "{}", r.detail);
+    assert!(r.expectations[0].passed, "{}", r.detail);
+    let mesh =
+        |body: &str| format!("width = 16\nheight = 16\n[mesh]\nkind = \"vertices\"\n{body}\n");
+    for (body, key) in [
+        ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 0.0], [0.0, 1.0, 0.5, 1.0]]", "w <= 0"),
+        ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\ntexcoord0 = [[0.0, 0.0, 0.0, 2.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]]", "projective"),
+        ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\nindices = [0, 1, 3]", "vertex 3"),
+        ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\ntexcoord1 = [[0.0, 0.0, 0.0, 1.0]]", "texcoord1"),
+    ] {
+        let e = Scene::from_toml(&mesh(body), &dir).unwrap_err();
+        assert!(format!("{e:#}").contains(key), "{key}: {e:#}");
+    }
     assert_eq!(ctx.message_count(), 0);
 }

@@ -117,7 +117,7 @@ pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
 /// bump scale (where a bump map is read), LINEAR; and the normal-bump cases again NEAREST.
 pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
     let mut cases = Vec::new();
-    for &kind in crate::scene::SceneKind::NAMED {
+    for kind in crate::scene::SceneKind::BUILT_IN {
         for &technique in kind.techniques() {
             let formats: &[NormalFormat] = if technique.uses_normal_format() {
                 &NormalFormat::ALL

@@ -55,6 +55,10 @@ impl Scene {
         }
         let preset = Scene::new(kind, technique, NormalFormat::Rgb8, 256, 256)?;
         let mut table = toml::Table::try_from(&preset).context("serialising the built-in scene")?;
+        if kind == SceneKind::Vertices {
+            // Explicit vertices replace the mesh whole: no preset vertex may outlive the file's.
+            table.remove("mesh");
+        }
         // A [mesh] table replaces the preset's parameters only where it names them.
         overlay(&mut table, user);
         let mut scene: Scene = table.try_into().map_err(|e: toml::de::Error| {
@@ -182,15 +186,15 @@ impl Scene {
 impl MeshSpec {
     /// The mesh's parameters in range (the segment counts cap the CPU model's work).
     fn validate(&self) -> Result<()> {
-        match *self {
-            MeshSpec::Quad { side } => within("mesh.side", side, 1e-6, 1e6)?,
+        match self {
+            MeshSpec::Quad { side } => within("mesh.side", *side, 1e-6, 1e6)?,
             MeshSpec::Sphere { stacks, slices } => {
                 ensure!(
-                    (2..=1024).contains(&stacks),
+                    (2..=1024).contains(stacks),
                     "mesh.stacks = {stacks} is outside [2, 1024]"
                 );
                 ensure!(
-                    (3..=1024).contains(&slices),
+                    (3..=1024).contains(slices),
                     "mesh.slices = {slices} is outside [3, 1024]"
                 );
             }
@@ -199,22 +203,23 @@ impl MeshSpec {
                 tube_radius,
                 segments,
             } => {
-                within("mesh.core_radius", core_radius, 1e-6, 1e6)?;
-                within("mesh.tube_radius", tube_radius, 1e-6, 1e6)?;
-                for (i, s) in segments.into_iter().enumerate() {
+                within("mesh.core_radius", *core_radius, 1e-6, 1e6)?;
+                within("mesh.tube_radius", *tube_radius, 1e-6, 1e6)?;
+                for (i, s) in segments.iter().enumerate() {
                     ensure!(
-                        (3..=1024).contains(&s),
+                        (3..=1024).contains(s),
                         "mesh.segments[{i}] = {s} is outside [3, 1024]"
                     );
                 }
             }
             MeshSpec::Patch { time, grid } => {
-                within("mesh.time", time, -1e6, 1e6)?;
+                within("mesh.time", *time, -1e6, 1e6)?;
                 ensure!(
-                    (1..=1024).contains(&grid),
+                    (1..=1024).contains(grid),
                     "mesh.grid = {grid} is outside [1, 1024]"
                 );
             }
+            MeshSpec::Vertices(v) => v.validate()?,
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 //! (the paper's NV_vertex_program work) once, for the GPU and the CPU model alike.
 
 mod expect;
+pub mod explicit;
 pub mod file;
 pub mod inline;
 pub mod mesh;
@@ -53,6 +54,9 @@ pub enum SceneKind {
     Sphere,
     /// `bumpy_shiny_patch`: an animated bicubic Bezier patch.
     Patch,
+    /// A scene file's own clip-space vertices and stage coordinates (`[mesh] kind =
+    /// "vertices"`); not a built-in case.
+    Vertices,
 }
 
 crate::names::named!(SceneKind, "scene", "scenes", {
@@ -60,15 +64,26 @@ crate::names::named!(SceneKind, "scene", "scenes", {
     Sphere => "sphere",
     Torus => "torus",
     Patch => "patch",
+    Vertices => "vertices",
 });
 
 impl SceneKind {
+    /// The paper's meshes: the built-in cases, the gallery and the viewer's scenes.
+    pub const BUILT_IN: [SceneKind; 4] = [
+        SceneKind::Quad,
+        SceneKind::Sphere,
+        SceneKind::Torus,
+        SceneKind::Patch,
+    ];
+
     /// The techniques that make sense on this scene. The patch is the demo of the true
     /// reflective program, shown beside its per-vertex baseline; its moving, self-overlapping
     /// surface has no single sphere-map orientation for the offset techniques.
     pub fn techniques(self) -> &'static [Technique] {
         match self {
-            SceneKind::Quad | SceneKind::Sphere | SceneKind::Torus => Technique::NAMED,
+            SceneKind::Quad | SceneKind::Sphere | SceneKind::Torus | SceneKind::Vertices => {
+                Technique::NAMED
+            }
             SceneKind::Patch => &[Technique::PerVertex, Technique::Reflect],
         }
     }
@@ -210,7 +225,7 @@ impl BumpScale {
 }
 
 /// The mesh and its parameters (a scene file's `[mesh]` table, tagged by `kind`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum MeshSpec {
     Quad {
@@ -230,6 +245,8 @@ pub enum MeshSpec {
         time: f64,
         grid: u32,
     },
+    /// A ported test's own vertices (src/scene/explicit.rs).
+    Vertices(Box<explicit::ExplicitVertices>),
 }
 
 impl MeshSpec {
@@ -250,6 +267,7 @@ impl MeshSpec {
                 time: 0.6,
                 grid: 24,
             },
+            SceneKind::Vertices => MeshSpec::Vertices(Box::default()),
         }
     }
 
@@ -259,6 +277,7 @@ impl MeshSpec {
             MeshSpec::Sphere { .. } => SceneKind::Sphere,
             MeshSpec::Torus { .. } => SceneKind::Torus,
             MeshSpec::Patch { .. } => SceneKind::Patch,
+            MeshSpec::Vertices(_) => SceneKind::Vertices,
         }
     }
 }
@@ -375,6 +394,14 @@ impl Scene {
                 rotate_z_degrees: 20.0,
                 scale: DVec3::ONE,
             },
+            // Explicit vertices bypass the set-up, so the placement is unused.
+            SceneKind::Vertices => Placement {
+                translate: DVec3::new(0.0, 0.0, -3.0),
+                rotate_x_degrees: 0.0,
+                rotate_y_degrees: 0.0,
+                rotate_z_degrees: 0.0,
+                scale: DVec3::ONE,
+            },
         };
         Ok(Self {
             technique,
@@ -413,20 +440,25 @@ impl Scene {
     }
 
     pub fn mesh(&self) -> Mesh {
-        match self.mesh {
-            MeshSpec::Quad { side } => Mesh::quad(side),
+        match &self.mesh {
+            MeshSpec::Quad { side } => Mesh::quad(*side),
             MeshSpec::Torus {
                 core_radius,
                 tube_radius,
                 segments,
-            } => Mesh::torus(core_radius, tube_radius, segments[0], segments[1]),
-            MeshSpec::Sphere { stacks, slices } => Mesh::sphere(stacks, slices),
-            MeshSpec::Patch { time, grid } => Mesh::bezier_patch(time, grid),
+            } => Mesh::torus(*core_radius, *tube_radius, segments[0], segments[1]),
+            MeshSpec::Sphere { stacks, slices } => Mesh::sphere(*stacks, *slices),
+            MeshSpec::Patch { time, grid } => Mesh::bezier_patch(*time, *grid),
+            // The set-up is bypassed: the mesh carries only the triangles.
+            MeshSpec::Vertices(v) => Mesh {
+                vertices: Vec::new(),
+                indices: v.indices(),
+            },
         }
     }
 
     /// The patch is seen from both sides as it moves; the closed meshes cull back faces.
     pub fn cull_back_faces(&self) -> bool {
-        self.kind() != SceneKind::Patch
+        !matches!(self.kind(), SceneKind::Patch | SceneKind::Vertices)
     }
 }

@@ -4,7 +4,7 @@
 
 use glam::{DMat3, DMat4};
 
-use super::{Mesh, NormalTransform, Scene, Vertex};
+use super::{Mesh, MeshSpec, NormalTransform, Scene, Vertex};
 use crate::program::Technique;
 
 impl Scene {
@@ -36,6 +36,10 @@ impl Scene {
     ///   derivative of those coordinates with respect to (ds, dt): the eye-space tangent and
     ///   binormal, scaled like the normal's xy.
     pub fn vertices(&self, mesh: &Mesh) -> Vec<Vertex> {
+        if let MeshSpec::Vertices(explicit) = &self.mesh {
+            // A ported test's raw stage inputs: no set-up at all.
+            return explicit.vertices();
+        }
         let modelview = self.modelview();
         let projection = self
             .camera
