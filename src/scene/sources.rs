@@ -136,38 +136,39 @@ pub struct TextureSources {
 impl TextureSources {
     /// Each inline texture valid, and never beside a PNG of the same texture.
     pub fn validate(&self) -> Result<()> {
-        let both = |inline: bool, png: bool, what: &str, key: &str| {
+        let pairs = [
+            (
+                self.normal.is_some(),
+                self.normal_map.is_some(),
+                "normal",
+                "normal_map",
+            ),
+            (
+                self.normal.is_some(),
+                self.height_map.is_some(),
+                "normal",
+                "height_map",
+            ),
+            (
+                self.dsdt.is_some(),
+                self.dsdt_map.is_some(),
+                "dsdt",
+                "dsdt_map",
+            ),
+            (self.env.is_some(), self.env_map.is_some(), "env", "env_map"),
+            (
+                self.cube.is_some(),
+                self.cube_faces.is_some(),
+                "cube",
+                "cube_faces",
+            ),
+        ];
+        for (inline, png, what, key) in pairs {
             anyhow::ensure!(
                 !(inline && png),
                 "textures.{what} and textures.{key} both give the same texture: keep one"
             );
-            Ok(())
-        };
-        both(
-            self.normal.is_some(),
-            self.normal_map.is_some(),
-            "normal",
-            "normal_map",
-        )?;
-        both(
-            self.normal.is_some(),
-            self.height_map.is_some(),
-            "normal",
-            "height_map",
-        )?;
-        both(
-            self.dsdt.is_some(),
-            self.dsdt_map.is_some(),
-            "dsdt",
-            "dsdt_map",
-        )?;
-        both(self.env.is_some(), self.env_map.is_some(), "env", "env_map")?;
-        both(
-            self.cube.is_some(),
-            self.cube_faces.is_some(),
-            "cube",
-            "cube_faces",
-        )?;
+        }
         if let Some(t) = &self.normal {
             t.validate()?;
         }
