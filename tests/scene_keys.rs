@@ -290,6 +290,10 @@ fn inline_textures_are_drawn_exactly() {
             "[textures.dsdt]\nsize = [1, 1]\ntexels = [[2.0, 0.0]]",
             "textures.dsdt.texels[0]",
         ),
+        (
+            "[textures]\nenv_map = \"env.png\"\n[textures.env]\nsize = [1, 1]\ntexels = [[1, 2, 3, 4]]",
+            "both give the same texture",
+        ),
     ] {
         let text = scene_text(bad, "quad", "reflect");
         let e = Scene::from_toml(&text, &dir).unwrap_err();
