@@ -42,7 +42,7 @@ enum Command {
     /// Write the contact sheet of every scene x technique, and the constant-matrix measurements.
     Gallery(cli::render::GalleryArgs),
     /// Run the conformance cases on the device against the CPU model.
-    Conform(cli::conform::ConformArgs),
+    Conform(Box<cli::conform::ConformArgs>),
     /// Show a scene in a window: drag to turn it, keys to switch technique, format,
     /// formulation, bump scale and probe view (the key map prints at start).
     View(cli::view::ViewArgs),

@@ -456,3 +456,37 @@ fn failing_cases_leave_artefacts_that_reproduce_them() {
         .unwrap();
     assert_eq!(status.code(), Some(2));
 }
+
+/// Parallel workers (`--jobs`) report every case in the same verdicts as one worker, a crash
+/// inside one batch costing only its own case.
+#[test]
+fn parallel_workers_give_the_verdicts_of_one() {
+    let dir = tempdir("jobs");
+    let crash = "reflect.quad.rgb8.nearest.64";
+    let run = |jobs: &str| {
+        let out = dir.join(jobs);
+        let status = binary()
+            .args([
+                "conform",
+                "--size",
+                "64x64",
+                "--filter",
+                "^reflect\\.(quad|torus)\\.",
+            ])
+            .args(["--jobs", jobs])
+            .arg(format!("--out={}", out.display()))
+            .env(conform::FAULT_VAR, format!("crash:{crash}"))
+            .status()
+            .unwrap();
+        assert_eq!(status.code(), Some(1), "the crash fails the run");
+        read_results(&out)
+    };
+    let one = run("1");
+    let three = run("3");
+    assert!(one.len() > 8, "{one:?}");
+    assert_eq!(one, three);
+    for (name, status) in &three {
+        let want = if name == crash { "Crash" } else { "Pass" };
+        assert_eq!(status, want, "{name}");
+    }
+}

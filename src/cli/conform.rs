@@ -48,6 +48,10 @@ pub struct ConformArgs {
     /// Run the cases in this process (a crash then ends the run).
     #[arg(long)]
     no_isolation: bool,
+    /// Worker processes running cases side by side (default: one per CPU, as deqp-runner);
+    /// each takes the next few cases as it finishes, and the reports keep the case order.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
+    jobs: Option<u32>,
     /// Run each case N times and compare images, verdicts and figures bit for bit: a case
     /// that changes is a Flake, its differing images saved under OUT/<case>/flake/.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
@@ -241,14 +245,67 @@ fn run_in_workers(
     let exe = std::env::current_exe().context("locate the reflectbump executable")?;
     // The limit is per case, and a repeated case runs `repeat` times before it reports.
     let timeout = Duration::from_secs_f64(args.timeout.max(0.001) * f64::from(args.repeat));
-    let results = conform::run_isolated(
-        &exe,
-        &child_args(cli, args, &args.out),
-        selected,
-        timeout,
-        print,
-    )?;
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |n| n as usize,
+    );
+    let child = child_args(cli, args, &args.out);
+    let results = if jobs <= 1 {
+        conform::run_isolated(&exe, &child, selected, timeout, print)?
+    } else {
+        run_in_parallel(&exe, &child, selected, timeout, jobs)?
+    };
     Ok((results, ctx.info.clone()))
+}
+
+/// Cases handed out a few at a time to `jobs` threads, each running its batch in a worker
+/// process; a batch's crash or hang still costs only its case. Results come back in case
+/// order, whatever order they finish in.
+fn run_in_parallel(
+    exe: &std::path::Path,
+    child: &[String],
+    selected: &[Case],
+    timeout: Duration,
+    jobs: usize,
+) -> Result<Vec<CaseResult>> {
+    // Small batches keep the long cases (the sweeps) from queueing behind each other; each
+    // batch pays one worker start (a Vulkan instance and device).
+    const BATCH: usize = 4;
+    let batches: Vec<(usize, &[Case])> = selected
+        .chunks(BATCH)
+        .enumerate()
+        .map(|(i, c)| (i * BATCH, c))
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let printing = std::sync::Mutex::new(());
+    let done = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|_| {
+                scope.spawn(|| -> Result<()> {
+                    loop {
+                        let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(first, cases)) = batches.get(b) else {
+                            return Ok(());
+                        };
+                        let results = conform::run_isolated(exe, child, cases, timeout, |r| {
+                            let _line = printing.lock().unwrap_or_else(|e| e.into_inner());
+                            print(r);
+                        })?;
+                        let mut all = done.lock().unwrap_or_else(|e| e.into_inner());
+                        all.extend(results.into_iter().enumerate().map(|(k, r)| (first + k, r)));
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().try_for_each(|w| {
+            w.join()
+                .unwrap_or_else(|_| anyhow::bail!("a worker thread panicked"))
+        })
+    })?;
+    let mut all = done.into_inner().unwrap_or_else(|e| e.into_inner());
+    all.sort_by_key(|(i, _)| *i);
+    Ok(all.into_iter().map(|(_, r)| r).collect())
 }
 
 /// results.csv and failures.csv, the JSON and JUnit files asked for, and the summary line.
