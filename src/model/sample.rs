@@ -139,11 +139,7 @@ pub fn texture2d_range(
     let j1 = j1.min(j0 + i64::from(tex.height));
     for j in j0..=j1 {
         for i in i0..=i1 {
-            let t = wrap.fetch(tex, i, j);
-            for k in 0..4 {
-                lo[k] = lo[k].min(t[k]);
-                hi[k] = hi[k].max(t[k]);
-            }
+            include(&mut lo, &mut hi, wrap.fetch(tex, i, j), None);
         }
     }
     (lo, hi)
@@ -341,15 +337,20 @@ pub fn cube_range(
         for i in i0..=i1 {
             match cube_texel(face, i, j, cube.size) {
                 Some((f, x, y)) => {
-                    let t = cube.texel(f, x, y);
-                    for k in 0..4 {
-                        lo[k] = lo[k].min(t[k]);
-                        hi[k] = hi[k].max(t[k]);
-                    }
+                    include(&mut lo, &mut hi, cube.texel(f, x, y), None);
                 }
                 None => corner = true,
             }
         }
     }
     (lo, hi, corner)
+}
+
+/// Grows the per-channel range `lo..hi` to hold `low` (and `high`, or `low` again).
+pub fn include(lo: &mut [f64; 4], hi: &mut [f64; 4], low: [f64; 4], high: Option<[f64; 4]>) {
+    let high = high.unwrap_or(low);
+    for k in 0..4 {
+        lo[k] = lo[k].min(low[k]);
+        hi[k] = hi[k].max(high[k]);
+    }
 }

@@ -102,12 +102,7 @@ impl<'a> ModelFrame<'a> {
         let (s, t) = (range(0), range(1));
         let mut lo = [f64::INFINITY; 4];
         let mut hi = [f64::NEG_INFINITY; 4];
-        let mut widen = |v: [f64; 4]| {
-            for k in 0..4 {
-                lo[k] = lo[k].min(v[k]);
-                hi[k] = hi[k].max(v[k]);
-            }
-        };
+        let mut widen = |v: [f64; 4]| sample::include(&mut lo, &mut hi, v, None);
         let (sa, ta) = (
             [
                 Axis::linear(s[0], tex.width).snapped(bits, false),
@@ -323,10 +318,7 @@ impl<'a> ModelFrame<'a> {
             let (c_lo, c_hi, corner) =
                 sample::cube_range(cube, face, s_range, t_range, self.textures.filter);
             any |= corner;
-            for k in 0..4 {
-                lo[k] = lo[k].min(c_lo[k]);
-                hi[k] = hi[k].max(c_hi[k]);
-            }
+            sample::include(&mut lo, &mut hi, c_lo, Some(c_hi));
         }
         if any || lo[0] == f64::INFINITY {
             Expect::Any
@@ -371,10 +363,7 @@ impl<'a> ModelFrame<'a> {
             let (c_lo, c_hi, corner) =
                 sample::cube_range(cube, face, s_range, t_range, self.textures.filter);
             any |= corner;
-            for k in 0..4 {
-                lo[k] = lo[k].min(c_lo[k]);
-                hi[k] = hi[k].max(c_hi[k]);
-            }
+            sample::include(&mut lo, &mut hi, c_lo, Some(c_hi));
         }
         if any {
             Expect::Any

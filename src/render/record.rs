@@ -5,6 +5,7 @@ use ash::vk;
 
 use super::program::uses_push_constants;
 use super::{Renderer, Slot};
+use crate::vk::memory::layer_copy;
 use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
 use crate::vk::Context;
 
@@ -219,18 +220,7 @@ impl Renderer {
         );
         pipeline_barrier(device, cmd, &[], &to_copy);
         for (t, &offset) in self.targets.iter().zip(&self.offsets) {
-            let region = vk::BufferImageCopy::default()
-                .buffer_offset(offset)
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(vk::ImageAspectFlags::COLOR)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width: self.width,
-                    height: self.height,
-                    depth: 1,
-                });
+            let region = layer_copy(offset, 0, self.extent);
             // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
             unsafe {
                 device.cmd_copy_image_to_buffer(

@@ -7,7 +7,7 @@ use ash::vk;
 use super::gpu::Gpu;
 use super::FRAMES_IN_FLIGHT;
 use crate::render::Slot;
-use crate::vk::memory::Buffer;
+use crate::vk::memory::{layer_copy, Buffer};
 use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
 
 /// An image barrier's source or destination: stage, access, layout.
@@ -233,13 +233,7 @@ impl Gpu {
         // Blit writes -> copy reads on the swapchain image.
         let to_copy = image_barrier(image, COLOUR, 1, blitted, copy_read);
         pipeline_barrier(device, cmd, &[], &[to_copy]);
-        let copy = vk::BufferImageCopy::default()
-            .image_subresource(colour_layers())
-            .image_extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            });
+        let copy = layer_copy(0, 0, extent);
         // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
         unsafe {
             device.cmd_copy_image_to_buffer(

@@ -358,22 +358,26 @@ fn layer_regions(
     extent: vk::Extent2D,
 ) -> Vec<vk::BufferImageCopy> {
     (0..layers)
-        .map(|layer| {
-            vk::BufferImageCopy::default()
-                .buffer_offset((layer * layer_bytes) as u64)
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(vk::ImageAspectFlags::COLOR)
-                        .base_array_layer(layer as u32)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width: extent.width,
-                    height: extent.height,
-                    depth: 1,
-                })
-        })
+        .map(|layer| layer_copy((layer * layer_bytes) as u64, layer as u32, extent))
         .collect()
+}
+
+/// A tightly packed copy between `offset` in a buffer and colour layer `layer` of an image,
+/// the whole `extent` ("Copying Data Between Buffers and Images").
+pub fn layer_copy(offset: u64, layer: u32, extent: vk::Extent2D) -> vk::BufferImageCopy {
+    vk::BufferImageCopy::default()
+        .buffer_offset(offset)
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::COLOR)
+                .base_array_layer(layer)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        })
 }
 
 /// A 2D image of one mip level, or a cube (six layers, CUBE_COMPATIBLE), in optimal tiling,
