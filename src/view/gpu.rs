@@ -293,6 +293,9 @@ impl FrameSync {
             )?);
         }
         let buffer = self.vertices.as_mut().context("vertex buffer")?;
+        // Host write -> vertex-input read: the memory is HOST_COHERENT and the write precedes
+        // the vkQueueSubmit that draws from it, which makes it visible to the device (Vulkan
+        // "Host Write Ordering Guarantees"); no barrier is needed.
         buffer.mapped_mut()?[..bytes.len()].copy_from_slice(bytes);
         Ok(())
     }
