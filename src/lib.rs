@@ -188,25 +188,53 @@ pub fn fragment_instructions(
 fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     let mut textures = Vec::new();
     let sampling = p.scene.sampling;
-    let mut bind = |binding, texture, address| {
+    let scene_wide = p.scene.filter;
+    let mut bind = |binding, texture, address, filter| {
         textures.push(Bound {
             binding,
             texture,
             address,
+            filter,
             border: sampling.border,
         })
     };
+    let (stage0_address, stage0_filter) = (
+        sampling.stage0_address(),
+        sampling.stage0_filter(scene_wide),
+    );
     if let Some(t) = &p.stage0 {
-        bind(BINDING_STAGE0_TEXTURE, TextureRef::D2(t), sampling.stage0);
+        bind(
+            BINDING_STAGE0_TEXTURE,
+            TextureRef::D2(t),
+            stage0_address,
+            stage0_filter,
+        );
     }
     if let Some(t) = &p.mag {
-        bind(BINDING_MAG, TextureRef::D2(t), sampling.stage0);
+        bind(
+            BINDING_MAG,
+            TextureRef::D2(t),
+            stage0_address,
+            stage0_filter,
+        );
     }
     if let Some(c) = &p.cube {
-        bind(BINDING_ENV_CUBE, TextureRef::Cube(c), Address::ClampToEdge);
+        let filter = sampling.cube_filter(scene_wide);
+        bind(
+            BINDING_ENV_CUBE,
+            TextureRef::Cube(c),
+            Address::ClampToEdge,
+            filter,
+        );
     }
     if let Some(t) = &p.env {
-        bind(BINDING_ENV_2D, TextureRef::D2(t), sampling.env);
+        let filter = sampling.env_filter(scene_wide);
+        bind(
+            BINDING_ENV_2D,
+            TextureRef::D2(t),
+            sampling.env_address(),
+            filter,
+        );
     }
     textures
 }
@@ -250,7 +278,6 @@ fn draw_input<'a>(
             mag_scale: params.mag_scale,
             mag_bias: params.mag_bias,
         },
-        filter: p.scene.filter,
         cull_back: p.scene.cull_back_faces(),
         clear: CLEAR,
         probes,
@@ -268,6 +295,7 @@ pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a>
 
 /// Runs the CPU model with the given precision limits.
 pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
+    let sampling = &p.scene.sampling;
     ModelFrame::new(
         Geometry {
             vertices: &p.vertices,
@@ -282,9 +310,11 @@ pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
             mag: p.mag.as_ref(),
             cube: p.cube.as_ref(),
             env: p.env.as_ref(),
-            filter: p.scene.filter,
-            stage0_wrap: Wrap::of(p.scene.sampling.stage0, p.scene.sampling.border),
-            env_wrap: Wrap::of(p.scene.sampling.env, p.scene.sampling.border),
+            stage0_filter: sampling.stage0_filter(p.scene.filter),
+            env_filter: sampling.env_filter(p.scene.filter),
+            cube_filter: sampling.cube_filter(p.scene.filter),
+            stage0_wrap: Wrap::of(sampling.stage0_address(), sampling.border),
+            env_wrap: Wrap::of(sampling.env_address(), sampling.border),
         },
         precision,
         CLEAR.map(f64::from),

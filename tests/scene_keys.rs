@@ -55,6 +55,10 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[sampling] env", "env_scale = 2.5\n[sampling]\nenv = \"mirrored-repeat\"".into(), "sphere", ENV_2D),
         ("[sampling] env border", "env_scale = 2.5\n[sampling]\nenv = \"clamp-to-border\"\nborder = \"opaque-black\"".into(), "sphere", ENV_2D),
         ("[sampling] env repeat", "env_scale = 2.5\n[sampling]\nenv = \"repeat\"".into(), "sphere", ENV_2D),
+        ("[sampling] stage0 filter", "[sampling]\nstage0 = { filter = \"nearest\" }".into(), "torus", BUMPY),
+        ("[sampling] stage0 address and filter", "[sampling.stage0]\naddress = \"mirrored-repeat\"\nfilter = \"nearest\"".into(), "torus", BUMPY),
+        ("[sampling] env filter", "env_scale = 2.5\n[sampling]\nenv = { address = \"repeat\", filter = \"nearest\" }".into(), "sphere", ENV_2D),
+        ("[sampling] cube filter", "filter = \"nearest\"\n[sampling.cube]\nfilter = \"linear\"".into(), "sphere", CUBE),
         ("[mesh] vertices", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 1.0], [2.0, 0.0, 0.3, 1.0], [0.0, 2.0, 0.9, 1.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", ALL),
         ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
         ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
@@ -343,6 +347,50 @@ fn address_modes_change_the_picture_and_the_model_follows() {
     )
     .unwrap_err();
     assert!(format!("{e:#}").contains("the address modes are"), "{e:#}");
+    assert_eq!(ctx.message_count(), 0);
+}
+
+/// A per-stage filter reaches that stage's sampler and the model alike: each stage drawn
+/// NEAREST passes against a model that knows it, and fails against one that was told the
+/// scene-wide LINEAR (so the key is not ignored on either side).
+#[test]
+fn per_stage_filters_reach_the_sampler_and_the_model() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    // A flat torus in a 2 x 2 black-and-white cube: LINEAR blends the checker, NEAREST not.
+    let face = "[[0, 0, 0, 255], [255, 255, 255, 255], [255, 255, 255, 255], [0, 0, 0, 255]]";
+    let checker_cube = format!(
+        "bump = \"flat\"\n[textures.cube]\nsize = 2\nfaces = [{}]\n",
+        [face; 6].join(", ")
+    );
+    for (stage, mesh, technique, sizes) in [
+        ("stage0", "torus", "reflect", "normal_map_size = 8\n"),
+        ("cube", "torus", "reflect", &checker_cube),
+        ("env", "sphere", "offset", "env_map_size = 4\n"),
+    ] {
+        let snippet = format!("{sizes}[sampling.{stage}]\nfilter = \"nearest\"");
+        let text = scene_text(&snippet, mesh, technique);
+        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+        let mut p = reflectbump::Prepared::new(&scene).unwrap();
+        let frame = reflectbump::render(&ctx, &p).unwrap();
+        let model = reflectbump::model_frame(&p, &ctx.info);
+        assert!(
+            reflectbump::check(&model, &frame).passed(),
+            "{stage} nearest"
+        );
+        p.scene.sampling = Default::default();
+        let told_linear = reflectbump::model_frame(&p, &ctx.info);
+        assert!(
+            !reflectbump::check(&told_linear, &frame).passed(),
+            "{stage}: a model told LINEAR passes the NEAREST frame"
+        );
+    }
+    let e = Scene::from_toml(
+        &scene_text("[sampling.cube]\naddress = \"repeat\"", "torus", "reflect"),
+        &dir,
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("address"), "{e:#}");
     assert_eq!(ctx.message_count(), 0);
 }
 

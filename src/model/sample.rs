@@ -106,6 +106,37 @@ pub fn texture2d_linear(tex: &Texture2d, wrap: Wrap, s: Axis, t: Axis) -> [f64; 
     lerp4(top, bottom, t.frac)
 }
 
+/// The range of a LINEAR 2D fetch whose coordinates lie in `s_range` x `t_range`, when they
+/// stay inside one bilinear cell: the filter is linear in each weight, so its extremes over
+/// the box are at the box's corners, each weight snapped down at the low corner and up at the
+/// high one (subTexelPrecisionBits). `None` when the box spans cells.
+pub fn texture2d_linear_cell_range(
+    tex: &Texture2d,
+    wrap: Wrap,
+    s_range: [f64; 2],
+    t_range: [f64; 2],
+    bits: u32,
+) -> Option<([f64; 4], [f64; 4])> {
+    let axes = |r: [f64; 2], n: u32| {
+        [
+            Axis::linear(r[0], n).snapped(bits, false),
+            Axis::linear(r[1], n).snapped(bits, true),
+        ]
+    };
+    let (sa, ta) = (axes(s_range, tex.width), axes(t_range, tex.height));
+    if sa[0].i0 != sa[1].i0 || ta[0].i0 != ta[1].i0 {
+        return None;
+    }
+    let mut lo = [f64::INFINITY; 4];
+    let mut hi = [f64::NEG_INFINITY; 4];
+    for a in sa {
+        for b in ta {
+            include(&mut lo, &mut hi, texture2d_linear(tex, wrap, a, b), None);
+        }
+    }
+    Some((lo, hi))
+}
+
 /// Nearest fetch of a 2D texture: texel floor(coord * size).
 pub fn texture2d_nearest(tex: &Texture2d, wrap: Wrap, s: f64, t: f64) -> [f64; 4] {
     let x = (s * f64::from(tex.width)).floor() as i64;
@@ -299,6 +330,41 @@ pub fn cube_nearest(cube: &CubeMap, face: usize, st: [f64; 2]) -> [f64; 4] {
     let x = clamp_to_edge((st[0] * f64::from(n)).floor() as i64, n);
     let y = clamp_to_edge((st[1] * f64::from(n)).floor() as i64, n);
     cube.texel(face, x, y)
+}
+
+/// The range of a LINEAR cube fetch whose face coordinates lie in `s_range` x `t_range`, when
+/// they stay inside one bilinear cell of the face: bilinear filtering is linear in each
+/// weight, so its extremes over the box are at the box's corners, with each weight snapped
+/// down at the low corner and up at the high one (subTexelPrecisionBits). `None` when the
+/// box spans cells or reaches an edge texel's neighbour on another face; the caller then takes
+/// every texel's range (`cube_range`).
+pub fn cube_linear_cell_range(
+    cube: &CubeMap,
+    face: usize,
+    s_range: [f64; 2],
+    t_range: [f64; 2],
+    bits: u32,
+) -> Option<([f64; 4], [f64; 4])> {
+    let axes = |r: [f64; 2]| {
+        [
+            Axis::linear(r[0], cube.size).snapped(bits, false),
+            Axis::linear(r[1], cube.size).snapped(bits, true),
+        ]
+    };
+    let (sa, ta) = (axes(s_range), axes(t_range));
+    let n = i64::from(cube.size);
+    let inside = |a: &[Axis; 2]| a[0].i0 == a[1].i0 && a[0].i0 >= 0 && a[0].i0 + 1 < n;
+    if !inside(&sa) || !inside(&ta) {
+        return None;
+    }
+    let mut lo = [f64::INFINITY; 4];
+    let mut hi = [f64::NEG_INFINITY; 4];
+    for a in sa {
+        for b in ta {
+            include(&mut lo, &mut hi, cube_linear(cube, face, a, b).0, None);
+        }
+    }
+    Some((lo, hi))
 }
 
 /// The per-channel range of every texel a fetch may read when its face coordinates lie in

@@ -18,7 +18,10 @@ pub struct Textures<'a> {
     pub cube: Option<&'a CubeMap>,
     /// The 2D environment map of the offset techniques; CLAMP_TO_EDGE.
     pub env: Option<&'a Texture2d>,
-    pub filter: Filter,
+    /// Each texture's filter: the scene-wide `filter` unless `[sampling]` says per stage.
+    pub stage0_filter: Filter,
+    pub env_filter: Filter,
+    pub cube_filter: Filter,
     /// Stage 0's addressing (its MAG too): REPEAT unless the scene's `[sampling]` says.
     pub stage0_wrap: Wrap,
     /// The 2D environment map's: CLAMP_TO_EDGE unless the scene says.
@@ -138,7 +141,7 @@ pub fn shade<T: Real>(
         v.texel = fetch_2d(
             present(tex.stage0, "stage-0"),
             tex.stage0_wrap,
-            tex.filter,
+            tex.stage0_filter,
             st0,
             choice.stage0,
         );
@@ -149,7 +152,7 @@ pub fn shade<T: Real>(
         fetch_2d(
             present(tex.env, "environment"),
             tex.env_wrap,
-            tex.filter,
+            tex.env_filter,
             st,
             None,
         )
@@ -166,12 +169,12 @@ pub fn shade<T: Real>(
             let r = stages::reflect_by_form(params.reflect_form, n_prime, e);
             (v.n, v.n_prime, v.e, v.r) = (to64(n), to64(n_prime), to64(e), to64(r));
             (v.color, v.face, v.face_st, v.corner) =
-                fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
+                fetch_cube(present(tex.cube, "cube"), tex.cube_filter, v.r);
         }
         Technique::PerVertex => {
             v.r = [tc[0][0], tc[0][1], tc[0][2]].map(|c| T::of(c).into());
             (v.color, v.face, v.face_st, v.corner) =
-                fetch_cube(present(tex.cube, "cube"), tex.filter, v.r);
+                fetch_cube(present(tex.cube, "cube"), tex.cube_filter, v.r);
         }
         Technique::Offset | Technique::OffsetScale => {
             let op = signed_operand::<T>(v.texel);
@@ -184,7 +187,7 @@ pub fn shade<T: Real>(
                 let mag = fetch_2d(
                     present(tex.mag, "mag"),
                     tex.stage0_wrap,
-                    tex.filter,
+                    tex.stage0_filter,
                     st0,
                     choice.stage0,
                 )[0];

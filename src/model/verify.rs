@@ -3,7 +3,7 @@
 //! the spec leaves open.
 
 use super::raster::{interpolate, Fragment, ScreenTriangle};
-use super::sample::{self, Axis};
+use super::sample;
 use super::shade::{present, signed_operand};
 use super::stages::{self, decode_normal};
 use super::{interval, Filter, ModelFrame};
@@ -100,37 +100,21 @@ impl<'a> ModelFrame<'a> {
             [lo, hi]
         };
         let (s, t) = (range(0), range(1));
-        let mut lo = [f64::INFINITY; 4];
-        let mut hi = [f64::NEG_INFINITY; 4];
-        let mut widen = |v: [f64; 4]| sample::include(&mut lo, &mut hi, v, None);
-        let (sa, ta) = (
-            [
-                Axis::linear(s[0], tex.width).snapped(bits, false),
-                Axis::linear(s[1], tex.width).snapped(bits, true),
-            ],
-            [
-                Axis::linear(t[0], tex.height).snapped(bits, false),
-                Axis::linear(t[1], tex.height).snapped(bits, true),
-            ],
-        );
-        let one_quad = sa[0].i0 == sa[1].i0 && ta[0].i0 == ta[1].i0;
-        if self.textures.filter == Filter::Linear && one_quad {
-            for a in sa {
-                for b in ta {
-                    widen(sample::texture2d_linear(
-                        tex,
-                        self.textures.stage0_wrap,
-                        a,
-                        b,
-                    ));
-                }
-            }
-        } else {
-            let (l, h) =
-                sample::texture2d_range(tex, self.textures.stage0_wrap, self.textures.filter, s, t);
-            widen(l);
-            widen(h);
-        }
+        let wrap = self.textures.stage0_wrap;
+        let cell = (self.textures.stage0_filter == Filter::Linear)
+            .then(|| sample::texture2d_linear_cell_range(tex, wrap, s, t, bits))
+            .flatten();
+        // Whether the box stays in one bilinear cell, whatever the filter (a NEAREST box there
+        // touches at most four texels, whose corners still bound R).
+        let cell_of = |r: [f64; 2], n: u32| {
+            let a = sample::Axis::linear(r[0], n).snapped(bits, false);
+            let b = sample::Axis::linear(r[1], n).snapped(bits, true);
+            a.i0 == b.i0
+        };
+        let one_quad = cell_of(s, tex.width) && cell_of(t, tex.height);
+        let (lo, hi) = cell.unwrap_or_else(|| {
+            sample::texture2d_range(tex, wrap, self.textures.stage0_filter, s, t)
+        });
         let step = tex.format.step();
         (lo.map(|v| v - step), hi.map(|v| v + step), one_quad)
     }
@@ -260,13 +244,38 @@ impl<'a> ModelFrame<'a> {
             s = [s[0].min(c[0] - e), s[1].max(c[0] + e)];
             t = [t[0].min(c[1] - e), t[1].max(c[1] + e)];
         }
-        sample::texture2d_range(
-            present(self.textures.env, "environment"),
-            self.textures.env_wrap,
-            self.textures.filter,
-            s,
-            t,
-        )
+        let tex = present(self.textures.env, "environment");
+        let wrap = self.textures.env_wrap;
+        if self.textures.env_filter == Filter::Linear {
+            let bits = self.precision.sub_texel_bits;
+            if let Some((lo, hi)) = sample::texture2d_linear_cell_range(tex, wrap, s, t, bits) {
+                let step = tex.format.step();
+                return (lo.map(|v| v - step), hi.map(|v| v + step));
+            }
+        }
+        sample::texture2d_range(tex, wrap, self.textures.env_filter, s, t)
+    }
+
+    /// One face's colour range over a box of face coordinates: the bilinear bound when the box
+    /// stays in one cell (LINEAR must then blend, so a NEAREST texel outside the blend fails),
+    /// else every texel the box touches; and whether it reached a cube corner.
+    fn cube_face_range(
+        &self,
+        cube: &crate::texture::CubeMap,
+        face: usize,
+        s_range: [f64; 2],
+        t_range: [f64; 2],
+    ) -> ([f64; 4], [f64; 4], bool) {
+        if self.textures.cube_filter == Filter::Linear {
+            let bits = self.precision.sub_texel_bits;
+            if let Some((lo, hi)) =
+                sample::cube_linear_cell_range(cube, face, s_range, t_range, bits)
+            {
+                let step = 1.0 / 255.0;
+                return (lo.map(|v| v - step), hi.map(|v| v + step), false);
+            }
+        }
+        sample::cube_range(cube, face, s_range, t_range, self.textures.cube_filter)
     }
 
     /// The colour range of cube fetches at any direction of the box `b`: every face whose
@@ -315,8 +324,7 @@ impl<'a> ModelFrame<'a> {
             } else {
                 ([0.0, 1.0], [0.0, 1.0])
             };
-            let (c_lo, c_hi, corner) =
-                sample::cube_range(cube, face, s_range, t_range, self.textures.filter);
+            let (c_lo, c_hi, corner) = self.cube_face_range(cube, face, s_range, t_range);
             any |= corner;
             sample::include(&mut lo, &mut hi, c_lo, Some(c_hi));
         }
@@ -360,8 +368,7 @@ impl<'a> ModelFrame<'a> {
                     }
                 }
             }
-            let (c_lo, c_hi, corner) =
-                sample::cube_range(cube, face, s_range, t_range, self.textures.filter);
+            let (c_lo, c_hi, corner) = self.cube_face_range(cube, face, s_range, t_range);
             any |= corner;
             sample::include(&mut lo, &mut hi, c_lo, Some(c_hi));
         }

@@ -67,7 +67,7 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
             }
         };
         parts.images.push(image);
-        let filter = match input.filter {
+        let filter = match bound.filter {
             Filter::Linear => vk::Filter::LINEAR,
             Filter::Nearest => vk::Filter::NEAREST,
         };

@@ -38,6 +38,7 @@ pub struct Bound<'a> {
     pub binding: u32,
     pub texture: TextureRef<'a>,
     pub address: Address,
+    pub filter: Filter,
     /// The colour CLAMP_TO_BORDER reads outside the texture.
     pub border: Border,
 }
@@ -61,7 +62,6 @@ pub struct DrawInput<'a> {
     pub normal_format: NormalFormat,
     pub textures: Vec<Bound<'a>>,
     pub offset: OffsetState,
-    pub filter: Filter,
     pub cull_back: bool,
     pub clear: [f32; 4],
     /// Draw with the probe variant of the fragment program and read its attachments back.

@@ -7,6 +7,7 @@ pub mod explicit;
 pub mod file;
 pub mod inline;
 pub mod mesh;
+mod sampling;
 mod setup;
 mod sources;
 
@@ -16,9 +17,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
-use crate::texture::{Address, Border, NormalFormat};
+use crate::texture::NormalFormat;
 pub use expect::{ExpectOutcome, Expectation};
 pub use mesh::Mesh;
+pub use sampling::{CubeSampling, Sampling, StageSampling};
 pub use sources::TextureSources;
 
 /// One vertex as the vertex shader reads it: clip-space position, then the (s, t, r, q) of
@@ -282,32 +284,6 @@ impl MeshSpec {
     }
 }
 
-/// Each 2D stage texture's addressing (a scene file's `[sampling]`): stage 0's map (normal,
-/// DSDT, with its MAG) and the 2D environment map; the cube has none (seamless).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Sampling {
-    pub stage0: Address,
-    pub env: Address,
-    /// What CLAMP_TO_BORDER reads outside the texture.
-    pub border: Border,
-}
-
-impl Default for Sampling {
-    /// The demos' choices: the bump map tiles, the sphere map clamps.
-    fn default() -> Self {
-        Self {
-            stage0: Address::Repeat,
-            env: Address::ClampToEdge,
-            border: Border::TransparentBlack,
-        }
-    }
-}
-
-fn sampling_is_default(s: &Sampling) -> bool {
-    *s == Sampling::default()
-}
-
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -336,7 +312,7 @@ pub struct Scene {
     pub mesh: MeshSpec,
     #[serde(default, skip_serializing_if = "textures_are_procedural")]
     pub textures: TextureSources,
-    #[serde(default, skip_serializing_if = "sampling_is_default")]
+    #[serde(default, skip_serializing_if = "Sampling::is_default")]
     pub sampling: Sampling,
     /// A ported test's own expected colours (`[[expect]]`), checked by `conform --scene`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -28,8 +28,10 @@ crate::names::named!(Address, "address mode", "address modes", {
 
 /// The border colours every device has (VkBorderColor's predefined float colours; custom ones
 /// need VK_EXT_custom_border_color).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Border {
+    /// Vulkan's first predefined colour, and what GL's default border (0, 0, 0, 0) reads.
+    #[default]
     TransparentBlack,
     OpaqueBlack,
     OpaqueWhite,
