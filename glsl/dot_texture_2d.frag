@@ -10,7 +10,7 @@ layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D dsdt_one_map;
 layout(binding = BINDING_ENV_2D) uniform sampler2D env_map;
 
 void main() {
-    vec3 operand = texture(dsdt_one_map, tc0.xy).xyz;
+    vec3 operand = texture(dsdt_one_map, stage0_coords()).xyz;
     vec2 uv = vec2(dot(tc1.xyz, operand), dot(tc2.xyz, operand));
     PROBE(probe_operand, vec4(operand, 0.0));
     PROBE(probe_dots, vec4(uv, 0.0, 0.0));

@@ -1,7 +1,8 @@
 #version 450
 // Offset ("EMBM") bump mapping, the paper's pseudo-reflective technique:
 //   stage 0 TEXTURE_2D                       DSDT map: (ds, dt) signed
-//   stage 1 OFFSET_TEXTURE_2D(_SCALE)_NV     2D environment fetch at (s1, t1) + A (ds, dt)
+//   stage 1 OFFSET_TEXTURE_2D(_SCALE)_NV     2D environment fetch at (s1, t1) + A (ds, dt),
+//           or OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE)_NV (TS3) at (s1/q1, t1/q1) + A (ds, dt)
 // The _SCALE variant (specialization constant) also reads DSDT_MAG's mag, which travels in its
 // own R8_UNORM image sampled at stage 0's coordinates (Vulkan has no signed+unsigned format).
 #include "bindings.glsl"
@@ -9,6 +10,7 @@
 #include "texture_shader.glsl"
 
 layout(constant_id = SPEC_OFFSET_SCALE) const bool offset_scale_variant = false;
+layout(constant_id = SPEC_OFFSET_PROJECTIVE) const bool offset_projective = false;
 
 layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D dsdt_map;
 layout(binding = BINDING_ENV_2D) uniform sampler2D env_map;
@@ -22,15 +24,17 @@ layout(push_constant) uniform OffsetState {
 } offset_state;
 
 void main() {
-    vec2 dsdt = texture(dsdt_map, tc0.xy).xy;
-    vec2 st = offset_coords(tc1.xy, offset_state.matrix, dsdt);
+    vec2 st0 = stage0_coords();
+    vec2 dsdt = texture(dsdt_map, st0).xy;
+    vec2 base = offset_projective ? tc1.xy / tc1.w : tc1.xy;
+    vec2 st = offset_coords(base, offset_state.matrix, dsdt);
     vec4 env = texture(env_map, st);
     PROBE(probe_operand, vec4(dsdt, 0.0, 0.0));
     PROBE(probe_dots, vec4(0.0));
     PROBE(probe_eye, vec4(0.0));
     PROBE(probe_lookup, vec4(st, 0.0, 0.0));
     if (offset_scale_variant) {
-        float mag = texture(mag_map, tc0.xy).x;
+        float mag = texture(mag_map, st0).x;
         env.rgb *= offset_scale(mag, offset_state.mag_scale, offset_state.mag_bias);
     }
     out_color = env;

@@ -30,7 +30,7 @@ use anyhow::{ensure, Result};
 use compare::{Comparison, OUTPUT_ROUNDING};
 use model::sample::Wrap;
 use model::{Geometry, ModelFrame, Params, Precision, Textures};
-use program::Technique;
+use program::{Stage, Technique};
 use render::{
     Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
 };
@@ -122,6 +122,18 @@ impl Prepared {
             reflect_form: self.scene.reflect_form,
             mag_scale: self.scene.mag_scale as f32,
             mag_bias: self.scene.mag_bias as f32,
+            projective: self.projective(),
+        }
+    }
+
+    /// The program's projective stages: stage 0 divides when some vertex's q0 is not 1 (the
+    /// divide by 1 is exact, so the q = 1 program is the same program), the offset stage when
+    /// the scene asks for OFFSET_PROJECTIVE_TEXTURE_2D.
+    pub fn projective(&self) -> program::Projective {
+        let reads_stage0_2d = self.scene.technique.stages().first() == Some(&Stage::Texture2d);
+        program::Projective {
+            stage0: reads_stage0_2d && self.vertices.iter().any(|v| v.tc[0][3] != 1.0),
+            offset: self.scene.projective_offset,
         }
     }
 }
@@ -282,6 +294,7 @@ fn draw_input<'a>(
         clear: CLEAR,
         probes,
         reflect_form: p.scene.reflect_form,
+        projective: p.projective(),
         pass,
     })
 }

@@ -114,6 +114,17 @@ impl Technique {
     }
 }
 
+/// Which stages divide their coordinates by q. TEXTURE_2D always does (NV_texture_shader
+/// 3.8.13.1.3); `stage0` false is the same program specialised to q = 1 everywhere, where
+/// s/q = s exactly, so a scene without projective coordinates pays no division. `offset` makes
+/// the offset stage OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE)_NV (NV_texture_shader3 3.8.13.1.24):
+/// s' = s/q + a1 ds + a3 dt, the offset itself never divided (D3DTTFF_PROJECTED on texbem).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Projective {
+    pub stage0: bool,
+    pub offset: bool,
+}
+
 /// Formulations of DOT_PRODUCT_REFLECT_CUBE_MAP's R (all followed by the defined-behaviour
 /// guard of glsl/include/texture_shader.glsl, `defined_direction`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -1,39 +1,68 @@
-//! Test cases ported from other suites into scene files (tests/ported/*.toml), each carrying
-//! its source's own expected colours as `[[expect]]`: run through `conform --scene`, the path
-//! a driver team runs, validation on. Each must pass the model and its own oracle.
+//! The ported cases (examples/peer/*.toml): published test cases of other suites as scene
+//! files, each carrying its source's own expected colours as `[[expect]]`. `conform` runs them
+//! as `peer.*`; here each runs through `conform --filter`, the path a driver team runs,
+//! validation on, and must pass the model and its own oracle.
 
 use std::process::Command;
 
+fn conform(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+        .args(["--validation", "conform"])
+        .args(args)
+        .arg("--out")
+        .arg(std::env::temp_dir().join(format!("reflectbump-peer-{}", std::process::id())))
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (out.status.code(), text)
+}
+
+/// Every file under examples/peer/ is built into `conform` (a file left out of
+/// `PEER_FILES` would never run) and is the text built in.
 #[test]
-fn every_ported_case_passes_its_own_expectations() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/ported");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
+fn every_peer_file_is_a_conform_case() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/peer");
+    let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    files.sort();
-    assert!(!files.is_empty(), "no ported cases in {}", dir.display());
-    for file in files {
-        let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
-            .args(["--validation", "conform", "--scene"])
-            .arg(&file)
-            .arg("--out")
-            .arg(std::env::temp_dir().join(format!("reflectbump-ported-{}", std::process::id())))
-            .output()
-            .unwrap();
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}: {stdout}{}",
-            file.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
+    on_disk.sort();
+    let mut built_in: Vec<String> = reflectbump::conform::PEER_FILES
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    built_in.sort();
+    assert_eq!(on_disk, built_in);
+    for (name, text) in reflectbump::conform::PEER_FILES {
+        let file = std::fs::read_to_string(dir.join(format!("{name}.toml"))).unwrap();
+        assert_eq!(&file, text, "{name}");
         assert!(
-            stdout.contains("(ok)") && !stdout.contains("FAILS"),
-            "{}: its expectations were not all checked and met: {stdout}",
-            file.display()
+            text.contains("commit"),
+            "{name}: its header gives no commit"
+        );
+    }
+}
+
+#[test]
+fn every_ported_case_passes_its_own_expectations() {
+    let (code, stdout) = conform(&["--filter", "^peer\\."]);
+    assert_eq!(code, Some(0), "{stdout}");
+    let lines: Vec<&str> = stdout.lines().filter(|l| l.contains(" peer.")).collect();
+    assert_eq!(
+        lines.len(),
+        reflectbump::conform::PEER_FILES.len(),
+        "{stdout}"
+    );
+    for line in lines {
+        assert!(
+            line.starts_with("Pass") && line.contains("(ok)") && !line.contains("FAILS"),
+            "its expectations were not all checked and met: {line}"
         );
     }
 }

@@ -60,6 +60,8 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[sampling] env filter", "env_scale = 2.5\n[sampling]\nenv = { address = \"repeat\", filter = \"nearest\" }".into(), "sphere", ENV_2D),
         ("[sampling] cube filter", "filter = \"nearest\"\n[sampling.cube]\nfilter = \"linear\"".into(), "sphere", CUBE),
         ("[mesh] vertices", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 1.0], [2.0, 0.0, 0.3, 1.0], [0.0, 2.0, 0.9, 1.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", ALL),
+        ("[mesh] vertices projective", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 0.5], [3.0, 0.0, 0.3, 1.5], [0.0, 1.0, 0.9, 2.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", BUMPY),
+        ("projective_offset", "projective_offset = true\n[mesh]\nkind = \"vertices\"\npositions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.0, 1.0], [2.0, 0.0, 0.0, 1.0], [0.0, 2.0, 0.0, 1.0]]\ntexcoord1 = [[0.2, 0.3, 0.0, 0.5], [1.5, 0.2, 0.0, 2.0], [0.4, 1.2, 0.0, 1.5]]".into(), "vertices", OFFSET),
         ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
         ("[offset_matrix] matrix", "[offset_matrix]\nmatrix = [0.4, 0.1, -0.3, 0.5]".into(), "quad", OFFSET),
         ("[textures] height_map", format!("[textures]\nheight_map = {:?}", t("height.png")), "quad", BUMPY),
@@ -111,7 +113,10 @@ fn scene_text(snippet: &str, mesh: &str, technique: &str) -> String {
     } else {
         "width = 48\nheight = 48\n"
     };
-    if snippet.starts_with('[') || !snippet.contains('=') {
+    if snippet.contains("[mesh]") {
+        // The snippet gives its own mesh table, after its top-level keys.
+        format!("technique = \"{technique}\"\n{sized}{snippet}\n")
+    } else if snippet.starts_with('[') || !snippet.contains('=') {
         format!("technique = \"{technique}\"\n{sized}[mesh]\nkind = \"{mesh}\"\n\n{snippet}\n")
     } else if snippet.contains("side")
         || snippet.contains("positions")
@@ -394,6 +399,66 @@ fn per_stage_filters_reach_the_sampler_and_the_model() {
     assert_eq!(ctx.message_count(), 0);
 }
 
+/// Stage 0's TEXTURE_2D divides by q: (2s, 2t, r, 2) draws the frame (s, t, r, 1) draws, and
+/// another q draws another frame, which the model follows; a q of mixed sign is refused.
+#[test]
+fn projective_stage0_divides_by_q() {
+    let ctx = common::context();
+    let dir = std::env::temp_dir();
+    // Stage 0's (s, t) at the corners, each vertex's (s, t) multiplied by k[i] and q = k[i].
+    let frame = |k: [f64; 3], perspective: bool| {
+        let st = [[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]];
+        let tc0: Vec<String> = (0..3)
+            .map(|i| {
+                let m = if perspective { 1.0 } else { k[i] };
+                format!("[{}, {}, 0.0, {}]", st[i][0] * m, st[i][1] * m, k[i])
+            })
+            .collect();
+        let text = scene_text(
+            &format!(
+                "positions = [[-0.9, -0.9, 0.5, 1.0], [0.9, -0.9, 0.5, 1.0], [-0.9, 0.9, 0.5, 1.0]]\ntexcoord0 = [{}]\n{}",
+                tc0.join(", "),
+                // The identity texel matrix and E = (0.3, 0.2, 1): R follows the normal map.
+                "texcoord1 = [[1.0, 0.0, 0.0, 0.3], [1.0, 0.0, 0.0, 0.3], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.2], [0.0, 1.0, 0.0, 0.2], [0.0, 1.0, 0.0, 0.2]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]]"
+            ),
+            "vertices",
+            "reflect",
+        );
+        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+        let p = reflectbump::Prepared::new(&scene).unwrap();
+        let f = reflectbump::render(&ctx, &p).unwrap();
+        let model = reflectbump::model_frame(&p, &ctx.info);
+        assert!(reflectbump::check(&model, &f).passed(), "q {k:?}");
+        (p.projective().stage0, f.rgba)
+    };
+    let (divides, plain) = frame([1.0; 3], false);
+    assert!(!divides, "q = 1 everywhere specialises the divide away");
+    let (divides, doubled) = frame([2.0; 3], false);
+    assert!(
+        divides && doubled == plain,
+        "(2s, 2t, 2) draws another frame than (s, t, 1)"
+    );
+    let (_, projected) = frame([1.0, 0.25, 2.0], true);
+    assert!(
+        projected != plain,
+        "(s, t, q) with q != 1 draws the frame of (s, t, 1)"
+    );
+    let e = Scene::from_toml(
+        &scene_text(
+            "positions = [[-0.9, -0.9, 0.5, 1.0], [0.9, -0.9, 0.5, 1.0], [-0.9, 0.9, 0.5, 1.0]]\ntexcoord0 = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, -1.0], [0.0, 1.0, 0.0, 1.0]]",
+            "vertices",
+            "offset",
+        ),
+        &dir,
+    )
+    .unwrap_err();
+    assert!(
+        format!("{e:#}").contains("mesh.texcoord0: triangle 0"),
+        "{e:#}"
+    );
+    assert_eq!(ctx.message_count(), 0);
+}
+
 /// Explicit vertices are the stages' raw inputs: a screen-filling quad with a flat inline
 /// normal, the identity texel matrix and E = +Z reflects straight back along +Z, so every pixel
 /// is the +Z face's colour, exactly; and bad vertex data is refused naming the key.
@@ -429,7 +494,7 @@ fn explicit_vertices_are_the_stage_inputs() {
         |body: &str| format!("width = 16\nheight = 16\n[mesh]\nkind = \"vertices\"\n{body}\n");
     for (body, key) in [
         ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 0.0], [0.0, 1.0, 0.5, 1.0]]", "w <= 0"),
-        ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\ntexcoord0 = [[0.0, 0.0, 0.0, 2.0], [0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]]", "projective"),
+        ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\ntexcoord0 = [[0.0, 0.0, 0.0, 2.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]", "divides by q"),
         ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\nindices = [0, 1, 3]", "vertex 3"),
         ("positions = [[0.0, 0.0, 0.5, 1.0], [1.0, 0.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\ntexcoord1 = [[0.0, 0.0, 0.0, 1.0]]", "texcoord1"),
     ] {

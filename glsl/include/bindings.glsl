@@ -19,6 +19,12 @@
 #define SPEC_REFLECT_FORM 2
 // 1: the defined-behaviour guard on (every real program); 0 only for the bench's cost pass.
 #define SPEC_GUARD 3
+// 1: stage 0's TEXTURE_2D fetch divides by q (NV_texture_shader 3.8.13.1.3); 0 is the same
+// program specialised to q = 1 everywhere, where s/q = s exactly.
+#define SPEC_STAGE0_PROJECTIVE 4
+// 1: the offset stage is OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE)_NV (NV_texture_shader3
+// 3.8.13.1.24): s' = s/q + a1 ds + a3 dt, the offset not divided (D3DTTFF_PROJECTED's texbem).
+#define SPEC_OFFSET_PROJECTIVE 5
 
 // Values of SPEC_REFLECT_FORM: the formulations of DOT_PRODUCT_REFLECT_CUBE_MAP.
 #define REFLECT_FORM_DIVISION 0

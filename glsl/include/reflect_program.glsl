@@ -16,8 +16,7 @@ layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D normal_map;
 layout(binding = BINDING_ENV_CUBE) uniform samplerCube env_cube;
 
 void main() {
-    // Stage 0: q of stage 0 is 1 in every scene, so the projective s/q, t/q is the identity.
-    vec4 texel = texture(normal_map, tc0.xy);
+    vec4 texel = texture(normal_map, stage0_coords());
     // Signed HILO rebuilds z, RGB8 expands 2c - 1, a float map holds n itself.
     vec3 n = normal_format == NORMAL_FORMAT_SIGNED_HILO16 ? signed_hilo_normal(texel.xy)
         : normal_format == NORMAL_FORMAT_FLOAT ? texel.xyz

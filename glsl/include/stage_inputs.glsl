@@ -3,12 +3,21 @@
 #ifndef STAGE_INPUTS_GLSL
 #define STAGE_INPUTS_GLSL
 
+#include "bindings.glsl"
+
 layout(location = 0) in vec4 tc0;
 layout(location = 1) in vec4 tc1;
 layout(location = 2) in vec4 tc2;
 layout(location = 3) in vec4 tc3;
 
 layout(location = 0) out vec4 out_color;
+
+layout(constant_id = SPEC_STAGE0_PROJECTIVE) const bool stage0_projective = false;
+
+// TEXTURE_2D's coordinates (s/q, t/q) (NV_texture_shader 3.8.13.1.3, table 3.C).
+vec2 stage0_coords() {
+    return stage0_projective ? tc0.xy / tc0.w : tc0.xy;
+}
 
 #ifdef PROBES
 // Probe mode (build.rs compiles every fragment program a second time with PROBES): the

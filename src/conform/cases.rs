@@ -83,10 +83,12 @@ pub fn case_name(scene: &Scene) -> String {
 /// reverse) fails, which no symmetric A can show.
 pub const ASYMMETRIC_MATRIX_DEGREES: f64 = 30.0;
 
-/// Every built-in case: the scene cases, then the stability suite (sweeps, hard cases in
-/// every formulation, cube ties, the near-singular modelview).
+/// Every built-in case: the scene cases, the ported cases (`peer.*`, at their own sizes), then
+/// the stability suite (sweeps, hard cases in every formulation, cube ties, the near-singular
+/// modelview).
 pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
     let mut cases = scene_cases(width, height);
+    cases.extend(super::peer::peer_cases());
     for sweep in Sweep::ALL {
         cases.push(Case {
             name: sweep.name().into(),

@@ -39,6 +39,7 @@ pub struct Params {
     pub mag_bias: f32,
     /// The formulation of the reflect stage the GPU program uses.
     pub reflect_form: crate::program::ReflectForm,
+    pub projective: crate::program::Projective,
 }
 
 impl Params {
@@ -135,8 +136,8 @@ pub fn shade<T: Real>(
     choice: &SampleChoice,
 ) -> StageValues {
     let mut v = StageValues::default();
-    // Stage 0 is a TEXTURE_2D fetch in every program but per-vertex; q0 = 1, so s/q = s.
-    let st0 = [tc[0][0], tc[0][1]];
+    // Stage 0 is a TEXTURE_2D fetch in every program but per-vertex.
+    let st0 = stages::projected::<T>(tc[0], params.projective.stage0);
     if params.technique != Technique::PerVertex {
         v.texel = fetch_2d(
             present(tex.stage0, "stage-0"),
@@ -178,8 +179,8 @@ pub fn shade<T: Real>(
         }
         Technique::Offset | Technique::OffsetScale => {
             let op = signed_operand::<T>(v.texel);
-            let st =
-                stages::offset_coords([tc[1][0], tc[1][1]], params.offset_matrix, [op[0], op[1]]);
+            let base = stages::projected::<T>(tc[1], params.projective.offset);
+            let st = stages::offset_coords(base, params.offset_matrix, [op[0], op[1]]);
             v.n = to64(op);
             v.st_prime = st.map(Into::into);
             v.color = env_fetch(v.st_prime);

@@ -66,6 +66,17 @@ pub fn offset_coords<T: Real>(st: [f64; 2], a: [f32; 4], dsdt: [T; 2]) -> [T; 2]
     ]
 }
 
+/// A projective stage's (s/q, t/q) in the program's float type (NV_texture_shader 3.8.13.1.3,
+/// the GLSL's `tc.xy / tc.w`); a non-projective stage reads (s, t) as they are.
+pub fn projected<T: Real>(tc: [f64; 4], projective: bool) -> [f64; 2] {
+    if projective {
+        let q = T::of(tc[3]);
+        [(T::of(tc[0]) / q).into(), (T::of(tc[1]) / q).into()]
+    } else {
+        [tc[0], tc[1]]
+    }
+}
+
 /// OFFSET_TEXTURE_2D_SCALE_NV (3.8.13.1.9): the RGB factor clamp(bias + scale * mag, 0, 1)
 /// (the clamp since the spec's 2007 revision, "to match the hardware").
 pub fn offset_scale<T: Real>(mag: T, scale: f32, bias: f32) -> T {

@@ -88,14 +88,21 @@ impl<'a> ModelFrame<'a> {
     ) -> ([f64; 4], [f64; 4], bool) {
         let bits = self.precision.sub_texel_bits;
         let ulp = |c: f64| 4.0 * f64::from(f32::EPSILON) * c.abs().max(1.0);
+        // The f32 quotient s/q is within 2.5 ulp (Vulkan's OpFDiv precision) of the exact one,
+        // inside the 4 ulp taken here.
+        let projective = self.params.projective.stage0;
+        let st: Vec<[f64; 2]> = tcs
+            .iter()
+            .map(|tc| stages::projected::<f64>(tc[0], projective))
+            .collect();
         let range = |k: usize| {
-            let lo = tcs
+            let lo = st
                 .iter()
-                .map(|tc| tc[0][k] - ulp(tc[0][k]))
+                .map(|c| c[k] - ulp(c[k]))
                 .fold(f64::INFINITY, f64::min);
-            let hi = tcs
+            let hi = st
                 .iter()
-                .map(|tc| tc[0][k] + ulp(tc[0][k]))
+                .map(|c| c[k] + ulp(c[k]))
                 .fold(f64::NEG_INFINITY, f64::max);
             [lo, hi]
         };
@@ -195,9 +202,8 @@ impl<'a> ModelFrame<'a> {
         for texel in self.stage0_corners(tcs, 2) {
             for tc in tcs {
                 let d = [texel[0] as f32, texel[1] as f32];
-                coords.push(
-                    stages::offset_coords([tc[1][0], tc[1][1]], p.offset_matrix, d).map(f64::from),
-                );
+                let base = stages::projected::<f32>(tc[1], p.projective.offset);
+                coords.push(stages::offset_coords(base, p.offset_matrix, d).map(f64::from));
             }
         }
         let (mut lo, mut hi) = self.env_range(&coords);

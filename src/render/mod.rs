@@ -8,7 +8,7 @@ use anyhow::Result;
 use ash::vk;
 
 use crate::model::Filter;
-use crate::program::{ReflectForm, Technique};
+use crate::program::{Projective, ReflectForm, Technique};
 use crate::scene::Vertex;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
 use crate::vk::memory::{Address, Border, Buffer, Image};
@@ -67,6 +67,7 @@ pub struct DrawInput<'a> {
     /// Draw with the probe variant of the fragment program and read its attachments back.
     pub probes: bool,
     pub reflect_form: ReflectForm,
+    pub projective: Projective,
     /// Draw a benchmark pass instead of the technique's program.
     pub pass: Option<Pass>,
 }

@@ -36,6 +36,7 @@ pub(super) fn fragment_program(
         Some(Pass::FloorFetch) => return ("floor_fetch.frag", shaders::FLOOR_FETCH_FRAG, vec![]),
         Some(Pass::NoGuard | Pass::NoDecode) | None => {}
     }
+    let stage0 = (SPEC_STAGE0_PROJECTIVE, i32::from(input.projective.stage0));
     match input.technique {
         Technique::Reflect => {
             let format = match input.normal_format {
@@ -58,6 +59,7 @@ pub(super) fn fragment_program(
                 (SPEC_NORMAL_FORMAT, format),
                 (SPEC_REFLECT_FORM, form),
                 (SPEC_GUARD, guard),
+                stage0,
             ];
             if input.reflect_form == ReflectForm::Fp16 {
                 (
@@ -86,7 +88,11 @@ pub(super) fn fragment_program(
             (
                 "offset.frag",
                 pick(shaders::OFFSET_FRAG, shaders::OFFSET_PROBES_FRAG),
-                vec![(SPEC_OFFSET_SCALE, scale)],
+                vec![
+                    (SPEC_OFFSET_SCALE, scale),
+                    stage0,
+                    (SPEC_OFFSET_PROJECTIVE, i32::from(input.projective.offset)),
+                ],
             )
         }
         Technique::DotTexture2d => (
@@ -95,7 +101,7 @@ pub(super) fn fragment_program(
                 shaders::DOT_TEXTURE_2D_FRAG,
                 shaders::DOT_TEXTURE_2D_PROBES_FRAG,
             ),
-            vec![],
+            vec![stage0],
         ),
     }
 }

@@ -76,16 +76,6 @@ impl ExplicitVertices {
             );
             finite(&format!("texcoord{k}"), tc)?;
         }
-        // The stages read stage 0 as (s, t) and the DOT_PRODUCT rows as (s, t, r): q other
-        // than 1 on stage 0 would ask for the projective divide, which is not modelled yet.
-        for (i, tc) in self.texcoord0.iter().enumerate() {
-            ensure!(
-                tc[3] == 1.0,
-                "mesh.texcoord0[{i}] has q = {}: projective stage-0 coordinates (s/q, t/q) are \
-                 not supported yet; give q = 1",
-                tc[3]
-            );
-        }
         let indices = self.indices();
         ensure!(
             !indices.is_empty() && indices.len() % 3 == 0,
@@ -94,6 +84,23 @@ impl ExplicitVertices {
         );
         if let Some(i) = indices.iter().find(|&&i| i as usize >= n) {
             anyhow::bail!("mesh.indices names vertex {i}, but there are {n} positions");
+        }
+        Ok(())
+    }
+
+    /// A stage that divides by q (`texcoord{set}`, for `why`) needs q of one sign across each
+    /// triangle, away from 0: perspective-correct interpolation is a convex combination of the
+    /// vertices' q, so q then never reaches 0 inside the triangle and s/q stays finite.
+    pub fn check_divisor(&self, set: usize, why: &str) -> Result<()> {
+        let tc = self.texcoords()[set];
+        let q = |i: u32| tc.get(i as usize).map_or(1.0, |c| c[3]);
+        for (t, tri) in self.indices().chunks_exact(3).enumerate() {
+            let qs = [q(tri[0]), q(tri[1]), q(tri[2])];
+            ensure!(
+                qs.iter().all(|&v| v >= 1e-6) || qs.iter().all(|&v| v <= -1e-6),
+                "mesh.texcoord{set}: triangle {t} (vertices {tri:?}) has q = {qs:?}; {why} \
+                 divides by q, so give its three vertices q of one sign, at least 1e-6 from 0"
+            );
         }
         Ok(())
     }

@@ -121,12 +121,32 @@ impl Scene {
         within("mag_scale", self.mag_scale, -1e3, 1e3)?;
         within("mag_bias", self.mag_bias, -1e3, 1e3)?;
         self.mesh.validate()?;
+        self.validate_projective()?;
         self.textures.validate()?;
         for (i, e) in self.expect.iter().enumerate() {
             e.validate(i, self.width, self.height)?;
         }
         if !self.kind().techniques().contains(&self.technique) {
             Scene::new(self.kind(), self.technique, self.normal_format, 1, 1)?;
+        }
+        Ok(())
+    }
+
+    /// The stages that divide by q have a q that never reaches 0.
+    fn validate_projective(&self) -> Result<()> {
+        ensure!(
+            !self.projective_offset || self.technique.uses_offset_matrix(),
+            "projective_offset = true makes the offset stage OFFSET_PROJECTIVE_TEXTURE_2D; \
+             technique {} has no offset stage (use offset or offset-scale)",
+            self.technique.name()
+        );
+        if let MeshSpec::Vertices(v) = &self.mesh {
+            if self.technique.stages().first() == Some(&crate::program::Stage::Texture2d) {
+                v.check_divisor(0, "stage 0's TEXTURE_2D fetch (s/q, t/q)")?;
+            }
+            if self.projective_offset {
+                v.check_divisor(1, "OFFSET_PROJECTIVE_TEXTURE_2D (projective_offset)")?;
+            }
         }
         Ok(())
     }

@@ -309,6 +309,9 @@ pub struct Scene {
     /// How the reflect stage computes R (reflect technique only).
     #[serde(default)]
     pub reflect_form: ReflectForm,
+    /// The offset stage as OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE)_NV: (s1/q1, t1/q1) + A (ds, dt).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub projective_offset: bool,
     pub mesh: MeshSpec,
     #[serde(default, skip_serializing_if = "textures_are_procedural")]
     pub textures: TextureSources,
@@ -398,6 +401,7 @@ impl Scene {
             seed: 7,
             filter: Filter::Linear,
             reflect_form: ReflectForm::Division,
+            projective_offset: false,
             mesh: MeshSpec::preset(kind),
             textures: TextureSources::default(),
             expect: Vec::new(),

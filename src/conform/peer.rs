@@ -1,0 +1,41 @@
+//! The ported cases (`peer.*`): published test cases of other projects' conformance suites,
+//! as the scene files under examples/peer/ (their provenance in each file's header, their
+//! expected colours as `[[expect]]`). They are built into the binary, so every `conform` run
+//! carries them wherever it runs; each is self-contained (inline textures, no PNGs).
+
+use std::path::Path;
+
+use super::{Case, CaseKind};
+use crate::scene::Scene;
+
+/// (case name after `peer.`, the file's text), in the order `conform` runs them.
+pub const FILES: &[(&str, &str)] = &[
+    (
+        "piglit-ati-envmap-bumpmap-bump",
+        include_str!("../../examples/peer/piglit-ati-envmap-bumpmap-bump.toml"),
+    ),
+    (
+        "wine-d3d9-texbem",
+        include_str!("../../examples/peer/wine-d3d9-texbem.toml"),
+    ),
+    (
+        "wine-d3d9-texbem-projected",
+        include_str!("../../examples/peer/wine-d3d9-texbem-projected.toml"),
+    ),
+];
+
+/// Every ported case. The files are part of the build, so a file that does not parse is a
+/// bug of this project; `tests/ported.rs` parses every one.
+pub fn peer_cases() -> Vec<Case> {
+    FILES
+        .iter()
+        .map(|(name, text)| {
+            let scene = Scene::from_toml(text, Path::new("."))
+                .unwrap_or_else(|e| panic!("examples/peer/{name}.toml: {e:#}"));
+            Case {
+                name: format!("peer.{name}"),
+                kind: CaseKind::Scene(Box::new(scene)),
+            }
+        })
+        .collect()
+}
