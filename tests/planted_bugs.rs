@@ -110,3 +110,56 @@ fn every_planted_bug_fails_at_its_stage_and_every_rewrite_passes() {
         }
     });
 }
+
+/// `conform --reduce` on a planted bug's failing case writes a minimal.toml of at most two
+/// triangles and 16 x 16 pixels that still fails at the same stage with the wrong program, and
+/// passes with the right one: the reduction keeps the bug, not a weakness of the model.
+#[test]
+fn a_planted_bugs_failure_reduces_to_a_minimal_scene() {
+    for (name, case) in [
+        ("eye-negated", "reflect.torus.rgb8.linear.256"),
+        (
+            "offset-matrix-transposed",
+            r"offset.quad.dsdt8.linear.256.matrix-rot30",
+        ),
+        ("cube-z-mirrored", "reflect.sphere.rgb8.linear.256"),
+    ] {
+        let v = plant::variant(name);
+        let dir = tempdir(&format!("reduce-{name}"));
+        let spirv = dir.join("spirv");
+        plant::compile(v, &spirv);
+        let filter = format!("--filter=^{}$", regex::escape(case));
+        let (code, cases) = plant::conform(exe(), &spirv, &dir.join("out"), &[&filter, "--reduce"]);
+        assert_eq!(code, Some(1), "{name}: {cases:?}");
+        let stage = v.stage.unwrap();
+        assert_eq!(cases[case].stage, stage, "{name}");
+        let minimal = dir.join("out").join(case).join("minimal.toml");
+        let scene =
+            reflectbump::scene::Scene::load(&minimal).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+        let reflectbump::scene::MeshSpec::Vertices(v) = &scene.mesh else {
+            panic!("{name}: the reduced scene has no explicit vertices");
+        };
+        let triangles = v.indices().len() / 3;
+        eprintln!(
+            "{name}: {case} -> {triangles} triangle(s), {}x{} pixels",
+            scene.width, scene.height
+        );
+        assert!(triangles <= 2, "{name}: {triangles} triangles");
+        assert!(scene.width <= 16 && scene.height <= 16, "{name}");
+        let scene_arg = format!("--scene={}", minimal.display());
+        let (code, again) = plant::conform(exe(), &spirv, &dir.join("again"), &[&scene_arg]);
+        assert_eq!(code, Some(1), "{name}: the minimal scene passes the bug");
+        assert!(
+            again.values().all(|o| o.stage == stage),
+            "{name}: {again:?}"
+        );
+        let right = dir.join("right");
+        let status = std::process::Command::new(exe())
+            .args(["--validation", "conform", &scene_arg])
+            .arg(format!("--out={}", right.display()))
+            .stdout(std::process::Stdio::null())
+            .status()
+            .unwrap();
+        assert_eq!(status.code(), Some(0), "{name}: the right program fails it");
+    }
+}

@@ -64,6 +64,11 @@ pub struct ConformArgs {
     /// environment, baseline), each into OUT/<name>/, and write OUT/matrix.md.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["no_isolation", "envs", "baseline"])]
     matrix: Option<PathBuf>,
+    /// Shrink each failing scene case to the smallest scene that still fails at the same
+    /// stage (explicit vertices, the fewest triangles, a few pixels, smaller textures) and
+    /// write it as OUT/<case>/minimal.toml.
+    #[arg(long, conflicts_with = "matrix")]
+    reduce: bool,
     /// gtest interface for deqp-runner's gtest-runner: list the cases.
     #[arg(long = "gtest_list_tests")]
     gtest_list_tests: bool,
@@ -194,11 +199,57 @@ pub fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
         run_in_workers(cli, args, &selected)?
     };
     write_reports(args, &device, &results)?;
+    if args.reduce {
+        reduce_failures(cli, args, &selected, &results)?;
+    }
     Ok(match conform::verdict(&results, &baseline) {
         RunVerdict::Good => 0,
         RunVerdict::Regression => 1,
         RunVerdict::UnexpectedImprovement => 2,
     })
+}
+
+/// `--reduce`: each failing scene case's minimal reproduction, beside its other artefacts.
+fn reduce_failures(
+    cli: &Cli,
+    args: &ConformArgs,
+    selected: &[Case],
+    results: &[CaseResult],
+) -> Result<()> {
+    let ctx = context(cli, true)?;
+    for (case, result) in selected.iter().zip(results) {
+        let Some(reduced) = conform::reduce(&ctx, case, result)? else {
+            continue;
+        };
+        let dir = args.out.join(&case.name);
+        std::fs::create_dir_all(&dir).with_context(|| format!("create {}", dir.display()))?;
+        let path = dir.join("minimal.toml");
+        let header = format!(
+            "# The smallest scene found that still fails {} at stage {} ({} runs of `conform \
+             --reduce`).\n# Re-run: {} --scene {}\n",
+            case.name,
+            reduced.stage,
+            reduced.runs,
+            rerun_command(cli),
+            path.display()
+        );
+        std::fs::write(&path, header + &reduced.scene.to_toml()?)
+            .with_context(|| format!("write {}", path.display()))?;
+        println!(
+            "reduced {}: stage {}, {} triangle(s), {}x{} pixels, textures normal {} cube {} env {}, {} runs -> {}",
+            case.name,
+            reduced.stage,
+            reduced.triangles(),
+            reduced.scene.width,
+            reduced.scene.height,
+            reduced.scene.normal_map_size,
+            reduced.scene.cube_size,
+            reduced.scene.env_map_size,
+            reduced.runs,
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 fn print(r: &CaseResult) {

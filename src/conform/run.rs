@@ -162,6 +162,7 @@ fn run_scene_case(
         .collect();
     let (status, failing_stage, detail) =
         with_expectations((status, failing_stage, detail), &expectations);
+    let first_failure = failing_pixel(&failing_stage, &report, &strict, &expectations);
     if status != Status::Pass {
         if let Some(out) = out {
             let dir = out.join(&case.name);
@@ -190,9 +191,33 @@ fn run_scene_case(
         stages: report.stages,
         non_finite: report.non_finite,
         failing_stage,
+        first_failure,
         expectations,
     };
     Ok((result, Some(images)))
+}
+
+/// A pixel where `stage` fails: the probed stage's worst pixel, else the first pixel whose
+/// colour fails, or the worst pixel of the first failing expectation.
+fn failing_pixel(
+    stage: &str,
+    report: &ProbeReport,
+    strict: &Comparison,
+    expectations: &[crate::scene::ExpectOutcome],
+) -> Option<(u32, u32)> {
+    if stage.is_empty() {
+        return None;
+    }
+    if stage == EXPECT_STAGE {
+        let e = expectations.iter().find(|e| !e.passed)?;
+        return Some((e.worst_pixel[0], e.worst_pixel[1]));
+    }
+    report
+        .stages
+        .iter()
+        .find(|s| s.stage == stage)
+        .and_then(|s| s.worst_pixel)
+        .or(strict.first_failure)
 }
 
 /// The stage the scene's own expectations are charged to when the model is satisfied and an

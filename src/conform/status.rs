@@ -75,6 +75,10 @@ pub struct CaseResult {
     /// one of the scene's own `[[expect]]` colours did not; empty when nothing failed.
     #[serde(default)]
     pub failing_stage: String,
+    /// A pixel where `failing_stage` fails (the stage's worst pixel, the first failing colour,
+    /// or the failing expectation's worst pixel): where `--reduce` crops to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_failure: Option<(u32, u32)>,
     /// The scene's own expected colours, each with what the frame showed (`[[expect]]`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub expectations: Vec<crate::scene::ExpectOutcome>,
@@ -96,6 +100,7 @@ impl CaseResult {
             stages: Vec::new(),
             non_finite: 0,
             failing_stage: String::new(),
+            first_failure: None,
             expectations: Vec::new(),
         }
     }
