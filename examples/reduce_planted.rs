@@ -12,9 +12,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn main() {
-    let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "out/reduced".into()));
+    let out = PathBuf::from(
+        std::env::args()
+            .nth(1)
+            .unwrap_or_else(|| "out/reduced".into()),
+    );
     let exe = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/reflectbump");
-    assert!(exe.exists(), "build the release binary first: cargo build --release");
+    assert!(
+        exe.exists(),
+        "build the release binary first: cargo build --release"
+    );
     let mut table = String::from(
         "| variant | case | stage | minimal.toml: triangles, pixels, textures (normal, cube, env) | runs |\n|---|---|---|---|---|\n",
     );

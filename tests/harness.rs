@@ -159,6 +159,11 @@ fn bad_scene_files_name_the_problem() {
             .contains("its techniques are")
     );
     assert!(parse_err("this is not toml").contains("TOML"));
+    assert!(parse_err(&format!("projective_offset = true\n{torus}")).contains("no offset stage"));
+    assert!(parse_err(&format!(
+        "{torus}[sampling]\nenv = {{ filter = \"cubic\" }}"
+    ))
+    .contains("cubic"));
     // Behind the eye: caught when the vertices are made.
     let behind = Scene::from_toml(
         &format!("{torus}[placement]\ntranslate = [0.0, 0.0, 3.0]"),
@@ -238,8 +243,38 @@ fn example_texts() -> Vec<String> {
         .map(|p| std::fs::read_to_string(p).unwrap())
         .collect();
     texts.sort();
+    // The keys no example file uses, so the mutations reach their validation too.
+    texts.push(INLINE_REFLECT_SEED.to_string());
     texts
 }
+
+const INLINE_REFLECT_SEED: &str = r#"technique = "reflect"
+normal_format = "hilo16"
+width = 8
+height = 8
+[mesh]
+kind = "vertices"
+positions = [[-1.0, -1.0, 0.5, 1.0], [1.0, -1.0, 0.5, 2.0], [0.0, 1.0, 0.5, 1.0]]
+texcoord0 = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.5], [0.5, 1.0, 0.0, 1.0]]
+texcoord1 = [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]
+texcoord2 = [[0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
+texcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]]
+[sampling]
+stage0 = "clamp-to-border"
+border = "opaque-white"
+[sampling.cube]
+filter = "nearest"
+[textures.normal]
+size = [2, 1]
+texels = [[0.1, 0.2], [0.0, 0.6, 0.8]]
+[textures.cube]
+size = 1
+faces = [[[1, 2, 3, 4]], [[5, 6, 7, 8]], [[9, 10, 11, 12]], [[13, 14, 15, 16]], [[17, 18, 19, 20]], [[21, 22, 23, 24]]]
+[[expect]]
+at = [1, 1]
+rgba = [1, 2, 3, 4]
+tolerance = 3
+"#;
 
 fn mutate(base: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
     let mut v = base.to_vec();
@@ -261,7 +296,7 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
-    fn fuzz_scene_files_never_panic(pick in 0usize..16, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
+    fn fuzz_scene_files_never_panic(pick in 0usize..64, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
         let texts = example_texts();
         let base = texts[pick % texts.len()].as_bytes();
         let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
@@ -489,4 +524,11 @@ fn parallel_workers_give_the_verdicts_of_one() {
         let want = if name == crash { "Crash" } else { "Pass" };
         assert_eq!(status, want, "{name}");
     }
+}
+
+/// The fuzzers' extra seed is itself a valid scene, so its mutations start from every key.
+#[test]
+fn the_inline_fuzz_seed_is_a_valid_scene() {
+    let scene = Scene::from_toml(INLINE_REFLECT_SEED, Path::new(".")).unwrap();
+    reflectbump::Prepared::new(&scene).unwrap();
 }

@@ -66,3 +66,29 @@ fn every_ported_case_passes_its_own_expectations() {
         );
     }
 }
+
+/// Every example scene file (examples/*.toml) passes `conform --scene`, validation on: the
+/// files the docs point users to are files that work.
+#[test]
+fn every_example_scene_passes_conform() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 6, "{files:?}");
+    let mut args: Vec<String> = files
+        .iter()
+        .map(|f| format!("--scene={}", f.display()))
+        .collect();
+    args.push("--jobs=2".into());
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, stdout) = conform(&args);
+    assert_eq!(code, Some(0), "{stdout}");
+    assert!(
+        stdout.contains(&format!("{} cases: Pass {}", files.len(), files.len())),
+        "{stdout}"
+    );
+}
