@@ -22,6 +22,18 @@ pub const FILES: &[(&str, &str)] = &[
         "wine-d3d9-texbem-projected",
         include_str!("../../examples/peer/wine-d3d9-texbem-projected.toml"),
     ),
+    (
+        "wine-d3d9-bumpenvmapluminance-scale2-offset0.1",
+        include_str!("../../examples/peer/wine-d3d9-bumpenvmapluminance-scale2-offset0.1.toml"),
+    ),
+    (
+        "wine-d3d9-bumpenvmapluminance-scale10-offset10",
+        include_str!("../../examples/peer/wine-d3d9-bumpenvmapluminance-scale10-offset10.toml"),
+    ),
+    (
+        "wine-d3d9-bumpenvmapluminance-scale1000-offset-1",
+        include_str!("../../examples/peer/wine-d3d9-bumpenvmapluminance-scale1000-offset-1.toml"),
+    ),
 ];
 
 /// Every ported case. The files are part of the build, so a file that does not parse is a
