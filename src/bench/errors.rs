@@ -86,6 +86,7 @@ pub(super) fn errors(
         ..sized(&v.scene)
     };
     let truth = truths.directions(ctx, &truth_scene)?;
+    let truth_colours = model.truth_image();
     let (mut angles, colour): (Vec<f64>, Vec<u8>) = (0..width * height)
         .into_par_iter()
         .filter_map(|i| {
@@ -98,7 +99,7 @@ pub(super) fn errors(
                 _ => sphere_map_direction([l[0], l[1]]),
             };
             let e = (0..3)
-                .map(|c| frame.rgba[at * 4 + c].abs_diff(model.truth[at * 4 + c]))
+                .map(|c| frame.rgba[at * 4 + c].abs_diff(truth_colours[at * 4 + c]))
                 .max()
                 .unwrap_or(0);
             Some((angle(dir, t), e))

@@ -1,5 +1,5 @@
-//! The model's frame: the reference image (f32 mirror of the GLSL), the truth (f64), and per
-//! pixel what the verifier needs; the precision the device's limits allow.
+//! The model's frame: the reference image (f32 mirror of the GLSL), the truth (f64) on
+//! demand, and per pixel what the verifier needs; the precision the device's limits allow.
 
 use rayon::prelude::*;
 
@@ -81,38 +81,28 @@ impl<'a> ModelFrame<'a> {
             cull_back,
             edge_epsilon,
         );
-        // Rows in parallel (rayon): every pixel is independent, and the reference and the
-        // truth are most of a model frame's cost.
-        let rows: Vec<(Vec<u8>, Vec<u8>)> = (0..height)
+        // Rows in parallel (rayon): every pixel is independent, and the reference is most of
+        // a model frame's cost.
+        let reference: Vec<u8> = (0..height)
             .into_par_iter()
-            .map(|y| {
-                let mut reference = Vec::with_capacity(width as usize * 4);
-                let mut truth = Vec::with_capacity(width as usize * 4);
-                for x in 0..width {
-                    let (r, t) = match raster.at(x, y).nominal {
+            .flat_map_iter(|y| {
+                let raster = &raster;
+                (0..width).flat_map(move |x| {
+                    let c = match raster.at(x, y).nominal {
                         Some(f) => {
                             let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
-                            let none = SampleChoice::default();
-                            (
-                                shade::<f32>(&params, &textures, &tc, &none).color,
-                                shade::<f64>(&params.truth(), &textures, &tc, &none).color,
-                            )
+                            shade::<f32>(&params, &textures, &tc, &SampleChoice::default()).color
                         }
-                        None => (clear, clear),
+                        None => clear,
                     };
-                    reference.extend_from_slice(&to_unorm8(r));
-                    truth.extend_from_slice(&to_unorm8(t));
-                }
-                (reference, truth)
+                    to_unorm8(c)
+                })
             })
             .collect();
-        let (reference, truth): (Vec<Vec<u8>>, Vec<Vec<u8>>) = rows.into_iter().unzip();
-        let (reference, truth) = (reference.concat(), truth.concat());
         Self {
             width,
             height,
             reference,
-            truth,
             clear,
             raster,
             vertices,
@@ -135,6 +125,26 @@ impl<'a> ModelFrame<'a> {
     /// Whether a fragment is kept at (x, y).
     pub fn covered(&self, x: u32, y: u32) -> bool {
         self.raster.at(x, y).nominal.is_some()
+    }
+
+    /// The f64 truth's colours, RGBA8 like `reference`: what a variant's colour error is
+    /// measured against (the bench). Made on demand: the verifier never needs it, and it costs
+    /// as much as the reference.
+    pub fn truth_image(&self) -> Vec<u8> {
+        let truth = self.params.truth();
+        let none = SampleChoice::default();
+        (0..self.height)
+            .into_par_iter()
+            .flat_map_iter(|y| {
+                (0..self.width).flat_map(move |x| {
+                    let c = match self.nominal_coordinates(x, y) {
+                        Some(tc) => shade::<f64>(&truth, &self.textures, &tc, &none).color,
+                        None => self.clear,
+                    };
+                    to_unorm8(c)
+                })
+            })
+            .collect()
     }
 
     /// The exact (f64) stage values at (x, y), if a fragment is kept there.

@@ -6,7 +6,7 @@
 //! implementation may use.
 //!
 //! The data flow, a file each: the program interpreted per fragment (`shade`), the frame of
-//! reference and truth images (`frame`), the candidate outcomes a result pixel that misses the
+//! reference image and the truth on demand (`frame`), the candidate outcomes a result pixel that misses the
 //! reference may still be (`verify`), and the per-stage probe bounds (`bounds`).
 
 pub mod bounds;
@@ -38,13 +38,12 @@ crate::names::named!(Filter, "filter", "filters", {
 
 impl Filter {}
 
-/// The model's frame: the reference image (f32 mirror), the truth (f64) and, per pixel, enough
-/// to verify a result pixel that misses the reference.
+/// The model's frame: the reference image (f32 mirror) and, per pixel, enough to verify a
+/// result pixel that misses the reference; the truth (f64) on demand (`truth_image`).
 pub struct ModelFrame<'a> {
     pub width: u32,
     pub height: u32,
     pub reference: Vec<u8>,
-    pub truth: Vec<u8>,
     pub clear: [f64; 4],
     raster: Raster,
     vertices: &'a [Vertex],
