@@ -44,7 +44,42 @@ impl Comparison {
     pub fn passed(&self) -> bool {
         self.failed == 0
     }
+
+    /// The failing pixel with the most failing neighbours (3 x 3, then 5 x 5): away from a
+    /// silhouette, where a failure does not hang on which side of an edge a pixel falls, so a
+    /// crop around it (`conform --reduce`) keeps failing. `None` when nothing failed.
+    pub fn deepest_failure(&self) -> Option<(u32, u32)> {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let fails = |x: i64, y: i64| {
+            (0..w).contains(&x)
+                && (0..h).contains(&y)
+                && self.mask[((y * w + x) * 4) as usize..][..4] == FAIL_COLOUR
+        };
+        let mut best: Option<((u32, u32), usize)> = None;
+        for y in 0..h {
+            for x in 0..w {
+                if !fails(x, y) {
+                    continue;
+                }
+                let count = |r: i64| {
+                    (-r..=r)
+                        .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
+                        .filter(|&(dx, dy)| fails(x + dx, y + dy))
+                        .count()
+                };
+                // The 3 x 3 count first (n5 <= 25 < 32), the 5 x 5 one to break ties.
+                let around = 32 * count(1) + count(2);
+                if best.is_none_or(|(_, n)| around > n) {
+                    best = Some(((x as u32, y as u32), around));
+                }
+            }
+        }
+        best.map(|(at, _)| at)
+    }
 }
+
+/// The error mask's colour for a pixel that matches no allowed outcome.
+const FAIL_COLOUR: [u8; 4] = [255, 0, 0, 255];
 
 fn within(value: u8, lo: f64, hi: f64, tol: u8) -> bool {
     let v = f64::from(value);
@@ -108,7 +143,7 @@ pub fn compare(
                     None => {
                         out.failed += 1;
                         out.first_failure.get_or_insert((x, y));
-                        [255, 0, 0, 255]
+                        FAIL_COLOUR
                     }
                 }
             };

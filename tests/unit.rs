@@ -474,3 +474,35 @@ fn every_option_has_one_name_table() {
         .to_string()
         .contains("the techniques are: per-vertex, offset, offset-scale, dot-texture-2d, reflect"));
 }
+
+/// `--reduce` crops around the deepest failing pixel: a lone failure first in scan order (a
+/// silhouette pixel) loses to the centre of a failing block.
+#[test]
+fn the_deepest_failure_is_inside_a_failing_block() {
+    let (w, h) = (12u32, 8u32);
+    let mut mask = vec![0u8; (w * h * 4) as usize];
+    let mut fail = |x: u32, y: u32| {
+        let at = ((y * w + x) * 4) as usize;
+        mask[at..at + 4].copy_from_slice(&[255, 0, 0, 255]);
+    };
+    fail(0, 0);
+    for y in 3..6 {
+        for x in 6..9 {
+            fail(x, y);
+        }
+    }
+    let c = reflectbump::compare::Comparison {
+        width: w,
+        height: h,
+        mask,
+        ..Default::default()
+    };
+    assert_eq!(c.deepest_failure(), Some((7, 4)));
+    let none = reflectbump::compare::Comparison {
+        width: w,
+        height: h,
+        mask: vec![0; (w * h * 4) as usize],
+        ..Default::default()
+    };
+    assert_eq!(none.deepest_failure(), None);
+}

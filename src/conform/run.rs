@@ -217,7 +217,7 @@ fn failing_pixel(
         .iter()
         .find(|s| s.stage == stage)
         .and_then(|s| s.worst_pixel)
-        .or(strict.first_failure)
+        .or_else(|| strict.deepest_failure())
 }
 
 /// The stage the scene's own expectations are charged to when the model is satisfied and an
