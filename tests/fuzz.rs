@@ -1,0 +1,124 @@
+//! Bad input never panics: mutations of every shipped scene file (and of an inline seed that
+//! reaches the keys no example uses) and of a valid PNG, through the parsers users' files go
+//! through; and a corpus of inputs that must be refused.
+
+use std::path::{Path, PathBuf};
+
+use proptest::prelude::*;
+use reflectbump::scene::Scene;
+use reflectbump::texture::decode_png_rgba8;
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
+}
+
+/// Mutations of the shipped scene files and of a valid PNG: nothing may panic. The case count
+/// comes from REFLECTBUMP_FUZZ_CASES (default 20000; the note records a 1,000,000 run).
+fn fuzz_cases() -> u32 {
+    std::env::var("REFLECTBUMP_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000)
+}
+
+fn example_texts() -> Vec<String> {
+    let mut texts: Vec<String> = std::fs::read_dir(examples())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    texts.sort();
+    // The keys no example file uses, so the mutations reach their validation too.
+    texts.push(INLINE_REFLECT_SEED.to_string());
+    texts
+}
+
+const INLINE_REFLECT_SEED: &str = r#"technique = "reflect"
+normal_format = "hilo16"
+width = 8
+height = 8
+[mesh]
+kind = "vertices"
+positions = [[-1.0, -1.0, 0.5, 1.0], [1.0, -1.0, 0.5, 2.0], [0.0, 1.0, 0.5, 1.0]]
+texcoord0 = [[0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 0.5], [0.5, 1.0, 0.0, 1.0]]
+texcoord1 = [[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]
+texcoord2 = [[0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]
+texcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, 1.0]]
+[sampling]
+stage0 = "clamp-to-border"
+border = "opaque-white"
+[sampling.cube]
+filter = "nearest"
+[textures.normal]
+size = [2, 1]
+texels = [[0.1, 0.2], [0.0, 0.6, 0.8]]
+[textures.cube]
+size = 1
+faces = [[[1, 2, 3, 4]], [[5, 6, 7, 8]], [[9, 10, 11, 12]], [[13, 14, 15, 16]], [[17, 18, 19, 20]], [[21, 22, 23, 24]]]
+[[expect]]
+at = [1, 1]
+rgba = [1, 2, 3, 4]
+tolerance = 3
+"#;
+
+fn mutate(base: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
+    let mut v = base.to_vec();
+    for &(at, byte, op) in edits {
+        let i = if v.is_empty() { 0 } else { at % (v.len() + 1) };
+        match op % 4 {
+            0 => v.insert(i, byte),
+            1 if i < v.len() => {
+                v.remove(i);
+            }
+            2 if i < v.len() => v[i] = byte,
+            _ => v.truncate(i),
+        }
+    }
+    v
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fuzz_scene_files_never_panic(pick in 0usize..64, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
+        let texts = example_texts();
+        let base = texts[pick % texts.len()].as_bytes();
+        let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
+        let _ = Scene::from_toml(&text, Path::new("."));
+    }
+
+    #[test]
+    fn fuzz_png_decoding_never_panics(edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
+        let png = include_bytes!("../examples/textures/room_px.png");
+        let _ = decode_png_rgba8(&mutate(png, &edits), "fuzz");
+    }
+}
+
+/// Inputs that once broke the parser or are easy to get wrong: each must give an error.
+#[test]
+fn fuzz_regression_corpus() {
+    for text in [
+        "[mesh]\nkind = \"torus\"\nsegments = [0, 0]",
+        "[mesh]\nkind = \"torus\"\n[mesh]\nkind = \"quad\"",
+        "[mesh]\nkind = 3",
+        "[mesh]\nkind = \"sphere\"\nstacks = 4294967295",
+        "[mesh]\nkind = \"quad\"\nside = -1.0",
+        "[mesh]\nkind = \"quad\"\n[camera]\nnear = 5.0\nfar = 1.0",
+        "technique = 7\n[mesh]\nkind = \"quad\"",
+        "[mesh]\nkind = \"quad\"\n[placement]\ntranslate = [0.0]",
+    ] {
+        assert!(
+            Scene::from_toml(text, Path::new(".")).is_err(),
+            "{text:?} was accepted"
+        );
+    }
+}
+
+/// The fuzzers' extra seed is itself a valid scene, so its mutations start from every key.
+#[test]
+fn the_inline_fuzz_seed_is_a_valid_scene() {
+    let scene = Scene::from_toml(INLINE_REFLECT_SEED, Path::new(".")).unwrap();
+    reflectbump::Prepared::new(&scene).unwrap();
+}
