@@ -1,7 +1,9 @@
 //! The ported cases (`peer.*`): published test cases of other projects' conformance suites,
 //! as the scene files under examples/peer/ (their provenance in each file's header, their
 //! expected colours as `[[expect]]`). They are built into the binary, so every `conform` run
-//! carries them wherever it runs; each is self-contained (inline textures, no PNGs).
+//! carries them wherever it runs; each is self-contained (inline textures, no PNGs). The one
+//! self-contained example file, examples/vertices-projective.toml, is built in the same way as
+//! `example.vertices-projective`: the built-in case whose stage 0 and offset stage divide by q.
 
 use std::path::Path;
 
@@ -36,18 +38,24 @@ pub const FILES: &[(&str, &str)] = &[
     ),
 ];
 
-/// Every ported case. The files are part of the build, so a file that does not parse is a
-/// bug of this project; `tests/ported.rs` parses every one.
+/// The example files built in as `example.*` cases.
+pub const EXAMPLES: &[(&str, &str)] = &[(
+    "vertices-projective",
+    include_str!("../../examples/vertices-projective.toml"),
+)];
+
+/// Every ported case, then the built-in examples. The files are part of the build, so a file
+/// that does not parse is a bug of this project; `tests/ported.rs` parses every one.
 pub fn peer_cases() -> Vec<Case> {
-    FILES
-        .iter()
-        .map(|(name, text)| {
-            let scene = Scene::from_toml(text, Path::new("."))
-                .unwrap_or_else(|e| panic!("examples/peer/{name}.toml: {e:#}"));
-            Case {
-                name: format!("peer.{name}"),
-                kind: CaseKind::Scene(Box::new(scene)),
-            }
-        })
-        .collect()
+    let case = |prefix: &str, dir: &str, (name, text): &(&str, &str)| {
+        let scene = Scene::from_toml(text, Path::new("."))
+            .unwrap_or_else(|e| panic!("{dir}{name}.toml: {e:#}"));
+        Case {
+            name: format!("{prefix}.{name}"),
+            kind: CaseKind::Scene(Box::new(scene)),
+        }
+    };
+    let peers = FILES.iter().map(|f| case("peer", "examples/peer/", f));
+    let examples = EXAMPLES.iter().map(|f| case("example", "examples/", f));
+    peers.chain(examples).collect()
 }
