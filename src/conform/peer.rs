@@ -25,6 +25,18 @@ pub const FILES: &[(&str, &str)] = &[
         include_str!("../../examples/peer/wine-d3d9-texbem-projected.toml"),
     ),
     (
+        "wine-d3d9-texbem-gradient",
+        include_str!("../../examples/peer/wine-d3d9-texbem-gradient.toml"),
+    ),
+    (
+        "wine-d3d9-texbem-gradient-projected",
+        include_str!("../../examples/peer/wine-d3d9-texbem-gradient-projected.toml"),
+    ),
+    (
+        "wine-d3d9-bumpenvmap-fixed-function",
+        include_str!("../../examples/peer/wine-d3d9-bumpenvmap-fixed-function.toml"),
+    ),
+    (
         "wine-d3d9-bumpenvmapluminance-scale2-offset0.1",
         include_str!("../../examples/peer/wine-d3d9-bumpenvmapluminance-scale2-offset0.1.toml"),
     ),
