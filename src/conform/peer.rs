@@ -33,6 +33,14 @@ pub const FILES: &[(&str, &str)] = &[
         include_str!("../../examples/peer/wine-d3d9-texbem-gradient-projected.toml"),
     ),
     (
+        "wine-d3d9-texbem-double-first",
+        include_str!("../../examples/peer/wine-d3d9-texbem-double-first.toml"),
+    ),
+    (
+        "wine-d3d9-texbem-double-second",
+        include_str!("../../examples/peer/wine-d3d9-texbem-double-second.toml"),
+    ),
+    (
         "wine-d3d9-bumpenvmap-fixed-function",
         include_str!("../../examples/peer/wine-d3d9-bumpenvmap-fixed-function.toml"),
     ),
