@@ -106,10 +106,36 @@ pub fn texture2d_linear(tex: &Texture2d, wrap: Wrap, s: Axis, t: Axis) -> [f64; 
     lerp4(top, bottom, t.frac)
 }
 
+/// A coordinate range's two ends as filter axes, the weights snapped outwards (down at the
+/// low end, up at the high one: subTexelPrecisionBits); `Some` when both ends lie in one
+/// bilinear cell.
+pub fn cell_axes(r: [f64; 2], size: u32, bits: u32) -> Option<[Axis; 2]> {
+    let a = [
+        Axis::linear(r[0], size).snapped(bits, false),
+        Axis::linear(r[1], size).snapped(bits, true),
+    ];
+    (a[0].i0 == a[1].i0).then_some(a)
+}
+
+/// The per-channel extremes of a bilinear fetch over one cell's box of weights: the filter is
+/// linear in each weight, so they lie at the box's corners.
+pub fn corner_range(
+    s: [Axis; 2],
+    t: [Axis; 2],
+    fetch: impl Fn(Axis, Axis) -> [f64; 4],
+) -> ([f64; 4], [f64; 4]) {
+    let mut lo = [f64::INFINITY; 4];
+    let mut hi = [f64::NEG_INFINITY; 4];
+    for a in s {
+        for b in t {
+            include(&mut lo, &mut hi, fetch(a, b), None);
+        }
+    }
+    (lo, hi)
+}
+
 /// The range of a LINEAR 2D fetch whose coordinates lie in `s_range` x `t_range`, when they
-/// stay inside one bilinear cell: the filter is linear in each weight, so its extremes over
-/// the box are at the box's corners, each weight snapped down at the low corner and up at the
-/// high one (subTexelPrecisionBits). `None` when the box spans cells.
+/// stay inside one bilinear cell (`corner_range`); `None` when the box spans cells.
 pub fn texture2d_linear_cell_range(
     tex: &Texture2d,
     wrap: Wrap,
@@ -117,24 +143,9 @@ pub fn texture2d_linear_cell_range(
     t_range: [f64; 2],
     bits: u32,
 ) -> Option<([f64; 4], [f64; 4])> {
-    let axes = |r: [f64; 2], n: u32| {
-        [
-            Axis::linear(r[0], n).snapped(bits, false),
-            Axis::linear(r[1], n).snapped(bits, true),
-        ]
-    };
-    let (sa, ta) = (axes(s_range, tex.width), axes(t_range, tex.height));
-    if sa[0].i0 != sa[1].i0 || ta[0].i0 != ta[1].i0 {
-        return None;
-    }
-    let mut lo = [f64::INFINITY; 4];
-    let mut hi = [f64::NEG_INFINITY; 4];
-    for a in sa {
-        for b in ta {
-            include(&mut lo, &mut hi, texture2d_linear(tex, wrap, a, b), None);
-        }
-    }
-    Some((lo, hi))
+    let s = cell_axes(s_range, tex.width, bits)?;
+    let t = cell_axes(t_range, tex.height, bits)?;
+    Some(corner_range(s, t, |a, b| texture2d_linear(tex, wrap, a, b)))
 }
 
 /// Nearest fetch of a 2D texture: texel floor(coord * size).
@@ -333,11 +344,9 @@ pub fn cube_nearest(cube: &CubeMap, face: usize, st: [f64; 2]) -> [f64; 4] {
 }
 
 /// The range of a LINEAR cube fetch whose face coordinates lie in `s_range` x `t_range`, when
-/// they stay inside one bilinear cell of the face: bilinear filtering is linear in each
-/// weight, so its extremes over the box are at the box's corners, with each weight snapped
-/// down at the low corner and up at the high one (subTexelPrecisionBits). `None` when the
-/// box spans cells or reaches an edge texel's neighbour on another face; the caller then takes
-/// every texel's range (`cube_range`).
+/// they stay inside one bilinear cell of the face (`corner_range`). `None` when the box spans
+/// cells or reaches an edge texel's neighbour on another face; the caller then takes every
+/// texel's range (`cube_range`).
 pub fn cube_linear_cell_range(
     cube: &CubeMap,
     face: usize,
@@ -345,26 +354,11 @@ pub fn cube_linear_cell_range(
     t_range: [f64; 2],
     bits: u32,
 ) -> Option<([f64; 4], [f64; 4])> {
-    let axes = |r: [f64; 2]| {
-        [
-            Axis::linear(r[0], cube.size).snapped(bits, false),
-            Axis::linear(r[1], cube.size).snapped(bits, true),
-        ]
-    };
-    let (sa, ta) = (axes(s_range), axes(t_range));
     let n = i64::from(cube.size);
-    let inside = |a: &[Axis; 2]| a[0].i0 == a[1].i0 && a[0].i0 >= 0 && a[0].i0 + 1 < n;
-    if !inside(&sa) || !inside(&ta) {
-        return None;
-    }
-    let mut lo = [f64::INFINITY; 4];
-    let mut hi = [f64::NEG_INFINITY; 4];
-    for a in sa {
-        for b in ta {
-            include(&mut lo, &mut hi, cube_linear(cube, face, a, b).0, None);
-        }
-    }
-    Some((lo, hi))
+    let on_face = |a: [Axis; 2]| (a[0].i0 >= 0 && a[0].i0 + 1 < n).then_some(a);
+    let s = on_face(cell_axes(s_range, cube.size, bits)?)?;
+    let t = on_face(cell_axes(t_range, cube.size, bits)?)?;
+    Some(corner_range(s, t, |a, b| cube_linear(cube, face, a, b).0))
 }
 
 /// The per-channel range of every texel a fetch may read when its face coordinates lie in

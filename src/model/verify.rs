@@ -108,22 +108,19 @@ impl<'a> ModelFrame<'a> {
         };
         let (s, t) = (range(0), range(1));
         let wrap = self.textures.stage0_wrap;
-        let cell = (self.textures.stage0_filter == Filter::Linear)
-            .then(|| sample::texture2d_linear_cell_range(tex, wrap, s, t, bits))
-            .flatten();
         // Whether the box stays in one bilinear cell, whatever the filter (a NEAREST box there
         // touches at most four texels, whose corners still bound R).
-        let cell_of = |r: [f64; 2], n: u32| {
-            let a = sample::Axis::linear(r[0], n).snapped(bits, false);
-            let b = sample::Axis::linear(r[1], n).snapped(bits, true);
-            a.i0 == b.i0
+        let cell =
+            sample::cell_axes(s, tex.width, bits).zip(sample::cell_axes(t, tex.height, bits));
+        let one_quad = cell.is_some();
+        let (lo, hi) = match cell {
+            Some((sa, ta)) if self.textures.stage0_filter == Filter::Linear => {
+                sample::corner_range(sa, ta, |a, b| sample::texture2d_linear(tex, wrap, a, b))
+            }
+            _ => sample::texture2d_range(tex, wrap, self.textures.stage0_filter, s, t),
         };
-        let one_quad = cell_of(s, tex.width) && cell_of(t, tex.height);
-        let (lo, hi) = cell.unwrap_or_else(|| {
-            sample::texture2d_range(tex, wrap, self.textures.stage0_filter, s, t)
-        });
-        let step = tex.format.step();
-        (lo.map(|v| v - step), hi.map(|v| v + step), one_quad)
+        let (lo, hi) = widened((lo, hi), tex.format.step());
+        (lo, hi, one_quad)
     }
 
     fn fragment_outcome(&self, f: &Fragment, x: u32, y: u32) -> Expect {
@@ -254,9 +251,8 @@ impl<'a> ModelFrame<'a> {
         let wrap = self.textures.env_wrap;
         if self.textures.env_filter == Filter::Linear {
             let bits = self.precision.sub_texel_bits;
-            if let Some((lo, hi)) = sample::texture2d_linear_cell_range(tex, wrap, s, t, bits) {
-                let step = tex.format.step();
-                return (lo.map(|v| v - step), hi.map(|v| v + step));
+            if let Some(r) = sample::texture2d_linear_cell_range(tex, wrap, s, t, bits) {
+                return widened(r, tex.format.step());
             }
         }
         sample::texture2d_range(tex, wrap, self.textures.env_filter, s, t)
@@ -274,11 +270,10 @@ impl<'a> ModelFrame<'a> {
     ) -> ([f64; 4], [f64; 4], bool) {
         if self.textures.cube_filter == Filter::Linear {
             let bits = self.precision.sub_texel_bits;
-            if let Some((lo, hi)) =
-                sample::cube_linear_cell_range(cube, face, s_range, t_range, bits)
-            {
-                let step = 1.0 / 255.0;
-                return (lo.map(|v| v - step), hi.map(|v| v + step), false);
+            if let Some(r) = sample::cube_linear_cell_range(cube, face, s_range, t_range, bits) {
+                // The cube is RGBA8: one step is 1/255.
+                let (lo, hi) = widened(r, 1.0 / 255.0);
+                return (lo, hi, false);
             }
         }
         sample::cube_range(cube, face, s_range, t_range, self.textures.cube_filter)
@@ -384,4 +379,10 @@ impl<'a> ModelFrame<'a> {
             Expect::Range { lo, hi }
         }
     }
+}
+
+/// A filtered range widened by one step of the texel format on each side: the filtered value's
+/// own rounding (the CTS colorThreshold of one format step per fetched texel).
+fn widened((lo, hi): ([f64; 4], [f64; 4]), step: f64) -> ([f64; 4], [f64; 4]) {
+    (lo.map(|v| v - step), hi.map(|v| v + step))
 }
