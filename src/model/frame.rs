@@ -81,35 +81,36 @@ impl<'a> ModelFrame<'a> {
             cull_back,
             edge_epsilon,
         );
-        // Rows in parallel (rayon): every pixel is independent, and the reference is most of
-        // a model frame's cost.
-        let reference: Vec<u8> = (0..height)
-            .into_par_iter()
-            .flat_map_iter(|y| {
-                let raster = &raster;
-                (0..width).flat_map(move |x| {
-                    let c = match raster.at(x, y).nominal {
-                        Some(f) => {
-                            let tc = interpolate(vertices, &raster.triangles[f.triangle], f.bary);
-                            shade::<f32>(&params, &textures, &tc, &SampleChoice::default()).color
-                        }
-                        None => clear,
-                    };
-                    to_unorm8(c)
-                })
-            })
-            .collect();
-        Self {
+        let mut frame = Self {
             width,
             height,
-            reference,
+            reference: Vec::new(),
             clear,
             raster,
             vertices,
             params,
             textures,
             precision,
-        }
+        };
+        let (p, t, none) = (&frame.params, &frame.textures, SampleChoice::default());
+        let reference = frame.image(|tc| shade::<f32>(p, t, tc, &none).color);
+        frame.reference = reference;
+        frame
+    }
+
+    /// An RGBA8 image of `colour` at every kept fragment's interpolated coordinates, the clear
+    /// colour elsewhere; rows in parallel (rayon), as every pixel is independent.
+    fn image(&self, colour: impl Fn(&[[f64; 4]; 4]) -> [f64; 4] + Sync) -> Vec<u8> {
+        (0..self.height)
+            .into_par_iter()
+            .flat_map_iter(|y| {
+                let colour = &colour;
+                (0..self.width).flat_map(move |x| {
+                    let c = self.nominal_coordinates(x, y).map_or(self.clear, |tc| colour(&tc));
+                    to_unorm8(c)
+                })
+            })
+            .collect()
     }
 
     /// The interpolated texture coordinates of the fragment kept at (x, y), if any.
@@ -131,20 +132,8 @@ impl<'a> ModelFrame<'a> {
     /// measured against (the bench). Made on demand: the verifier never needs it, and it costs
     /// as much as the reference.
     pub fn truth_image(&self) -> Vec<u8> {
-        let truth = self.params.truth();
-        let none = SampleChoice::default();
-        (0..self.height)
-            .into_par_iter()
-            .flat_map_iter(|y| {
-                (0..self.width).flat_map(move |x| {
-                    let c = match self.nominal_coordinates(x, y) {
-                        Some(tc) => shade::<f64>(&truth, &self.textures, &tc, &none).color,
-                        None => self.clear,
-                    };
-                    to_unorm8(c)
-                })
-            })
-            .collect()
+        let (truth, none) = (self.params.truth(), SampleChoice::default());
+        self.image(|tc| shade::<f64>(&truth, &self.textures, tc, &none).color)
     }
 
     /// The exact (f64) stage values at (x, y), if a fragment is kept there.
