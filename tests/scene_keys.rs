@@ -130,6 +130,27 @@ fn scene_text(snippet: &str, mesh: &str, technique: &str) -> String {
     }
 }
 
+/// The scene file `text` prepared and drawn; bad input panics with the file.
+fn draw(
+    ctx: &reflectbump::vk::Context,
+    text: &str,
+) -> (reflectbump::Prepared, reflectbump::render::Frame) {
+    let scene =
+        Scene::from_toml(text, &std::env::temp_dir()).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
+    let p = reflectbump::Prepared::new(&scene).unwrap();
+    let frame = reflectbump::render(ctx, &p).unwrap();
+    (p, frame)
+}
+
+/// Whether the model, with the device's precision, accepts `frame` as a drawing of `p`.
+fn model_accepts(
+    ctx: &reflectbump::vk::Context,
+    p: &reflectbump::Prepared,
+    frame: &reflectbump::render::Frame,
+) -> bool {
+    reflectbump::check(&reflectbump::model_frame(p, &ctx.info), frame).passed()
+}
+
 #[test]
 fn every_documented_key_renders_with_every_technique_it_applies_to() {
     let dir: PathBuf =
@@ -199,13 +220,7 @@ fn a_users_env_map_is_what_the_offset_techniques_show() {
 #[test]
 fn a_free_offset_matrix_is_the_matrix_drawn() {
     let ctx = common::context();
-    let dir = std::env::temp_dir();
-    let frame = |snippet: &str| {
-        let text = scene_text(snippet, "quad", "offset");
-        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
-        let p = reflectbump::Prepared::new(&scene).unwrap();
-        reflectbump::render(&ctx, &p).unwrap().rgba
-    };
+    let frame = |snippet: &str| draw(&ctx, &scene_text(snippet, "quad", "offset")).1.rgba;
     let a = reflectbump::scene::OffsetMatrix::rotation(30.0, 0.5).column_major();
     let entries = |m: [f32; 4]| format!("[offset_matrix]\nmatrix = {:?}", m.map(f64::from));
     assert!(
@@ -329,11 +344,8 @@ fn address_modes_change_the_picture_and_the_model_follows() {
             "torus",
             "reflect",
         );
-        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
-        let p = reflectbump::Prepared::new(&scene).unwrap();
-        let frame = reflectbump::render(&ctx, &p).unwrap();
-        let model = reflectbump::model_frame(&p, &ctx.info);
-        assert!(reflectbump::check(&model, &frame).passed(), "{mode}");
+        let (p, frame) = draw(&ctx, &text);
+        assert!(model_accepts(&ctx, &p, &frame), "{mode}");
         pictures.push((mode, frame.rgba));
     }
     for i in 0..pictures.len() {
@@ -375,18 +387,11 @@ fn per_stage_filters_reach_the_sampler_and_the_model() {
     ] {
         let snippet = format!("{sizes}[sampling.{stage}]\nfilter = \"nearest\"");
         let text = scene_text(&snippet, mesh, technique);
-        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
-        let mut p = reflectbump::Prepared::new(&scene).unwrap();
-        let frame = reflectbump::render(&ctx, &p).unwrap();
-        let model = reflectbump::model_frame(&p, &ctx.info);
-        assert!(
-            reflectbump::check(&model, &frame).passed(),
-            "{stage} nearest"
-        );
+        let (mut p, frame) = draw(&ctx, &text);
+        assert!(model_accepts(&ctx, &p, &frame), "{stage} nearest");
         p.scene.sampling = Default::default();
-        let told_linear = reflectbump::model_frame(&p, &ctx.info);
         assert!(
-            !reflectbump::check(&told_linear, &frame).passed(),
+            !model_accepts(&ctx, &p, &frame),
             "{stage}: a model told LINEAR passes the NEAREST frame"
         );
     }
@@ -424,11 +429,8 @@ fn projective_stage0_divides_by_q() {
             "vertices",
             "reflect",
         );
-        let scene = Scene::from_toml(&text, &dir).unwrap_or_else(|e| panic!("{e:#}\n{text}"));
-        let p = reflectbump::Prepared::new(&scene).unwrap();
-        let f = reflectbump::render(&ctx, &p).unwrap();
-        let model = reflectbump::model_frame(&p, &ctx.info);
-        assert!(reflectbump::check(&model, &f).passed(), "q {k:?}");
+        let (p, f) = draw(&ctx, &text);
+        assert!(model_accepts(&ctx, &p, &f), "q {k:?}");
         (p.projective().stage0, f.rgba)
     };
     let (divides, plain) = frame([1.0; 3], false);

@@ -106,7 +106,9 @@ impl<'a> ModelFrame<'a> {
             .flat_map_iter(|y| {
                 let colour = &colour;
                 (0..self.width).flat_map(move |x| {
-                    let c = self.nominal_coordinates(x, y).map_or(self.clear, |tc| colour(&tc));
+                    let c = self
+                        .nominal_coordinates(x, y)
+                        .map_or(self.clear, |tc| colour(&tc));
                     to_unorm8(c)
                 })
             })
