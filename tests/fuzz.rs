@@ -2,15 +2,14 @@
 //! reaches the keys no example uses) and of a valid PNG, through the parsers users' files go
 //! through; and a corpus of inputs that must be refused.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
+use std::sync::LazyLock;
 
 use proptest::prelude::*;
 use reflectbump::scene::Scene;
 use reflectbump::texture::decode_png_rgba8;
-
-fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
-}
 
 /// Mutations of the shipped scene files and of a valid PNG: nothing may panic. The case count
 /// comes from REFLECTBUMP_FUZZ_CASES (default 20000; the note records a 1,000,000 run).
@@ -21,18 +20,16 @@ fn fuzz_cases() -> u32 {
         .unwrap_or(20_000)
 }
 
-fn example_texts() -> Vec<String> {
-    let mut texts: Vec<String> = std::fs::read_dir(examples())
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+/// The seeds, read once for every mutation: each example file, then the inline seed with the
+/// keys no example file uses, so the mutations reach their validation too.
+static EXAMPLE_TEXTS: LazyLock<Vec<String>> = LazyLock::new(|| {
+    let mut texts: Vec<String> = common::toml_files("examples")
+        .iter()
         .map(|p| std::fs::read_to_string(p).unwrap())
         .collect();
-    texts.sort();
-    // The keys no example file uses, so the mutations reach their validation too.
     texts.push(INLINE_REFLECT_SEED.to_string());
     texts
-}
+});
 
 const INLINE_REFLECT_SEED: &str = r#"technique = "reflect"
 normal_format = "hilo16"
@@ -83,7 +80,7 @@ proptest! {
 
     #[test]
     fn fuzz_scene_files_never_panic(pick in 0usize..64, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
-        let texts = example_texts();
+        let texts = &*EXAMPLE_TEXTS;
         let base = texts[pick % texts.len()].as_bytes();
         let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
         let _ = Scene::from_toml(&text, Path::new("."));

@@ -10,7 +10,7 @@ use reflectbump::conform::{self, CaseResult, RunVerdict, Status};
 use reflectbump::scene::Scene;
 
 fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
+    common::repo_dir("examples")
 }
 
 #[test]
@@ -123,13 +123,9 @@ fn shipped_examples_load_and_the_built_in_ones_match_their_presets() {
     );
     let user = load("user-textures.toml");
     assert!(user.textures.height_map.as_ref().unwrap().exists());
-    for entry in std::fs::read_dir(examples()).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
-            let scene = Scene::load(&path).unwrap();
-            reflectbump::Prepared::new(&scene)
-                .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
-        }
+    for path in common::toml_files("examples") {
+        let scene = Scene::load(&path).unwrap();
+        reflectbump::Prepared::new(&scene).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
     }
 }
 

@@ -3,6 +3,8 @@
 //! as `peer.*`; here each runs through `conform --filter`, the path a driver team runs,
 //! validation on, and must pass the model and its own oracle.
 
+mod common;
+
 use std::process::Command;
 
 fn conform(args: &[&str]) -> (Option<i32>, String) {
@@ -25,11 +27,9 @@ fn conform(args: &[&str]) -> (Option<i32>, String) {
 /// `PEER_FILES` would never run) and is the text built in.
 #[test]
 fn every_peer_file_is_a_conform_case() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/peer");
-    let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+    let dir = common::repo_dir("examples/peer");
+    let mut on_disk: Vec<String> = common::toml_files("examples/peer")
+        .iter()
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
     on_disk.sort();
@@ -71,13 +71,7 @@ fn every_ported_case_passes_its_own_expectations() {
 /// files the docs point users to are files that work.
 #[test]
 fn every_example_scene_passes_conform() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
+    let files = common::toml_files("examples");
     assert!(files.len() >= 6, "{files:?}");
     let mut args: Vec<String> = files
         .iter()

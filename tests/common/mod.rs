@@ -41,3 +41,19 @@ pub fn results(dir: &std::path::Path) -> Vec<(String, String)> {
         })
         .collect()
 }
+
+/// The repository's folder `rel` (e.g. "examples").
+pub fn repo_dir(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// The scene files (`*.toml`) directly in the repository's folder `rel`, in name order.
+pub fn toml_files(rel: &str) -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(repo_dir(rel))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    files
+}
