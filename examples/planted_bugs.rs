@@ -8,18 +8,14 @@
 mod plant;
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let out = PathBuf::from(args.next().unwrap_or_else(|| "out/planted".into()));
     let extra: Vec<String> = args.collect();
     let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
-    let exe = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/reflectbump");
-    assert!(
-        exe.exists(),
-        "build the release binary first: cargo build --release"
-    );
+    let exe = plant::release_exe();
     let mut table = String::from(
         "| variant | what it does | cases that Fail | of | first stage named (cases) | exit |\n|---|---|---|---|---|---|\n",
     );

@@ -8,7 +8,7 @@
 #[path = "../tests/plant/mod.rs"]
 mod plant;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn main() {
@@ -17,11 +17,7 @@ fn main() {
             .nth(1)
             .unwrap_or_else(|| "out/reduced".into()),
     );
-    let exe = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/reflectbump");
-    assert!(
-        exe.exists(),
-        "build the release binary first: cargo build --release"
-    );
+    let exe = plant::release_exe();
     let mut table = String::from(
         "| variant | case | stage | minimal.toml: triangles, pixels, textures (normal, cube, env) | runs |\n|---|---|---|---|---|\n",
     );

@@ -223,6 +223,17 @@ pub fn variant(name: &str) -> &'static Variant {
         .unwrap_or_else(|| panic!("no planted variant {name:?}"))
 }
 
+/// The release binary the catch-matrix examples run, built beforehand with `cargo build
+/// --release` (an example cannot name the binary target as the tests' CARGO_BIN_EXE does).
+pub fn release_exe() -> PathBuf {
+    let exe = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release/reflectbump");
+    assert!(
+        exe.exists(),
+        "build the release binary first: cargo build --release"
+    );
+    exe
+}
+
 fn glsl_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("glsl")
 }
