@@ -279,12 +279,11 @@ impl ModelFrame<'_> {
             Technique::PerVertex => b.lookup = Some(attribute(&tcs, 0, [0, 1, 2])),
             Technique::Offset | Technique::OffsetScale => {
                 let t = texel();
-                let mut st = attribute(&tcs, 1, [0, 1, 3]);
-                if p.projective.offset {
-                    // OFFSET_PROJECTIVE_TEXTURE_2D: the base is (s/q, t/q), OpFDiv's 2.5 ulp.
-                    let q = st[2];
-                    st = [st[0].div(q, FP32), st[1].div(q, FP32), q];
-                }
+                // OFFSET_PROJECTIVE_TEXTURE_2D's base is (s/q, t/q), OpFDiv's 2.5 ulp.
+                let [s1, t1, q1] = attribute(&tcs, 1, [0, 1, 3]);
+                let q1 = p.projective.offset.then_some(q1);
+                let div = |c: Iv| q1.map_or(c, |q| c.div(q, FP32));
+                let st = [div(s1), div(t1)];
                 let a = p.offset_matrix.map(|v| Iv::point(f64::from(v)));
                 let s = st[0].add(a[0].mul(t[0], FP32).add(a[2].mul(t[1], FP32), FP32), FP32);
                 let tt = st[1].add(a[1].mul(t[0], FP32).add(a[3].mul(t[1], FP32), FP32), FP32);
