@@ -72,10 +72,9 @@ struct Reducer<'a> {
 }
 
 impl Reducer<'_> {
+    /// Whether `scene` fails at the reduced case's stage (a scene the steps made invalid does
+    /// not: it reports another status).
     fn still_fails(&mut self, scene: &Scene) -> bool {
-        if scene.validate().is_err() {
-            return false;
-        }
         self.runs += 1;
         let case = Case {
             name: "reduce".into(),
@@ -114,21 +113,28 @@ impl Reducer<'_> {
             }
         }
         let mut kept: Vec<[u32; 3]> = tris.into_iter().filter(|t| overlaps(&scene, t)).collect();
-        let mut i = 0;
+        let (mut i, mut reduced) = (0, None);
         while i < kept.len() && kept.len() > 1 {
             let mut fewer = kept.clone();
             fewer.remove(i);
-            if self.still_fails(&with_triangles(&scene, &fewer)) {
-                kept = fewer;
+            let candidate = with_triangles(&scene, &fewer);
+            if self.still_fails(&candidate) {
+                (kept, reduced) = (fewer, Some(candidate));
             } else {
                 i += 1;
             }
         }
-        let reduced = with_triangles(&scene, &kept);
-        if self.still_fails(&reduced) {
-            reduced
-        } else {
-            scene
+        // Without a successful drop, the overlapping triangles alone were never run.
+        match reduced {
+            Some(reduced) => reduced,
+            None => {
+                let overlapping = with_triangles(&scene, &kept);
+                if self.still_fails(&overlapping) {
+                    overlapping
+                } else {
+                    scene
+                }
+            }
         }
     }
 
