@@ -54,7 +54,7 @@ fn passes(technique: Technique) {
         let r = conform::run_case(&ctx, case, None, "reflectbump conform");
         println!("{}", r.line());
         assert_eq!(r.status, Status::Pass, "{}", r.line());
-        let prepared = prepare(case.scene().expect("a scene case"));
+        let prepared = prepare(&case.scene().expect("a scene case"));
         assert!(
             covered_pixels(&prepared, &ctx) > (SIZE * SIZE / 10) as usize,
             "{}",

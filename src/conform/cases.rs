@@ -16,6 +16,10 @@ use crate::texture::NormalFormat;
 pub enum CaseKind {
     /// A scene, GPU against the model, colours and probes.
     Scene(Box<Scene>),
+    /// A scene file built into the binary (`peer.*`, `example.*`), parsed only when the case
+    /// needs its scene: a worker builds the whole case tree, and the large ported files cost
+    /// about 0.1 s to parse each time.
+    SceneFile(&'static str),
     /// An exhaustive or random sweep of a normal encoding.
     Sweep(Sweep),
     /// A named hard case in one formulation of the reflect stage.
@@ -34,12 +38,20 @@ pub struct Case {
 }
 
 impl Case {
-    pub fn scene(&self) -> Option<&Scene> {
+    pub fn scene(&self) -> Option<std::borrow::Cow<'_, Scene>> {
         match &self.kind {
-            CaseKind::Scene(s) => Some(s),
+            CaseKind::Scene(s) => Some(std::borrow::Cow::Borrowed(s)),
+            CaseKind::SceneFile(text) => Some(std::borrow::Cow::Owned(built_in_scene(text))),
             _ => None,
         }
     }
+}
+
+/// A built-in scene file's scene. The files are part of the build, and `tests/ported.rs` runs
+/// every one, so one that does not parse is a bug of this project.
+fn built_in_scene(text: &str) -> Scene {
+    Scene::from_toml(text, Path::new("."))
+        .unwrap_or_else(|e| panic!("a built-in scene file does not parse: {e:#}"))
 }
 
 /// `technique.scene.stage0-format.filter.size[.bumps]`, e.g. `reflect.torus.hilo16.linear.256`.

@@ -5,10 +5,7 @@
 //! self-contained example file, examples/vertices-projective.toml, is built in the same way as
 //! `example.vertices-projective`: the built-in case whose stage 0 and offset stage divide by q.
 
-use std::path::Path;
-
 use super::{Case, CaseKind};
-use crate::scene::Scene;
 
 /// (case name after `peer.`, the file's text), in the order `conform` runs them.
 pub const FILES: &[(&str, &str)] = &[
@@ -64,18 +61,13 @@ pub const EXAMPLES: &[(&str, &str)] = &[(
     include_str!("../../examples/vertices-projective.toml"),
 )];
 
-/// Every ported case, then the built-in examples. The files are part of the build, so a file
-/// that does not parse is a bug of this project; `tests/ported.rs` parses every one.
+/// Every ported case, then the built-in examples; each file is parsed when its case runs.
 pub fn peer_cases() -> Vec<Case> {
-    let case = |prefix: &str, dir: &str, (name, text): &(&str, &str)| {
-        let scene = Scene::from_toml(text, Path::new("."))
-            .unwrap_or_else(|e| panic!("{dir}{name}.toml: {e:#}"));
-        Case {
-            name: format!("{prefix}.{name}"),
-            kind: CaseKind::Scene(Box::new(scene)),
-        }
+    let case = |prefix: &str, &(name, text): &(&str, &'static str)| Case {
+        name: format!("{prefix}.{name}"),
+        kind: CaseKind::SceneFile(text),
     };
-    let peers = FILES.iter().map(|f| case("peer", "examples/peer/", f));
-    let examples = EXAMPLES.iter().map(|f| case("example", "examples/", f));
+    let peers = FILES.iter().map(|f| case("peer", f));
+    let examples = EXAMPLES.iter().map(|f| case("example", f));
     peers.chain(examples).collect()
 }

@@ -48,7 +48,7 @@ pub fn reduce(ctx: &Context, case: &Case, failed: &CaseResult) -> Result<Option<
         stage: failed.failing_stage.clone(),
         runs: 0,
     };
-    let explicit = as_explicit(scene)?;
+    let explicit = as_explicit(&scene)?;
     if !r.still_fails(&explicit) {
         return Ok(None);
     }

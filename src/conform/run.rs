@@ -89,7 +89,7 @@ fn run_case_inner(
     fault: Fault,
 ) -> Result<(CaseResult, Option<Images>)> {
     let scene = match &case.kind {
-        CaseKind::Scene(s) => s,
+        CaseKind::Scene(_) | CaseKind::SceneFile(_) => &case.scene().expect("a scene case"),
         CaseKind::Hard(hard, form) => match hard.scene(*form) {
             Some(s) => &s.clone(),
             None => return Ok((run_grid_case(ctx, case, *hard, *form)?, None)),
