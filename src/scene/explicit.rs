@@ -90,7 +90,8 @@ impl ExplicitVertices {
 
     /// A stage that divides by q (`texcoord{set}`, for `why`) needs q of one sign across each
     /// triangle, away from 0: perspective-correct interpolation is a convex combination of the
-    /// vertices' q, so q then never reaches 0 inside the triangle and s/q stays finite.
+    /// vertices' q, so q then never reaches 0 inside the triangle. The 1e-6 margin keeps s/q
+    /// within f32's range: coordinates are at most 1e6 (`validate`), so |s/q| <= 1e12.
     pub fn check_divisor(&self, set: usize, why: &str) -> Result<()> {
         let tc = self.texcoords()[set];
         let q = |i: u32| tc.get(i as usize).map_or(1.0, |c| c[3]);
