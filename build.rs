@@ -40,7 +40,10 @@ fn main() {
         let is_floor = path
             .file_name()
             .is_some_and(|n| n.to_string_lossy().starts_with("floor_"));
-        let variants: &[Option<&str>] = if kind == shaderc::ShaderKind::Fragment && !is_floor {
+        // The GPU set-up's probe variant writes its outputs to a storage buffer.
+        let is_setup = path.file_name().is_some_and(|n| n == "setup.vert");
+        let probed = (kind == shaderc::ShaderKind::Fragment && !is_floor) || is_setup;
+        let variants: &[Option<&str>] = if probed {
             &[None, Some("PROBES")]
         } else {
             &[None]

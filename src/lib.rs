@@ -34,7 +34,7 @@ use program::{Stage, Technique};
 use render::{
     Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
 };
-use scene::{Mesh, Scene, Vertex};
+use scene::{Mesh, ObjectVertex, Scene, Setup, SetupBlock, Vertex};
 use texture::{CubeMap, Texture2d};
 use vk::memory::Address;
 
@@ -47,7 +47,13 @@ pub const CLEAR: [f32; 4] = [0.25, 0.25, 0.25, 1.0];
 pub struct Prepared {
     pub scene: Scene,
     pub mesh: Mesh,
+    /// What the fragment stages read per vertex: the CPU set-up's output or, with the GPU
+    /// set-up, the model's stand-in for the shader's (the exact set-up of its f32 inputs,
+    /// rounded once), until `use_gpu_vertices` puts the shader's own in its place.
     pub vertices: Vec<Vertex>,
+    /// The GPU set-up's inputs (`setup = "gpu"`), empty with the CPU set-up.
+    pub object_vertices: Vec<ObjectVertex>,
+    pub setup_block: Option<SetupBlock>,
     /// Stage 0's map: normal map (reflect), DSDT (offset), (ds, dt, 1) (dot-texture-2d).
     pub stage0: Option<Texture2d>,
     /// DSDT_MAG's mag (offset techniques).
@@ -64,7 +70,7 @@ impl Prepared {
     pub fn new(scene: &Scene) -> Result<Self> {
         scene.validate()?;
         let mesh = scene.mesh();
-        let vertices = scene.vertices(&mesh);
+        let (vertices, object_vertices, setup_block) = set_up(scene, &mesh);
         scene.check_in_front(vertices.iter().map(|v| v.clip[3]))?;
         // The 2D techniques read an environment map baked from the cube unless the scene gives
         // its own, so the cube is made only when some stage or the bake needs it.
@@ -95,6 +101,8 @@ impl Prepared {
         Ok(Self {
             scene: scene.clone(),
             vertices,
+            object_vertices,
+            setup_block,
             mesh,
             stage0,
             mag,
@@ -108,10 +116,49 @@ impl Prepared {
     pub fn place(&mut self, placement: scene::Placement) -> Result<()> {
         let mut scene = self.scene.clone();
         scene.placement = placement;
-        let vertices = scene.vertices(&self.mesh);
+        let (vertices, object_vertices, setup_block) = set_up(&scene, &self.mesh);
         scene.check_in_front(vertices.iter().map(|v| v.clip[3]))?;
         (self.scene, self.vertices) = (scene, vertices);
+        (self.object_vertices, self.setup_block) = (object_vertices, setup_block);
         Ok(())
+    }
+
+    /// The GPU set-up's inputs for a draw.
+    pub fn gpu_setup(&self) -> Option<render::GpuSetup<'_>> {
+        self.setup_block.map(|block| render::GpuSetup {
+            vertices: &self.object_vertices,
+            block,
+            patch: self.scene.setup_is_patch(),
+        })
+    }
+
+    /// Puts the vertex shader's own outputs (the vertex probe) where the fragment stages read
+    /// them, so the model judges the fragment stages on the inputs the GPU's fragment stages
+    /// had; `check_vertices` judges the vertex stage itself.
+    pub fn use_gpu_vertices(&mut self, probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]]) {
+        self.vertices = probe
+            .iter()
+            .map(|&[clip, tc0, tc1, tc2, tc3]| Vertex {
+                clip,
+                tc: [tc0, tc1, tc2, tc3],
+            })
+            .collect();
+    }
+
+    /// The vertex stage of the GPU set-up: the shader's outputs against their bounds.
+    pub fn check_vertices(
+        &self,
+        probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
+    ) -> Option<model::bounds::StageStat> {
+        let block = self.setup_block.as_ref()?;
+        Some(model::vertex::check_vertices(
+            block,
+            &self.object_vertices,
+            self.scene.technique,
+            self.scene.setup_is_patch(),
+            probe,
+            (self.scene.width, self.scene.height),
+        ))
     }
 
     fn params(&self) -> Params {
@@ -136,6 +183,19 @@ impl Prepared {
             offset: self.scene.projective_offset,
         }
     }
+}
+
+/// The per-vertex set-up where the scene runs it: the CPU's vertices, or the GPU set-up's
+/// inputs with the model's stand-in for its outputs.
+fn set_up(scene: &Scene, mesh: &Mesh) -> (Vec<Vertex>, Vec<ObjectVertex>, Option<SetupBlock>) {
+    if scene.setup == Setup::Cpu {
+        return (scene.vertices(mesh), Vec::new(), None);
+    }
+    let object = scene.object_vertices(mesh);
+    let block = scene.setup_block();
+    let stand_in =
+        model::vertex::rounded_outputs(&block, &object, scene.technique, scene.setup_is_patch());
+    (stand_in, object, Some(block))
 }
 
 /// Checks a requested image size against the device, naming the limit.
@@ -267,6 +327,11 @@ fn draw_input<'a>(
             "shaderFloat16".into()
         ));
     }
+    if probes && p.setup_block.is_some() && !ctx.info.vertex_stores {
+        anyhow::bail!(vk::context::SetupError::NotSupported(
+            "vertexPipelineStoresAndAtomics (the GPU set-up's vertex probe)".into()
+        ));
+    }
     if let Some(cube) = &p.cube {
         let max = ctx.info.max_image_dimension_cube;
         if cube.size > max {
@@ -281,6 +346,7 @@ fn draw_input<'a>(
         width: p.scene.width,
         height: p.scene.height,
         vertices: &p.vertices,
+        setup: p.gpu_setup(),
         indices: &p.mesh.indices,
         technique: p.scene.technique,
         normal_format: p.scene.normal_format,

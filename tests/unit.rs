@@ -308,6 +308,15 @@ fn bindings_match_glsl() {
         ("REFLECT_FORM_DIVISION_FREE", REFLECT_FORM_DIVISION_FREE),
         ("BINDING_ENV_2D", BINDING_ENV_2D as i32),
         ("BINDING_MAG", BINDING_MAG as i32),
+        ("BINDING_SETUP", BINDING_SETUP as i32),
+        ("BINDING_VERTEX_PROBE", BINDING_VERTEX_PROBE as i32),
+        ("SPEC_SETUP_TECHNIQUE", SPEC_SETUP_TECHNIQUE as i32),
+        ("SPEC_SETUP_PATCH", SPEC_SETUP_PATCH as i32),
+        ("SETUP_REFLECT", SETUP_REFLECT),
+        ("SETUP_PER_VERTEX", SETUP_PER_VERTEX),
+        ("SETUP_OFFSET", SETUP_OFFSET),
+        ("SETUP_DOT_TEXTURE_2D", SETUP_DOT_TEXTURE_2D),
+        ("VERTEX_PROBE_VECS", VERTEX_PROBE_VECS as i32),
     ] {
         assert_eq!(define(name), i64::from(value), "{name}");
     }

@@ -8,8 +8,14 @@
 #define BINDING_ENV_CUBE 1
 #define BINDING_ENV_2D 2
 #define BINDING_MAG 3
+// The GPU set-up (glsl/setup.vert): its uniform block, read in the vertex stage, and the
+// vertex probe its probe variant writes.
+#define BINDING_SETUP 4
+#define BINDING_VERTEX_PROBE 5
 
 // Vertex inputs: clip-space position, then the (s, t, r, q) of texture-shader stages 0..3.
+// The GPU set-up reads the same five locations as object-space position, stage-0 (s, t),
+// tangent, binormal and normal.
 #define LOCATION_POSITION 0
 #define LOCATION_TEXCOORD0 1
 
@@ -25,6 +31,18 @@
 // 1: the offset stage is OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE)_NV (NV_texture_shader3
 // 3.8.13.1.24): s' = s/q + a1 ds + a3 dt, the offset not divided (D3DTTFF_PROJECTED's texbem).
 #define SPEC_OFFSET_PROJECTIVE 5
+// The GPU set-up's technique (SETUP_* below) and whether it evaluates the Bezier patch.
+#define SPEC_SETUP_TECHNIQUE 6
+#define SPEC_SETUP_PATCH 7
+
+// Values of SPEC_SETUP_TECHNIQUE: what the fragment program's stages read.
+#define SETUP_REFLECT 0
+#define SETUP_PER_VERTEX 1
+#define SETUP_OFFSET 2
+#define SETUP_DOT_TEXTURE_2D 3
+
+// The vertex probe: per vertex, clip position then the four texture-coordinate sets.
+#define VERTEX_PROBE_VECS 5
 
 // Values of SPEC_REFLECT_FORM: the formulations of DOT_PRODUCT_REFLECT_CUBE_MAP.
 #define REFLECT_FORM_DIVISION 0

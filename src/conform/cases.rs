@@ -7,7 +7,7 @@ use anyhow::{Context as _, Result};
 
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
-use crate::scene::{BumpScale, Scene};
+use crate::scene::{BumpScale, Scene, Setup};
 use crate::stability::{Hard, Sweep};
 use crate::texture::NormalFormat;
 
@@ -78,6 +78,9 @@ pub fn case_name(scene: &Scene) -> String {
     );
     if scene.bump != BumpScale::Normal {
         name = format!("{name}.{}-bumps", scene.bump.name());
+    }
+    if scene.setup == Setup::Gpu {
+        name = format!("{name}.gpu-setup");
     }
     let rotation = scene.offset_matrix.rotate_degrees;
     if scene.technique.uses_offset_matrix() {
@@ -173,6 +176,25 @@ pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
                     }
                 }
             }
+        }
+    }
+    cases.extend(gpu_setup_cases(width, height));
+    cases
+}
+
+/// Every scene x technique once more with the set-up in the vertex shader (`.gpu-setup`):
+/// the `vertex` stage, then the fragment stages on the shader's outputs.
+fn gpu_setup_cases(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for kind in crate::scene::SceneKind::BUILT_IN {
+        for &technique in kind.techniques() {
+            let mut scene = Scene::new(kind, technique, NormalFormat::Rgb8, width, height)
+                .expect("valid by construction");
+            scene.setup = Setup::Gpu;
+            cases.push(Case {
+                name: case_name(&scene),
+                kind: CaseKind::Scene(Box::new(scene)),
+            });
         }
     }
     cases

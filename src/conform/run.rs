@@ -130,8 +130,9 @@ fn run_scene_case(
     rerun: &str,
     fault: Fault,
 ) -> Result<(CaseResult, Option<Images>)> {
-    let prepared = Prepared::new(scene)?;
+    let mut prepared = Prepared::new(scene)?;
     let (frame, probed) = draw_plain_and_probed(ctx, &prepared, fault)?;
+    let vertex_stage = judge_vertex_stage(&mut prepared, &probed);
     let gpu_ms = frame.gpu_ms;
     let probes = probed
         .probes
@@ -143,7 +144,12 @@ fn run_scene_case(
     );
     let model = model_frame_with(&prepared, device);
     let strict = crate::check(&model, &frame);
-    let report = model.check_probes(probes);
+    let mut report = model.check_probes(probes);
+    if let Some(stage) = vertex_stage {
+        // The vertex stage comes first in program order.
+        report.non_finite += stage.non_finite;
+        report.stages.insert(0, stage);
+    }
     // The probe variant must draw the same colours (unless a fault corrupted the plain frame).
     let probe_colour_differs = probed.rgba != frame.rgba && !fault.corrupts_frame();
     let (status, failing_stage, detail) = if probe_colour_differs {
@@ -195,6 +201,21 @@ fn run_scene_case(
         expectations,
     };
     Ok((result, Some(images)))
+}
+
+/// The GPU set-up's `vertex` stage from the probe draw's vertex probe. Once it is in bounds,
+/// the shader's own outputs replace the model's stand-in, so each fragment stage is judged
+/// on the inputs the GPU's fragment stages had.
+fn judge_vertex_stage(
+    prepared: &mut Prepared,
+    probed: &Frame,
+) -> Option<crate::model::bounds::StageStat> {
+    let gpu = probed.vertex_probe.as_ref()?;
+    let stage = prepared.check_vertices(gpu)?;
+    if stage.non_finite == 0 && stage.max_ratio <= 1.0 {
+        prepared.use_gpu_vertices(gpu);
+    }
+    Some(stage)
 }
 
 /// A pixel where `stage` fails: the probed stage's worst pixel, else the first pixel whose
@@ -373,6 +394,7 @@ fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseR
         max_observed: stats.max_angle,
         max_ratio: stats.max_ratio,
         worst_pixel: None,
+        worst_vertex: None,
         non_finite: stats.non_finite,
     }];
     r

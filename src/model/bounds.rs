@@ -29,6 +29,9 @@ pub struct StageStat {
     #[serde(with = "crate::json_float")]
     pub max_ratio: f64,
     pub worst_pixel: Option<(u32, u32)>,
+    /// The `vertex` stage's worst vertex (its index in the vertex buffer).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worst_vertex: Option<u32>,
     /// Pixels where this stage's probe holds NaN or Inf.
     #[serde(default)]
     pub non_finite: usize,
@@ -194,7 +197,7 @@ fn face_bound(b: Iv3, face: usize, st_truth: [f64; 2]) -> f64 {
 
 /// observed / allowed for one component: allowed is the distance from the truth to the box's
 /// edge on the side the GPU value lies.
-fn component_ratio(gpu: f64, truth: f64, b: Iv) -> f64 {
+pub(super) fn component_ratio(gpu: f64, truth: f64, b: Iv) -> f64 {
     let err = (gpu - truth).abs();
     let allowed = if gpu >= truth {
         b.hi - truth

@@ -204,6 +204,24 @@ pub fn dot(a: Iv3, b: Iv3, f: Format) -> Iv {
     }
 }
 
+/// An n-term dot product in any summation order (a matrix row times a vector): the exact sum,
+/// widened by n ULPs of the sum of the products' magnitudes (each product and each of the
+/// n - 1 partial sums rounded once, each partial sum at most that sum).
+pub fn dot_any(a: &[Iv], b: &[Iv], f: Format) -> Iv {
+    let (mut lo, mut hi, mut mag) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        let p = x.mul_exact(*y);
+        (lo, hi, mag) = (lo + p.lo, hi + p.hi, mag + p.magnitude());
+    }
+    let n = a.len() as f64;
+    let slack = n * f.ulp * mag + n * f.min_normal;
+    Iv {
+        lo: lo - slack,
+        hi: hi + slack,
+    }
+    .round(0.0, f)
+}
+
 /// x . x as a sum of squares (never negative), any order.
 pub fn dot_self(a: Iv3, f: Format) -> Iv {
     let p = a.map(|x| {

@@ -17,6 +17,7 @@ pub mod sample;
 mod shade;
 pub mod stages;
 mod verify;
+pub mod vertex;
 
 use crate::scene::Vertex;
 pub use frame::{coordinate_error, to_unorm8, Geometry, Precision};

@@ -7,10 +7,10 @@ use gpu_allocator::MemoryLocation;
 
 use super::interface::*;
 use super::parts::Parts;
-use super::program::{fragment_program, uses_push_constants};
-use super::{DrawInput, OffsetState, Renderer, TextureRef};
+use super::program::{fragment_program, uses_push_constants, vertex_program};
+use super::{DrawInput, OffsetState, Renderer, SetupBuffers, TextureRef, SETUP_REGIONS};
 use crate::model::Filter;
-use crate::scene::Vertex;
+use crate::scene::{ObjectVertex, SetupBlock, Vertex};
 use crate::vk::inject;
 use crate::vk::memory::{create_sampler, Buffer, Image};
 use crate::vk::shaders;
@@ -28,6 +28,7 @@ impl Renderer {
         };
         let mut parts = Parts::new(ctx);
         create_textures(&mut parts, ctx, input)?;
+        create_setup_buffers(&mut parts, ctx, input)?;
         let set = create_descriptors(&mut parts, ctx, input)?;
         create_pipeline_layout(&mut parts, ctx, input)?;
         let formats = target_formats(input);
@@ -80,23 +81,93 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
     Ok(())
 }
 
-/// One set with the program's textures, all read in the fragment stage.
+/// The GPU set-up's uniform block, `SETUP_REGIONS` copies each at an offset the device allows
+/// for a dynamic uniform buffer (minUniformBufferOffsetAlignment), and a probe renderer's
+/// vertex probe: 5 vec4 a vertex, read by the host after the draw.
+fn create_setup_buffers(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Result<()> {
+    let Some(setup) = &input.setup else {
+        return Ok(());
+    };
+    let size = std::mem::size_of::<SetupBlock>() as u64;
+    let align = ctx.info.min_uniform_offset_alignment.max(1);
+    let stride = size.div_ceil(align) * align;
+    let mut bytes = vec![0u8; (stride * u64::from(SETUP_REGIONS)) as usize];
+    for region in bytes.chunks_mut(stride as usize) {
+        region[..size as usize].copy_from_slice(bytemuck::bytes_of(&setup.block));
+    }
+    let uniform = Buffer::with_data(
+        ctx,
+        "set-up block",
+        &bytes,
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+    )?;
+    let buffers = parts.setup.insert(SetupBuffers {
+        uniform,
+        stride,
+        probe: None,
+    });
+    if input.probes {
+        let bytes = setup.vertices.len().max(1) * VERTEX_PROBE_VECS * 16;
+        buffers.probe = Some(Buffer::new(
+            ctx,
+            "vertex probe",
+            bytes as u64,
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            MemoryLocation::GpuToCpu,
+        )?);
+    }
+    Ok(())
+}
+
+/// The set's bindings: the program's textures, read in the fragment stage, then the GPU
+/// set-up's block (at a dynamic offset) and vertex probe, in the vertex stage.
+fn set_bindings(input: &DrawInput) -> Vec<(u32, vk::DescriptorType, vk::ShaderStageFlags)> {
+    let mut bindings: Vec<_> = input
+        .textures
+        .iter()
+        .map(|b| {
+            (
+                b.binding,
+                vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                vk::ShaderStageFlags::FRAGMENT,
+            )
+        })
+        .collect();
+    if input.setup.is_some() {
+        let vertex = vk::ShaderStageFlags::VERTEX;
+        bindings.push((
+            BINDING_SETUP,
+            vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
+            vertex,
+        ));
+        if input.probes {
+            bindings.push((
+                BINDING_VERTEX_PROBE,
+                vk::DescriptorType::STORAGE_BUFFER,
+                vertex,
+            ));
+        }
+    }
+    bindings
+}
+
+/// One set with the program's textures and the GPU set-up's buffers.
 fn create_descriptors(
     parts: &mut Parts,
     ctx: &Context,
     input: &DrawInput,
 ) -> Result<vk::DescriptorSet> {
     let device = &ctx.device;
+    let wanted = set_bindings(input);
     let set_layout = {
-        let bindings: Vec<_> = input
-            .textures
+        let bindings: Vec<_> = wanted
             .iter()
-            .map(|b| {
+            .map(|&(binding, ty, stages)| {
                 vk::DescriptorSetLayoutBinding::default()
-                    .binding(b.binding)
-                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                    .binding(binding)
+                    .descriptor_type(ty)
                     .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+                    .stage_flags(stages)
             })
             .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
@@ -107,9 +178,10 @@ fn create_descriptors(
     };
     parts.set_layout = set_layout;
     let descriptor_pool = {
-        let sizes = [vk::DescriptorPoolSize::default()
-            .ty(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-            .descriptor_count(input.textures.len() as u32)];
+        let sizes: Vec<_> = wanted
+            .iter()
+            .map(|&(_, ty, _)| vk::DescriptorPoolSize::default().ty(ty).descriptor_count(1))
+            .collect();
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
             .pool_sizes(&sizes);
@@ -155,8 +227,39 @@ fn create_descriptors(
         // SAFETY: the set is in no pending command buffer; the views and samplers are alive.
         unsafe { device.update_descriptor_sets(&writes, &[]) };
     }
-
+    if let Some(setup) = &parts.setup {
+        write_setup_descriptors(device, set, setup);
+    }
     Ok(set)
+}
+
+/// The set-up block (one region's range; the dynamic offset picks the region) and the vertex
+/// probe.
+fn write_setup_descriptors(device: &ash::Device, set: vk::DescriptorSet, setup: &SetupBuffers) {
+    let block = [vk::DescriptorBufferInfo::default()
+        .buffer(setup.uniform.buffer)
+        .range(std::mem::size_of::<SetupBlock>() as u64)];
+    let mut writes = vec![vk::WriteDescriptorSet::default()
+        .dst_set(set)
+        .dst_binding(BINDING_SETUP)
+        .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
+        .buffer_info(&block)];
+    let probe = setup.probe.as_ref().map(|p| {
+        [vk::DescriptorBufferInfo::default()
+            .buffer(p.buffer)
+            .range(vk::WHOLE_SIZE)]
+    });
+    if let Some(info) = &probe {
+        writes.push(
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(BINDING_VERTEX_PROBE)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .buffer_info(info),
+        );
+    }
+    // SAFETY: the set is in no pending command buffer; the buffers are alive.
+    unsafe { device.update_descriptor_sets(&writes, &[]) };
 }
 
 fn create_pipeline_layout(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Result<()> {
@@ -202,8 +305,9 @@ fn create_pipeline(
 ) -> Result<()> {
     let device = &ctx.device;
     let (frag_name, frag_spirv, constants) = fragment_program(input);
+    let (vert_name, vert_spirv, vert_constants) = vertex_program(input);
     inject::step("renderer.vertex-module")?;
-    let vert = shaders::create_module(ctx, "texture_shader.vert", shaders::TEXTURE_SHADER_VERT)?;
+    let vert = shaders::create_module(ctx, vert_name, vert_spirv)?;
     // The module's name as build.rs wrote it, so REFLECTBUMP_SPIRV_DIR can replace it.
     let module_name = if input.probes && input.pass.is_none() {
         format!("{frag_name}.probes")
@@ -222,7 +326,7 @@ fn create_pipeline(
             parts.pipeline_layout,
             target_formats,
             modules,
-            &constants,
+            (&vert_constants, &constants),
         )
     });
     // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
@@ -234,8 +338,12 @@ fn create_pipeline(
     Ok(())
 }
 
+// The GPU set-up's vertices share the layout: five vec4 at the same offsets.
+const _: () = assert!(std::mem::size_of::<ObjectVertex>() == std::mem::size_of::<Vertex>());
+
 /// The one vertex buffer binding and its five attributes, at `Vertex`'s field offsets: the
-/// clip-space position and the four (s, t, r, q) sets (glsl/texture_shader.vert).
+/// clip-space position and the four (s, t, r, q) sets (glsl/texture_shader.vert), or an
+/// `ObjectVertex`'s five vectors (glsl/setup.vert).
 fn vertex_layout() -> (
     [vk::VertexInputBindingDescription; 1],
     Vec<vk::VertexInputAttributeDescription>,
@@ -261,18 +369,9 @@ fn vertex_layout() -> (
     (vertex_bindings, vertex_attributes)
 }
 
-/// The pipeline's state, declared: vertex layout of `Vertex`, triangle lists, dynamic viewport
-/// and scissor, back-face culling where the scene closes, depth test, no blending, and dynamic
-/// rendering into `target_formats` and the depth format.
-fn graphics_pipeline(
-    device: &ash::Device,
-    input: &DrawInput,
-    layout: vk::PipelineLayout,
-    target_formats: &[vk::Format],
-    (vert, frag): (vk::ShaderModule, vk::ShaderModule),
-    constants: &[(u32, i32)],
-) -> Result<vk::Pipeline, vk::Result> {
-    let spec_entries: Vec<_> = constants
+/// 32-bit specialization constants packed one after another.
+fn specialization(constants: &[(u32, i32)]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
+    let entries = constants
         .iter()
         .enumerate()
         .map(|(i, &(id, _))| {
@@ -282,10 +381,29 @@ fn graphics_pipeline(
                 .size(4)
         })
         .collect();
-    let spec_data: Vec<u8> = constants
+    let data = constants
         .iter()
         .flat_map(|&(_, v)| v.to_ne_bytes())
         .collect();
+    (entries, data)
+}
+
+/// The pipeline's state, declared: vertex layout of `Vertex`, triangle lists, dynamic viewport
+/// and scissor, back-face culling where the scene closes, depth test, no blending, and dynamic
+/// rendering into `target_formats` and the depth format.
+fn graphics_pipeline(
+    device: &ash::Device,
+    input: &DrawInput,
+    layout: vk::PipelineLayout,
+    target_formats: &[vk::Format],
+    (vert, frag): (vk::ShaderModule, vk::ShaderModule),
+    (vert_constants, constants): (&[(u32, i32)], &[(u32, i32)]),
+) -> Result<vk::Pipeline, vk::Result> {
+    let (vert_entries, vert_data) = specialization(vert_constants);
+    let vert_spec = vk::SpecializationInfo::default()
+        .map_entries(&vert_entries)
+        .data(&vert_data);
+    let (spec_entries, spec_data) = specialization(constants);
     let spec = vk::SpecializationInfo::default()
         .map_entries(&spec_entries)
         .data(&spec_data);
@@ -293,7 +411,8 @@ fn graphics_pipeline(
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::VERTEX)
             .module(vert)
-            .name(c"main"),
+            .name(c"main")
+            .specialization_info(&vert_spec),
         vk::PipelineShaderStageCreateInfo::default()
             .stage(vk::ShaderStageFlags::FRAGMENT)
             .module(frag)
@@ -399,10 +518,14 @@ fn create_targets_and_buffers(
         false,
         vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
     )?);
+    let vertex_bytes: &[u8] = match &input.setup {
+        Some(setup) => bytemuck::cast_slice(setup.vertices),
+        None => bytemuck::cast_slice(input.vertices),
+    };
     parts.vertex_buffer = Some(Buffer::with_data(
         ctx,
         "vertices",
-        bytemuck::cast_slice(input.vertices),
+        vertex_bytes,
         vk::BufferUsageFlags::VERTEX_BUFFER,
     )?);
     parts.index_buffer = Some(Buffer::with_data(

@@ -9,7 +9,7 @@ use ash::vk;
 
 use crate::model::Filter;
 use crate::program::{Projective, ReflectForm, Technique};
-use crate::scene::Vertex;
+use crate::scene::{ObjectVertex, SetupBlock, Vertex};
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
 use crate::vk::memory::{Address, Border, Buffer, Image};
 use crate::vk::timing::TimestampPair;
@@ -52,11 +52,27 @@ pub struct OffsetState {
     pub mag_bias: f32,
 }
 
+/// The GPU set-up's inputs (`setup = "gpu"`, glsl/setup.vert): the object-space vertices it
+/// draws in place of `DrawInput::vertices`, its uniform block, and whether it evaluates the
+/// patch.
+#[derive(Clone, Copy)]
+pub struct GpuSetup<'a> {
+    pub vertices: &'a [ObjectVertex],
+    pub block: SetupBlock,
+    pub patch: bool,
+}
+
+/// The renderer's copies of the set-up block: its own frames use region 0, the viewer's two
+/// frame slots regions 1 and 2, so a drag never rewrites a block a frame in flight reads.
+pub const SETUP_REGIONS: u32 = 3;
+
 /// Everything one draw needs; plain data, no Vulkan handles.
 pub struct DrawInput<'a> {
     pub width: u32,
     pub height: u32,
     pub vertices: &'a [Vertex],
+    /// The set-up in the vertex shader; `None` passes `vertices` through.
+    pub setup: Option<GpuSetup<'a>>,
     pub indices: &'a [u32],
     pub technique: Technique,
     pub normal_format: NormalFormat,
@@ -94,6 +110,9 @@ pub struct Frame {
     pub rgba: Vec<u8>,
     /// With `DrawInput::probes`: per attachment, RGBA32F per pixel.
     pub probes: Option<[Vec<[f32; 4]>; PROBE_COUNT]>,
+    /// With `DrawInput::probes` and the GPU set-up: per vertex, its clip position and four
+    /// texture-coordinate sets as the vertex shader wrote them.
+    pub vertex_probe: Option<Vec<[[f32; 4]; VERTEX_PROBE_VECS]>>,
     pub gpu_ms: f64,
 }
 
@@ -110,6 +129,16 @@ impl Frame {
 pub struct Slot<'a> {
     pub vertices: vk::Buffer,
     pub timestamps: &'a TimestampPair,
+    /// The set-up block region it reads (GPU set-up only; 0 is the renderer's own).
+    pub setup_region: u32,
+}
+
+/// The GPU set-up's buffers: `SETUP_REGIONS` copies of the block, `stride` bytes apart (bound
+/// at a dynamic offset), and the vertex probe of a probe renderer.
+pub(crate) struct SetupBuffers {
+    uniform: Buffer,
+    stride: u64,
+    probe: Option<Buffer>,
 }
 
 /// Timings of one frame.
@@ -147,6 +176,7 @@ pub struct Renderer {
     readback: Buffer,
     timestamps: TimestampPair,
     statistics: Option<vk::QueryPool>,
+    setup: Option<SetupBuffers>,
 }
 
 /// Draws once and reads the frame back.
@@ -158,6 +188,18 @@ pub fn draw(ctx: &Context, input: &DrawInput) -> Result<Frame> {
 }
 
 impl Renderer {
+    /// Rewrites the set-up block of `region` (the viewer's drag, for a slot whose previous
+    /// frame is done); nothing without the GPU set-up.
+    pub fn write_setup(&mut self, region: u32, block: &SetupBlock) -> Result<()> {
+        let Some(setup) = self.setup.as_mut() else {
+            return Ok(());
+        };
+        let at = (u64::from(region) * setup.stride) as usize;
+        let bytes = bytemuck::bytes_of(block);
+        setup.uniform.mapped_mut()?[at..at + bytes.len()].copy_from_slice(bytes);
+        Ok(())
+    }
+
     /// Destroys every object, in reverse creation order.
     pub fn destroy(self, ctx: &Context) {
         drop(Parts::from_renderer(ctx, self));

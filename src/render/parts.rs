@@ -6,7 +6,7 @@
 use anyhow::{Context as _, Result};
 use ash::vk;
 
-use super::{DrawInput, Renderer};
+use super::{DrawInput, Renderer, SetupBuffers};
 use crate::vk::memory::{Buffer, Image};
 use crate::vk::timing::TimestampPair;
 use crate::vk::Context;
@@ -26,6 +26,7 @@ pub(super) struct Parts<'c> {
     pub readback: Option<Buffer>,
     pub timestamps: Option<TimestampPair>,
     pub statistics: Option<vk::QueryPool>,
+    pub setup: Option<SetupBuffers>,
 }
 
 impl<'c> Parts<'c> {
@@ -45,6 +46,7 @@ impl<'c> Parts<'c> {
             readback: None,
             timestamps: None,
             statistics: None,
+            setup: None,
         }
     }
 
@@ -81,6 +83,7 @@ impl<'c> Parts<'c> {
             readback: self.readback.take().context(missing)?,
             timestamps: self.timestamps.take().context(missing)?,
             statistics: self.statistics.take(),
+            setup: self.setup.take(),
         };
         Ok(renderer)
     }
@@ -102,6 +105,7 @@ impl<'c> Parts<'c> {
             readback: Some(r.readback),
             timestamps: Some(r.timestamps),
             statistics: r.statistics,
+            setup: r.setup,
         }
     }
 }
@@ -144,6 +148,11 @@ impl Drop for Parts<'_> {
             device.destroy_descriptor_set_layout(self.set_layout, None);
             for sampler in self.samplers.drain(..) {
                 device.destroy_sampler(sampler, None);
+            }
+        }
+        if let Some(setup) = self.setup.take() {
+            for b in setup.probe.into_iter().chain([setup.uniform]) {
+                b.destroy(ctx);
             }
         }
         for image in self.images.drain(..) {

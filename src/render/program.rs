@@ -111,3 +111,26 @@ pub(super) fn uses_push_constants(t: Technique) -> bool {
     // push is harmless there, so only the technique decides.
     matches!(t, Technique::Offset | Technique::OffsetScale)
 }
+
+/// The vertex program: the pass-through, or the GPU set-up (plain or probe variant) specialised
+/// to the technique and to whether it evaluates the patch.
+pub(super) fn vertex_program(input: &DrawInput) -> (&'static str, &'static [u8], Vec<(u32, i32)>) {
+    let Some(setup) = &input.setup else {
+        return ("texture_shader.vert", shaders::TEXTURE_SHADER_VERT, vec![]);
+    };
+    let technique = match input.technique {
+        Technique::Reflect => SETUP_REFLECT,
+        Technique::PerVertex => SETUP_PER_VERTEX,
+        Technique::Offset | Technique::OffsetScale => SETUP_OFFSET,
+        Technique::DotTexture2d => SETUP_DOT_TEXTURE_2D,
+    };
+    let constants = vec![
+        (SPEC_SETUP_TECHNIQUE, technique),
+        (SPEC_SETUP_PATCH, i32::from(setup.patch)),
+    ];
+    if input.probes {
+        ("setup.vert.probes", shaders::SETUP_PROBES_VERT, constants)
+    } else {
+        ("setup.vert", shaders::SETUP_VERT, constants)
+    }
+}

@@ -58,11 +58,16 @@ impl Renderer {
                 bytemuck::pod_collect_to_vec(&bytes[start..start + (pixels * 16) as usize])
             })
         });
+        let vertex_probe = match self.setup.as_ref().and_then(|s| s.probe.as_ref()) {
+            Some(probe) => Some(bytemuck::pod_collect_to_vec(probe.mapped()?)),
+            None => None,
+        };
         Ok(Frame {
             width: self.width,
             height: self.height,
             rgba: bytes[..colour_len].to_vec(),
             probes,
+            vertex_probe,
             gpu_ms: self.timestamps.elapsed_ms(ctx)?,
         })
     }

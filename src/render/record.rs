@@ -6,7 +6,7 @@ use ash::vk;
 use super::program::uses_push_constants;
 use super::{Renderer, Slot};
 use crate::vk::memory::layer_copy;
-use crate::vk::sync::{copy_to_host_barrier, image_barrier, pipeline_barrier};
+use crate::vk::sync::{copy_to_host_barrier, image_barrier, memory_barrier, pipeline_barrier};
 use crate::vk::Context;
 
 impl Renderer {
@@ -28,6 +28,7 @@ impl Renderer {
         let own = Slot {
             vertices: self.vertex_buffer.buffer,
             timestamps: &self.timestamps,
+            setup_region: 0,
         };
         self.record_frame(ctx, cmd, &own, self.statistics);
         if copy {
@@ -45,7 +46,7 @@ impl Renderer {
     ) {
         self.record_transitions(ctx, cmd, slot, statistics);
         slot.timestamps.write(ctx, cmd, 0);
-        self.record_draw(ctx, cmd, slot.vertices, statistics);
+        self.record_draw(ctx, cmd, slot, statistics);
         slot.timestamps.write(ctx, cmd, 1);
     }
 
@@ -147,11 +148,17 @@ impl Renderer {
         &self,
         ctx: &Context,
         cmd: vk::CommandBuffer,
-        vertices: vk::Buffer,
+        slot: &Slot,
         statistics: Option<vk::QueryPool>,
     ) {
         let device = &ctx.device;
         let (color_attachments, depth_attachment) = self.attachments();
+        // The GPU set-up's block is bound at the slot's region.
+        let dynamic_offsets: Vec<u32> = self
+            .setup
+            .iter()
+            .map(|s| (u64::from(slot.setup_region) * s.stride) as u32)
+            .collect();
         let rendering = vk::RenderingInfo::default()
             .render_area(self.extent.into())
             .layer_count(1)
@@ -177,7 +184,7 @@ impl Renderer {
                 self.pipeline_layout,
                 0,
                 &[self.set],
-                &[],
+                &dynamic_offsets,
             );
             if uses_push_constants(self.technique) {
                 device.cmd_push_constants(
@@ -188,7 +195,7 @@ impl Renderer {
                     bytemuck::bytes_of(&self.offset),
                 );
             }
-            device.cmd_bind_vertex_buffers(cmd, 0, &[vertices], &[0]);
+            device.cmd_bind_vertex_buffers(cmd, 0, &[slot.vertices], &[0]);
             device.cmd_bind_index_buffer(cmd, self.index_buffer.buffer, 0, vk::IndexType::UINT32);
             if let Some(pool) = statistics {
                 device.cmd_begin_query(cmd, pool, 0, vk::QueryControlFlags::empty());
@@ -233,6 +240,17 @@ impl Renderer {
             };
         }
         copy_to_host_barrier(device, cmd);
+        if self.setup.as_ref().is_some_and(|s| s.probe.is_some()) {
+            // The vertex probe's stores -> host reads (read-after-write).
+            let to_host = memory_barrier(
+                (
+                    vk::PipelineStageFlags2::VERTEX_SHADER,
+                    vk::AccessFlags2::SHADER_STORAGE_WRITE,
+                ),
+                (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
+            );
+            pipeline_barrier(device, cmd, &[to_host], &[]);
+        }
     }
 
     /// Records a frame into the caller's command buffer (the viewer's), drawing the slot's

@@ -122,6 +122,12 @@ impl Scene {
         within("mag_bias", self.mag_bias, -1e3, 1e3)?;
         self.mesh.validate()?;
         self.validate_projective()?;
+        ensure!(
+            !(self.setup == super::Setup::Gpu && self.kind() == SceneKind::Vertices),
+            "setup = \"gpu\" runs the vertex program on a mesh's object-space data; \
+             [mesh] kind = \"vertices\" gives the stage coordinates themselves, so it takes \
+             setup = \"cpu\" (the default)"
+        );
         self.textures.validate()?;
         for (i, e) in self.expect.iter().enumerate() {
             e.validate(i, self.width, self.height)?;

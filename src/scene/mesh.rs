@@ -111,12 +111,8 @@ impl Mesh {
     /// evaluated on a `grid` x `grid` mesh. dp/du and dp/dv are the analytic derivatives (with
     /// the Bezier factor 3); T = dp/du, N = dp/du x dp/dv, B = N x T, all normalised.
     pub fn bezier_patch(time: f64, grid: u32) -> Self {
-        let mut z = [[0.0f64; 4]; 4];
-        z[1][2] = 2.0 * (3.0 * time).sin();
-        z[2][2] = 2.1 * (3.2 * time).sin();
-        z[1][1] = 1.3 * (3.5 * time).sin();
-        z[2][1] = 3.3 * (2.3 * time).sin();
-        let control = |i: usize, j: usize| DVec3::new(i as f64 - 1.5, j as f64 - 1.5, z[i][j]);
+        let points = patch_control_points(time);
+        let control = |i: usize, j: usize| points[i][j];
         let bernstein = |t: f64| {
             let s = 1.0 - t;
             [s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t]
@@ -163,6 +159,19 @@ impl Mesh {
             vertices,
         }
     }
+}
+
+/// The patch's control points (i - 1.5, j - 1.5, z_ij), the four inner z animated by `time`
+/// as in the SDK demo.
+pub fn patch_control_points(time: f64) -> [[DVec3; 4]; 4] {
+    let mut z = [[0.0f64; 4]; 4];
+    z[1][2] = 2.0 * (3.0 * time).sin();
+    z[2][2] = 2.1 * (3.2 * time).sin();
+    z[1][1] = 1.3 * (3.5 * time).sin();
+    z[2][1] = 3.3 * (2.3 * time).sin();
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| DVec3::new(i as f64 - 1.5, j as f64 - 1.5, z[i][j]))
+    })
 }
 
 /// Two counter-clockwise triangles per cell of a (major + 1) x (minor + 1) vertex grid whose

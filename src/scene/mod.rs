@@ -5,6 +5,7 @@
 mod expect;
 pub mod explicit;
 pub mod file;
+mod gpu_setup;
 pub mod inline;
 pub mod mesh;
 mod sampling;
@@ -19,6 +20,7 @@ use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 pub use expect::{ExpectOutcome, Expectation};
+pub use gpu_setup::{ObjectVertex, Setup, SetupBlock};
 pub use mesh::Mesh;
 pub use sampling::{CubeSampling, Sampling, StageSampling};
 pub use sources::TextureSources;
@@ -312,6 +314,9 @@ pub struct Scene {
     /// The offset stage as OFFSET_PROJECTIVE_TEXTURE_2D(_SCALE)_NV: (s1/q1, t1/q1) + A (ds, dt).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub projective_offset: bool,
+    /// Where the per-vertex set-up runs: the CPU (`Scene::vertices`) or the vertex shader.
+    #[serde(default, skip_serializing_if = "Setup::is_cpu")]
+    pub setup: Setup,
     pub mesh: MeshSpec,
     #[serde(default, skip_serializing_if = "textures_are_procedural")]
     pub textures: TextureSources,
@@ -402,6 +407,7 @@ impl Scene {
             filter: Filter::Linear,
             reflect_form: ReflectForm::Division,
             projective_offset: false,
+            setup: Setup::Cpu,
             mesh: MeshSpec::preset(kind),
             textures: TextureSources::default(),
             expect: Vec::new(),

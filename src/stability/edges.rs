@@ -99,6 +99,8 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
                 indices: vec![0, 3, 2, 0, 2, 1],
             },
             vertices: vec![v(-1.0, -1.0), v(1.0, -1.0), v(1.0, 1.0), v(-1.0, 1.0)],
+            object_vertices: Vec::new(),
+            setup_block: None,
             stage0: None,
             mag: None,
             cube: Some(cube.clone()),

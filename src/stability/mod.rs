@@ -108,6 +108,8 @@ fn grid_prepared(
         scene,
         mesh,
         vertices,
+        object_vertices: Vec::new(),
+        setup_block: None,
         stage0: Some(texels),
         mag: None,
         cube: Some(CubeMap::procedural(16)),

@@ -97,7 +97,16 @@ impl Gpu {
             self.stats.gpu_ms = f.timestamps.elapsed_ms_ready(&self.ctx)?;
         }
         if f.placed != self.placement {
-            f.upload(&self.ctx, &self.prepared.vertices)?;
+            // With the GPU set-up a turn changes only the slot's block; the object-space
+            // vertices are rewritten with it to keep one path.
+            let bytes: &[u8] = match self.prepared.gpu_setup() {
+                Some(setup) => bytemuck::cast_slice(setup.vertices),
+                None => bytemuck::cast_slice(&self.prepared.vertices),
+            };
+            f.upload(&self.ctx, bytes)?;
+            if let (Some(block), Some(r)) = (self.prepared.setup_block, self.renderer.as_mut()) {
+                r.write_setup(slot_region(self.frame), &block)?;
+            }
             f.placed = self.placement;
             self.stats.uploads += 1;
         }
@@ -130,6 +139,7 @@ impl Gpu {
         let slot = Slot {
             vertices: f.vertices.as_ref().context("slot vertices")?.buffer,
             timestamps: &f.timestamps,
+            setup_region: slot_region(self.frame),
         };
         renderer.record_into(&self.ctx, cmd, &slot);
         self.record_blit(cmd, source, image, sc.extent);
@@ -339,4 +349,10 @@ fn colour_layers() -> vk::ImageSubresourceLayers {
     vk::ImageSubresourceLayers::default()
         .aspect_mask(COLOUR)
         .layer_count(1)
+}
+
+/// The set-up block region of frame slot `frame`: region 0 is the renderer's own.
+fn slot_region(frame: usize) -> u32 {
+    const _: () = assert!(FRAMES_IN_FLIGHT < crate::render::SETUP_REGIONS as usize);
+    frame as u32 + 1
 }

@@ -8,7 +8,7 @@ use winit::raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
 use super::{ViewOptions, FRAMES_IN_FLIGHT};
-use crate::scene::{Scene, Vertex};
+use crate::scene::Scene;
 use crate::vk::memory::Buffer;
 use crate::vk::swapchain::Swapchain;
 use crate::vk::timing::TimestampPair;
@@ -276,10 +276,10 @@ impl FrameSync {
         })
     }
 
-    /// Writes `vertices` into this slot's buffer (made or regrown as needed). Only called
+    /// Writes the vertex buffer's `bytes` (the set-up's `Vertex`es or the GPU set-up's
+    /// `ObjectVertex`es) into this slot's buffer (made or regrown as needed). Only called
     /// after the slot's fence wait: no frame is reading the buffer.
-    pub(super) fn upload(&mut self, ctx: &Context, vertices: &[Vertex]) -> Result<()> {
-        let bytes: &[u8] = bytemuck::cast_slice(vertices);
+    pub(super) fn upload(&mut self, ctx: &Context, bytes: &[u8]) -> Result<()> {
         if self.vertices.as_ref().map(|b| b.size) != Some(bytes.len() as u64) {
             if let Some(old) = self.vertices.take() {
                 old.destroy(ctx);

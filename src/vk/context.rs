@@ -357,8 +357,11 @@ fn create_device(
     // elsewhere.
     let mut features12 =
         vk::PhysicalDeviceVulkan12Features::default().shader_float16(device_info.shader_float16);
+    // vertexPipelineStoresAndAtomics only where the device has it: the GPU set-up's `vertex`
+    // probe is NotSupported elsewhere.
     let core = vk::PhysicalDeviceFeatures::default()
-        .pipeline_statistics_query(device_info.pipeline_statistics);
+        .pipeline_statistics_query(device_info.pipeline_statistics)
+        .vertex_pipeline_stores_and_atomics(device_info.vertex_stores);
     // A window presents through a swapchain; headless work needs no extension.
     let device_extensions: Vec<*const std::ffi::c_char> = if options.window_extensions.is_empty() {
         vec![]

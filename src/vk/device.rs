@@ -8,7 +8,11 @@ use super::context::SetupError;
 
 /// The optional device features the program uses, by their Vulkan names; everything else it
 /// needs is required of the device (`reject_reason`).
-pub const OPTIONAL_FEATURES: [&str; 2] = ["shaderFloat16", "pipelineStatisticsQuery"];
+pub const OPTIONAL_FEATURES: [&str; 3] = [
+    "shaderFloat16",
+    "pipelineStatisticsQuery",
+    "vertexPipelineStoresAndAtomics",
+];
 
 /// One line of the device choice: why a device was taken or left.
 #[derive(Clone, Debug)]
@@ -42,11 +46,16 @@ pub struct DeviceInfo {
     pub sub_texel_precision_bits: u32,
     pub max_image_dimension_2d: u32,
     pub max_image_dimension_cube: u32,
+    /// Where a dynamic uniform-buffer offset may point (the GPU set-up's per-frame blocks).
+    pub min_uniform_offset_alignment: u64,
     /// shaderFloat16 is supported and enabled (the fp16 reflect variant needs it).
     pub shader_float16: bool,
     /// pipelineStatisticsQuery is supported and enabled (the benchmark counts fragment-shader
     /// invocations with it).
     pub pipeline_statistics: bool,
+    /// vertexPipelineStoresAndAtomics is supported and enabled (the `vertex` probe of the GPU
+    /// set-up writes its outputs to a storage buffer from the vertex stage).
+    pub vertex_stores: bool,
 }
 
 fn device_type_name(t: vk::PhysicalDeviceType) -> &'static str {
@@ -101,6 +110,7 @@ pub(super) fn disable_features(info: &mut DeviceInfo, names: &[String]) -> Resul
         match name.as_str() {
             "shaderFloat16" => info.shader_float16 = false,
             "pipelineStatisticsQuery" => info.pipeline_statistics = false,
+            "vertexPipelineStoresAndAtomics" => info.vertex_stores = false,
             other => {
                 bail!(
                     "--disable-feature {other:?}: not an optional feature of this program \
@@ -285,6 +295,8 @@ pub(super) fn device_info(
     let props = props2.properties;
     let families = unsafe { instance.get_physical_device_queue_family_properties(pd) };
     let limits = props.limits;
+    // SAFETY: a query of live handles; ash sizes the output.
+    let core = unsafe { instance.get_physical_device_features(pd) };
     DeviceInfo {
         name: props
             .device_name_as_c_str()
@@ -302,10 +314,9 @@ pub(super) fn device_info(
         sub_texel_precision_bits: limits.sub_texel_precision_bits,
         max_image_dimension_2d: limits.max_image_dimension2_d,
         max_image_dimension_cube: limits.max_image_dimension_cube,
-        // SAFETY: a query of live handles; ash sizes the output.
-        pipeline_statistics: unsafe { instance.get_physical_device_features(pd) }
-            .pipeline_statistics_query
-            == vk::TRUE,
+        min_uniform_offset_alignment: limits.min_uniform_buffer_offset_alignment,
+        pipeline_statistics: core.pipeline_statistics_query == vk::TRUE,
+        vertex_stores: core.vertex_pipeline_stores_and_atomics == vk::TRUE,
         shader_float16: {
             let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
             let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f12);

@@ -12,6 +12,8 @@ macro_rules! spirv {
 }
 
 pub const TEXTURE_SHADER_VERT: &[u8] = spirv!("texture_shader.vert");
+pub const SETUP_VERT: &[u8] = spirv!("setup.vert");
+pub const SETUP_PROBES_VERT: &[u8] = spirv!("setup.vert.probes");
 pub const REFLECT_FRAG: &[u8] = spirv!("reflect.frag");
 pub const REFLECT_FP16_FRAG: &[u8] = spirv!("reflect_fp16.frag");
 pub const PER_VERTEX_FRAG: &[u8] = spirv!("per_vertex.frag");

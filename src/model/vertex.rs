@@ -1,0 +1,298 @@
+//! The GPU set-up's vertex program (glsl/setup.vert) in interval arithmetic: from the f32
+//! values the shader reads, every value a conformant implementation may output, operation by
+//! operation with the bounds of `interval` (Vulkan "Precision and Operation of SPIR-V
+//! Instructions"; docs/error-bounds.md, "The vertex stage"). With `EXACT` rounding the same
+//! program gives the exact set-up of those inputs, the truth the `vertex` stage is measured
+//! against.
+
+use super::bounds::{component_ratio, StageStat};
+use super::interval::{dot, dot_any, dot_self, Format, Iv, Iv3, FP32};
+use crate::program::Technique;
+use crate::render::VERTEX_PROBE_VECS;
+use crate::scene::{ObjectVertex, SetupBlock, Vertex};
+
+/// The probe stage that judges the GPU set-up's outputs.
+pub const VERTEX_STAGE: &str = "vertex";
+
+/// No rounding: interval ends are computed in f64, so a point stays a point (to f64 rounding,
+/// far below any fp32 bound).
+pub const EXACT: Format = Format {
+    ulp: 0.0,
+    min_normal: 0.0,
+    max: f64::INFINITY,
+};
+
+/// A vertex's outputs: clip position, then tc0..tc3 (the vertex probe's order).
+pub type VertexOut = [[Iv; 4]; 5];
+
+/// One vertex's outputs under rounding `f`.
+pub fn vertex_program(
+    block: &SetupBlock,
+    v: &ObjectVertex,
+    technique: Technique,
+    patch: bool,
+    f: Format,
+) -> VertexOut {
+    let surface = if patch {
+        patch_surface(&block.control, v.position[0], v.position[1], f)
+    } else {
+        let p = |a: [f32; 4]| point3([a[0], a[1], a[2]]);
+        Surface {
+            p: p(v.position),
+            t: p(v.tangent),
+            b: p(v.binormal),
+            n: p(v.normal),
+        }
+    };
+    let s = &surface;
+    let modelview = matrix(&block.modelview);
+    let normal_matrix = matrix(&block.normal_matrix);
+    let to_cube = matrix(&block.to_cube);
+    let [px, py, pz] = s.p;
+    let eye: [Iv; 4] = mat_vec(&modelview, &[px, py, pz, Iv::point(1.0)], f);
+    let clip: [Iv; 4] = mat_vec(&matrix(&block.projection), &eye, f);
+    let eye3 = [eye[0], eye[1], eye[2]];
+    let n_eye: Iv3 = mat_vec(&normal_matrix, &s.n, f);
+    let half = Iv::point(f64::from(block.env[0]));
+    let zero = [Iv::point(0.0); 4];
+    let mut out = [clip, point4(v.st), zero, zero, zero];
+    match technique {
+        Technique::Reflect => {
+            let e: Iv3 = mat_vec(&to_cube, &eye3, f).map(negate);
+            let cn = mat_mul(&to_cube, &normal_matrix, f);
+            let tt: Iv3 = mat_vec(&cn, &s.t, f);
+            let bb: Iv3 = mat_vec(&cn, &s.b, f);
+            let nn: Iv3 = mat_vec(&cn, &s.n, f);
+            for i in 0..3 {
+                out[2 + i] = [tt[i], bb[i], nn[i], e[i]];
+            }
+        }
+        Technique::PerVertex => {
+            let uu = normalize(eye3, f);
+            let nn = normalize(n_eye, f);
+            let d = dot(nn, uu, f);
+            let reflected: Iv3 = std::array::from_fn(|k| {
+                let two_n = Iv::point(2.0).mul(nn[k], f);
+                uu[k].sub(two_n.mul(d, f), f)
+            });
+            let [x, y, z] = mat_vec(&to_cube, &reflected, f);
+            out[1] = [x, y, z, Iv::point(1.0)];
+        }
+        Technique::Offset | Technique::OffsetScale => {
+            let nn = normalize(n_eye, f);
+            out[2] = [
+                sphere(half, nn[0], f),
+                sphere(half, nn[1], f),
+                Iv::point(0.0),
+                Iv::point(1.0),
+            ];
+        }
+        Technique::DotTexture2d => {
+            let len = dot_self(n_eye, f).sqrt_clamped(f);
+            let nn = n_eye.map(|c| c.div(len, f));
+            let k = half.div(len, f);
+            let tt: Iv3 = mat_vec(&normal_matrix, &s.t, f).map(|c| c.mul(k, f));
+            let bb: Iv3 = mat_vec(&normal_matrix, &s.b, f).map(|c| c.mul(k, f));
+            let w = Iv::point(0.0);
+            out[2] = [tt[0], bb[0], sphere(half, nn[0], f), w];
+            out[3] = [tt[1], bb[1], sphere(half, nn[1], f), w];
+        }
+    }
+    out
+}
+
+/// The fp32 bound and the exact value of one vertex's outputs.
+pub fn vertex_bound_and_truth(
+    block: &SetupBlock,
+    v: &ObjectVertex,
+    technique: Technique,
+    patch: bool,
+) -> (VertexOut, [[f64; 4]; 5]) {
+    let bound = vertex_program(block, v, technique, patch, FP32);
+    let exact = vertex_program(block, v, technique, patch, EXACT);
+    (bound, exact.map(|c| c.map(|x| 0.5 * (x.lo + x.hi))))
+}
+
+/// The model's stand-in for the shader's outputs where they are not read back: the exact
+/// set-up of the f32 inputs, rounded once to f32 (inside every conformant bound).
+pub fn rounded_outputs(
+    block: &SetupBlock,
+    vertices: &[ObjectVertex],
+    technique: Technique,
+    patch: bool,
+) -> Vec<Vertex> {
+    let round = |c: [Iv; 4]| c.map(|x| (0.5 * (x.lo + x.hi)) as f32);
+    vertices
+        .iter()
+        .map(|v| {
+            let [clip, tc0, tc1, tc2, tc3] = vertex_program(block, v, technique, patch, EXACT);
+            Vertex {
+                clip: round(clip),
+                tc: [round(tc0), round(tc1), round(tc2), round(tc3)],
+            }
+        })
+        .collect()
+}
+
+/// The `vertex` stage: each vertex's outputs as the shader wrote them (the vertex probe)
+/// against their bounds; the worst vertex is named and placed at its pixel of the
+/// `width` x `height` image.
+pub fn check_vertices(
+    block: &SetupBlock,
+    vertices: &[ObjectVertex],
+    technique: Technique,
+    patch: bool,
+    gpu: &[[[f32; 4]; VERTEX_PROBE_VECS]],
+    (width, height): (u32, u32),
+) -> StageStat {
+    let mut stat = StageStat {
+        stage: VERTEX_STAGE.to_string(),
+        ..Default::default()
+    };
+    for (index, (v, g)) in vertices.iter().zip(gpu).enumerate() {
+        if g.iter().flatten().any(|x| !x.is_finite()) {
+            stat.non_finite += 1;
+            continue;
+        }
+        let (bound, truth) = vertex_bound_and_truth(block, v, technique, patch);
+        stat.checked += 1;
+        let mut worst = 0.0f64;
+        for k in 0..VERTEX_PROBE_VECS {
+            for c in 0..4 {
+                let (gv, tv, b) = (f64::from(g[k][c]), truth[k][c], bound[k][c]);
+                stat.max_observed = stat.max_observed.max((gv - tv).abs());
+                stat.unbounded += usize::from(!b.lo.is_finite() || !b.hi.is_finite());
+                worst = worst.max(component_ratio(gv, tv, b));
+            }
+        }
+        if worst > stat.max_ratio || stat.worst_vertex.is_none() {
+            stat.max_ratio = stat.max_ratio.max(worst);
+            stat.worst_vertex = Some(index as u32);
+            stat.worst_pixel = Some(window_pixel(truth[0], width, height));
+        }
+    }
+    stat
+}
+
+/// The pixel a clip-space position lands on (Vulkan "Coordinate Transformations", a
+/// full-image viewport), clamped into the image.
+fn window_pixel(clip: [f64; 4], width: u32, height: u32) -> (u32, u32) {
+    let to = |ndc: f64, size: u32| {
+        let x = (ndc * 0.5 + 0.5) * f64::from(size);
+        x.clamp(0.0, f64::from(size - 1)) as u32
+    };
+    (to(clip[0] / clip[3], width), to(clip[1] / clip[3], height))
+}
+
+struct Surface {
+    p: Iv3,
+    t: Iv3,
+    b: Iv3,
+    n: Iv3,
+}
+
+fn point3(a: [f32; 3]) -> Iv3 {
+    a.map(|x| Iv::point(f64::from(x)))
+}
+
+fn point4(a: [f32; 4]) -> [Iv; 4] {
+    a.map(|x| Iv::point(f64::from(x)))
+}
+
+fn negate(x: Iv) -> Iv {
+    Iv {
+        lo: -x.hi,
+        hi: -x.lo,
+    }
+}
+
+/// A column-major f32 matrix with R rows as point intervals (the vec4 columns' first R).
+fn matrix<const R: usize, const C: usize>(cols: &[[f32; 4]; C]) -> [[Iv; R]; C] {
+    cols.map(|c| std::array::from_fn(|r| Iv::point(f64::from(c[r]))))
+}
+
+/// OpMatrixTimesVector: each row a dot product in any summation order.
+fn mat_vec<const R: usize, const C: usize>(m: &[[Iv; R]; C], v: &[Iv; C], f: Format) -> [Iv; R] {
+    std::array::from_fn(|r| {
+        let row: [Iv; C] = std::array::from_fn(|c| m[c][r]);
+        dot_any(&row, v, f)
+    })
+}
+
+/// OpMatrixTimesMatrix of 3x3 matrices: each entry a dot product.
+fn mat_mul(a: &[Iv3; 3], b: &[Iv3; 3], f: Format) -> [Iv3; 3] {
+    b.map(|column| mat_vec(a, &column, f))
+}
+
+/// GLSL normalize, inherited from x * inversesqrt(dot(x, x)).
+fn normalize(v: Iv3, f: Format) -> Iv3 {
+    let k = dot_self(v, f).inverse_sqrt(f);
+    v.map(|c| c.mul(k, f))
+}
+
+fn cross(a: Iv3, b: Iv3, f: Format) -> Iv3 {
+    let term = |i: usize, j: usize| a[i].mul(b[j], f).sub(a[j].mul(b[i], f), f);
+    [term(1, 2), term(2, 0), term(0, 1)]
+}
+
+/// A sphere-map coordinate, 0.5 + half n.
+fn sphere(half: Iv, n: Iv, f: Format) -> Iv {
+    Iv::point(0.5).add(half.mul(n, f), f)
+}
+
+/// The cubic Bernstein basis at x, as glsl/setup.vert evaluates it left to right.
+fn bernstein(x: Iv, f: Format) -> [Iv; 4] {
+    let s = Iv::point(1.0).sub(x, f);
+    let three = Iv::point(3.0);
+    [
+        s.mul(s, f).mul(s, f),
+        three.mul(x, f).mul(s, f).mul(s, f),
+        three.mul(x, f).mul(x, f).mul(s, f),
+        x.mul(x, f).mul(x, f),
+    ]
+}
+
+/// d/dx of the basis, with its factor 3.
+fn d_bernstein(x: Iv, f: Format) -> [Iv; 4] {
+    let s = Iv::point(1.0).sub(x, f);
+    let (three, six) = (Iv::point(3.0), Iv::point(6.0));
+    let neg_three = Iv::point(-3.0);
+    [
+        neg_three.mul(s, f).mul(s, f),
+        three.mul(s, f).mul(s, f).sub(six.mul(x, f).mul(s, f), f),
+        six.mul(x, f).mul(s, f).sub(three.mul(x, f).mul(x, f), f),
+        three.mul(x, f).mul(x, f),
+    ]
+}
+
+/// The patch's point and normalised frame at (u, v): each coordinate of p, dp/du and dp/dv a
+/// sum of 16 weighted control points in any order.
+fn patch_surface(control: &[[f32; 4]; 16], u: f32, v: f32, f: Format) -> Surface {
+    let (u, v) = (Iv::point(f64::from(u)), Iv::point(f64::from(v)));
+    let (bu, bv, du, dv) = (
+        bernstein(u, f),
+        bernstein(v, f),
+        d_bernstein(u, f),
+        d_bernstein(v, f),
+    );
+    let weights = |a: &[Iv; 4], b: &[Iv; 4]| -> [Iv; 16] {
+        std::array::from_fn(|k| a[k / 4].mul(b[k % 4], f))
+    };
+    let sum = |w: [Iv; 16]| -> Iv3 {
+        std::array::from_fn(|axis| {
+            let c: [Iv; 16] = std::array::from_fn(|k| Iv::point(f64::from(control[k][axis])));
+            dot_any(&w, &c, f)
+        })
+    };
+    let p = sum(weights(&bu, &bv));
+    let pu = sum(weights(&du, &bv));
+    let pv = sum(weights(&bu, &dv));
+    let t = normalize(pu, f);
+    let n = normalize(cross(pu, pv, f), f);
+    Surface {
+        p,
+        t,
+        b: cross(n, t, f),
+        n,
+    }
+}
