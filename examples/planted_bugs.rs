@@ -25,7 +25,13 @@ fn main() {
         let spirv = dir.join("spirv");
         plant::compile(v, &spirv);
         let start = std::time::Instant::now();
-        let (code, cases) = plant::conform(&exe, &spirv, &dir.join("conform"), &extra);
+        // Only the `.gpu-setup` cases run glsl/setup.vert; every other case draws exactly what
+        // it draws without the variant.
+        let mut args = extra.clone();
+        if v.file == "setup.vert" && !extra.iter().any(|a| a.starts_with("--filter")) {
+            args.push("--filter=gpu-setup");
+        }
+        let (code, cases) = plant::conform(&exe, &spirv, &dir.join("conform"), &args);
         let failed: Vec<&plant::Outcome> = cases.values().filter(|o| o.status != "Pass").collect();
         let mut stages: BTreeMap<String, usize> = BTreeMap::new();
         for o in &failed {

@@ -19,14 +19,14 @@ layout(location = LOCATION_TEXCOORD0 + 3) in vec4 in_normal;
 // src/scene/gpu_setup.rs, SetupBlock, mirrors this block byte for byte (std140: a mat3 is
 // three vec4 columns).
 layout(set = 0, binding = BINDING_SETUP, std140) uniform Setup {
+    // x: half the sphere-map scale, 0.5 env_scale.
+    vec4 env;
     mat4 modelview;
     mat4 projection;
     // M^-T, the paper's "upper 3x3 of the inverse transpose of the MODELVIEW matrix".
     mat3 normal_matrix;
     // Eye -> cube-map space, the per-vertex texture matrix.
     mat3 to_cube;
-    // x: half the sphere-map scale, 0.5 env_scale.
-    vec4 env;
     // The patch's control point (i, j) at 4 i + j.
     vec4 control[16];
 } u;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use reflectbump::model::Filter;
 use reflectbump::program::{ReflectForm, Technique};
-use reflectbump::scene::{Scene, SceneKind};
+use reflectbump::scene::{Scene, SceneKind, Setup};
 use reflectbump::texture::NormalFormat;
 
 use super::parse;
@@ -39,6 +39,9 @@ pub struct RenderArgs {
     /// The reflect stage's formulation.
     #[arg(long, default_value = "division", value_enum)]
     form: ReflectForm,
+    /// Where the per-vertex set-up runs (overrides a scene file's `setup`).
+    #[arg(long, value_enum)]
+    setup: Option<Setup>,
 }
 
 #[derive(clap::Args)]
@@ -51,6 +54,15 @@ pub struct GalleryArgs {
 }
 
 fn scene(a: &RenderArgs) -> Result<Scene> {
+    let mut scene = built_or_loaded(a)?;
+    if let Some(setup) = a.setup {
+        scene.setup = setup;
+        scene.validate()?;
+    }
+    Ok(scene)
+}
+
+fn built_or_loaded(a: &RenderArgs) -> Result<Scene> {
     match (a.scene, &a.scene_file) {
         (_, Some(file)) => Scene::load(file),
         (Some(kind), None) => {
@@ -65,7 +77,7 @@ fn scene(a: &RenderArgs) -> Result<Scene> {
 
 pub fn run(cli: &Cli, a: &RenderArgs) -> Result<u8> {
     let scene = scene(a)?;
-    let prepared = reflectbump::Prepared::new(&scene)?;
+    let mut prepared = reflectbump::Prepared::new(&scene)?;
     let ctx = context(cli, true)?;
     let frame = match &a.probes {
         Some(dir) => {
@@ -73,9 +85,15 @@ pub fn run(cli: &Cli, a: &RenderArgs) -> Result<u8> {
             for path in reflectbump::report::write_probes(dir, &frame)? {
                 println!("probe -> {}", path.display());
             }
+            // The GPU set-up's vertex stage first; the fragment stages then read its outputs.
+            let vertex = frame.vertex_probe.as_ref().and_then(|gpu| {
+                let stage = prepared.check_vertices(gpu);
+                prepared.use_gpu_vertices(gpu);
+                stage
+            });
             if let Some(probes) = frame.probes.as_ref() {
                 let report = reflectbump::model_frame(&prepared, &ctx.info).check_probes(probes);
-                for s in &report.stages {
+                for s in vertex.iter().chain(&report.stages) {
                     println!(
                         "  stage {:8} checked {:6} max observed {:.3e} observed/allowed {:.3}",
                         s.stage, s.checked, s.max_observed, s.max_ratio

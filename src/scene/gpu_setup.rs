@@ -47,12 +47,12 @@ pub struct ObjectVertex {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct SetupBlock {
+    /// x: 0.5 env_scale.
+    pub env: [f32; 4],
     pub modelview: [[f32; 4]; 4],
     pub projection: [[f32; 4]; 4],
     pub normal_matrix: [[f32; 4]; 3],
     pub to_cube: [[f32; 4]; 3],
-    /// x: 0.5 env_scale.
-    pub env: [f32; 4],
     /// The patch's control point (i, j) at 4 i + j.
     pub control: [[f32; 4]; 16],
 }

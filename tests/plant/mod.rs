@@ -30,6 +30,7 @@ pub struct Variant {
 
 const TS: &str = "include/texture_shader.glsl";
 const RP: &str = "include/reflect_program.glsl";
+const SV: &str = "setup.vert";
 
 /// At least one wrong program per technique and per stage, then the rewrites that must pass.
 pub const VARIANTS: &[Variant] = &[
@@ -169,6 +170,42 @@ pub const VARIANTS: &[Variant] = &[
         quick_filter: r"^peer\.wine-d3d9-texbem-projected$",
     },
     Variant {
+        name: "setup-modelview-for-normals",
+        what: "the GPU set-up carries normals with M in place of M^-T (per-vertex r, sphere map)",
+        file: SV,
+        from: "vec3 n_eye = u.normal_matrix * s.n;",
+        to: "vec3 n_eye = mat3(u.modelview) * s.n;",
+        stage: Some("vertex"),
+        quick_filter: r"^per-vertex\.torus\.cube\.linear\.64\.gpu-setup$|^offset\.sphere\.dsdt8\.linear\.64\.gpu-setup$",
+    },
+    Variant {
+        name: "setup-texel-matrix-modelview",
+        what: "the GPU set-up's texel matrix C M S in place of C M^-T S",
+        file: SV,
+        from: "mat3 cn = u.to_cube * u.normal_matrix;",
+        to: "mat3 cn = u.to_cube * mat3(u.modelview);",
+        stage: Some("vertex"),
+        quick_filter: r"^reflect\.torus\.rgb8\.linear\.64\.gpu-setup$|^reflect\.quad\.rgb8\.linear\.64\.gpu-setup$",
+    },
+    Variant {
+        name: "setup-eye-negated",
+        what: "the GPU set-up's eye vector e = +C p_eye",
+        file: SV,
+        from: "vec3 e = -(u.to_cube * eye.xyz);",
+        to: "vec3 e = u.to_cube * eye.xyz;",
+        stage: Some("vertex"),
+        quick_filter: r"^reflect\.sphere\.rgb8\.linear\.64\.gpu-setup$",
+    },
+    Variant {
+        name: "setup-patch-derivative-without-3",
+        what: "the patch's basis derivative without the factor 3 of its middle terms (d/dx of x s^2 for 3 x s^2)",
+        file: SV,
+        from: "return vec4(-3.0 * s * s, 3.0 * s * s - 6.0 * x * s, 6.0 * x * s - 3.0 * x * x, 3.0 * x * x);",
+        to: "return vec4(-3.0 * s * s, s * s - 2.0 * x * s, 2.0 * x * s - x * x, 3.0 * x * x);",
+        stage: Some("vertex"),
+        quick_filter: r"^reflect\.patch\.rgb8\.linear\.64\.gpu-setup$|^per-vertex\.patch\.cube\.linear\.64\.gpu-setup$",
+    },
+    Variant {
         name: "guard-fallback-sign",
         what: "the defined-behaviour guard falls back to +E instead of -E",
         file: TS,
@@ -204,6 +241,24 @@ pub const VARIANTS: &[Variant] = &[
         to: "    if (!usable_direction(r)) {\n        r = -e;\n    }\n    if (!usable_direction(r)) {\n        r = vec3(0.0, 0.0, -1.0);\n    }\n    return r;",
         stage: None,
         quick_filter: r"^hard\.zero-normal\.division$|^hard\.zero-eye\.division$|^reflect\.torus\.hilo16\.linear\.64$",
+    },
+    Variant {
+        name: "rewrite-patch-derivative-scaled",
+        what: "the patch's derivatives without their common factor 3: the frame is normalised, so the scale cancels",
+        file: SV,
+        from: "return vec4(-3.0 * s * s, 3.0 * s * s - 6.0 * x * s, 6.0 * x * s - 3.0 * x * x, 3.0 * x * x);",
+        to: "return vec4(-s * s, s * s - 2.0 * x * s, 2.0 * x * s - x * x, x * x);",
+        stage: None,
+        quick_filter: r"^reflect\.patch\.rgb8\.linear\.64\.gpu-setup$",
+    },
+    Variant {
+        name: "rewrite-texel-rows-transposed",
+        what: "the GPU set-up's texel-matrix rows as the columns of transpose(C M^-T [T B N])",
+        file: SV,
+        from: "vec3 tt = cn * s.t;\n        vec3 bb = cn * s.b;\n        vec3 nn = cn * s.n;\n        tc1 = vec4(tt.x, bb.x, nn.x, e.x);\n        tc2 = vec4(tt.y, bb.y, nn.y, e.y);\n        tc3 = vec4(tt.z, bb.z, nn.z, e.z);",
+        to: "mat3 rows = transpose(cn * mat3(s.t, s.b, s.n));\n        tc1 = vec4(rows[0], e.x);\n        tc2 = vec4(rows[1], e.y);\n        tc3 = vec4(rows[2], e.z);",
+        stage: None,
+        quick_filter: r"^reflect\.torus\.rgb8\.linear\.64\.gpu-setup$",
     },
     Variant {
         name: "rewrite-normalized-lookup",
@@ -278,7 +333,7 @@ pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
     let mut programs: Vec<String> = std::fs::read_dir(glsl_dir())
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".frag"))
+        .filter(|n| n.ends_with(".frag") || n == "setup.vert")
         .collect();
     programs.sort();
     for program in programs {
@@ -288,6 +343,11 @@ pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
         if program != v.file && !deps.contains(v.file) {
             continue;
         }
+        let kind = if program.ends_with(".vert") {
+            shaderc::ShaderKind::Vertex
+        } else {
+            shaderc::ShaderKind::Fragment
+        };
         for probes in [false, true] {
             let mut options = shaderc::CompileOptions::new().unwrap();
             if probes {
@@ -313,13 +373,7 @@ pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
                 })
             });
             let spv = compiler
-                .compile_into_spirv(
-                    &text,
-                    shaderc::ShaderKind::Fragment,
-                    &program,
-                    "main",
-                    Some(&options),
-                )
+                .compile_into_spirv(&text, kind, &program, "main", Some(&options))
                 .unwrap_or_else(|e| panic!("{}: {program}: {e}", v.name));
             let module = format!("{program}{}", if probes { ".probes" } else { "" });
             std::fs::write(dir.join(format!("{module}.spv")), spv.as_binary_u8()).unwrap();
