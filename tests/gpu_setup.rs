@@ -1,0 +1,143 @@
+//! The GPU set-up (`setup = "gpu"`, glsl/setup.vert): the vertex stage's bound holds the
+//! shader's outputs on the device and refuses wrong ones, the CPU set-up computes the same
+//! mathematics, and a device without vertex-stage stores reports NotSupported.
+
+mod common;
+
+use reflectbump::conform::{self, Status};
+use reflectbump::program::Technique;
+use reflectbump::scene::{NormalTransform, Scene, SceneKind, Setup};
+use reflectbump::texture::NormalFormat;
+use reflectbump::Prepared;
+
+fn gpu_scene(kind: SceneKind, technique: Technique) -> Scene {
+    let mut s = Scene::new(kind, technique, NormalFormat::Rgb8, 64, 64).unwrap();
+    s.setup = Setup::Gpu;
+    s
+}
+
+/// The stand-in's rows (the exact set-up of the f32 inputs, rounded once) as if the shader
+/// had written them.
+fn as_probe(p: &Prepared) -> Vec<[[f32; 4]; 5]> {
+    p.vertices
+        .iter()
+        .map(|v| [v.clip, v.tc[0], v.tc[1], v.tc[2], v.tc[3]])
+        .collect()
+}
+
+#[test]
+fn the_vertex_bound_holds_the_rounded_setup_and_refuses_a_wrong_normal_matrix() {
+    for kind in SceneKind::BUILT_IN {
+        for &technique in kind.techniques() {
+            let right = Prepared::new(&gpu_scene(kind, technique)).unwrap();
+            let stage = right.check_vertices(&as_probe(&right)).unwrap();
+            assert_eq!(stage.checked, right.object_vertices.len());
+            assert!(stage.max_ratio <= 1.0, "{kind} {technique}: {stage:?}");
+            // M in place of M^-T: the wrong set-up's outputs against the right block.
+            let mut wrong_scene = gpu_scene(kind, technique);
+            wrong_scene.normal_transform = NormalTransform::Modelview;
+            let wrong = Prepared::new(&wrong_scene).unwrap();
+            let stage = right.check_vertices(&as_probe(&wrong)).unwrap();
+            // The patch is only turned (M^-T = M), so there the two agree. The other
+            // placements scale non-uniformly, so M and M^-T differ; but the quad's normal is
+            // its unscaled z axis, where M n and M^-T n point the same way, and the
+            // techniques that read only the normalised normal cannot tell them apart there.
+            let normal_only = matches!(
+                technique,
+                Technique::PerVertex | Technique::Offset | Technique::OffsetScale
+            );
+            if kind == SceneKind::Patch || (kind == SceneKind::Quad && normal_only) {
+                assert!(stage.max_ratio <= 1.0, "{kind} {technique}: {stage:?}");
+            } else {
+                assert!(stage.max_ratio > 1.0, "{kind} {technique}: {stage:?}");
+            }
+        }
+    }
+}
+
+/// The CPU set-up (glam, f64 from unrounded inputs) and the vertex program's exact form (from
+/// the f32 inputs) are the same mathematics: they differ by the inputs' f32 rounding alone.
+#[test]
+fn the_cpu_setup_and_the_vertex_program_agree() {
+    for kind in SceneKind::BUILT_IN {
+        for &technique in kind.techniques() {
+            let gpu = Prepared::new(&gpu_scene(kind, technique)).unwrap();
+            let cpu = Prepared::new(&Scene {
+                setup: Setup::Cpu,
+                ..gpu.scene.clone()
+            })
+            .unwrap();
+            let stage = gpu.check_vertices(&as_probe(&cpu)).unwrap();
+            // Relative to the outputs' size (at most about 10 here), 1e-5 is a few dozen f32
+            // roundings of the inputs: a formula that differs is off by far more.
+            assert!(
+                stage.max_observed < 1e-5,
+                "{kind} {technique}: {}",
+                stage.max_observed
+            );
+        }
+    }
+}
+
+#[test]
+fn every_gpu_setup_case_passes_with_its_vertex_stage() {
+    let ctx = common::context();
+    let cases = conform::select(conform::case_tree(64, 64), Some(r"\.gpu-setup$"), None).unwrap();
+    assert_eq!(cases.len(), 17);
+    for case in &cases {
+        let r = conform::run_case(&ctx, case, None, "reflectbump");
+        assert_eq!(r.status, Status::Pass, "{}: {}", case.name, r.detail);
+        let vertex = r.stages.iter().find(|s| s.stage == "vertex").expect("vertex stage");
+        assert!(vertex.checked > 0 && vertex.max_ratio <= 1.0, "{vertex:?}");
+        assert_eq!(r.stages[0].stage, "vertex", "the vertex stage comes first");
+    }
+    assert_eq!(ctx.message_count(), 0, "validation messages");
+}
+
+#[test]
+fn without_vertex_stores_the_vertex_stage_is_not_supported() {
+    let out = common::binary()
+        .args([
+            "--validation",
+            "--disable-feature=vertexPipelineStoresAndAtomics",
+            "conform",
+            "--size=32x32",
+            "--no-isolation",
+            r"--filter=^reflect\.quad\.rgb8\.linear\.32(\.gpu-setup)?$",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("NotSupported") && text.contains("reflect.quad.rgb8.linear.32.gpu-setup"),
+        "{text}"
+    );
+    assert!(text.contains("Pass "), "the CPU set-up case still runs: {text}");
+}
+
+#[test]
+fn render_runs_the_gpu_setup_and_reports_the_vertex_stage() {
+    let dir = common::tempdir("render-gpu-setup");
+    let out = common::binary()
+        .args(["--validation", "render", "patch", "--setup=gpu", "--size=64x64"])
+        .arg(format!("--out={}", dir.join("patch.png").display()))
+        .arg(format!("--probes={}", dir.join("probes").display()))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.contains("stage vertex"), "{text}");
+    assert!(text.contains(".gpu-setup"), "{text}");
+}
+
+#[test]
+fn a_bad_setup_key_is_refused_with_the_fix() {
+    let dir = std::env::temp_dir();
+    let e = Scene::from_toml("setup = \"fpga\"\n[mesh]\nkind = \"torus\"\n", &dir)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cpu") && e.contains("gpu"), "{e}");
+    let vertices = "setup = \"gpu\"\n[mesh]\nkind = \"vertices\"\npositions = [[-1.0, -1.0, 0.5, 1.0], [1.0, -1.0, 0.5, 1.0], [0.0, 1.0, 0.5, 1.0]]\n";
+    let e = format!("{:#}", Scene::from_toml(vertices, &dir).unwrap_err());
+    assert!(e.contains("setup = \"cpu\""), "{e}");
+}
