@@ -1,4 +1,5 @@
-//! The speed-against-error plot of `reflectbump bench` (plotters, PNG and SVG).
+//! The plots of `reflectbump bench` (plotters, PNG and SVG): speed against error, and the
+//! set-up's cost against vertex count.
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -123,17 +124,117 @@ where
     Ok(())
 }
 
-/// Writes the plot as PNG and SVG.
+/// Draws one plot function with both backends: a 1000 x 700 PNG and the same as SVG.
+macro_rules! png_and_svg {
+    ($draw:ident, $report:expr, $png:expr, $svg:expr) => {{
+        register_font()?;
+        let (w, h) = (1000u32, 700u32);
+        let mut rgb = vec![0u8; (w * h * 3) as usize];
+        $draw(
+            BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
+            $report,
+        )?;
+        image::save_buffer($png, &rgb, w, h, image::ExtendedColorType::Rgb8)
+            .with_context(|| format!("write {}", $png.display()))?;
+        $draw(SVGBackend::new($svg, (w, h)).into_drawing_area(), $report)?;
+        Ok(())
+    }};
+}
+
+/// Writes the speed-against-error plot as PNG and SVG.
 pub fn speed_vs_error(report: &Report, png: &Path, svg: &Path) -> Result<()> {
-    register_font()?;
-    let (w, h) = (1000u32, 700u32);
-    let mut rgb = vec![0u8; (w * h * 3) as usize];
-    draw(
-        BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area(),
-        report,
-    )?;
-    image::save_buffer(png, &rgb, w, h, image::ExtendedColorType::Rgb8)
-        .with_context(|| format!("write {}", png.display()))?;
-    draw(SVGBackend::new(svg, (w, h)).into_drawing_area(), report)?;
+    png_and_svg!(draw, report, png, svg)
+}
+
+/// Writes the set-up's GPU and host time against vertex count as PNG and SVG.
+pub fn setup_vs_vertices(report: &Report, png: &Path, svg: &Path) -> Result<()> {
+    png_and_svg!(draw_vertices, report, png, svg)
+}
+
+/// GPU ms per frame against vertices (log-log), one solid line per mesh and set-up, the CPU
+/// set-up's host time dashed, and a marker where each series turns vertex-bound.
+fn draw_vertices<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    report: &Report,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {e:?}");
+    root.fill(&WHITE).map_err(err)?;
+    let pts = &report.vertex_sweep;
+    let x = |v: u64| v.max(1) as f64;
+    let (x_min, x_max) = pts.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+        (a.min(x(p.vertices)), b.max(x(p.vertices)))
+    });
+    let times = pts.iter().flat_map(|p| [p.gpu_ms, p.cpu_setup_ms]);
+    let y_min = times.clone().filter(|t| *t > 0.0).fold(f64::INFINITY, f64::min) / 2.0;
+    let y_max = times.fold(0.0f64, f64::max) * 2.0;
+    let device = report.device["name"].as_str().unwrap_or("device");
+    let frame = report.settings["vertex_frame"].as_str().unwrap_or("");
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("set-up cost against vertex count, {frame}, on {device}"),
+            ("sans-serif", 20),
+        )
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (x_min / 1.2..x_max * 1.2).log_scale(),
+            (y_min..y_max).log_scale(),
+        )
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("vertices")
+        .y_desc("ms per frame (GPU: solid; host set-up: dashed)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    let colours = [BLUE, RED, GREEN, MAGENTA];
+    for (i, b) in report.vertex_bound.iter().enumerate() {
+        let colour = colours[i % colours.len()];
+        let series: Vec<_> = pts
+            .iter()
+            .filter(|p| p.mesh == b.mesh && p.setup == b.setup)
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                series.iter().map(|p| (x(p.vertices), p.gpu_ms)),
+                ShapeStyle::from(&colour).stroke_width(2),
+            ))
+            .map_err(err)?
+            .label(format!("{} {} set-up, GPU", b.mesh, b.setup))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        if b.setup == "cpu" {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    series.iter().map(|p| (x(p.vertices), p.cpu_setup_ms.max(y_min))),
+                    6,
+                    4,
+                    ShapeStyle::from(&colour).stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
+        if let Some(from) = b.from_vertices {
+            let at = series.iter().find(|p| p.vertices == from).map_or(0.0, |p| p.gpu_ms);
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new(
+                    (x(from), at),
+                    8,
+                    colour.filled(),
+                )))
+                .map_err(err)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
     Ok(())
 }

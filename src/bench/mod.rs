@@ -8,10 +8,12 @@ mod errors;
 mod run;
 mod table;
 mod variants;
+mod vertices;
 
 pub use run::run;
 pub use table::{table_row, TABLE_COLUMNS};
 pub use variants::{variants, Key, Variant};
+pub use vertices::{VertexBound, VertexPoint};
 
 #[derive(Clone, Debug)]
 pub struct BenchOptions {
@@ -28,6 +30,12 @@ pub struct BenchOptions {
     /// Keep only the variants whose name contains one of these (the floors and `reflect`
     /// always run: every ratio and the CPU model's rate need them); empty keeps all.
     pub only: Vec<String>,
+    /// Where the timed variants run their per-vertex set-up.
+    pub setup: crate::scene::Setup,
+    /// The vertex sweep's frame, torus segments and patch grids (empty skips the sweep).
+    pub vertex_frame: (u32, u32),
+    pub torus_segments: Vec<u32>,
+    pub patch_grids: Vec<u32>,
 }
 
 impl BenchOptions {
@@ -41,6 +49,10 @@ impl BenchOptions {
             sweep_frames: 5,
             quick: false,
             only: Vec::new(),
+            setup: crate::scene::Setup::Cpu,
+            vertex_frame: (1920, 1080),
+            torus_segments: vec![16, 32, 64, 128, 256, 512, 1024],
+            patch_grids: vec![24, 48, 96, 192, 384, 512],
         }
     }
 
@@ -54,6 +66,10 @@ impl BenchOptions {
             sweep_frames: 2,
             quick: true,
             only: Vec::new(),
+            setup: crate::scene::Setup::Cpu,
+            vertex_frame: (256, 256),
+            torus_segments: vec![16, 64],
+            patch_grids: vec![24, 96],
         }
     }
 }
@@ -148,6 +164,9 @@ pub struct Report {
     /// The CPU model's shading rate at the bench frame (Mpix/s): one thread, all threads, and
     /// lavapipe's (or the GPU's) rate on the same frame, and the ratio of all threads to it.
     pub cpu_model: serde_json::Value,
+    /// GPU and host time against vertex count, CPU against GPU set-up.
+    pub vertex_sweep: Vec<VertexPoint>,
+    pub vertex_bound: Vec<VertexBound>,
 }
 
 /// Least-squares slope of y on x.

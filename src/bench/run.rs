@@ -5,7 +5,7 @@ use anyhow::Result;
 
 use super::errors::{errors, Truths};
 use super::{
-    fit_slope, stats, variants, BenchOptions, Key, Report, ScalePoint, Variant, VariantResult,
+    fit_slope, vertices, stats, variants, BenchOptions, Key, Report, ScalePoint, Variant, VariantResult,
 };
 use crate::program::ReflectForm;
 use crate::render::Renderer;
@@ -24,6 +24,10 @@ pub fn run(
 ) -> Result<Report> {
     let vs: Vec<Variant> = variants(o)
         .into_iter()
+        .map(|mut v| {
+            v.scene.setup = o.setup;
+            v
+        })
         .filter(|v| v.scene.reflect_form != ReflectForm::Fp16 || ctx.info.shader_float16)
         .filter(|v| {
             let always = matches!(v.key, Key::FloorFill | Key::FloorFetch | Key::Reflect);
@@ -35,7 +39,8 @@ pub fn run(
         .iter()
         .map(|v| Prepared::new(&v.scene))
         .collect::<Result<_>>()?;
-    let total = ((o.warmup + o.frames) * vs.len() + vs.len()) as u64;
+    let sweep_points = 2 * (o.torus_segments.len() + o.patch_grids.len());
+    let total = ((o.warmup + o.frames) * vs.len() + vs.len() + sweep_points) as u64;
     let mut step = 0;
     let mut tick = |name: &str| {
         step += 1;
@@ -63,17 +68,22 @@ pub fn run(
         .position(|v| v.key == Key::Reflect)
         .expect("the variants include reflect");
     let cpu_model = cpu_model(o, &prepared[reflect], &results[reflect], ctx);
+    let vertex_sweep = vertices::vertex_sweep(ctx, o, &mut tick)?;
     Ok(Report {
         device: device_json(ctx),
         settings: serde_json::json!({
             "width": o.width, "height": o.height, "frames": o.frames, "warmup": o.warmup,
             "error_frame": format!("{}x{}", o.width, o.height), "sweep_sizes": o.sweep_sizes,
             "sweep_frames": o.sweep_frames, "scene": "torus", "interleaved": true,
+            "setup": o.setup.name(),
+            "vertex_frame": format!("{}x{}", o.vertex_frame.0, o.vertex_frame.1),
         }),
         variants: results,
         scale_exponents: scale_exponents(&scale),
         scale,
         cpu_model,
+        vertex_bound: vertices::vertex_bounds(&vertex_sweep),
+        vertex_sweep,
     })
 }
 

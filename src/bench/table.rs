@@ -79,6 +79,33 @@ impl Report {
             );
         }
         s += &format!("CPU model: {}\n", self.cpu_model);
+        if !self.vertex_sweep.is_empty() {
+            s += &self.vertex_table();
+        }
+        s
+    }
+
+    /// The vertex sweep: GPU and host time per mesh size and set-up, and where each series
+    /// turns vertex-bound.
+    fn vertex_table(&self) -> String {
+        let mut s = String::from(
+            "\nset-up against vertex count\nmesh   setup segments  vertices triangles   gpu_ms  host_setup_ms\n",
+        );
+        for p in &self.vertex_sweep {
+            s += &format!(
+                "{:6} {:5} {:8} {:9} {:9} {:8.3} {:14.3}\n",
+                p.mesh, p.setup, p.segments, p.vertices, p.triangles, p.gpu_ms, p.cpu_setup_ms
+            );
+        }
+        for b in &self.vertex_bound {
+            let from = b
+                .from_vertices
+                .map_or("not within the sweep".to_string(), |v| format!("{v} vertices"));
+            s += &format!(
+                "{} {} set-up: fragment-bound plateau {:.3} ms; vertex-bound (>= 2x) from {from}\n",
+                b.mesh, b.setup, b.plateau_ms
+            );
+        }
         s
     }
 
@@ -100,6 +127,14 @@ impl Report {
             self,
             &dir.join("speed-vs-error.png"),
             &dir.join("speed-vs-error.svg"),
+        )?;
+        if self.vertex_sweep.is_empty() {
+            return Ok(());
+        }
+        crate::plot::setup_vs_vertices(
+            self,
+            &dir.join("setup-vs-vertices.png"),
+            &dir.join("setup-vs-vertices.svg"),
         )
     }
 }

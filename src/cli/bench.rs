@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use reflectbump::scene::Setup;
 use anyhow::{bail, Result};
 use reflectbump::bench::BenchOptions;
 
@@ -28,6 +29,12 @@ pub struct BenchArgs {
     /// Skip the resolution sweep.
     #[arg(long)]
     no_sweep: bool,
+    /// Where the timed variants run their per-vertex set-up (the vertex sweep runs both).
+    #[arg(long, default_value = "cpu", value_enum)]
+    setup: Setup,
+    /// Skip the vertex sweep (set-up cost against vertex count).
+    #[arg(long)]
+    no_vertex_sweep: bool,
 }
 
 fn options(a: &BenchArgs) -> Result<BenchOptions> {
@@ -42,6 +49,11 @@ fn options(a: &BenchArgs) -> Result<BenchOptions> {
     o.only.clone_from(&a.only);
     if a.no_sweep {
         o.sweep_sizes.clear();
+    }
+    o.setup = a.setup;
+    if a.no_vertex_sweep {
+        o.torus_segments.clear();
+        o.patch_grids.clear();
     }
     if let Some(n) = a.frames {
         if n == 0 {

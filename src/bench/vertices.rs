@@ -1,0 +1,145 @@
+//! The per-vertex set-up's cost against vertex count: the torus and the patch at growing
+//! tessellation, each drawn with the set-up on the CPU and in the vertex shader, on a frame of
+//! fixed size, so the fragment work stays about the same and the vertex work grows.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use serde::Serialize;
+
+use super::{stats, BenchOptions};
+use crate::program::Technique;
+use crate::scene::{MeshSpec, Scene, SceneKind, Setup};
+use crate::texture::NormalFormat;
+use crate::vk::Context;
+use crate::{renderer, Prepared};
+
+/// One mesh size drawn with one set-up.
+#[derive(Clone, Debug, Serialize)]
+pub struct VertexPoint {
+    pub mesh: String,
+    pub setup: String,
+    /// Torus segments per direction, or the patch's grid.
+    pub segments: u32,
+    pub vertices: u64,
+    pub triangles: u64,
+    /// Median GPU time of a frame (timestamps).
+    pub gpu_ms: f64,
+    /// The host's share of a frame whose object moved: the CPU set-up itself (one thread),
+    /// or, for the GPU set-up, the uniform block and object-space vertices it needs.
+    pub cpu_setup_ms: f64,
+}
+
+/// Where a series turns vertex-bound: the first size whose GPU time is at least twice the
+/// smallest mesh's (the fragment-bound plateau).
+#[derive(Clone, Debug, Serialize)]
+pub struct VertexBound {
+    pub mesh: String,
+    pub setup: String,
+    pub plateau_ms: f64,
+    pub from_vertices: Option<u64>,
+}
+
+/// A point's series: the mesh and the set-up.
+fn same_series(a: &VertexPoint, b: &VertexPoint) -> bool {
+    a.mesh == b.mesh && a.setup == b.setup
+}
+
+/// The reflect program (HILO16, the bench's main variant) on `kind` at `segments`.
+fn scene(o: &BenchOptions, kind: SceneKind, segments: u32, setup: Setup) -> Result<Scene> {
+    let (w, h) = o.vertex_frame;
+    let mut s = Scene::new(kind, Technique::Reflect, NormalFormat::Hilo16, w, h)?;
+    s.setup = setup;
+    match &mut s.mesh {
+        MeshSpec::Torus { segments: seg, .. } => *seg = [segments, segments],
+        MeshSpec::Patch { grid, .. } => *grid = segments,
+        _ => unreachable!("the sweep draws the torus and the patch"),
+    }
+    s.validate()?;
+    Ok(s)
+}
+
+/// The host time of the set-up a moved object needs before its next frame.
+fn host_setup_ms(scene: &Scene) -> f64 {
+    let mesh = scene.mesh();
+    let start = Instant::now();
+    match scene.setup {
+        Setup::Cpu => drop(std::hint::black_box(scene.vertices(&mesh))),
+        Setup::Gpu => {
+            drop(std::hint::black_box(scene.object_vertices(&mesh)));
+            std::hint::black_box(scene.setup_block());
+        }
+    }
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+/// Every mesh size with both set-ups, timed like the resolution sweep.
+pub fn vertex_sweep(
+    ctx: &Context,
+    o: &BenchOptions,
+    tick: &mut impl FnMut(&str),
+) -> Result<Vec<VertexPoint>> {
+    let mut points = Vec::new();
+    let series = [
+        (SceneKind::Torus, &o.torus_segments),
+        (SceneKind::Patch, &o.patch_grids),
+    ];
+    for (kind, sizes) in series {
+        for &n in sizes {
+            for setup in [Setup::Cpu, Setup::Gpu] {
+                let s = scene(o, kind, n, setup)?;
+                let p = Prepared::new(&s)?;
+                let r = renderer(ctx, &p, None)?;
+                let mut times = Vec::new();
+                let run = (|| {
+                    for k in 0..o.warmup + o.sweep_frames {
+                        let t = r.frame(ctx)?;
+                        if k >= o.warmup {
+                            times.push(t.gpu_ms);
+                        }
+                    }
+                    Ok::<(), anyhow::Error>(())
+                })();
+                r.destroy(ctx);
+                run?;
+                points.push(VertexPoint {
+                    mesh: kind.name().into(),
+                    setup: setup.name().into(),
+                    segments: n,
+                    vertices: p.mesh.vertices.len() as u64,
+                    triangles: (p.mesh.indices.len() / 3) as u64,
+                    gpu_ms: stats(&times).median,
+                    cpu_setup_ms: host_setup_ms(&s),
+                });
+                tick(&format!("vertices {} {n} {}", kind.name(), setup.name()));
+            }
+        }
+    }
+    Ok(points)
+}
+
+/// Each series' fragment-bound plateau and where it leaves it.
+pub fn vertex_bounds(points: &[VertexPoint]) -> Vec<VertexBound> {
+    let mut out: Vec<VertexBound> = Vec::new();
+    for p in points {
+        if out.iter().any(|b| b.mesh == p.mesh && b.setup == p.setup) {
+            continue;
+        }
+        let series: Vec<&VertexPoint> = points.iter().filter(|q| same_series(p, q)).collect();
+        let plateau = series
+            .iter()
+            .min_by_key(|q| q.vertices)
+            .map_or(f64::NAN, |q| q.gpu_ms);
+        out.push(VertexBound {
+            mesh: p.mesh.clone(),
+            setup: p.setup.clone(),
+            plateau_ms: plateau,
+            from_vertices: series
+                .iter()
+                .filter(|q| q.gpu_ms >= 2.0 * plateau)
+                .map(|q| q.vertices)
+                .min(),
+        });
+    }
+    out
+}
