@@ -168,7 +168,11 @@ where
         (a.min(x(p.vertices)), b.max(x(p.vertices)))
     });
     let times = pts.iter().flat_map(|p| [p.gpu_ms, p.cpu_setup_ms]);
-    let y_min = times.clone().filter(|t| *t > 0.0).fold(f64::INFINITY, f64::min) / 2.0;
+    let y_min = times
+        .clone()
+        .filter(|t| *t > 0.0)
+        .fold(f64::INFINITY, f64::min)
+        / 2.0;
     let y_max = times.fold(0.0f64, f64::max) * 2.0;
     let device = report.device["name"].as_str().unwrap_or("device");
     let frame = report.settings["vertex_frame"].as_str().unwrap_or("");
@@ -210,7 +214,9 @@ where
         if b.setup == "cpu" {
             chart
                 .draw_series(DashedLineSeries::new(
-                    series.iter().map(|p| (x(p.vertices), p.cpu_setup_ms.max(y_min))),
+                    series
+                        .iter()
+                        .map(|p| (x(p.vertices), p.cpu_setup_ms.max(y_min))),
                     6,
                     4,
                     ShapeStyle::from(&colour).stroke_width(1),
@@ -218,7 +224,10 @@ where
                 .map_err(err)?;
         }
         if let Some(from) = b.from_vertices {
-            let at = series.iter().find(|p| p.vertices == from).map_or(0.0, |p| p.gpu_ms);
+            let at = series
+                .iter()
+                .find(|p| p.vertices == from)
+                .map_or(0.0, |p| p.gpu_ms);
             chart
                 .draw_series(std::iter::once(TriangleMarker::new(
                     (x(from), at),

@@ -87,7 +87,11 @@ fn every_gpu_setup_case_passes_with_its_vertex_stage() {
     for case in &cases {
         let r = conform::run_case(&ctx, case, None, "reflectbump");
         assert_eq!(r.status, Status::Pass, "{}: {}", case.name, r.detail);
-        let vertex = r.stages.iter().find(|s| s.stage == "vertex").expect("vertex stage");
+        let vertex = r
+            .stages
+            .iter()
+            .find(|s| s.stage == "vertex")
+            .expect("vertex stage");
         assert!(vertex.checked > 0 && vertex.max_ratio <= 1.0, "{vertex:?}");
         assert_eq!(r.stages[0].stage, "vertex", "the vertex stage comes first");
     }
@@ -112,20 +116,33 @@ fn without_vertex_stores_the_vertex_stage_is_not_supported() {
         text.contains("NotSupported") && text.contains("reflect.quad.rgb8.linear.32.gpu-setup"),
         "{text}"
     );
-    assert!(text.contains("Pass "), "the CPU set-up case still runs: {text}");
+    assert!(
+        text.contains("Pass "),
+        "the CPU set-up case still runs: {text}"
+    );
 }
 
 #[test]
 fn render_runs_the_gpu_setup_and_reports_the_vertex_stage() {
     let dir = common::tempdir("render-gpu-setup");
     let out = common::binary()
-        .args(["--validation", "render", "patch", "--setup=gpu", "--size=64x64"])
+        .args([
+            "--validation",
+            "render",
+            "patch",
+            "--setup=gpu",
+            "--size=64x64",
+        ])
         .arg(format!("--out={}", dir.join("patch.png").display()))
         .arg(format!("--probes={}", dir.join("probes").display()))
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(text.contains("stage vertex"), "{text}");
     assert!(text.contains(".gpu-setup"), "{text}");
 }

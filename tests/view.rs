@@ -137,6 +137,7 @@ fn scripted_viewer_matches_the_headless_renders() {
         height: h,
         rgba: a,
         probes: None,
+        vertex_probe: None,
         gpu_ms: 0.0,
     };
     assert!(reflectbump::check(&model, &window_frame).passed());
@@ -168,6 +169,64 @@ fn scripted_viewer_matches_the_headless_renders() {
     assert!(c == frame.rgba, "c differs from the headless render");
     // d: the lookup probe as false colour differs from the colour image.
     assert!(png_rgba(&shot("d.png")).2 != c);
+    assert_eq!(ctx.message_count(), 0);
+}
+
+/// With the set-up in the vertex shader a drag rewrites the slots' uniform block regions, and
+/// the window shows what the headless GPU set-up draws for the turned scene.
+#[test]
+fn the_viewer_drags_a_gpu_setup_scene() {
+    let x = Xvfb::start();
+    let dir = common::tempdir("view-gpu-setup");
+    let shot = |n: &str| dir.join(n);
+    let script = format!(
+        "screenshot {}; drag 25 0; screenshot {}; quit",
+        shot("a.png").display(),
+        shot("turned.png").display()
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+        .args([
+            "--validation",
+            "view",
+            "patch",
+            "--setup",
+            "gpu",
+            "--size",
+            "128x128",
+        ])
+        .args(["--script", &script])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ctx = common::context();
+    let mut scene = Scene::new(
+        SceneKind::Patch,
+        reflectbump::program::Technique::Reflect,
+        NormalFormat::Hilo16,
+        128,
+        128,
+    )
+    .unwrap();
+    scene.setup = reflectbump::scene::Setup::Gpu;
+    let headless = |s: &Scene| {
+        let p = reflectbump::Prepared::new(s).unwrap();
+        reflectbump::render(&ctx, &p).unwrap().rgba
+    };
+    assert!(png_rgba(&shot("a.png")).2 == headless(&scene), "a differs");
+    scene.placement.rotate_y_degrees += 25.0 * 0.4;
+    let turned = png_rgba(&shot("turned.png")).2;
+    assert!(turned == headless(&scene), "the dragged frame differs");
+    assert!(
+        turned != png_rgba(&shot("a.png")).2,
+        "the drag changed nothing"
+    );
     assert_eq!(ctx.message_count(), 0);
 }
 

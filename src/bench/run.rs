@@ -5,7 +5,8 @@ use anyhow::Result;
 
 use super::errors::{errors, Truths};
 use super::{
-    fit_slope, vertices, stats, variants, BenchOptions, Key, Report, ScalePoint, Variant, VariantResult,
+    fit_slope, stats, variants, vertices, BenchOptions, Key, Report, ScalePoint, Variant,
+    VariantResult,
 };
 use crate::program::ReflectForm;
 use crate::render::Renderer;

@@ -100,7 +100,9 @@ impl Report {
         for b in &self.vertex_bound {
             let from = b
                 .from_vertices
-                .map_or("not within the sweep".to_string(), |v| format!("{v} vertices"));
+                .map_or("not within the sweep".to_string(), |v| {
+                    format!("{v} vertices")
+                });
             s += &format!(
                 "{} {} set-up: fragment-bound plateau {:.3} ms; vertex-bound (>= 2x) from {from}\n",
                 b.mesh, b.setup, b.plateau_ms

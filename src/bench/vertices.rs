@@ -26,7 +26,7 @@ pub struct VertexPoint {
     /// Median GPU time of a frame (timestamps).
     pub gpu_ms: f64,
     /// The host's share of a frame whose object moved: the CPU set-up itself (one thread),
-    /// or, for the GPU set-up, the uniform block and object-space vertices it needs.
+    /// or, for the GPU set-up, its uniform block.
     pub cpu_setup_ms: f64,
 }
 
@@ -59,18 +59,22 @@ fn scene(o: &BenchOptions, kind: SceneKind, segments: u32, setup: Setup) -> Resu
     Ok(s)
 }
 
-/// The host time of the set-up a moved object needs before its next frame.
+/// The host time of the set-up a moved object needs before its next frame (the viewer's
+/// drag): every vertex for the CPU set-up, the uniform block alone for the GPU set-up (its
+/// object-space vertices do not move). The best of three, so a first touch of fresh pages
+/// is not counted.
 fn host_setup_ms(scene: &Scene) -> f64 {
     let mesh = scene.mesh();
-    let start = Instant::now();
-    match scene.setup {
-        Setup::Cpu => drop(std::hint::black_box(scene.vertices(&mesh))),
-        Setup::Gpu => {
-            drop(std::hint::black_box(scene.object_vertices(&mesh)));
-            std::hint::black_box(scene.setup_block());
-        }
-    }
-    start.elapsed().as_secs_f64() * 1e3
+    (0..3)
+        .map(|_| {
+            let start = Instant::now();
+            match scene.setup {
+                Setup::Cpu => drop(std::hint::black_box(scene.vertices(&mesh))),
+                Setup::Gpu => drop(std::hint::black_box(scene.setup_block())),
+            }
+            start.elapsed().as_secs_f64() * 1e3
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Every mesh size with both set-ups, timed like the resolution sweep.

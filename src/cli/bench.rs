@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use reflectbump::scene::Setup;
 use anyhow::{bail, Result};
 use reflectbump::bench::BenchOptions;
+use reflectbump::scene::Setup;
 
 use super::parse;
 use crate::{context, Cli};

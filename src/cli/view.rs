@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use reflectbump::program::Technique;
+use reflectbump::scene::Setup;
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
 use reflectbump::vk::swapchain::PresentMode;
@@ -27,10 +28,15 @@ pub struct ViewArgs {
     /// Commands run one per frame, e.g. "rotate 30; technique offset; screenshot a.png; quit".
     #[arg(long)]
     script: Option<String>,
+    /// Where the per-vertex set-up runs: with gpu, a drag rewrites only the slot's uniform
+    /// block region.
+    #[arg(long, default_value = "cpu", value_enum)]
+    setup: Setup,
 }
 
 pub fn run(cli: &Cli, a: &ViewArgs) -> Result<u8> {
-    let scene = Scene::new(a.scene, a.technique, a.format, a.size.0, a.size.1)?;
+    let mut scene = Scene::new(a.scene, a.technique, a.format, a.size.0, a.size.1)?;
+    scene.setup = a.setup;
     let script = match &a.script {
         Some(s) => reflectbump::view::parse_script(s)?,
         None => Vec::new(),

@@ -97,17 +97,19 @@ impl Gpu {
             self.stats.gpu_ms = f.timestamps.elapsed_ms_ready(&self.ctx)?;
         }
         if f.placed != self.placement {
-            // With the GPU set-up a turn changes only the slot's block; the object-space
-            // vertices are rewritten with it to keep one path.
-            let bytes: &[u8] = match self.prepared.gpu_setup() {
-                Some(setup) => bytemuck::cast_slice(setup.vertices),
-                None => bytemuck::cast_slice(&self.prepared.vertices),
-            };
-            f.upload(&self.ctx, bytes)?;
-            if let (Some(block), Some(r)) = (self.prepared.setup_block, self.renderer.as_mut()) {
-                r.write_setup(slot_region(self.frame), &block)?;
+            match self.prepared.gpu_setup() {
+                // With the GPU set-up a turn changes only the slot's block region; the
+                // object-space vertices change only with a rebuild.
+                Some(setup) => {
+                    if f.built != self.built {
+                        f.upload(&self.ctx, bytemuck::cast_slice(setup.vertices))?;
+                    }
+                    let r = self.renderer.as_mut().context("renderer")?;
+                    r.write_setup(slot_region(self.frame), &setup.block)?;
+                }
+                None => f.upload(&self.ctx, bytemuck::cast_slice(&self.prepared.vertices))?,
             }
-            f.placed = self.placement;
+            (f.placed, f.built) = (self.placement, self.built);
             self.stats.uploads += 1;
         }
         Ok(())

@@ -28,6 +28,9 @@ pub(super) struct FrameSync {
     pub(super) vertices: Option<Buffer>,
     /// The `Gpu::placement` generation `vertices` holds.
     pub(super) placed: u64,
+    /// The `Gpu::built` generation `vertices` holds (the GPU set-up's object-space vertices
+    /// change only with a rebuild).
+    pub(super) built: u64,
 }
 
 /// What the viewer did, printed when it closes and with each screenshot: the tests read it to
@@ -70,8 +73,11 @@ pub(super) struct Gpu {
     pub(super) frames: Vec<FrameSync>,
     pub(super) frame: usize,
     pub(super) prepared: Prepared,
-    /// Bumped by every turn; a slot whose `placed` differs rewrites its vertices.
+    /// Bumped by every turn; a slot whose `placed` differs rewrites its vertices (or, with
+    /// the GPU set-up, its block region).
     pub(super) placement: u64,
+    /// Bumped by every rebuild of the prepared scene.
+    pub(super) built: u64,
     pub(super) renderer: Option<crate::render::Renderer>,
     pub(super) screenshot: Option<Buffer>,
     pub(super) stats: ViewStats,
@@ -117,6 +123,7 @@ impl Gpu {
             frame: 0,
             prepared,
             placement: 0,
+            built: 0,
             renderer: None,
             screenshot: None,
             stats: ViewStats::default(),
@@ -188,6 +195,7 @@ impl Gpu {
         self.stats.rebuilds += 1;
         // The technique or the size may change the vertices: every slot rewrites its copy.
         self.placement += 1;
+        self.built += 1;
         Ok(())
     }
 
@@ -273,6 +281,7 @@ impl FrameSync {
             timed: false,
             vertices: None,
             placed: u64::MAX,
+            built: u64::MAX,
         })
     }
 
