@@ -369,8 +369,11 @@ fn vertex_layout() -> (
     (vertex_bindings, vertex_attributes)
 }
 
+/// A specialization constant: its id and its 32-bit value.
+type SpecConstant = (u32, i32);
+
 /// 32-bit specialization constants packed one after another.
-fn specialization(constants: &[(u32, i32)]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
+fn specialization(constants: &[SpecConstant]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
     let entries = constants
         .iter()
         .enumerate()
@@ -397,7 +400,7 @@ fn graphics_pipeline(
     layout: vk::PipelineLayout,
     target_formats: &[vk::Format],
     (vert, frag): (vk::ShaderModule, vk::ShaderModule),
-    (vert_constants, constants): (&[(u32, i32)], &[(u32, i32)]),
+    (vert_constants, constants): (&[SpecConstant], &[SpecConstant]),
 ) -> Result<vk::Pipeline, vk::Result> {
     let (vert_entries, vert_data) = specialization(vert_constants);
     let vert_spec = vk::SpecializationInfo::default()
