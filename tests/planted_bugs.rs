@@ -163,3 +163,44 @@ fn a_planted_bugs_failure_reduces_to_a_minimal_scene() {
         assert_eq!(status.code(), Some(0), "{name}: the right program fails it");
     }
 }
+
+/// A wrong vertex program reduces to its scene on the coarsest mesh of its kind and 16 x 16
+/// pixels, still with the GPU set-up: it fails at `vertex` with the bug and passes without.
+#[test]
+fn a_vertex_programs_failure_reduces_to_the_coarsest_mesh() {
+    let v = plant::variant("setup-eye-negated");
+    let case = "reflect.torus.rgb8.linear.256.gpu-setup";
+    let dir = tempdir("reduce-setup-eye-negated");
+    let spirv = dir.join("spirv");
+    plant::compile(v, &spirv);
+    let filter = format!("--filter=^{}$", regex::escape(case));
+    let (code, cases) = plant::conform(exe(), &spirv, &dir.join("out"), &[&filter, "--reduce"]);
+    assert_eq!(code, Some(1), "{cases:?}");
+    assert_eq!(cases[case].stage, "vertex");
+    let minimal = dir.join("out").join(case).join("minimal.toml");
+    let scene = reflectbump::scene::Scene::load(&minimal).unwrap();
+    assert_eq!(scene.setup, reflectbump::scene::Setup::Gpu);
+    assert!(
+        matches!(
+            scene.mesh,
+            reflectbump::scene::MeshSpec::Torus {
+                segments: [3, 3],
+                ..
+            }
+        ),
+        "{:?}",
+        scene.mesh
+    );
+    assert!(scene.width <= 16 && scene.height <= 16);
+    let scene_arg = format!("--scene={}", minimal.display());
+    let (code, again) = plant::conform(exe(), &spirv, &dir.join("again"), &[&scene_arg]);
+    assert_eq!(code, Some(1), "the minimal scene passes the bug: {again:?}");
+    assert!(again.values().all(|o| o.stage == "vertex"), "{again:?}");
+    let status = std::process::Command::new(exe())
+        .args(["--validation", "conform", &scene_arg])
+        .arg(format!("--out={}", dir.join("right").display()))
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert_eq!(status.code(), Some(0), "the right program fails it");
+}

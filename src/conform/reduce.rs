@@ -4,7 +4,8 @@
 //! few pixels around a failing pixel by an affine change of clip space (which keeps every
 //! pixel's interpolated inputs), loses every triangle it can, and shrinks its procedural
 //! textures while the failure stays; each step is kept only if the case still fails at the
-//! same stage.
+//! same stage. A failure of the GPU set-up's vertex program keeps its mesh and set-up and
+//! shrinks them instead.
 
 use anyhow::Result;
 
@@ -48,6 +49,16 @@ pub fn reduce(ctx: &Context, case: &Case, failed: &CaseResult) -> Result<Option<
         stage: failed.failing_stage.clone(),
         runs: 0,
     };
+    if r.stage == crate::model::vertex::VERTEX_STAGE {
+        // The GPU set-up's own failure needs its mesh and set-up, not explicit vertices.
+        let best = r.coarsest_mesh(scene.into_owned());
+        let best = r.smaller_textures(best);
+        return Ok(Some(Reduced {
+            scene: best,
+            stage: r.stage,
+            runs: r.runs,
+        }));
+    }
     let explicit = as_explicit(&scene)?;
     if !r.still_fails(&explicit) {
         return Ok(None);
@@ -138,6 +149,31 @@ impl Reducer<'_> {
         }
     }
 
+    /// The vertex stage's failure on the coarsest mesh of its kind, then on a 16 x 16 image,
+    /// each step kept only while the case still fails at `vertex`.
+    fn coarsest_mesh(&mut self, scene: Scene) -> Scene {
+        let mut coarse = scene.clone();
+        match &mut coarse.mesh {
+            MeshSpec::Torus { segments, .. } => *segments = [3, 3],
+            MeshSpec::Sphere { stacks, slices } => (*stacks, *slices) = (2, 3),
+            MeshSpec::Patch { grid, .. } => *grid = 1,
+            MeshSpec::Quad { .. } | MeshSpec::Vertices(_) => {}
+        }
+        let mut best = scene;
+        if self.still_fails(&coarse) {
+            best = coarse;
+        }
+        let small = Scene {
+            width: best.width.min(16),
+            height: best.height.min(16),
+            ..best.clone()
+        };
+        if self.still_fails(&small) {
+            best = small;
+        }
+        best
+    }
+
     /// Halves each procedural texture while the failure stays.
     fn smaller_textures(&mut self, mut scene: Scene) -> Scene {
         type Size = fn(&mut Scene) -> &mut u32;
@@ -181,6 +217,8 @@ pub fn as_explicit(scene: &Scene) -> Result<Scene> {
         .copied()
         .collect();
     let mut out = scene.clone();
+    // The set-up is done: the GPU set-up's outputs become explicit inputs like the CPU's.
+    out.setup = crate::scene::Setup::Cpu;
     out.mesh = MeshSpec::Vertices(Box::new(compact(ExplicitVertices {
         positions: p.vertices.iter().map(|v| v.clip.map(f64::from)).collect(),
         indices: front,
