@@ -90,36 +90,61 @@ pub fn vertex_sweep(
     ];
     for (kind, sizes) in series {
         for &n in sizes {
-            for setup in [Setup::Cpu, Setup::Gpu] {
-                let s = scene(o, kind, n, setup)?;
-                let p = Prepared::new(&s)?;
-                let r = renderer(ctx, &p, None)?;
-                let mut times = Vec::new();
-                let run = (|| {
-                    for k in 0..o.warmup + o.sweep_frames {
-                        let t = r.frame(ctx)?;
-                        if k >= o.warmup {
-                            times.push(t.gpu_ms);
-                        }
-                    }
-                    Ok::<(), anyhow::Error>(())
-                })();
-                r.destroy(ctx);
-                run?;
+            let setups = [Setup::Cpu, Setup::Gpu];
+            let scenes: Vec<Scene> = setups
+                .iter()
+                .map(|&setup| scene(o, kind, n, setup))
+                .collect::<Result<_>>()?;
+            let times = interleaved(ctx, o, &scenes)?;
+            for (s, times) in scenes.iter().zip(times) {
+                let mesh = s.mesh();
                 points.push(VertexPoint {
                     mesh: kind.name().into(),
-                    setup: setup.name().into(),
+                    setup: s.setup.name().into(),
                     segments: n,
-                    vertices: p.mesh.vertices.len() as u64,
-                    triangles: (p.mesh.indices.len() / 3) as u64,
+                    vertices: mesh.vertices.len() as u64,
+                    triangles: (mesh.indices.len() / 3) as u64,
                     gpu_ms: stats(&times).median,
-                    cpu_setup_ms: host_setup_ms(&s),
+                    cpu_setup_ms: host_setup_ms(s),
                 });
-                tick(&format!("vertices {} {n} {}", kind.name(), setup.name()));
+                tick(&format!("vertices {} {n} {}", kind.name(), s.setup.name()));
             }
         }
     }
     Ok(points)
+}
+
+/// The GPU times of each scene's frames, drawn in turn (A B A B ...) so that drift hits both
+/// set-ups alike; the warm-up rounds are discarded.
+fn interleaved(ctx: &Context, o: &BenchOptions, scenes: &[Scene]) -> Result<Vec<Vec<f64>>> {
+    let prepared: Vec<Prepared> = scenes.iter().map(Prepared::new).collect::<Result<_>>()?;
+    let mut renderers = Vec::new();
+    for p in &prepared {
+        match renderer(ctx, p, None) {
+            Ok(r) => renderers.push(r),
+            Err(e) => {
+                // A renderer has no Drop: the ones made go back before the error does.
+                renderers.into_iter().for_each(|r| r.destroy(ctx));
+                return Err(e);
+            }
+        }
+    }
+    let mut times = vec![Vec::new(); scenes.len()];
+    let run = (|| {
+        for round in 0..o.warmup + o.sweep_frames {
+            for (r, t) in renderers.iter().zip(times.iter_mut()) {
+                let frame = r.frame(ctx)?;
+                if round >= o.warmup {
+                    t.push(frame.gpu_ms);
+                }
+            }
+        }
+        Ok::<(), anyhow::Error>(())
+    })();
+    for r in renderers {
+        r.destroy(ctx);
+    }
+    run.map(|()| times)
 }
 
 /// Each series' fragment-bound plateau and where it leaves it.
