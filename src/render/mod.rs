@@ -1,7 +1,8 @@
 //! The headless GPU path: upload the stage textures, build the pipeline for the scene's
 //! program, draw once into an offscreen RGBA8 target with dynamic rendering, read it back.
 //! One file per step of the data flow: the shader interface (`interface`), the program a draw
-//! runs (`program`), creating the objects (`create`, with `parts` for their reverse order),
+//! runs (`program`), creating the objects (`create`, the buffers and descriptor set in
+//! `descriptors`, with `parts` for their reverse order),
 //! recording a frame (`record`), running it and reading it back (`readback`).
 
 use anyhow::Result;
@@ -16,6 +17,7 @@ use crate::vk::timing::TimestampPair;
 use crate::vk::Context;
 
 mod create;
+mod descriptors;
 mod interface;
 mod parts;
 mod program;
