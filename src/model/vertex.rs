@@ -44,61 +44,91 @@ pub fn vertex_program(
             n: p(v.normal),
         }
     };
-    let s = &surface;
-    let modelview = matrix(&block.modelview);
-    let normal_matrix = matrix(&block.normal_matrix);
-    let to_cube = matrix(&block.to_cube);
-    let [px, py, pz] = s.p;
-    let eye: [Iv; 4] = mat_vec(&modelview, &[px, py, pz, Iv::point(1.0)], f);
+    let [px, py, pz] = surface.p;
+    let eye: [Iv; 4] = mat_vec(&matrix(&block.modelview), &[px, py, pz, Iv::point(1.0)], f);
     let clip: [Iv; 4] = mat_vec(&matrix(&block.projection), &eye, f);
-    let eye3 = [eye[0], eye[1], eye[2]];
-    let n_eye: Iv3 = mat_vec(&normal_matrix, &s.n, f);
-    let half = Iv::point(f64::from(block.env[0]));
+    let at = Eyed {
+        normal_matrix: matrix(&block.normal_matrix),
+        to_cube: matrix(&block.to_cube),
+        eye: [eye[0], eye[1], eye[2]],
+        n_eye: mat_vec(&matrix(&block.normal_matrix), &surface.n, f),
+        half: Iv::point(f64::from(block.env[0])),
+        surface,
+        f,
+    };
     let zero = [Iv::point(0.0); 4];
     let mut out = [clip, point4(v.st), zero, zero, zero];
     match technique {
-        Technique::Reflect => {
-            let e: Iv3 = mat_vec(&to_cube, &eye3, f).map(negate);
-            let cn = mat_mul(&to_cube, &normal_matrix, f);
-            let tt: Iv3 = mat_vec(&cn, &s.t, f);
-            let bb: Iv3 = mat_vec(&cn, &s.b, f);
-            let nn: Iv3 = mat_vec(&cn, &s.n, f);
-            for i in 0..3 {
-                out[2 + i] = [tt[i], bb[i], nn[i], e[i]];
-            }
-        }
-        Technique::PerVertex => {
-            let uu = normalize(eye3, f);
-            let nn = normalize(n_eye, f);
-            let d = dot(nn, uu, f);
-            let reflected: Iv3 = std::array::from_fn(|k| {
-                let two_n = Iv::point(2.0).mul(nn[k], f);
-                uu[k].sub(two_n.mul(d, f), f)
-            });
-            let [x, y, z] = mat_vec(&to_cube, &reflected, f);
-            out[1] = [x, y, z, Iv::point(1.0)];
-        }
-        Technique::Offset | Technique::OffsetScale => {
-            let nn = normalize(n_eye, f);
-            out[2] = [
-                sphere(half, nn[0], f),
-                sphere(half, nn[1], f),
-                Iv::point(0.0),
-                Iv::point(1.0),
-            ];
-        }
-        Technique::DotTexture2d => {
-            let len = dot_self(n_eye, f).sqrt_clamped(f);
-            let nn = n_eye.map(|c| c.div(len, f));
-            let k = half.div(len, f);
-            let tt: Iv3 = mat_vec(&normal_matrix, &s.t, f).map(|c| c.mul(k, f));
-            let bb: Iv3 = mat_vec(&normal_matrix, &s.b, f).map(|c| c.mul(k, f));
-            let w = Iv::point(0.0);
-            out[2] = [tt[0], bb[0], sphere(half, nn[0], f), w];
-            out[3] = [tt[1], bb[1], sphere(half, nn[1], f), w];
-        }
+        Technique::Reflect => out[2..].copy_from_slice(&at.texel_matrix_rows()),
+        Technique::PerVertex => out[1] = at.reflection(),
+        Technique::Offset | Technique::OffsetScale => out[2] = at.sphere_map(),
+        Technique::DotTexture2d => out[2..4].copy_from_slice(&at.dot_texture_rows()),
     }
     out
+}
+
+/// A vertex carried into eye space, with what each technique's set-up reads.
+struct Eyed {
+    surface: Surface,
+    normal_matrix: [Iv3; 3],
+    to_cube: [Iv3; 3],
+    eye: Iv3,
+    n_eye: Iv3,
+    /// 0.5 env_scale.
+    half: Iv,
+    f: Format,
+}
+
+impl Eyed {
+    /// tc1..tc3: the rows of T = C M^-T [T B N] and e = -C p_eye.
+    fn texel_matrix_rows(&self) -> [[Iv; 4]; 3] {
+        let (s, f) = (&self.surface, self.f);
+        let e: Iv3 = mat_vec(&self.to_cube, &self.eye, f).map(negate);
+        let cn = mat_mul(&self.to_cube, &self.normal_matrix, f);
+        let tt: Iv3 = mat_vec(&cn, &s.t, f);
+        let bb: Iv3 = mat_vec(&cn, &s.b, f);
+        let nn: Iv3 = mat_vec(&cn, &s.n, f);
+        std::array::from_fn(|i| [tt[i], bb[i], nn[i], e[i]])
+    }
+
+    /// tc0: r = C (u - 2 n (n.u)), q = 1.
+    fn reflection(&self) -> [Iv; 4] {
+        let f = self.f;
+        let uu = normalize(self.eye, f);
+        let nn = normalize(self.n_eye, f);
+        let d = dot(nn, uu, f);
+        let reflected: Iv3 = std::array::from_fn(|k| {
+            let two_n = Iv::point(2.0).mul(nn[k], f);
+            uu[k].sub(two_n.mul(d, f), f)
+        });
+        let [x, y, z] = mat_vec(&self.to_cube, &reflected, f);
+        [x, y, z, Iv::point(1.0)]
+    }
+
+    /// tc1: the sphere-map coordinates of the normal.
+    fn sphere_map(&self) -> [Iv; 4] {
+        let nn = normalize(self.n_eye, self.f);
+        let coordinate = |c: Iv| sphere(self.half, c, self.f);
+        [
+            coordinate(nn[0]),
+            coordinate(nn[1]),
+            Iv::point(0.0),
+            Iv::point(1.0),
+        ]
+    }
+
+    /// tc1, tc2: the per-vertex 2x2 matrix (eye-space tangent and binormal scaled like the
+    /// normal's xy) beside the sphere-map coordinates.
+    fn dot_texture_rows(&self) -> [[Iv; 4]; 2] {
+        let (s, f) = (&self.surface, self.f);
+        let len = dot_self(self.n_eye, f).sqrt_clamped(f);
+        let nn = self.n_eye.map(|c| c.div(len, f));
+        let k = self.half.div(len, f);
+        let tt: Iv3 = mat_vec(&self.normal_matrix, &s.t, f).map(|c| c.mul(k, f));
+        let bb: Iv3 = mat_vec(&self.normal_matrix, &s.b, f).map(|c| c.mul(k, f));
+        let w = Iv::point(0.0);
+        std::array::from_fn(|i| [tt[i], bb[i], sphere(self.half, nn[i], f), w])
+    }
 }
 
 /// The fp32 bound and the exact value of one vertex's outputs.
