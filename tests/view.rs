@@ -18,6 +18,10 @@ struct Xvfb {
 
 impl Xvfb {
     fn start() -> Self {
+        // The tests of this file run side by side: one at a time picks a number and waits
+        // for its server's socket, so two never pick the same free number.
+        static PICKING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        let _picking = PICKING.lock().unwrap_or_else(|e| e.into_inner());
         // A display number no other server holds (no lock file, no socket).
         let n = (90..200)
             .find(|n| {
