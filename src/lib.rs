@@ -150,8 +150,16 @@ impl Prepared {
         &self,
         probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
     ) -> Option<model::bounds::StageStat> {
+        Some(model::vertex::vertex_stage(&self.vertex_measures(probe)?))
+    }
+
+    /// Each vertex's outputs against their bounds (GPU set-up only).
+    pub fn vertex_measures(
+        &self,
+        probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
+    ) -> Option<Vec<model::vertex::VertexMeasure>> {
         let block = self.setup_block.as_ref()?;
-        Some(model::vertex::check_vertices(
+        Some(model::vertex::vertex_measures(
             block,
             &self.object_vertices,
             self.scene.technique,

@@ -145,6 +145,14 @@ fn render_runs_the_gpu_setup_and_reports_the_vertex_stage() {
     );
     assert!(text.contains("stage vertex"), "{text}");
     assert!(text.contains(".gpu-setup"), "{text}");
+    // One line per vertex of the 24 x 24 patch grid, each within its bound.
+    let csv = std::fs::read_to_string(dir.join("probes").join("vertex.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 25 * 25);
+    for row in rows {
+        let ratio: f64 = row.split(',').nth(4).unwrap().parse().unwrap();
+        assert!(ratio <= 1.0, "{row}");
+    }
 }
 
 #[test]

@@ -85,6 +85,10 @@ pub fn run(cli: &Cli, a: &RenderArgs) -> Result<u8> {
             for path in reflectbump::report::write_probes(dir, &frame)? {
                 println!("probe -> {}", path.display());
             }
+            if frame.vertex_probe.is_some() {
+                reflectbump::conform::write_vertex_csv(dir, &prepared, &frame)?;
+                println!("vertex stage -> {}", dir.join("vertex.csv").display());
+            }
             // The GPU set-up's vertex stage first; the fragment stages then read its outputs.
             let vertex = frame.vertex_probe.as_ref().and_then(|gpu| {
                 let stage = prepared.check_vertices(gpu);

@@ -174,6 +174,7 @@ fn run_scene_case(
             let dir = out.join(&case.name);
             report::write_failure_artefacts(&dir, &frame, &model.reference, &strict)?;
             write_artefacts(&dir, &frame, &probed, scene, rerun)?;
+            write_vertex_csv(&dir, &prepared, &probed)?;
         }
     }
     // The images go to `--repeat`'s comparison; the artefacts above were their last other use.
@@ -371,6 +372,20 @@ fn write_artefacts(
     let command = format!("{rerun} --scene {}\n", dir.join("scene.toml").display());
     std::fs::write(dir.join("command.txt"), command)
         .with_context(|| format!("write {}", dir.join("command.txt").display()))
+}
+
+/// The GPU set-up's per-vertex measures as `vertex.csv`, beside the probes.
+pub fn write_vertex_csv(dir: &Path, prepared: &Prepared, probed: &Frame) -> Result<()> {
+    let measures = probed
+        .vertex_probe
+        .as_ref()
+        .and_then(|gpu| prepared.vertex_measures(gpu));
+    let Some(measures) = measures else {
+        return Ok(());
+    };
+    let path = dir.join("vertex.csv");
+    std::fs::write(&path, crate::model::vertex::vertex_csv(&measures))
+        .with_context(|| format!("write {}", path.display()))
 }
 
 fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseResult {

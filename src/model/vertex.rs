@@ -164,44 +164,94 @@ pub fn rounded_outputs(
         .collect()
 }
 
-/// The `vertex` stage: each vertex's outputs as the shader wrote them (the vertex probe)
-/// against their bounds; the worst vertex is named and placed at its pixel of the
-/// `width` x `height` image.
-pub fn check_vertices(
+/// One vertex's outputs as the shader wrote them against their bound.
+#[derive(Clone, Copy, Debug)]
+pub struct VertexMeasure {
+    pub index: u32,
+    /// The pixel the vertex projects to.
+    pub pixel: (u32, u32),
+    /// Largest |GPU - truth| over its 20 outputs.
+    pub observed: f64,
+    /// Largest observed / allowed; > 1 is out of bounds.
+    pub ratio: f64,
+    /// Outputs whose bound is infinite.
+    pub unbounded: usize,
+    /// An output is NaN or infinite (the other figures are then 0).
+    pub non_finite: bool,
+}
+
+/// Every vertex's measure, from the vertex probe `gpu`, in a `width` x `height` image.
+pub fn vertex_measures(
     block: &SetupBlock,
     vertices: &[ObjectVertex],
     technique: Technique,
     patch: bool,
     gpu: &[[[f32; 4]; VERTEX_PROBE_VECS]],
     (width, height): (u32, u32),
-) -> StageStat {
+) -> Vec<VertexMeasure> {
+    vertices
+        .iter()
+        .zip(gpu)
+        .enumerate()
+        .map(|(index, (v, g))| {
+            let (bound, truth) = vertex_bound_and_truth(block, v, technique, patch);
+            let mut m = VertexMeasure {
+                index: index as u32,
+                pixel: window_pixel(truth[0], width, height),
+                observed: 0.0,
+                ratio: 0.0,
+                unbounded: 0,
+                non_finite: g.iter().flatten().any(|x| !x.is_finite()),
+            };
+            if m.non_finite {
+                return m;
+            }
+            for (k, c) in (0..VERTEX_PROBE_VECS).flat_map(|k| (0..4).map(move |c| (k, c))) {
+                let (gv, tv, b) = (f64::from(g[k][c]), truth[k][c], bound[k][c]);
+                m.observed = m.observed.max((gv - tv).abs());
+                m.unbounded += usize::from(!b.lo.is_finite() || !b.hi.is_finite());
+                m.ratio = m.ratio.max(component_ratio(gv, tv, b));
+            }
+            m
+        })
+        .collect()
+}
+
+/// The `vertex` stage over every vertex's measure: the worst vertex is named and placed at its
+/// pixel.
+pub fn vertex_stage(measures: &[VertexMeasure]) -> StageStat {
     let mut stat = StageStat {
         stage: VERTEX_STAGE.to_string(),
         ..Default::default()
     };
-    for (index, (v, g)) in vertices.iter().zip(gpu).enumerate() {
-        if g.iter().flatten().any(|x| !x.is_finite()) {
+    for m in measures {
+        if m.non_finite {
             stat.non_finite += 1;
             continue;
         }
-        let (bound, truth) = vertex_bound_and_truth(block, v, technique, patch);
         stat.checked += 1;
-        let mut worst = 0.0f64;
-        for k in 0..VERTEX_PROBE_VECS {
-            for c in 0..4 {
-                let (gv, tv, b) = (f64::from(g[k][c]), truth[k][c], bound[k][c]);
-                stat.max_observed = stat.max_observed.max((gv - tv).abs());
-                stat.unbounded += usize::from(!b.lo.is_finite() || !b.hi.is_finite());
-                worst = worst.max(component_ratio(gv, tv, b));
-            }
-        }
-        if worst > stat.max_ratio || stat.worst_vertex.is_none() {
-            stat.max_ratio = stat.max_ratio.max(worst);
-            stat.worst_vertex = Some(index as u32);
-            stat.worst_pixel = Some(window_pixel(truth[0], width, height));
+        stat.unbounded += m.unbounded;
+        stat.max_observed = stat.max_observed.max(m.observed);
+        if m.ratio > stat.max_ratio || stat.worst_vertex.is_none() {
+            stat.max_ratio = stat.max_ratio.max(m.ratio);
+            stat.worst_vertex = Some(m.index);
+            stat.worst_pixel = Some(m.pixel);
         }
     }
     stat
+}
+
+/// The measures as CSV, one vertex a line: what `render --probes` and a failing case's
+/// artefacts write as `vertex.csv`.
+pub fn vertex_csv(measures: &[VertexMeasure]) -> String {
+    let mut csv = String::from("vertex,x,y,max_observed,observed_over_allowed,non_finite\n");
+    for m in measures {
+        csv += &format!(
+            "{},{},{},{:e},{:.6},{}\n",
+            m.index, m.pixel.0, m.pixel.1, m.observed, m.ratio, m.non_finite
+        );
+    }
+    csv
 }
 
 /// The pixel a clip-space position lands on (Vulkan "Coordinate Transformations", a
