@@ -24,6 +24,8 @@ fn quick_bench_writes_a_complete_report() {
         "frames.csv",
         "speed-vs-error.png",
         "speed-vs-error.svg",
+        "setup-vs-vertices.png",
+        "setup-vs-vertices.svg",
     ] {
         assert!(
             std::fs::metadata(dir.join(f))
@@ -85,6 +87,22 @@ fn quick_bench_writes_a_complete_report() {
         "all_threads_over_device",
     ] {
         positive(&json["cpu_model"][key], key);
+    }
+    // The vertex sweep: --quick's two torus and two patch sizes, each with both set-ups.
+    let sweep = json["vertex_sweep"].as_array().unwrap();
+    assert_eq!(sweep.len(), 8);
+    for p in sweep {
+        positive(&p["gpu_ms"], "vertex_sweep.gpu_ms");
+        positive(&p["vertices"], "vertex_sweep.vertices");
+        assert!(p["cpu_setup_ms"].as_f64().unwrap() >= 0.0, "{p}");
+    }
+    for setup in ["cpu", "gpu"] {
+        assert_eq!(sweep.iter().filter(|p| p["setup"] == setup).count(), 4);
+    }
+    let bounds = json["vertex_bound"].as_array().unwrap();
+    assert_eq!(bounds.len(), 4);
+    for b in bounds {
+        positive(&b["plateau_ms"], "vertex_bound.plateau_ms");
     }
     let csv = std::fs::read_to_string(dir.join("frames.csv")).unwrap();
     assert!(csv.lines().count() > variants.len() * 2);
