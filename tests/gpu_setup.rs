@@ -166,3 +166,36 @@ fn a_bad_setup_key_is_refused_with_the_fix() {
     let e = format!("{:#}", Scene::from_toml(vertices, &dir).unwrap_err());
     assert!(e.contains("setup = \"cpu\""), "{e}");
 }
+
+/// Hard placements for the vertex program: the eye 1000 units away (|e| ~ 1e3, the
+/// projection's near plane at 100) and a modelview that flattens z by 1000, which makes M^-T
+/// scale normals by 1000 (texel-matrix rows of ~1e3). The vertex bound scales with the
+/// magnitudes and still holds; so do the fragment stages on the shader's outputs.
+#[test]
+fn the_vertex_bound_holds_on_hard_placements() {
+    let far = "setup = \"gpu\"\nwidth = 64\nheight = 64\n[camera]\nfov_y_degrees = 1.0\nnear = 100.0\nfar = 2000.0\n[placement]\ntranslate = [0.0, 0.0, -1000.0]\nrotate_x_degrees = -55.0\nrotate_y_degrees = 20.0\nscale = [10.0, 10.0, 16.0]\n[mesh]\nkind = \"torus\"\n";
+    let flat = "setup = \"gpu\"\nwidth = 64\nheight = 64\n[placement]\ntranslate = [0.0, 0.0, -2.2]\nrotate_x_degrees = -55.0\nrotate_y_degrees = 20.0\nscale = [1.0, 1.0, 0.001]\n[mesh]\nkind = \"torus\"\n";
+    let ctx = common::context();
+    for (name, text, technique) in [
+        ("far eye", far, "reflect"),
+        ("flattened z", flat, "reflect"),
+        ("flattened z", flat, "per-vertex"),
+    ] {
+        let text = format!("technique = \"{technique}\"\n{text}");
+        let scene = Scene::from_toml(&text, &std::env::temp_dir()).unwrap();
+        let case = conform::Case {
+            name: format!("{name} {technique}"),
+            kind: conform::CaseKind::Scene(Box::new(scene)),
+        };
+        let r = conform::run_case(&ctx, &case, None, "reflectbump");
+        assert_eq!(r.status, Status::Pass, "{}: {}", case.name, r.detail);
+        let vertex = &r.stages[0];
+        assert_eq!(vertex.stage, "vertex");
+        assert!(
+            vertex.checked == 41 * 41 && vertex.max_ratio <= 1.0,
+            "{}: {vertex:?}",
+            case.name
+        );
+    }
+    assert_eq!(ctx.message_count(), 0, "validation messages");
+}
