@@ -129,6 +129,7 @@ impl Prepared {
             vertices: &self.object_vertices,
             block,
             patch: self.scene.setup_is_patch(),
+            probe: false,
         })
     }
 
@@ -233,7 +234,17 @@ pub fn render_with_probes(ctx: &vk::Context, p: &Prepared) -> Result<render::Fra
 
 fn draw(ctx: &vk::Context, p: &Prepared, probes: bool) -> Result<render::Frame> {
     let textures = bindings(p);
-    render::draw(ctx, &draw_input(ctx, p, &textures, probes, None)?)
+    let mut input = draw_input(ctx, p, &textures, probes, None)?;
+    if let Some(setup) = input.setup.as_mut().filter(|_| probes) {
+        // A headless probe draw also reads the vertex stage back.
+        if !ctx.info.vertex_stores {
+            anyhow::bail!(vk::context::SetupError::NotSupported(
+                "vertexPipelineStoresAndAtomics (the GPU set-up's vertex probe)".into()
+            ));
+        }
+        setup.probe = true;
+    }
+    render::draw(ctx, &input)
 }
 
 /// Creates a renderer for repeated frames of the prepared scene (the benchmark).
@@ -333,11 +344,6 @@ fn draw_input<'a>(
     {
         anyhow::bail!(vk::context::SetupError::NotSupported(
             "shaderFloat16".into()
-        ));
-    }
-    if probes && p.setup_block.is_some() && !ctx.info.vertex_stores {
-        anyhow::bail!(vk::context::SetupError::NotSupported(
-            "vertexPipelineStoresAndAtomics (the GPU set-up's vertex probe)".into()
         ));
     }
     if let Some(cube) = &p.cube {

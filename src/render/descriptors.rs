@@ -42,7 +42,7 @@ pub(super) fn create_setup_buffers(
         stride,
         probe: None,
     });
-    if input.probes {
+    if setup.probe {
         let bytes = setup.vertices.len().max(1) * VERTEX_PROBE_VECS * 16;
         buffers.probe = Some(Buffer::new(
             ctx,
@@ -69,14 +69,14 @@ fn set_bindings(input: &DrawInput) -> Vec<(u32, vk::DescriptorType, vk::ShaderSt
             )
         })
         .collect();
-    if input.setup.is_some() {
+    if let Some(setup) = &input.setup {
         let vertex = vk::ShaderStageFlags::VERTEX;
         bindings.push((
             BINDING_SETUP,
             vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC,
             vertex,
         ));
-        if input.probes {
+        if setup.probe {
             bindings.push((
                 BINDING_VERTEX_PROBE,
                 vk::DescriptorType::STORAGE_BUFFER,

@@ -62,6 +62,9 @@ pub struct GpuSetup<'a> {
     pub vertices: &'a [ObjectVertex],
     pub block: SetupBlock,
     pub patch: bool,
+    /// Write the vertex probe: only a headless probe draw, which reads it back once. The
+    /// viewer's frames in flight would all write the one buffer.
+    pub probe: bool,
 }
 
 /// The renderer's copies of the set-up block: its own frames use region 0, the viewer's two

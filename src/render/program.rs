@@ -128,7 +128,7 @@ pub(super) fn vertex_program(input: &DrawInput) -> (&'static str, &'static [u8],
         (SPEC_SETUP_TECHNIQUE, technique),
         (SPEC_SETUP_PATCH, i32::from(setup.patch)),
     ];
-    if input.probes {
+    if setup.probe {
         ("setup.vert.probes", shaders::SETUP_PROBES_VERT, constants)
     } else {
         ("setup.vert", shaders::SETUP_VERT, constants)
