@@ -177,16 +177,20 @@ fn scripted_viewer_matches_the_headless_renders() {
 }
 
 /// With the set-up in the vertex shader a drag rewrites the slots' uniform block regions, and
-/// the window shows what the headless GPU set-up draws for the turned scene.
+/// the window shows what the headless GPU set-up draws for the turned scene; its probe view
+/// runs without the vertex probe.
 #[test]
 fn the_viewer_drags_a_gpu_setup_scene() {
     let x = Xvfb::start();
     let dir = common::tempdir("view-gpu-setup");
     let shot = |n: &str| dir.join(n);
+    // Then the probe view with the GPU set-up, dragged while frames are in flight: validation
+    // stays silent (exit 0).
     let script = format!(
-        "screenshot {}; drag 25 0; screenshot {}; quit",
+        "screenshot {}; drag 25 0; screenshot {}; probe 1; drag 5 0; drag 5 0; screenshot {}; quit",
         shot("a.png").display(),
-        shot("turned.png").display()
+        shot("turned.png").display(),
+        shot("probe.png").display()
     );
     let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
         .args([
