@@ -7,6 +7,7 @@ use anyhow::{ensure, Context as _, Result};
 use glam::DVec3;
 
 mod cube;
+pub mod mip;
 pub use cube::{face_direction, sphere_map, CubeMap, FACE_NAMES};
 
 /// Sampler addressing of a 2D map (Vulkan "Wrapping Operation"). Cube images ignore it: they
@@ -143,6 +144,32 @@ impl TexelFormat {
             TexelFormat::Rgba16Sfloat => [0, 1, 2, 3].map(|i| {
                 half::f16::from_le_bytes([bytes[at + 2 * i], bytes[at + 2 * i + 1]]).to_f64()
             }),
+        }
+    }
+}
+
+impl TexelFormat {
+    /// The texel `v` in this format, appended to `out`: `decode`'s inverse, each channel rounded
+    /// to nearest and clamped to the format's range (the unused channels are not stored).
+    pub fn encode(self, v: [f64; 4], out: &mut Vec<u8>) {
+        let unorm8 = |c: f64| (c * 255.0).round().clamp(0.0, 255.0) as u8;
+        let snorm8 = |c: f64| ((c * 127.0).round().clamp(-127.0, 127.0) as i8) as u8;
+        match self {
+            TexelFormat::Rgba8Unorm => out.extend(v.map(unorm8)),
+            TexelFormat::R8Unorm => out.push(unorm8(v[0])),
+            TexelFormat::Rg8Snorm => out.extend([snorm8(v[0]), snorm8(v[1])]),
+            TexelFormat::Rgba8Snorm => out.extend(v.map(snorm8)),
+            TexelFormat::Rg16Snorm => {
+                for c in [v[0], v[1]] {
+                    let q = (c * 32767.0).round().clamp(-32767.0, 32767.0) as i16;
+                    out.extend(q.to_le_bytes());
+                }
+            }
+            TexelFormat::Rgba16Sfloat => {
+                for c in v {
+                    out.extend(half::f16::from_f64(c).to_le_bytes());
+                }
+            }
         }
     }
 }
