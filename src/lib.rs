@@ -49,7 +49,7 @@ pub struct Prepared {
     pub mesh: Mesh,
     /// What the fragment stages read per vertex: the CPU set-up's output or, with the GPU
     /// set-up, the model's stand-in for the shader's (the exact set-up of its f32 inputs,
-    /// rounded once), until `use_gpu_vertices` puts the shader's own in its place.
+    /// rounded once), until `judge_vertices` puts the shader's own in its place.
     pub vertices: Vec<Vertex>,
     /// The GPU set-up's inputs (`setup = "gpu"`), empty with the CPU set-up.
     pub object_vertices: Vec<ObjectVertex>,
@@ -133,17 +133,25 @@ impl Prepared {
         })
     }
 
-    /// Puts the vertex shader's own outputs (the vertex probe) where the fragment stages read
-    /// them, so the model judges the fragment stages on the inputs the GPU's fragment stages
-    /// had; `check_vertices` judges the vertex stage itself.
-    pub fn use_gpu_vertices(&mut self, probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]]) {
-        self.vertices = probe
-            .iter()
-            .map(|&[clip, tc0, tc1, tc2, tc3]| Vertex {
-                clip,
-                tc: [tc0, tc1, tc2, tc3],
-            })
-            .collect();
+    /// The GPU set-up's `vertex` stage from a probe draw's vertex probe. Once it is in bounds
+    /// the shader's own outputs replace the model's stand-in, so the model judges each fragment
+    /// stage on the inputs the GPU's fragment stages interpolated; out of bounds (or NaN) they
+    /// stay out, and the stage's own failure is the verdict.
+    pub fn judge_vertices(
+        &mut self,
+        probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
+    ) -> Option<model::bounds::StageStat> {
+        let stage = self.check_vertices(probe)?;
+        if stage.non_finite == 0 && stage.max_ratio <= 1.0 {
+            self.vertices = probe
+                .iter()
+                .map(|&[clip, tc0, tc1, tc2, tc3]| Vertex {
+                    clip,
+                    tc: [tc0, tc1, tc2, tc3],
+                })
+                .collect();
+        }
+        Some(stage)
     }
 
     /// The vertex stage of the GPU set-up: the shader's outputs against their bounds.

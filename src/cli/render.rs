@@ -90,11 +90,10 @@ pub fn run(cli: &Cli, a: &RenderArgs) -> Result<u8> {
                 println!("vertex stage -> {}", dir.join("vertex.csv").display());
             }
             // The GPU set-up's vertex stage first; the fragment stages then read its outputs.
-            let vertex = frame.vertex_probe.as_ref().and_then(|gpu| {
-                let stage = prepared.check_vertices(gpu);
-                prepared.use_gpu_vertices(gpu);
-                stage
-            });
+            let vertex = frame
+                .vertex_probe
+                .as_ref()
+                .and_then(|gpu| prepared.judge_vertices(gpu));
             if let Some(probes) = frame.probes.as_ref() {
                 let report = reflectbump::model_frame(&prepared, &ctx.info).check_probes(probes);
                 for s in vertex.iter().chain(&report.stages) {

@@ -132,7 +132,10 @@ fn run_scene_case(
 ) -> Result<(CaseResult, Option<Images>)> {
     let mut prepared = Prepared::new(scene)?;
     let (frame, probed) = draw_plain_and_probed(ctx, &prepared, fault)?;
-    let vertex_stage = judge_vertex_stage(&mut prepared, &probed);
+    let vertex_stage = probed
+        .vertex_probe
+        .as_ref()
+        .and_then(|gpu| prepared.judge_vertices(gpu));
     let gpu_ms = frame.gpu_ms;
     let probes = probed
         .probes
@@ -202,21 +205,6 @@ fn run_scene_case(
         expectations,
     };
     Ok((result, Some(images)))
-}
-
-/// The GPU set-up's `vertex` stage from the probe draw's vertex probe. Once it is in bounds,
-/// the shader's own outputs replace the model's stand-in, so each fragment stage is judged
-/// on the inputs the GPU's fragment stages had.
-fn judge_vertex_stage(
-    prepared: &mut Prepared,
-    probed: &Frame,
-) -> Option<crate::model::bounds::StageStat> {
-    let gpu = probed.vertex_probe.as_ref()?;
-    let stage = prepared.check_vertices(gpu)?;
-    if stage.non_finite == 0 && stage.max_ratio <= 1.0 {
-        prepared.use_gpu_vertices(gpu);
-    }
-    Some(stage)
 }
 
 /// A pixel where `stage` fails: the probed stage's worst pixel, else the first pixel whose
