@@ -139,8 +139,18 @@ pub fn vertex_bound_and_truth(
     patch: bool,
 ) -> (VertexOut, [[f64; 4]; 5]) {
     let bound = vertex_program(block, v, technique, patch, FP32);
-    let exact = vertex_program(block, v, technique, patch, EXACT);
-    (bound, exact.map(|c| c.map(|x| 0.5 * (x.lo + x.hi))))
+    (bound, exact_outputs(block, v, technique, patch))
+}
+
+/// The exact set-up of the f32 inputs: the program without rounding, whose intervals are
+/// points up to f64 rounding.
+fn exact_outputs(
+    block: &SetupBlock,
+    v: &ObjectVertex,
+    technique: Technique,
+    patch: bool,
+) -> [[f64; 4]; 5] {
+    vertex_program(block, v, technique, patch, EXACT).map(|c| c.map(|x| 0.5 * (x.lo + x.hi)))
 }
 
 /// The model's stand-in for the shader's outputs where they are not read back: the exact
@@ -151,11 +161,11 @@ pub fn rounded_outputs(
     technique: Technique,
     patch: bool,
 ) -> Vec<Vertex> {
-    let round = |c: [Iv; 4]| c.map(|x| (0.5 * (x.lo + x.hi)) as f32);
+    let round = |c: [f64; 4]| c.map(|x| x as f32);
     vertices
         .iter()
         .map(|v| {
-            let [clip, tc0, tc1, tc2, tc3] = vertex_program(block, v, technique, patch, EXACT);
+            let [clip, tc0, tc1, tc2, tc3] = exact_outputs(block, v, technique, patch);
             Vertex {
                 clip: round(clip),
                 tc: [round(tc0), round(tc1), round(tc2), round(tc3)],
