@@ -152,19 +152,7 @@ fn sweep(ctx: &Context, o: &BenchOptions, vs: &[Variant]) -> Result<Vec<ScalePoi
                 height: side,
                 ..v.scene.clone()
             })?;
-            let r = renderer(ctx, &p, v.pass)?;
-            let mut times = Vec::new();
-            let run = (|| {
-                for k in 0..o.warmup + o.sweep_frames {
-                    let t = r.frame(ctx)?;
-                    if k >= o.warmup {
-                        times.push(t.gpu_ms);
-                    }
-                }
-                Ok::<(), anyhow::Error>(())
-            })();
-            r.destroy(ctx);
-            run?;
+            let times = sweep_times(ctx, o, &[(&p, v.pass)])?.remove(0);
             scale.push(ScalePoint {
                 variant: key.name(),
                 side,
@@ -174,6 +162,42 @@ fn sweep(ctx: &Context, o: &BenchOptions, vs: &[Variant]) -> Result<Vec<ScalePoi
         }
     }
     Ok(scale)
+}
+
+/// The GPU times of each draw's frames, the draws in turn (A B A B ...), `o.warmup` rounds
+/// discarded and `o.sweep_frames` kept: the resolution and vertex sweeps' timing.
+pub(super) fn sweep_times(
+    ctx: &Context,
+    o: &BenchOptions,
+    draws: &[(&Prepared, Option<crate::render::Pass>)],
+) -> Result<Vec<Vec<f64>>> {
+    let mut renderers = Vec::new();
+    for &(p, pass) in draws {
+        match renderer(ctx, p, pass) {
+            Ok(r) => renderers.push(r),
+            Err(e) => {
+                // A renderer has no Drop: the ones made go back before the error does.
+                renderers.into_iter().for_each(|r| r.destroy(ctx));
+                return Err(e);
+            }
+        }
+    }
+    let mut times = vec![Vec::new(); draws.len()];
+    let run = (|| {
+        for round in 0..o.warmup + o.sweep_frames {
+            for (r, t) in renderers.iter().zip(times.iter_mut()) {
+                let frame = r.frame(ctx)?;
+                if round >= o.warmup {
+                    t.push(frame.gpu_ms);
+                }
+            }
+        }
+        Ok::<(), anyhow::Error>(())
+    })();
+    for r in renderers {
+        r.destroy(ctx);
+    }
+    run.map(|()| times)
 }
 
 /// The fitted k of time ~ pixels^k per swept variant, over all sizes and over the sizes of

@@ -7,12 +7,14 @@ use std::time::Instant;
 use anyhow::Result;
 use serde::Serialize;
 
+use super::run::sweep_times;
 use super::{stats, BenchOptions};
 use crate::program::Technique;
-use crate::scene::{MeshSpec, Scene, SceneKind, Setup};
+use crate::render::Pass;
+use crate::scene::{Mesh, MeshSpec, Scene, SceneKind, Setup};
 use crate::texture::NormalFormat;
 use crate::vk::Context;
-use crate::{renderer, Prepared};
+use crate::Prepared;
 
 /// One mesh size drawn with one set-up.
 #[derive(Clone, Debug, Serialize)]
@@ -63,13 +65,12 @@ fn scene(o: &BenchOptions, kind: SceneKind, segments: u32, setup: Setup) -> Resu
 /// drag): every vertex for the CPU set-up, the uniform block alone for the GPU set-up (its
 /// object-space vertices do not move). The best of three, so a first touch of fresh pages
 /// is not counted.
-fn host_setup_ms(scene: &Scene) -> f64 {
-    let mesh = scene.mesh();
+fn host_setup_ms(scene: &Scene, mesh: &Mesh) -> f64 {
     (0..3)
         .map(|_| {
             let start = Instant::now();
             match scene.setup {
-                Setup::Cpu => drop(std::hint::black_box(scene.vertices(&mesh))),
+                Setup::Cpu => drop(std::hint::black_box(scene.vertices(mesh))),
                 Setup::Gpu => drop(std::hint::black_box(scene.setup_block())),
             }
             start.elapsed().as_secs_f64() * 1e3
@@ -90,61 +91,30 @@ pub fn vertex_sweep(
     ];
     for (kind, sizes) in series {
         for &n in sizes {
-            let setups = [Setup::Cpu, Setup::Gpu];
-            let scenes: Vec<Scene> = setups
+            let prepared: Vec<Prepared> = [Setup::Cpu, Setup::Gpu]
                 .iter()
-                .map(|&setup| scene(o, kind, n, setup))
+                .map(|&setup| Prepared::new(&scene(o, kind, n, setup)?))
                 .collect::<Result<_>>()?;
-            let times = interleaved(ctx, o, &scenes)?;
-            for (s, times) in scenes.iter().zip(times) {
-                let mesh = s.mesh();
+            let draws: Vec<(&Prepared, Option<Pass>)> =
+                prepared.iter().map(|p| (p, None)).collect();
+            // The two set-ups' frames in turn, so that drift hits both alike.
+            let times = sweep_times(ctx, o, &draws)?;
+            for (p, times) in prepared.iter().zip(times) {
+                let s = &p.scene;
                 points.push(VertexPoint {
                     mesh: kind.name().into(),
                     setup: s.setup.name().into(),
                     segments: n,
-                    vertices: mesh.vertices.len() as u64,
-                    triangles: (mesh.indices.len() / 3) as u64,
+                    vertices: p.mesh.vertices.len() as u64,
+                    triangles: (p.mesh.indices.len() / 3) as u64,
                     gpu_ms: stats(&times).median,
-                    cpu_setup_ms: host_setup_ms(s),
+                    cpu_setup_ms: host_setup_ms(s, &p.mesh),
                 });
                 tick(&format!("vertices {} {n} {}", kind.name(), s.setup.name()));
             }
         }
     }
     Ok(points)
-}
-
-/// The GPU times of each scene's frames, drawn in turn (A B A B ...) so that drift hits both
-/// set-ups alike; the warm-up rounds are discarded.
-fn interleaved(ctx: &Context, o: &BenchOptions, scenes: &[Scene]) -> Result<Vec<Vec<f64>>> {
-    let prepared: Vec<Prepared> = scenes.iter().map(Prepared::new).collect::<Result<_>>()?;
-    let mut renderers = Vec::new();
-    for p in &prepared {
-        match renderer(ctx, p, None) {
-            Ok(r) => renderers.push(r),
-            Err(e) => {
-                // A renderer has no Drop: the ones made go back before the error does.
-                renderers.into_iter().for_each(|r| r.destroy(ctx));
-                return Err(e);
-            }
-        }
-    }
-    let mut times = vec![Vec::new(); scenes.len()];
-    let run = (|| {
-        for round in 0..o.warmup + o.sweep_frames {
-            for (r, t) in renderers.iter().zip(times.iter_mut()) {
-                let frame = r.frame(ctx)?;
-                if round >= o.warmup {
-                    t.push(frame.gpu_ms);
-                }
-            }
-        }
-        Ok::<(), anyhow::Error>(())
-    })();
-    for r in renderers {
-        r.destroy(ctx);
-    }
-    run.map(|()| times)
 }
 
 /// Each series' fragment-bound plateau and where it leaves it.
