@@ -201,6 +201,9 @@ impl Renderer {
         };
         let at = (u64::from(region) * setup.stride) as usize;
         let bytes = bytemuck::bytes_of(block);
+        // Host write -> uniform read: the memory is HOST_COHERENT and the write precedes the
+        // vkQueueSubmit of the frame that reads it (Vulkan "Host Write Ordering Guarantees"),
+        // so no barrier is needed; the caller waited for the region's previous reader.
         setup.uniform.mapped_mut()?[at..at + bytes.len()].copy_from_slice(bytes);
         Ok(())
     }

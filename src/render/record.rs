@@ -154,11 +154,10 @@ impl Renderer {
         let device = &ctx.device;
         let (color_attachments, depth_attachment) = self.attachments();
         // The GPU set-up's block is bound at the slot's region.
-        let dynamic_offsets: Vec<u32> = self
+        let dynamic_offset = self
             .setup
-            .iter()
-            .map(|s| (u64::from(slot.setup_region) * s.stride) as u32)
-            .collect();
+            .as_ref()
+            .map(|s| (u64::from(slot.setup_region) * s.stride) as u32);
         let rendering = vk::RenderingInfo::default()
             .render_area(self.extent.into())
             .layer_count(1)
@@ -184,7 +183,7 @@ impl Renderer {
                 self.pipeline_layout,
                 0,
                 &[self.set],
-                &dynamic_offsets,
+                dynamic_offset.as_slice(),
             );
             if uses_push_constants(self.technique) {
                 device.cmd_push_constants(
