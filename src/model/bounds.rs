@@ -3,69 +3,14 @@
 //! bounds, `interval`), against the GPU's value; observed error / allowed error per stage.
 //! docs/error-bounds.md derives the bounds.
 
-use serde::{Deserialize, Serialize};
-
 use super::interval::{self, dot, Format, Iv, Iv3, FP16, FP32};
+pub use super::stage_stats::{ProbeReport, StageStat};
 use super::{sample, stages, ModelFrame, SampleChoice, StageValues};
 use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 
 /// The stages a probe records, in program order.
 pub const STAGES: [&str; 5] = ["operand", "dots", "eye", "lookup", "face"];
-
-/// One stage's figures over a frame.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct StageStat {
-    pub stage: String,
-    /// Pixels checked (coverage certain, the stage bounded).
-    pub checked: usize,
-    /// Pixels where the bound is infinite (a divisor interval reaches 0): only finiteness is
-    /// checked there.
-    pub unbounded: usize,
-    /// Largest |GPU - truth| (radians for `lookup` of a cube direction).
-    #[serde(with = "crate::json_float")]
-    pub max_observed: f64,
-    /// Largest observed / allowed; > 1 is a failure.
-    #[serde(with = "crate::json_float")]
-    pub max_ratio: f64,
-    pub worst_pixel: Option<(u32, u32)>,
-    /// The `vertex` stage's worst vertex (its index in the vertex buffer).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub worst_vertex: Option<u32>,
-    /// Pixels where this stage's probe holds NaN or Inf.
-    #[serde(default)]
-    pub non_finite: usize,
-}
-
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-pub struct ProbeReport {
-    pub stages: Vec<StageStat>,
-    /// Probe values that are NaN or infinite.
-    pub non_finite: usize,
-}
-
-impl ProbeReport {
-    pub fn passed(&self) -> bool {
-        self.non_finite == 0 && self.stages.iter().all(|s| s.max_ratio <= 1.0)
-    }
-
-    /// The first stage in program order whose bound is broken.
-    pub fn first_failing_stage(&self) -> Option<&StageStat> {
-        self.stages.iter().find(|s| s.max_ratio > 1.0)
-    }
-
-    /// The first stage in program order whose probe holds a NaN or an Inf.
-    pub fn first_non_finite_stage(&self) -> Option<&str> {
-        self.stages
-            .iter()
-            .find(|s| s.non_finite > 0)
-            .map(|s| s.stage.as_str())
-    }
-
-    pub fn stage(&self, name: &str) -> Option<&StageStat> {
-        self.stages.iter().find(|s| s.stage == name)
-    }
-}
 
 /// The allowed box of each probed stage at one pixel; `None` where a stage has no value.
 #[derive(Clone, Copy, Debug, Default)]

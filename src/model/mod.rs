@@ -15,6 +15,7 @@ pub mod interval;
 pub mod raster;
 pub mod sample;
 mod shade;
+mod stage_stats;
 pub mod stages;
 mod verify;
 pub mod vertex;
