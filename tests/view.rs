@@ -53,6 +53,20 @@ impl Xvfb {
     }
 }
 
+impl Xvfb {
+    /// `reflectbump --validation view ARGS --script SCRIPT` on this display.
+    fn view(&self, args: &[&str], script: &str) -> std::process::Output {
+        Command::new(env!("CARGO_BIN_EXE_reflectbump"))
+            .args(["--validation", "view"])
+            .args(args)
+            .args(["--script", script])
+            .env("DISPLAY", &self.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap()
+    }
+}
+
 impl Drop for Xvfb {
     fn drop(&mut self) {
         let _ = self.child.kill();
@@ -81,20 +95,7 @@ fn scripted_viewer_matches_the_headless_renders() {
         shot("c.png").display(),
         shot("d.png").display()
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
-        .args([
-            "--validation",
-            "view",
-            "torus",
-            "--size",
-            "256x256",
-            "--script",
-            &script,
-        ])
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+    let out = x.view(&["torus", "--size", "256x256"], &script);
     let stderr = String::from_utf8_lossy(&out.stderr);
     let stdout = String::from_utf8_lossy(&out.stdout);
     // Exit 0: no validation message through the frames, the drags, the technique switch and
@@ -192,21 +193,7 @@ fn the_viewer_drags_a_gpu_setup_scene() {
         shot("turned.png").display(),
         shot("probe.png").display()
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
-        .args([
-            "--validation",
-            "view",
-            "patch",
-            "--setup",
-            "gpu",
-            "--size",
-            "128x128",
-        ])
-        .args(["--script", &script])
-        .env("DISPLAY", &x.display)
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+    let out = x.view(&["patch", "--setup", "gpu", "--size", "128x128"], &script);
     assert_eq!(
         out.status.code(),
         Some(0),
