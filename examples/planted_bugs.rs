@@ -25,11 +25,10 @@ fn main() {
         let spirv = dir.join("spirv");
         plant::compile(v, &spirv);
         let start = std::time::Instant::now();
-        // Only the `.gpu-setup` cases run glsl/setup.vert; every other case draws exactly what
-        // it draws without the variant.
+        let filter = plant::cases_reading(v).map(|f| format!("--filter={f}"));
         let mut args = extra.clone();
-        if v.file == "setup.vert" && !extra.iter().any(|a| a.starts_with("--filter")) {
-            args.push("--filter=gpu-setup");
+        if !extra.iter().any(|a| a.starts_with("--filter")) {
+            args.extend(filter.as_deref());
         }
         let (code, cases) = plant::conform(&exe, &spirv, &dir.join("conform"), &args);
         let failed: Vec<&plant::Outcome> = cases.values().filter(|o| o.status != "Pass").collect();

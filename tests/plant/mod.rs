@@ -271,6 +271,13 @@ pub const VARIANTS: &[Variant] = &[
     },
 ];
 
+/// The cases that draw with the variant's file, as a `conform --filter`; `None` for every
+/// case. Only the `.gpu-setup` cases run glsl/setup.vert: every other case draws exactly what it
+/// draws without the variant.
+pub fn cases_reading(v: &Variant) -> Option<&'static str> {
+    (v.file == SV).then_some("gpu-setup")
+}
+
 pub fn variant(name: &str) -> &'static Variant {
     VARIANTS
         .iter()
