@@ -46,6 +46,21 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
     front
 }
 
+/// Both plots' frame: the caption, margins and label areas.
+fn framed<'a, 'b, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, plotters::coord::Shift>,
+    caption: String,
+    size: u32,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .caption(caption, ("sans-serif", size))
+        .margin(20)
+        .x_label_area_size(45)
+        .y_label_area_size(70);
+    builder
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     report: &Report,
@@ -75,14 +90,7 @@ where
     let y_min = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min) / 3.0;
     let y_max = points.iter().map(|p| p.1).fold(0.0, f64::max) * 3.0;
     let device = report.device["name"].as_str().unwrap_or("device");
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("speed against error on {device}"),
-            ("sans-serif", 22),
-        )
-        .margin(20)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
+    let mut chart = framed(&root, format!("speed against error on {device}"), 22)
         .build_cartesian_2d(x_min..x_max, (y_min..y_max).log_scale())
         .map_err(err)?;
     chart
@@ -176,14 +184,8 @@ where
     let y_max = times.fold(0.0f64, f64::max) * 2.0;
     let device = report.device["name"].as_str().unwrap_or("device");
     let frame = report.settings["vertex_frame"].as_str().unwrap_or("");
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("set-up cost against vertex count, {frame}, on {device}"),
-            ("sans-serif", 20),
-        )
-        .margin(20)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
+    let caption = format!("set-up cost against vertex count, {frame}, on {device}");
+    let mut chart = framed(&root, caption, 20)
         .build_cartesian_2d(
             (x_min / 1.2..x_max * 1.2).log_scale(),
             (y_min..y_max).log_scale(),
