@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::raster::{interpolate, Fragment, Raster};
+use super::raster::{interpolate, Raster, NONE};
 use super::shade::{shade, Params, SampleChoice, StageValues, Textures};
 use super::ModelFrame;
 use crate::scene::Vertex;
@@ -92,9 +92,7 @@ impl<'a> ModelFrame<'a> {
             textures,
             precision,
         };
-        let (p, t, none) = (&frame.params, &frame.textures, SampleChoice::default());
-        let reference = frame.image(|tc| shade::<f32>(p, t, tc, &none).color);
-        frame.reference = reference;
+        frame.reference = frame.fast_image();
         frame
     }
 
@@ -130,6 +128,13 @@ impl<'a> ModelFrame<'a> {
         self.raster.at(x, y).nominal.is_some()
     }
 
+    /// The reference image as `shade::<f32>` makes it, with f64 sampling and every stage value
+    /// kept: what the fast path (`reference`) must agree with.
+    pub fn mirror_image(&self) -> Vec<u8> {
+        let none = SampleChoice::default();
+        self.image(|tc| shade::<f32>(&self.params, &self.textures, tc, &none).color)
+    }
+
     /// The f64 truth's colours, RGBA8 like `reference`: what a variant's colour error is
     /// measured against (the bench). Made on demand: the verifier never needs it, and it costs
     /// as much as the reference.
@@ -152,32 +157,19 @@ impl<'a> ModelFrame<'a> {
     /// The CPU model's own throughput: covered pixels shaded per second (f32 mirror, the
     /// reference image's work) on `threads` threads, and how many pixels that was.
     pub fn shading_rate(&self, threads: usize) -> (f64, usize) {
-        use rayon::prelude::*;
-        let covered: Vec<(usize, Fragment)> = self
-            .raster
-            .pixels
-            .iter()
-            .enumerate()
-            .filter_map(|(i, c)| c.nominal.map(|f| (i, f)))
-            .collect();
+        let covered = self.raster.kept.iter().filter(|&&t| t != NONE).count();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .expect("thread pool");
+        // The image is written once before the clock starts, as the device's framebuffer
+        // exists before its frame: first-touch page faults are not shading.
+        let mut image = self.reference.clone();
         let start = std::time::Instant::now();
-        let sum: f64 = pool.install(|| {
-            covered
-                .par_iter()
-                .map(|(_, f)| {
-                    let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
-                    shade::<f32>(&self.params, &self.textures, &tc, &SampleChoice::default()).color
-                        [0]
-                })
-                .sum()
-        });
+        pool.install(|| self.fast_image_into(&mut image));
         let seconds = start.elapsed().as_secs_f64().max(1e-9);
-        std::hint::black_box(sum);
-        (covered.len() as f64 / seconds / 1e6, covered.len())
+        std::hint::black_box(image);
+        (covered as f64 / seconds / 1e6, covered)
     }
 
     /// The stage values of the fragment this model keeps at (x, y), if any.

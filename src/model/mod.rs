@@ -10,6 +10,7 @@
 //! reference may still be (`verify`), and the per-stage probe bounds (`bounds`).
 
 pub mod bounds;
+mod fast;
 mod frame;
 pub mod interval;
 pub mod raster;

@@ -54,7 +54,14 @@ pub struct Raster {
     pub height: u32,
     pub triangles: Vec<ScreenTriangle>,
     pub pixels: Vec<PixelCoverage>,
+    /// Each pixel's nominal triangle, `NONE` where none is kept: the 4 bytes a pixel of the
+    /// reference image needs (`PixelCoverage` is over 100), its weights recomputed by
+    /// `ScreenTriangle::bary_at`.
+    pub kept: Vec<u32>,
 }
+
+/// No triangle kept at a pixel of `Raster::kept`.
+pub const NONE: u32 = u32::MAX;
 
 fn snap(v: f64, bits: u32) -> f64 {
     let scale = f64::from(1u32 << bits);
@@ -88,15 +95,20 @@ impl Raster {
     ) -> Self {
         let screen = screen_vertices(vertices, width, height, sub_pixel_bits);
         let triangles = set_up_triangles(vertices, indices, &screen, cull_back);
-        let pixels = scan(&triangles, width, height, edge_epsilon)
+        let pixels: Vec<PixelCoverage> = scan(&triangles, width, height, edge_epsilon)
             .into_iter()
             .map(|frags| resolve(&frags, edge_epsilon))
+            .collect();
+        let kept = pixels
+            .iter()
+            .map(|p| p.nominal.map_or(NONE, |f| f.triangle as u32))
             .collect();
         Self {
             width,
             height,
             triangles,
             pixels,
+            kept,
         }
     }
 
@@ -118,6 +130,18 @@ impl ScreenTriangle {
         let persp = [0, 1, 2].map(|i| e[i] / area * self.inv_w[i]);
         let sum: f64 = persp.iter().sum();
         (sum != 0.0).then(|| persp.map(|v| v / sum))
+    }
+
+    /// `fragment_at(..).bary` alone, by the same operations (so the same bits), for a point
+    /// known to give a fragment.
+    #[inline(always)]
+    pub fn bary_at(&self, x: f64, y: f64) -> [f64; 3] {
+        let p = [x, y];
+        let [a, b, c] = self.p;
+        let e = [edge(b, c, p), edge(c, a, p), edge(a, b, p)];
+        let persp = [0, 1, 2].map(|i| e[i] / self.area2 * self.inv_w[i]);
+        let sum = persp[0] + persp[1] + persp[2];
+        persp.map(|v| v / sum)
     }
 
     /// The fragment of this triangle at framebuffer point (x, y), covered or not; `None` only

@@ -49,6 +49,7 @@ pub fn dot_product<T: Real>(tc: [f64; 4], operand: [T; 3]) -> T {
 }
 
 /// DOT_PRODUCT_REFLECT_CUBE_MAP_NV (3.8.13.1.18): R = 2 (N.E)/(N.N) N - E.
+#[inline(always)]
 pub fn reflect_cube_dir<T: Real>(n: [T; 3], e: [T; 3]) -> [T; 3] {
     let two = T::one() + T::one();
     let k = two * dot(n, e) / dot(n, n);
@@ -113,6 +114,7 @@ fn reflect_fp16(n: [f32; 3], e: [f32; 3]) -> [f32; 3] {
 }
 
 /// R in the given formulation, then the defined behaviour of `defined_direction`.
+#[inline(always)]
 pub fn reflect_by_form<T: Real>(form: crate::program::ReflectForm, n: [T; 3], e: [T; 3]) -> [T; 3] {
     use crate::program::ReflectForm;
     let r = match form {
@@ -132,6 +134,7 @@ pub fn reflect_by_form<T: Real>(form: crate::program::ReflectForm, n: [T; 3], e:
 
 /// NV_texture_shader leaves N = 0 and E = 0 undefined; a direction that is not finite and
 /// non-zero becomes -E, and if that is zero too, (0, 0, -1) (glsl/include/texture_shader.glsl).
+#[inline(always)]
 pub fn defined_direction<T: Real>(r: [T; 3], e: [T; 3]) -> [T; 3] {
     let bad = |v: &[T; 3]| v.iter().any(|c| !c.is_finite()) || v.iter().all(|c| *c == T::zero());
     let mut r = r;

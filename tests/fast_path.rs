@@ -1,0 +1,118 @@
+//! The reference image's fast path (src/model/fast) against `shade::<f32>`, the mirror that keeps
+//! every stage value: every built-in scene, technique and normal format, each formulation, both
+//! filters and every addressing mode.
+//!
+//! The two differ by design in one place: the mirror samples in f64, the fast path in f32 as
+//! the GPU does. A filtered value then moves by a few f32 ULPs, so an 8-bit channel may round
+//! the other way where it lies within that of a half step: one step, on few pixels.
+
+use reflectbump::model::{Filter, Precision};
+use reflectbump::program::{ReflectForm, Technique};
+use reflectbump::scene::{Scene, SceneKind};
+use reflectbump::texture::{Address, NormalFormat};
+
+/// Pixels whose largest channel difference is 1, and whether any is more.
+fn differences(a: &[u8], b: &[u8]) -> (usize, u8) {
+    let mut off_by_one = 0;
+    let mut worst = 0;
+    for (p, q) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
+        let d = p
+            .iter()
+            .zip(q)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        off_by_one += usize::from(d == 1);
+        worst = worst.max(d);
+    }
+    (off_by_one, worst)
+}
+
+/// One step, but fp16 rounds R to 11 bits: an input one f32 ULP away can move R by one fp16
+/// ULP (2^-11 relative), which moves a face coordinate by up to size / 2048 texels, and a
+/// filtered colour by that fraction of a texel-to-texel jump (255 steps at most).
+fn worst_allowed(scene: &Scene) -> u8 {
+    if scene.reflect_form == ReflectForm::Fp16 {
+        (255 * scene.cube_size).div_ceil(2048).max(1) as u8
+    } else {
+        1
+    }
+}
+
+fn check(scene: &Scene, what: &str) {
+    let prepared = reflectbump::Prepared::new(scene).expect("a built-in scene prepares");
+    let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));
+    let mirror = model.mirror_image();
+    let (off, worst) = differences(&model.reference, &mirror);
+    let pixels = (scene.width * scene.height) as usize;
+    assert!(
+        worst <= worst_allowed(scene),
+        "{what}: a channel differs by {worst} steps"
+    );
+    // f32 against f64 sampling moves a channel across a rounding boundary on few pixels
+    // (measured: at most 22 of 9216, 0.24%, on the torus); 1% leaves room, and a wrong fast
+    // path differs on most pixels.
+    assert!(
+        off * 100 <= pixels,
+        "{what}: {off} of {pixels} pixels differ by one step"
+    );
+}
+
+fn scene(kind: SceneKind, technique: Technique, format: NormalFormat) -> Option<Scene> {
+    Scene::new(kind, technique, format, 96, 96).ok()
+}
+
+#[test]
+fn every_scene_technique_and_format_agrees_with_the_mirror() {
+    let formats = [NormalFormat::Rgba16f].into_iter().chain(NormalFormat::ALL);
+    for format in formats {
+        for &kind in &SceneKind::BUILT_IN {
+            for &technique in Technique::NAMED {
+                if let Some(s) = scene(kind, technique, format) {
+                    check(&s, &format!("{kind:?} {technique:?} {format:?}"));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn every_formulation_filter_and_address_mode_agrees_with_the_mirror() {
+    for &form in ReflectForm::NAMED {
+        let mut s = scene(SceneKind::Torus, Technique::Reflect, NormalFormat::Hilo16).unwrap();
+        s.reflect_form = form;
+        check(&s, &format!("reflect {form:?}"));
+    }
+    for technique in [
+        Technique::Reflect,
+        Technique::Offset,
+        Technique::DotTexture2d,
+    ] {
+        for address in [
+            Address::Repeat,
+            Address::ClampToEdge,
+            Address::MirroredRepeat,
+            Address::ClampToBorder,
+        ] {
+            for filter in [Filter::Nearest, Filter::Linear] {
+                let mut s = scene(SceneKind::Quad, technique, NormalFormat::Rgb8).unwrap();
+                s.filter = filter;
+                s.sampling.stage0.address = Some(address);
+                s.sampling.env.address = Some(address);
+                check(&s, &format!("{technique:?} {address:?} {filter:?}"));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_agreement_check_fails_on_a_wrong_image() {
+    let s = scene(SceneKind::Torus, Technique::Reflect, NormalFormat::Hilo16).unwrap();
+    let prepared = reflectbump::Prepared::new(&s).unwrap();
+    let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));
+    // One step off on every channel passes the worst-channel bound but not the count.
+    let shifted: Vec<u8> = model.reference.iter().map(|c| c ^ 1).collect();
+    let (off, worst) = differences(&model.reference, &shifted);
+    assert_eq!(worst, 1);
+    assert!(off * 100 > (s.width * s.height) as usize);
+}
