@@ -55,8 +55,8 @@ pub struct Raster {
     pub triangles: Vec<ScreenTriangle>,
     pub pixels: Vec<PixelCoverage>,
     /// Each pixel's nominal triangle, `NONE` where none is kept: the 4 bytes a pixel of the
-    /// reference image needs (`PixelCoverage` is over 100), its weights recomputed by
-    /// `ScreenTriangle::bary_at`.
+    /// reference image needs (`PixelCoverage` is over 100); the fast path recomputes the
+    /// attributes from the triangle.
     pub kept: Vec<u32>,
 }
 
@@ -130,18 +130,6 @@ impl ScreenTriangle {
         let persp = [0, 1, 2].map(|i| e[i] / area * self.inv_w[i]);
         let sum: f64 = persp.iter().sum();
         (sum != 0.0).then(|| persp.map(|v| v / sum))
-    }
-
-    /// `fragment_at(..).bary` alone, by the same operations (so the same bits), for a point
-    /// known to give a fragment.
-    #[inline(always)]
-    pub fn bary_at(&self, x: f64, y: f64) -> [f64; 3] {
-        let p = [x, y];
-        let [a, b, c] = self.p;
-        let e = [edge(b, c, p), edge(c, a, p), edge(a, b, p)];
-        let persp = [0, 1, 2].map(|i| e[i] / self.area2 * self.inv_w[i]);
-        let sum = persp[0] + persp[1] + persp[2];
-        persp.map(|v| v / sum)
     }
 
     /// The fragment of this triangle at framebuffer point (x, y), covered or not; `None` only

@@ -1,15 +1,15 @@
 //! The reference image's fast path: the scene's program in f32, as the GLSL runs it, for the
-//! pixels the rasteriser keeps. A row is cut into spans of one triangle; each span's
-//! barycentrics and attributes are computed across its pixels at once, and the covered pixels
-//! gather into blocks of `BLOCK` that `scalar::Program` shades a stage at a time. Rows run in
+//! pixels the rasteriser keeps. A row is cut into spans of one triangle; each span's attributes
+//! come from the triangle's plane along the row (`Plane`), and the covered pixels gather into
+//! blocks of `BLOCK` that `scalar::Program` shades a stage at a time. Rows run in
 //! parallel (rayon), and the row function is compiled for AVX2 and SSE4.1 beside the baseline,
 //! picked at run time (multiversion): floor() becomes an instruction rather than a libm call,
 //! and the f64 attribute arithmetic runs on 4-wide registers.
 //!
 //! A kernel with every stage a loop across the block's lanes (struct of arrays) was measured
 //! and dropped: LLVM kept its loops scalar, and it ran at the per-fragment kernel's rate. What
-//! is left is spent evenly on attributes and the two fetches (docs/bench.md, "The CPU model").
-//! It agrees with `shade::<f32>` (tests/unit.rs `fast_path_agrees_with_the_f32_mirror`).
+//! is left is spent evenly on attributes and the two fetches (docs/bench.md, "The CPU model's
+//! rate"). It agrees with `shade::<f32>` to one 8-bit step on few pixels (tests/fast_path.rs).
 
 mod scalar;
 
@@ -39,9 +39,11 @@ fn unorm8(v: f32) -> u8 {
 }
 
 impl Lanes {
-    /// Appends pixels x0 .. x0 + k of row y, all of triangle `tri`: the barycentrics by
-    /// `ScreenTriangle::bary_at`'s operations and the attributes by `raster::interpolate`'s, in
-    /// f64 and in the same order, then rounded to f32.
+    /// Appends pixels x0 .. x0 + k of row y, all of triangle `tri`, their attributes from the
+    /// row's `Plane` in f64, rounded to f32 as the shader receives them. Against
+    /// `raster::interpolate` of the barycentrics this moves an attribute by a few f64 ULPs of
+    /// the row's largest term, far below the f32 rounding after it, and measured 10-15 % faster
+    /// (one division a pixel instead of six).
     #[inline(always)]
     fn push_span(
         &mut self,
@@ -53,13 +55,15 @@ impl Lanes {
     ) {
         let start = self.len;
         let py = f64::from(y) + 0.5;
+        let plane = Plane::of(tri, corners, py);
         let lanes = self.tc[start..start + k]
             .iter_mut()
             .zip(&mut self.xs[start..start + k]);
         for ((tc, x), px) in lanes.zip(x0..) {
-            let [b0, b1, b2] = tri.bary_at(f64::from(px) + 0.5, py);
+            let p = f64::from(px) + 0.5;
+            let r = 1.0 / (plane.d[0] + p * plane.d[1]);
             for (i, v) in tc.as_flattened_mut().iter_mut().enumerate() {
-                *v = (b0 * corners[0][i] + b1 * corners[1][i] + b2 * corners[2][i]) as f32;
+                *v = ((plane.n[0][i] + p * plane.n[1][i]) * r) as f32;
             }
             *x = px;
         }
@@ -77,6 +81,43 @@ impl Lanes {
             row[4 * x..4 * x + 4].copy_from_slice(&c.map(unorm8));
         }
         self.len = 0;
+    }
+}
+
+/// A triangle's perspective-correct attributes along one row, as linear functions of the
+/// pixel centre's x: attribute c = (n0[c] + x n1[c]) / (d0 + x d1). Each edge function is linear
+/// in x; weighted by 1/w and 1/area they give the numerators and the common denominator.
+struct Plane {
+    n: [[f64; 16]; 2],
+    d: [f64; 2],
+}
+
+impl Plane {
+    fn of(tri: &ScreenTriangle, corners: &[[f64; 16]; 3], py: f64) -> Self {
+        let [a, b, c] = tri.p;
+        // edge(u, v, p) = (v0 - u0)(py - u1) - (v1 - u1)(px - u0) = e0 + px e1.
+        let edge = |u: [f64; 2], v: [f64; 2]| {
+            [
+                (v[0] - u[0]) * (py - u[1]) + (v[1] - u[1]) * u[0],
+                -(v[1] - u[1]),
+            ]
+        };
+        let e = [edge(b, c), edge(c, a), edge(a, b)];
+        let w = tri.inv_w.map(|v| v / tri.area2);
+        let mut plane = Plane {
+            n: [[0.0; 16]; 2],
+            d: [0.0; 2],
+        };
+        for k in 0..3 {
+            for j in 0..2 {
+                let weight = e[k][j] * w[k];
+                plane.d[j] += weight;
+                for (n, v) in plane.n[j].iter_mut().zip(&corners[k]) {
+                    *n += weight * v;
+                }
+            }
+        }
+        plane
     }
 }
 

@@ -1,6 +1,6 @@
-//! The general fast path: any technique, one fragment at a time, in f32 from end to end as
-//! the GLSL runs it. `shade::<f32>` is the same program with every intermediate kept for the
-//! probes and with f64 sampling; this keeps only the colour and samples in f32.
+//! The general fast path: any technique, a block of fragments a stage at a time, in f32 from
+//! end to end as the GLSL runs it. `shade::<f32>` is the same program with every intermediate
+//! kept for the probes and with f64 sampling; this keeps only the colour and samples in f32.
 //!
 //! Where a footprint needs what this path does not model (a seamless cube edge, mirrored or
 //! border addressing), that one fetch goes through `sample`'s f64 code: the same filter, only
