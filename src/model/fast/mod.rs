@@ -108,11 +108,11 @@ impl Plane {
             n: [[0.0; 16]; 2],
             d: [0.0; 2],
         };
-        for k in 0..3 {
-            for j in 0..2 {
-                let weight = e[k][j] * w[k];
-                plane.d[j] += weight;
-                for (n, v) in plane.n[j].iter_mut().zip(&corners[k]) {
+        for ((e, w), corner) in e.iter().zip(w).zip(corners) {
+            for ((d, n), e) in plane.d.iter_mut().zip(&mut plane.n).zip(e) {
+                let weight = e * w;
+                *d += weight;
+                for (n, v) in n.iter_mut().zip(corner) {
                     *n += weight * v;
                 }
             }
