@@ -116,3 +116,32 @@ fn the_agreement_check_fails_on_a_wrong_image() {
     assert_eq!(worst, 1);
     assert!(off * 100 > (s.width * s.height) as usize);
 }
+
+#[test]
+fn the_lane_kernel_gives_the_per_fragment_kernels_bits() {
+    let mut lanes = 0;
+    for format in [
+        NormalFormat::Hilo16,
+        NormalFormat::Rgb8,
+        NormalFormat::Hilo8,
+    ] {
+        for &form in ReflectForm::NAMED {
+            for &kind in &SceneKind::BUILT_IN {
+                let Some(mut s) = scene(kind, Technique::Reflect, format) else {
+                    continue;
+                };
+                s.reflect_form = form;
+                let prepared = reflectbump::Prepared::new(&s).unwrap();
+                let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));
+                lanes += usize::from(model.on_lanes());
+                assert!(
+                    model.reference == model.scalar_image(),
+                    "{kind:?} {format:?} {form:?}: the kernels differ"
+                );
+            }
+        }
+    }
+    // HILO16 and RGB8 with the three fp32 formulations on the four scenes; HILO8 and fp16 run
+    // on the per-fragment kernel.
+    assert_eq!(lanes, 2 * 3 * 4);
+}

@@ -11,6 +11,7 @@
 //! is left is spent evenly on attributes and the two fetches (docs/bench.md, "The CPU model's
 //! rate"). It agrees with `shade::<f32>` to one 8-bit step on few pixels (tests/fast_path.rs).
 
+mod lanes;
 mod scalar;
 
 use multiversion::multiversion;
@@ -23,12 +24,49 @@ use crate::scene::Vertex;
 /// Pixels shaded together, a stage at a time.
 const BLOCK: usize = 64;
 
-/// A block of covered pixels of one row: their coordinate sets, as the fragment shader
-/// receives them (f32), and their columns.
+/// A block of covered pixels of one row, struct of arrays: `tc[4 k + c]` is component c of
+/// coordinate set k as the fragment shader receives it (f32), `xs` the pixels' columns.
 struct Lanes {
-    tc: [scalar::Coords; BLOCK],
+    tc: [[f32; BLOCK]; 16],
     xs: [u32; BLOCK],
     len: usize,
+}
+
+/// The kernel a frame's program runs on: `lanes` where it covers the program, else `scalar`.
+enum Kernel<'a> {
+    Lanes(lanes::Reflect<'a>),
+    Scalar(scalar::Program<'a>),
+}
+
+impl<'a> Kernel<'a> {
+    fn of(program: scalar::Program<'a>) -> Self {
+        match lanes::Reflect::of(&program) {
+            Some(k) => Kernel::Lanes(k),
+            None => Kernel::Scalar(program),
+        }
+    }
+
+    /// The colours of the block's lanes, RGBA8 packed little-endian.
+    #[inline(always)]
+    fn shade(&self, lanes: &Lanes, out: &mut [u32; BLOCK]) {
+        match self {
+            Kernel::Lanes(k) => k.shade(lanes, out),
+            Kernel::Scalar(p) => {
+                let n = lanes.len;
+                let mut coords = [[[0.0f32; 4]; 4]; BLOCK];
+                for (i, tc) in coords[..n].iter_mut().enumerate() {
+                    for (c, v) in tc.as_flattened_mut().iter_mut().enumerate() {
+                        *v = lanes.tc[c][i];
+                    }
+                }
+                let mut colours = [[0.0f32; 4]; BLOCK];
+                p.shade_block(&coords[..n], &mut colours[..n]);
+                for (o, c) in out.iter_mut().zip(&colours[..n]) {
+                    *o = u32::from_le_bytes(c.map(unorm8));
+                }
+            }
+        }
+    }
 }
 
 /// `to_unorm8`'s rounding: in f64, v * 255 + 0.5 is exact for an f32 v, so truncating it rounds
@@ -56,15 +94,19 @@ impl Lanes {
         let start = self.len;
         let py = f64::from(y) + 0.5;
         let plane = Plane::of(tri, corners, py);
-        let lanes = self.tc[start..start + k]
-            .iter_mut()
-            .zip(&mut self.xs[start..start + k]);
-        for ((tc, x), px) in lanes.zip(x0..) {
-            let p = f64::from(px) + 0.5;
-            let r = 1.0 / (plane.d[0] + p * plane.d[1]);
-            for (i, v) in tc.as_flattened_mut().iter_mut().enumerate() {
-                *v = ((plane.n[0][i] + p * plane.n[1][i]) * r) as f32;
+        let mut p = [0.0f64; BLOCK];
+        let mut r = [0.0f64; BLOCK];
+        for (i, (p, r)) in p[..k].iter_mut().zip(&mut r[..k]).enumerate() {
+            *p = f64::from(x0) + i as f64 + 0.5;
+            *r = 1.0 / (plane.d[0] + *p * plane.d[1]);
+        }
+        for (c, tc) in self.tc.iter_mut().enumerate() {
+            let (n0, n1) = (plane.n[0][c], plane.n[1][c]);
+            for ((v, p), r) in tc[start..start + k].iter_mut().zip(&p).zip(&r) {
+                *v = ((n0 + p * n1) * r) as f32;
             }
+        }
+        for (x, px) in self.xs[start..start + k].iter_mut().zip(x0..) {
             *x = px;
         }
         self.len += k;
@@ -72,13 +114,12 @@ impl Lanes {
 
     /// Shades the waiting pixels into `row` and empties the block.
     #[inline(always)]
-    fn flush(&mut self, program: &scalar::Program, row: &mut [u8]) {
-        let n = self.len;
-        let mut colours = [[0.0f32; 4]; BLOCK];
-        program.shade_block(&self.tc[..n], &mut colours[..n]);
-        for (&x, c) in self.xs[..n].iter().zip(&colours) {
+    fn flush(&mut self, kernel: &Kernel, row: &mut [u8]) {
+        let mut out = [0u32; BLOCK];
+        kernel.shade(self, &mut out);
+        for (&x, c) in self.xs[..self.len].iter().zip(&out) {
             let x = x as usize;
-            row[4 * x..4 * x + 4].copy_from_slice(&c.map(unorm8));
+            row[4 * x..4 * x + 4].copy_from_slice(&c.to_le_bytes());
         }
         self.len = 0;
     }
@@ -135,24 +176,26 @@ fn corners(vertices: &[Vertex], tri: &ScreenTriangle) -> [[f64; 16]; 3] {
 /// Row `y` of the reference image into `row` (RGBA8): the clear colour where no fragment is
 /// kept.
 #[multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn shade_row(frame: &ModelFrame, program: &scalar::Program, y: u32, row: &mut [u8]) {
+fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
     let clear = frame.clear.map(|v| unorm8(v as f32));
     let width = frame.width as usize;
     let kept = &frame.raster.kept[y as usize * width..][..width];
     let mut lanes = Lanes {
-        tc: [[[0.0; 4]; 4]; BLOCK],
+        tc: [[0.0; BLOCK]; 16],
         xs: [0; BLOCK],
         len: 0,
     };
     let mut x = 0;
     while x < width {
         let t = kept[x];
+        let end = x + kept[x..].iter().take_while(|&&k| k == t).count();
         if t == NONE {
-            row[4 * x..4 * x + 4].copy_from_slice(&clear);
-            x += 1;
+            for pixel in row[4 * x..4 * end].chunks_exact_mut(4) {
+                pixel.copy_from_slice(&clear);
+            }
+            x = end;
             continue;
         }
-        let end = x + kept[x..].iter().take_while(|&&k| k == t).count();
         let tri = &frame.raster.triangles[t as usize];
         let corners = corners(frame.vertices, tri);
         while x < end {
@@ -160,11 +203,11 @@ fn shade_row(frame: &ModelFrame, program: &scalar::Program, y: u32, row: &mut [u
             lanes.push_span(tri, &corners, y, x as u32, k);
             x += k;
             if lanes.len == BLOCK {
-                lanes.flush(program, row);
+                lanes.flush(kernel, row);
             }
         }
     }
-    lanes.flush(program, row);
+    lanes.flush(kernel, row);
 }
 
 impl ModelFrame<'_> {
@@ -177,10 +220,29 @@ impl ModelFrame<'_> {
 
     /// The reference image into `image` (RGBA8, width x height), rows in parallel.
     pub(super) fn fast_image_into(&self, image: &mut [u8]) {
+        let kernel = Kernel::of(scalar::Program::of(&self.params, &self.textures));
+        self.shade_rows(&kernel, image);
+    }
+
+    /// Whether the scene's program runs on the lane kernel.
+    pub fn on_lanes(&self) -> bool {
         let program = scalar::Program::of(&self.params, &self.textures);
+        matches!(Kernel::of(program), Kernel::Lanes(_))
+    }
+
+    /// The reference image by the per-fragment kernel alone: what the lane kernel must give
+    /// bit for bit (tests/fast_path.rs).
+    pub fn scalar_image(&self) -> Vec<u8> {
+        let mut image = vec![0u8; self.width as usize * self.height as usize * 4];
+        let kernel = Kernel::Scalar(scalar::Program::of(&self.params, &self.textures));
+        self.shade_rows(&kernel, &mut image);
+        image
+    }
+
+    fn shade_rows(&self, kernel: &Kernel, image: &mut [u8]) {
         image
             .par_chunks_mut(self.width as usize * 4)
             .enumerate()
-            .for_each(|(y, row)| shade_row(self, &program, y as u32, row));
+            .for_each(|(y, row)| shade_row(self, kernel, y as u32, row));
     }
 }
