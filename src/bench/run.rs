@@ -227,6 +227,9 @@ fn scale_exponents(scale: &[ScalePoint]) -> Vec<(String, f64, f64)> {
         .collect()
 }
 
+/// Frames the CPU model's rate is the median of.
+const CPU_MODEL_RUNS: usize = 5;
+
 /// The CPU model against the device on the reflect variant's bench frame.
 fn cpu_model(
     o: &BenchOptions,
@@ -238,13 +241,16 @@ fn cpu_model(
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
-    let (one, covered) = model.shading_rate(1);
-    let (all, _) = model.shading_rate(threads);
+    // Five frames each: the model's time moves by up to 2x between single frames on a shared
+    // machine, as the device's does between frames.
+    let (one, covered) = model.shading_rate(1, CPU_MODEL_RUNS);
+    let (all, _) = model.shading_rate(threads, CPU_MODEL_RUNS);
     let device_rate = covered as f64 / (timed.gpu_ms.median * 1e3);
     serde_json::json!({
         "frame": format!("{}x{}", o.width, o.height),
         "covered_pixels": covered,
         "threads": threads,
+        "runs": CPU_MODEL_RUNS,
         "one_thread_mpix_per_s": one,
         "all_threads_mpix_per_s": all,
         "device_mpix_per_s": device_rate,

@@ -154,9 +154,10 @@ impl<'a> ModelFrame<'a> {
         ))
     }
 
-    /// The CPU model's own throughput: covered pixels shaded per second (f32 mirror, the
-    /// reference image's work) on `threads` threads, and how many pixels that was.
-    pub fn shading_rate(&self, threads: usize) -> (f64, usize) {
+    /// The CPU model's own throughput: covered pixels shaded per second (the reference
+    /// image's work) on `threads` threads, the median of `runs` frames as the device's time is
+    /// the median of its frames, and how many pixels a frame covers.
+    pub fn shading_rate(&self, threads: usize, runs: usize) -> (f64, usize) {
         let covered = self.raster.kept.iter().filter(|&&t| t != NONE).count();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -165,11 +166,16 @@ impl<'a> ModelFrame<'a> {
         // The image is written once before the clock starts, as the device's framebuffer
         // exists before its frame: first-touch page faults are not shading.
         let mut image = self.reference.clone();
-        let start = std::time::Instant::now();
-        pool.install(|| self.fast_image_into(&mut image));
-        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        let mut seconds: Vec<f64> = (0..runs.max(1))
+            .map(|_| {
+                let start = std::time::Instant::now();
+                pool.install(|| self.fast_image_into(&mut image));
+                start.elapsed().as_secs_f64().max(1e-9)
+            })
+            .collect();
         std::hint::black_box(image);
-        (covered as f64 / seconds / 1e6, covered)
+        seconds.sort_by(f64::total_cmp);
+        (covered as f64 / seconds[seconds.len() / 2] / 1e6, covered)
     }
 
     /// The stage values of the fragment this model keeps at (x, y), if any.

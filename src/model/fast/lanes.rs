@@ -149,6 +149,11 @@ impl<'a> Reflect<'a> {
         })
     }
 
+    /// Stage 0's (s, t) and q if projective; the three rows' (s, t, r, q).
+    pub(super) fn reads(&self) -> u16 {
+        0xfff0 | 0b11 | if self.projective { 1 << 3 } else { 0 }
+    }
+
     /// The block's colours, RGBA8 packed little-endian.
     #[inline(always)]
     pub(super) fn shade(&self, l: &Lanes, out: &mut Block<u32>) {

@@ -46,6 +46,14 @@ impl<'a> Kernel<'a> {
         }
     }
 
+    /// The coordinate components the program reads, bit 4 k + c for component c of set k.
+    fn reads(&self) -> u16 {
+        match self {
+            Kernel::Lanes(k) => k.reads(),
+            Kernel::Scalar(_) => u16::MAX,
+        }
+    }
+
     /// The colours of the block's lanes, RGBA8 packed little-endian.
     #[inline(always)]
     fn shade(&self, lanes: &Lanes, out: &mut [u32; BLOCK]) {
@@ -77,8 +85,8 @@ fn unorm8(v: f32) -> u8 {
 }
 
 impl Lanes {
-    /// Appends pixels x0 .. x0 + k of row y, all of triangle `tri`, their attributes from the
-    /// row's `Plane` in f64, rounded to f32 as the shader receives them. Against
+    /// Appends pixels x0 .. x0 + k of row y, all of triangle `tri`: the attribute components in
+    /// `reads` from the row's `Plane` in f64, rounded to f32 as the shader receives them. Against
     /// `raster::interpolate` of the barycentrics this moves an attribute by a few f64 ULPs of
     /// the row's largest term, far below the f32 rounding after it, and measured 10-15 % faster
     /// (one division a pixel instead of six).
@@ -90,6 +98,7 @@ impl Lanes {
         y: u32,
         x0: u32,
         k: usize,
+        reads: u16,
     ) {
         let start = self.len;
         let py = f64::from(y) + 0.5;
@@ -100,7 +109,12 @@ impl Lanes {
             *p = f64::from(x0) + i as f64 + 0.5;
             *r = 1.0 / (plane.d[0] + *p * plane.d[1]);
         }
-        for (c, tc) in self.tc.iter_mut().enumerate() {
+        for (c, tc) in self
+            .tc
+            .iter_mut()
+            .enumerate()
+            .filter(|(c, _)| reads & 1 << c != 0)
+        {
             let (n0, n1) = (plane.n[0][c], plane.n[1][c]);
             for ((v, p), r) in tc[start..start + k].iter_mut().zip(&p).zip(&r) {
                 *v = ((n0 + p * n1) * r) as f32;
@@ -185,6 +199,7 @@ fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
         xs: [0; BLOCK],
         len: 0,
     };
+    let reads = kernel.reads();
     let mut x = 0;
     while x < width {
         let t = kept[x];
@@ -200,7 +215,7 @@ fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
         let corners = corners(frame.vertices, tri);
         while x < end {
             let k = (end - x).min(BLOCK - lanes.len);
-            lanes.push_span(tri, &corners, y, x as u32, k);
+            lanes.push_span(tri, &corners, y, x as u32, k, reads);
             x += k;
             if lanes.len == BLOCK {
                 lanes.flush(kernel, row);
