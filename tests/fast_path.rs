@@ -145,3 +145,17 @@ fn the_lane_kernel_gives_the_per_fragment_kernels_bits() {
     // on the per-fragment kernel.
     assert_eq!(lanes, 2 * 3 * 4);
 }
+
+#[test]
+fn the_smallest_textures_agree_too() {
+    // A 1x1 or 2x2 cube has every footprint on an edge, a 1x1 normal map repeats one texel:
+    // the sizes `conform --reduce` shrinks a scene to.
+    for (cube, normal) in [(1, 1), (2, 2), (1, 16), (4, 1)] {
+        let mut s = scene(SceneKind::Quad, Technique::Reflect, NormalFormat::Hilo16).unwrap();
+        (s.cube_size, s.normal_map_size) = (cube, normal);
+        check(&s, &format!("cube {cube}, normal map {normal}"));
+        let prepared = reflectbump::Prepared::new(&s).unwrap();
+        let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));
+        assert!(model.on_lanes() && model.reference == model.scalar_image());
+    }
+}

@@ -218,15 +218,16 @@ impl<'a> Reflect<'a> {
             let (ti, b) = axis(0.5 * faces.tc[i] / faces.ma[i] + 0.5, size);
             let inside = |k: i32| k >= 0 && k + 1 < size as i32;
             edge[i] = !(inside(si) && inside(ti));
-            let (x, y) = if edge[i] {
-                (0, 0)
+            // An edge lane loads texel 0 four times (any face has it) and is filtered below.
+            let (at, dx, dy) = if edge[i] {
+                (0, 0, 0)
             } else {
-                (si as u32, ti as u32)
+                (ti as u32 * size + si as u32, 1, size)
             };
-            foot.at[0][i] = y * size + x;
-            foot.at[1][i] = y * size + x + 1;
-            foot.at[2][i] = (y + 1) * size + x;
-            foot.at[3][i] = (y + 1) * size + x + 1;
+            foot.at[0][i] = at;
+            foot.at[1][i] = at + dx;
+            foot.at[2][i] = at + dy;
+            foot.at[3][i] = at + dx + dy;
             (axes[0][i], axes[1][i], foot.a[i], foot.b[i]) = (si, ti, a, b);
         }
         let mut texels = [[0u32; BLOCK]; 4];
