@@ -1,4 +1,4 @@
-//! The model's frame: the reference image (f32 mirror of the GLSL), the truth (f64) on
+//! The model's frame: the reference image (the f32 program, by `fast`), the truth (f64) on
 //! demand, and per pixel what the verifier needs; the precision the device's limits allow.
 
 use rayon::prelude::*;

@@ -1,13 +1,14 @@
 //! The CPU texture-shader model: the scene's own program, per fragment. It never touches Vulkan.
 //!
 //! The stage arithmetic ([`stages`]) is generic over the float type: `f32` mirrors the GLSL's
-//! order of operations (the reference image), `f64` is the truth. Sampling ([`sample`]) is done
-//! in f64 with explicit filter weights, so the verifier can evaluate the weight extremes an
-//! implementation may use.
+//! order of operations, `f64` is the truth. Sampling ([`sample`]) is done in f64 with explicit
+//! filter weights, so the verifier can evaluate the weight extremes an implementation may use.
 //!
-//! The data flow, a file each: the program interpreted per fragment (`shade`), the frame of
-//! reference image and the truth on demand (`frame`), the candidate outcomes a result pixel that misses the
-//! reference may still be (`verify`), and the per-stage probe bounds (`bounds`).
+//! The data flow, a file each: the program interpreted per fragment with every stage value
+//! (`shade`), the reference image by the fast path, the same f32 program sampling in f32 across
+//! rows and lanes (`fast`), the frame of reference image and the truth on demand (`frame`), the
+//! candidate outcomes a result pixel that misses the reference may still be (`verify`), and the
+//! per-stage probe bounds (`bounds`).
 
 pub mod bounds;
 mod fast;

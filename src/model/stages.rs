@@ -1,6 +1,6 @@
 //! The NV_texture_shader operations the scenes use, each as its own function. The arithmetic is
 //! generic over the float type: `f32` follows the GLSL's order of operations (the reference
-//! image), `f64` is the truth.
+//! image and the probes' mirror), `f64` is the truth.
 
 use num_traits::Float;
 
