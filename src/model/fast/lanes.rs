@@ -5,8 +5,8 @@
 //! loops over the lanes in use. The arithmetic is `scalar`'s, operation for operation.
 //!
 //! Two things are written for the vectoriser. Rust's float-to-int `as` saturates, which LLVM
-//! keeps scalar, so an integral float becomes an integer through its bits (`int_of`), after a
-//! clamp to +-2^22 that changes nothing a texture can address. And every loop runs over all
+//! keeps scalar, so an integral float becomes an integer through its bits (`int_of`, and
+//! `super::unorm8`), after a clamp to +-2^22 that changes nothing a texture can address. And every loop runs over all
 //! lanes, whatever the block holds: lanes past `len` compute on stale inputs and are never
 //! loaded from or written out.
 //!
@@ -15,7 +15,7 @@
 //! formulations. Anything else runs on `scalar`.
 
 use super::scalar::{self, Program};
-use super::{Lanes, BLOCK};
+use super::{pack, unorm8, Lanes, BLOCK};
 use crate::model::sample::Wrap;
 use crate::model::{stages, Filter};
 use crate::program::{ReflectForm, Technique};
@@ -69,16 +69,6 @@ fn wrap(i: i32, n: u32, repeat: bool) -> (u32, u32) {
     }
 }
 
-/// `unorm8` across lanes: in f64, v * 255 + 0.5 is exact, and its floor is taken through the
-/// bits of 2^52 + floor (max/min keep NaN at 0, as `clamp` and `as` do in `unorm8`).
-#[inline(always)]
-#[allow(clippy::manual_clamp)] // clamp keeps NaN, which has no integer bits to take
-fn unorm8(v: f32) -> u32 {
-    const MAGIC: f64 = 4_503_599_627_370_496.0;
-    let x = (f64::from(v.max(0.0).min(1.0)) * 255.0 + 0.5).floor();
-    ((x + MAGIC).to_bits() - MAGIC.to_bits()) as u32
-}
-
 /// Loads each corner's texel for the lanes in use.
 #[inline(always)]
 fn gather(words: &[u32], foot: &Footprint, n: usize) -> [Block<u32>; 4] {
@@ -100,6 +90,12 @@ fn words(bytes: &[u8]) -> Option<&[u32]> {
 #[inline(always)]
 fn lerp(a: f32, b: f32, t: f32) -> f32 {
     a + (b - a) * t
+}
+
+/// Channel `c` of a packed RGBA8 texel, by `scalar::unorm8_texel`'s quotient.
+#[inline(always)]
+fn unorm_channel(t: u32, c: u32) -> f32 {
+    ((t >> (8 * c)) & 0xff) as f32 / 255.0
 }
 
 /// Channel `c` of the four corners filtered: `scalar::lerp`'s order.
@@ -238,7 +234,7 @@ impl<'a> Reflect<'a> {
         }
         for i in 0..BLOCK {
             let channel = |c: u32| {
-                let t = [0, 1, 2, 3].map(|k| ((texels[k][i] >> (8 * c)) & 0xff) as f32 / 255.0);
+                let t = [0, 1, 2, 3].map(|k| unorm_channel(texels[k][i], c));
                 unorm8(filter(t, foot.a[i], foot.b[i]))
             };
             out[i] = channel(0) | channel(1) << 8 | channel(2) << 16 | channel(3) << 24;
@@ -247,7 +243,7 @@ impl<'a> Reflect<'a> {
             let s = (axes[0][i], foot.a[i]);
             let t = (axes[1][i], foot.b[i]);
             let c = scalar::cube_edge(self.cube, faces.face[i], s, t);
-            out[i] = u32::from_le_bytes(c.map(super::unorm8));
+            out[i] = pack(c);
         }
     }
 }
@@ -279,7 +275,7 @@ fn decode_rgb8(texels: &[Block<u32>; 4], f: &Footprint) -> [Block<f32>; 3] {
     let mut n = [[0.0f32; BLOCK]; 3];
     for i in 0..BLOCK {
         let channel = |c: u32| {
-            let t = [0, 1, 2, 3].map(|k| ((texels[k][i] >> (8 * c)) & 0xff) as f32 / 255.0);
+            let t = [0, 1, 2, 3].map(|k| unorm_channel(texels[k][i], c));
             f64::from(filter(t, f.a[i], f.b[i]))
         };
         let texel = [channel(0), channel(1), channel(2), 1.0];
@@ -305,8 +301,7 @@ fn directions(l: &Lanes, n: &[Block<f32>; 3], form: ReflectForm) -> [Block<f32>;
     r
 }
 
-/// Each lane's face and (sc, tc, |ma|), by the table in "Cube Map Face Selection", ties z > y
-/// > x and the sign bit picking the face (`scalar`'s rule).
+/// Each lane's face and (sc, tc, |ma|), by `scalar::face_of`.
 struct Faces {
     face: Block<usize>,
     sc: Block<f32>,
@@ -324,19 +319,7 @@ fn cube_faces(r: &[Block<f32>; 3]) -> Faces {
         ma: [0.0; BLOCK],
     };
     for i in 0..BLOCK {
-        let (x, y, z) = (r[0][i], r[1][i], r[2][i]);
-        let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
-        let (face, sc, tc, ma) = if az >= ax && az >= ay {
-            let neg = z.is_sign_negative();
-            (4 + usize::from(neg), if neg { -x } else { x }, -y, az)
-        } else if ay >= ax {
-            let neg = y.is_sign_negative();
-            (2 + usize::from(neg), x, if neg { -z } else { z }, ay)
-        } else {
-            let neg = x.is_sign_negative();
-            (usize::from(neg), if neg { z } else { -z }, -y, ax)
-        };
-        (f.face[i], f.sc[i], f.tc[i], f.ma[i]) = (face, sc, tc, ma);
+        (f.face[i], f.sc[i], f.tc[i], f.ma[i]) = scalar::face_of([r[0][i], r[1][i], r[2][i]]);
     }
     f
 }

@@ -1,15 +1,16 @@
 //! The reference image's fast path: the scene's program in f32, as the GLSL runs it, for the
 //! pixels the rasteriser keeps. A row is cut into spans of one triangle; each span's attributes
 //! come from the triangle's plane along the row (`Plane`), and the covered pixels gather into
-//! blocks of `BLOCK` that `scalar::Program` shades a stage at a time. Rows run in
-//! parallel (rayon), and the row function is compiled for AVX2 and SSE4.1 beside the baseline,
-//! picked at run time (multiversion): floor() becomes an instruction rather than a libm call,
-//! and the f64 attribute arithmetic runs on 4-wide registers.
+//! blocks of `BLOCK` lanes that a kernel shades a stage at a time. Rows run in parallel
+//! (rayon), and the row function is compiled for AVX2 and SSE4.1 beside the baseline, picked at
+//! run time (multiversion): floor() becomes an instruction rather than a libm call, and the
+//! kernels' loops over lanes become vector instructions.
 //!
-//! A kernel with every stage a loop across the block's lanes (struct of arrays) was measured
-//! and dropped: LLVM kept its loops scalar, and it ran at the per-fragment kernel's rate. What
-//! is left is spent evenly on attributes and the two fetches (docs/bench.md, "The CPU model's
-//! rate"). It agrees with `shade::<f32>` to one 8-bit step on few pixels (tests/fast_path.rs).
+//! Two kernels: `lanes` runs the reflect program with every stage a loop across the lanes,
+//! `scalar` any program a fragment at a time; the frame takes `lanes` where it covers the
+//! program. Both agree with `shade::<f32>` to one 8-bit step on few pixels, and `lanes` gives
+//! `scalar`'s bits (tests/fast_path.rs). Where the time goes: docs/bench.md, "The CPU model's
+//! rate".
 
 mod lanes;
 mod scalar;
@@ -70,18 +71,28 @@ impl<'a> Kernel<'a> {
                 let mut colours = [[0.0f32; 4]; BLOCK];
                 p.shade_block(&coords[..n], &mut colours[..n]);
                 for (o, c) in out.iter_mut().zip(&colours[..n]) {
-                    *o = u32::from_le_bytes(c.map(unorm8));
+                    *o = pack(*c);
                 }
             }
         }
     }
 }
 
-/// `to_unorm8`'s rounding: in f64, v * 255 + 0.5 is exact for an f32 v, so truncating it rounds
-/// half up as `round` does (NaN gives 0 in both).
+/// `to_unorm8`'s rounding: in f64, v * 255 + 0.5 is exact for an f32 v, and its floor is
+/// taken through the bits of 2^52 + floor rather than a saturating `as`, which LLVM keeps
+/// scalar (max/min send NaN to 0, as `to_unorm8`'s clamp and `as` do).
 #[inline(always)]
-fn unorm8(v: f32) -> u8 {
-    (f64::from(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8
+#[allow(clippy::manual_clamp)] // clamp keeps NaN, which has no integer bits to take
+fn unorm8(v: f32) -> u32 {
+    const MAGIC: f64 = 4_503_599_627_370_496.0;
+    let x = (f64::from(v.max(0.0).min(1.0)) * 255.0 + 0.5).floor();
+    ((x + MAGIC).to_bits() - MAGIC.to_bits()) as u32
+}
+
+/// An RGBA colour as RGBA8, packed little-endian.
+#[inline(always)]
+fn pack(c: [f32; 4]) -> u32 {
+    unorm8(c[0]) | unorm8(c[1]) << 8 | unorm8(c[2]) << 16 | unorm8(c[3]) << 24
 }
 
 impl Lanes {
@@ -191,7 +202,7 @@ fn corners(vertices: &[Vertex], tri: &ScreenTriangle) -> [[f64; 16]; 3] {
 /// kept.
 #[multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
-    let clear = frame.clear.map(|v| unorm8(v as f32));
+    let clear = pack(frame.clear.map(|v| v as f32)).to_le_bytes();
     let width = frame.width as usize;
     let kept = &frame.raster.kept[y as usize * width..][..width];
     let mut lanes = Lanes {

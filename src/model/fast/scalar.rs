@@ -142,28 +142,29 @@ impl Map<'_> {
     }
 }
 
-/// A cube fetch at direction r: the face by `sample::select_face`'s rule in f32, the face
-/// coordinates by the table in "Cube Map Face Selection".
+/// The face of direction r and its (sc, tc, |ma|) in f32: `sample::select_face`'s rule (ties
+/// z > y > x, the sign bit picking the face) and the table in "Cube Map Face Selection", written
+/// as selects so a loop over lanes vectorises.
+#[inline(always)]
+pub(super) fn face_of(r: [f32; 3]) -> (usize, f32, f32, f32) {
+    let [x, y, z] = r;
+    let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+    if az >= ax && az >= ay {
+        let neg = z.is_sign_negative();
+        (4 + usize::from(neg), if neg { -x } else { x }, -y, az)
+    } else if ay >= ax {
+        let neg = y.is_sign_negative();
+        (2 + usize::from(neg), x, if neg { -z } else { z }, ay)
+    } else {
+        let neg = x.is_sign_negative();
+        (usize::from(neg), if neg { z } else { -z }, -y, ax)
+    }
+}
+
+/// A cube fetch at direction r: the face by `face_of`, then the face coordinates.
 #[inline(always)]
 fn cube_fetch(cube: &CubeMap, filter: Filter, r: [f32; 3]) -> [f32; 4] {
-    let [ax, ay, az] = r.map(f32::abs);
-    let (face, sc, tc, ma) = if az >= ax && az >= ay {
-        if r[2].is_sign_negative() {
-            (5, -r[0], -r[1], az)
-        } else {
-            (4, r[0], -r[1], az)
-        }
-    } else if ay >= ax {
-        if r[1].is_sign_negative() {
-            (3, r[0], -r[2], ay)
-        } else {
-            (2, r[0], r[2], ay)
-        }
-    } else if r[0].is_sign_negative() {
-        (1, r[2], -r[1], ax)
-    } else {
-        (0, -r[2], -r[1], ax)
-    };
+    let (face, sc, tc, ma) = face_of(r);
     let (s, t) = (0.5 * sc / ma + 0.5, 0.5 * tc / ma + 0.5);
     let n = cube.size;
     let texels = &cube.faces[face];
