@@ -29,13 +29,14 @@ use anyhow::{ensure, Result};
 
 use compare::{Comparison, OUTPUT_ROUNDING};
 use model::sample::Wrap;
-use model::{Geometry, ModelFrame, Params, Precision, Textures};
+use model::{Geometry, Levels, ModelFrame, Params, Precision, Textures};
 use program::{Stage, Technique};
 use render::{
     Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
 };
 use scene::{Mesh, ObjectVertex, Scene, Setup, SetupBlock, Vertex};
-use texture::{CubeMap, Texture2d};
+use texture::mip::{Chains, MipRule};
+use texture::{CubeMap, NormalFormat, Texture2d};
 use vk::memory::Address;
 
 /// The clear colour, a neutral grey that no cube face uses.
@@ -62,6 +63,8 @@ pub struct Prepared {
     pub cube: Option<CubeMap>,
     /// The 2D environment map (offset, dot-texture-2d): a sphere map of the same cube.
     pub env: Option<Texture2d>,
+    /// Their mip chains (`mipmaps = true`), else empty.
+    pub chains: Chains,
 }
 
 impl Prepared {
@@ -98,6 +101,16 @@ impl Prepared {
             Technique::DotTexture2d => (Some(scene.dsdt_one_map()?), None),
         };
         let cube = cube.filter(|_| scene.technique.uses_cube());
+        let chains = if scene.mipmaps {
+            Chains::build(
+                stage0.as_ref().map(|t| (t, stage0_rule(scene))),
+                mag.as_ref(),
+                env.as_ref(),
+                cube.as_ref(),
+            )
+        } else {
+            Chains::default()
+        };
         Ok(Self {
             scene: scene.clone(),
             vertices,
@@ -108,6 +121,7 @@ impl Prepared {
             mag,
             cube,
             env,
+            chains,
         })
     }
 
@@ -283,6 +297,25 @@ pub fn fragment_instructions(
     )?))
 }
 
+/// How stage 0's levels are made: an RGB8 normal map's decoded normals averaged and made unit
+/// again; everything else, HILO's (hi, lo) included, averaged as stored (src/texture/mip.rs).
+fn stage0_rule(scene: &Scene) -> MipRule {
+    if scene.technique == Technique::Reflect && scene.normal_format == NormalFormat::Rgb8 {
+        MipRule::UnitNormal
+    } else {
+        MipRule::Average
+    }
+}
+
+/// A texture's levels: its chain where the scene has one, else the texture alone.
+fn levels<'a, T>(texture: &'a T, chain: &'a [T]) -> &'a [T] {
+    if chain.is_empty() {
+        std::slice::from_ref(texture)
+    } else {
+        chain
+    }
+}
+
 /// The technique's textures and where they bind.
 fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     let mut textures = Vec::new();
@@ -304,7 +337,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     if let Some(t) = &p.stage0 {
         bind(
             BINDING_STAGE0_TEXTURE,
-            TextureRef::D2(t),
+            TextureRef::D2(levels(t, &p.chains.stage0)),
             stage0_address,
             stage0_filter,
         );
@@ -312,7 +345,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     if let Some(t) = &p.mag {
         bind(
             BINDING_MAG,
-            TextureRef::D2(t),
+            TextureRef::D2(levels(t, &p.chains.mag)),
             stage0_address,
             stage0_filter,
         );
@@ -321,7 +354,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
         let filter = sampling.cube_filter(scene_wide);
         bind(
             BINDING_ENV_CUBE,
-            TextureRef::Cube(c),
+            TextureRef::Cube(levels(c, &p.chains.cube)),
             Address::ClampToEdge,
             filter,
         );
@@ -330,7 +363,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
         let filter = sampling.env_filter(scene_wide);
         bind(
             BINDING_ENV_2D,
-            TextureRef::D2(t),
+            TextureRef::D2(levels(t, &p.chains.env)),
             sampling.env_address(),
             filter,
         );
@@ -411,11 +444,20 @@ pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
             mag: p.mag.as_ref(),
             cube: p.cube.as_ref(),
             env: p.env.as_ref(),
-            stage0_filter: sampling.stage0_filter(p.scene.filter),
-            env_filter: sampling.env_filter(p.scene.filter),
-            cube_filter: sampling.cube_filter(p.scene.filter),
+            stage0_filter: sampling.stage0_filter(p.scene.filter).texel(),
+            env_filter: sampling.env_filter(p.scene.filter).texel(),
+            cube_filter: sampling.cube_filter(p.scene.filter).texel(),
             stage0_wrap: Wrap::of(sampling.stage0_address(), sampling.border),
             env_wrap: Wrap::of(sampling.env_address(), sampling.border),
+            levels: Levels {
+                stage0: &p.chains.stage0,
+                mag: &p.chains.mag,
+                env: &p.chains.env,
+                cube: &p.chains.cube,
+                stage0_mip: sampling.stage0_filter(p.scene.filter).mip(),
+                env_mip: sampling.env_filter(p.scene.filter).mip(),
+                cube_mip: sampling.cube_filter(p.scene.filter).mip(),
+            },
         },
         precision,
         CLEAR.map(f64::from),

@@ -145,7 +145,7 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
         });
     }
     let mut s = reflect();
-    s.filter = Filter::Nearest;
+    s.filter = Filter::Nearest.into();
     v.push(Variant {
         key: Key::Nearest,
         group: "filter",

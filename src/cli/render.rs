@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use reflectbump::model::Filter;
+use reflectbump::model::TextureFilter;
 use reflectbump::program::{ReflectForm, Technique};
 use reflectbump::scene::{Scene, SceneKind, Setup};
 use reflectbump::texture::NormalFormat;
@@ -25,9 +25,13 @@ pub struct RenderArgs {
     technique: Technique,
     #[arg(long, default_value = "rgb8", value_enum)]
     format: NormalFormat,
-    /// Texture filtering.
-    #[arg(long, default_value = "linear", value_enum)]
-    sampling: Filter,
+    /// Texture filtering: within a level, and between levels with --mipmaps.
+    #[arg(long, visible_alias = "filter", default_value = "linear", value_enum)]
+    sampling: TextureFilter,
+    /// Give every stage texture its mip chain, sampled with implicit LOD (a scene file's
+    /// `mipmaps = true`).
+    #[arg(long)]
+    mipmaps: bool,
     /// Image size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
     size: (u32, u32),
@@ -59,6 +63,7 @@ fn scene(a: &RenderArgs) -> Result<Scene> {
         scene.setup = setup;
         scene.validate()?;
     }
+    scene.mipmaps |= a.mipmaps;
     Ok(scene)
 }
 

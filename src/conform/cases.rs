@@ -156,7 +156,7 @@ pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
                         let mut scene = Scene::new(kind, technique, format, width, height)
                             .expect("valid by construction");
                         scene.bump = bump;
-                        scene.filter = filter;
+                        scene.filter = filter.into();
                         if technique.uses_offset_matrix()
                             && bump == BumpScale::Normal
                             && filter == Filter::Linear

@@ -14,6 +14,7 @@ pub mod bounds;
 mod fast;
 mod frame;
 pub mod interval;
+pub mod lod;
 pub mod raster;
 pub mod sample;
 mod shade;
@@ -25,7 +26,7 @@ pub mod vertex;
 use crate::scene::Vertex;
 pub use frame::{coordinate_error, to_unorm8, Geometry, Precision};
 use raster::Raster;
-pub use shade::{shade, Params, SampleChoice, StageValues, Textures};
+pub use shade::{shade, Levels, Params, SampleChoice, StageValues, Textures};
 pub use stages::{decode_normal, reflect_cube_dir, Real};
 pub use verify::Expect;
 
@@ -40,7 +41,67 @@ crate::names::named!(Filter, "filter", "filters", {
     Linear => "linear",
 });
 
-impl Filter {}
+/// How a lookup blends mip levels (VkSamplerMipmapMode; Vulkan "Texel Mipmap Filtering").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum MipMode {
+    /// One level: d = nearest(d').
+    Nearest,
+    /// Two neighbouring levels, weighted by the fraction of d'.
+    #[default]
+    Linear,
+}
+
+/// A scene's `filter`: the filter within a level and, for the `-mipmap-` names, between levels
+/// (the OpenGL names of the demos' glTexParameter(MIN_FILTER)). A plain `linear` or `nearest`
+/// blends levels linearly when the scene has mip chains, as the demos' LINEAR_MIPMAP_LINEAR
+/// did; without chains every lookup reads the one level there is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TextureFilter {
+    Nearest,
+    Linear,
+    NearestMipmapNearest,
+    LinearMipmapNearest,
+    NearestMipmapLinear,
+    LinearMipmapLinear,
+}
+
+crate::names::named!(TextureFilter, "filter", "filters", {
+    Nearest => "nearest",
+    Linear => "linear",
+    NearestMipmapNearest => "nearest-mipmap-nearest",
+    LinearMipmapNearest => "linear-mipmap-nearest",
+    NearestMipmapLinear => "nearest-mipmap-linear",
+    LinearMipmapLinear => "linear-mipmap-linear",
+});
+
+impl TextureFilter {
+    /// The filter within a level (VkSamplerCreateInfo magFilter = minFilter).
+    pub fn texel(self) -> Filter {
+        match self {
+            Self::Nearest | Self::NearestMipmapNearest | Self::NearestMipmapLinear => {
+                Filter::Nearest
+            }
+            _ => Filter::Linear,
+        }
+    }
+
+    /// Between levels: nearest only where the name says `-mipmap-nearest`.
+    pub fn mip(self) -> MipMode {
+        match self {
+            Self::NearestMipmapNearest | Self::LinearMipmapNearest => MipMode::Nearest,
+            _ => MipMode::Linear,
+        }
+    }
+}
+
+impl From<Filter> for TextureFilter {
+    fn from(f: Filter) -> Self {
+        match f {
+            Filter::Nearest => Self::Nearest,
+            Filter::Linear => Self::Linear,
+        }
+    }
+}
 
 /// The model's frame: the reference image (f32 mirror) and, per pixel, enough to verify a
 /// result pixel that misses the reference; the truth (f64) on demand (`truth_image`).

@@ -4,7 +4,7 @@
 
 use super::sample::{self, Axis, Wrap};
 use super::stages::{self, decode_normal, Real};
-use super::Filter;
+use super::{Filter, MipMode};
 use crate::program::Technique;
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
 
@@ -26,6 +26,29 @@ pub struct Textures<'a> {
     pub stage0_wrap: Wrap,
     /// The 2D environment map's: CLAMP_TO_EDGE unless the scene says.
     pub env_wrap: Wrap,
+    /// The mip chains where the scene has them (`mipmaps = true`).
+    pub levels: Levels<'a>,
+}
+
+/// Each texture's mip chain, level 0 first (level 0 is the texture above), and how its lookup
+/// blends levels. An empty or one-level chain is a texture of one level: its LOD cannot
+/// change what a lookup reads.
+#[derive(Clone, Copy, Default)]
+pub struct Levels<'a> {
+    pub stage0: &'a [Texture2d],
+    pub mag: &'a [Texture2d],
+    pub env: &'a [Texture2d],
+    pub cube: &'a [CubeMap],
+    pub stage0_mip: MipMode,
+    pub env_mip: MipMode,
+    pub cube_mip: MipMode,
+}
+
+impl Levels<'_> {
+    /// Whether any lookup has more than one level to read.
+    pub fn any(&self) -> bool {
+        self.stage0.len() > 1 || self.env.len() > 1 || self.cube.len() > 1
+    }
 }
 
 /// The program's constant state: what glTexEnv set in 2001, push constants here.

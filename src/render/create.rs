@@ -10,7 +10,7 @@ use super::interface::*;
 use super::parts::Parts;
 use super::program::{fragment_program, uses_push_constants, vertex_program};
 use super::{DrawInput, OffsetState, Renderer, TextureRef};
-use crate::model::Filter;
+use crate::model::{Filter, MipMode};
 use crate::scene::{ObjectVertex, Vertex};
 use crate::vk::inject;
 use crate::vk::memory::{create_sampler, Buffer, Image};
@@ -43,40 +43,58 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
     // The stages' textures, each with its own sampler (filter and address mode); a cube's six
     // layers go in Vulkan order +X -X +Y -Y +Z -Z.
     for bound in &input.textures {
-        let image = match bound.texture {
-            TextureRef::D2(t) => Image::sampled_with_data(
-                ctx,
-                &format!("binding {} 2D", bound.binding),
-                t.format.vk_format(),
-                vk::Extent2D {
-                    width: t.width,
-                    height: t.height,
-                },
-                &[&t.bytes],
-            )?,
-            TextureRef::Cube(c) => {
-                let faces: Vec<&[u8]> = c.faces.iter().map(Vec::as_slice).collect();
-                Image::sampled_with_data(
+        let (image, levels) = match bound.texture {
+            TextureRef::D2(levels) => {
+                let layers: Vec<Vec<&[u8]>> =
+                    levels.iter().map(|t| vec![t.bytes.as_slice()]).collect();
+                let image = Image::sampled_with_data(
+                    ctx,
+                    &format!("binding {} 2D", bound.binding),
+                    levels[0].format.vk_format(),
+                    vk::Extent2D {
+                        width: levels[0].width,
+                        height: levels[0].height,
+                    },
+                    &layers,
+                )?;
+                (image, levels.len())
+            }
+            TextureRef::Cube(levels) => {
+                let faces: Vec<Vec<&[u8]>> = levels
+                    .iter()
+                    .map(|c| c.faces.iter().map(Vec::as_slice).collect())
+                    .collect();
+                let image = Image::sampled_with_data(
                     ctx,
                     &format!("binding {} cube", bound.binding),
                     vk::Format::R8G8B8A8_UNORM,
                     vk::Extent2D {
-                        width: c.size,
-                        height: c.size,
+                        width: levels[0].size,
+                        height: levels[0].size,
                     },
                     &faces,
-                )?
+                )?;
+                (image, levels.len())
             }
         };
         parts.images.push(image);
-        let filter = match bound.filter {
+        let filter = match bound.filter.texel() {
             Filter::Linear => vk::Filter::LINEAR,
             Filter::Nearest => vk::Filter::NEAREST,
         };
+        let mip = match bound.filter.mip() {
+            MipMode::Linear => vk::SamplerMipmapMode::LINEAR,
+            MipMode::Nearest => vk::SamplerMipmapMode::NEAREST,
+        };
         inject::step("renderer.sampler")?;
-        parts
-            .samplers
-            .push(create_sampler(ctx, filter, bound.address, bound.border)?);
+        parts.samplers.push(create_sampler(
+            ctx,
+            filter,
+            mip,
+            levels as u32,
+            bound.address,
+            bound.border,
+        )?);
     }
 
     Ok(())

@@ -8,7 +8,7 @@
 use anyhow::Result;
 use ash::vk;
 
-use crate::model::Filter;
+use crate::model::TextureFilter;
 use crate::program::{Projective, ReflectForm, Technique};
 use crate::scene::{ObjectVertex, SetupBlock, Vertex};
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
@@ -31,8 +31,9 @@ pub use program::{fragment_instructions, ProgramSize};
 /// A texture a stage samples, and where.
 #[derive(Clone, Copy)]
 pub enum TextureRef<'a> {
-    D2(&'a Texture2d),
-    Cube(&'a CubeMap),
+    /// Its levels, level 0 first.
+    D2(&'a [Texture2d]),
+    Cube(&'a [CubeMap]),
 }
 
 #[derive(Clone, Copy)]
@@ -40,7 +41,7 @@ pub struct Bound<'a> {
     pub binding: u32,
     pub texture: TextureRef<'a>,
     pub address: Address,
-    pub filter: Filter,
+    pub filter: TextureFilter,
     /// The colour CLAMP_TO_BORDER reads outside the texture.
     pub border: Border,
 }

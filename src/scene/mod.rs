@@ -16,7 +16,7 @@ use anyhow::{bail, Result};
 use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
 
-use crate::model::Filter;
+use crate::model::TextureFilter;
 use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 pub use expect::{ExpectOutcome, Expectation};
@@ -307,7 +307,12 @@ pub struct Scene {
     pub mag_scale: f64,
     pub mag_bias: f64,
     pub seed: u64,
-    pub filter: Filter,
+    /// Within a level and, with `mipmaps`, between levels (`TextureFilter`).
+    pub filter: TextureFilter,
+    /// Whether every stage texture carries its mip chain (src/texture/mip.rs) down to 1 x 1,
+    /// sampled with implicit LOD.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub mipmaps: bool,
     /// How the reflect stage computes R (reflect technique only).
     #[serde(default)]
     pub reflect_form: ReflectForm,
@@ -404,7 +409,8 @@ impl Scene {
             mag_scale: 1.0,
             mag_bias: 0.25,
             seed: 7,
-            filter: Filter::Linear,
+            filter: TextureFilter::Linear,
+            mipmaps: false,
             reflect_form: ReflectForm::Division,
             projective_offset: false,
             setup: Setup::Cpu,

@@ -6,14 +6,14 @@
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::model::Filter;
+use crate::model::TextureFilter;
 use crate::texture::{Address, Border};
 
 /// One 2D stage texture's sampler state, as the file gave it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct StageSampling {
     pub address: Option<Address>,
-    pub filter: Option<Filter>,
+    pub filter: Option<TextureFilter>,
 }
 
 /// The cube's sampler: seamless (Vulkan "Cube Map Edge Handling"), so only its filter.
@@ -21,7 +21,7 @@ pub struct StageSampling {
 #[serde(deny_unknown_fields)]
 pub struct CubeSampling {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub filter: Option<Filter>,
+    pub filter: Option<TextureFilter>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -50,15 +50,15 @@ impl Sampling {
         self.env.address.unwrap_or(Address::ClampToEdge)
     }
 
-    pub fn stage0_filter(&self, scene_wide: Filter) -> Filter {
+    pub fn stage0_filter(&self, scene_wide: TextureFilter) -> TextureFilter {
         self.stage0.filter.unwrap_or(scene_wide)
     }
 
-    pub fn env_filter(&self, scene_wide: Filter) -> Filter {
+    pub fn env_filter(&self, scene_wide: TextureFilter) -> TextureFilter {
         self.env.filter.unwrap_or(scene_wide)
     }
 
-    pub fn cube_filter(&self, scene_wide: Filter) -> Filter {
+    pub fn cube_filter(&self, scene_wide: TextureFilter) -> TextureFilter {
         self.cube.filter.unwrap_or(scene_wide)
     }
 
@@ -86,7 +86,7 @@ struct StageTable {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     address: Option<Address>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    filter: Option<Filter>,
+    filter: Option<TextureFilter>,
 }
 
 impl Serialize for StageSampling {

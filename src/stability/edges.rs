@@ -86,7 +86,7 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
             8,
             8,
         )?;
-        scene.filter = Filter::Nearest;
+        scene.filter = Filter::Nearest.into();
         let tc0 = [d[0], d[1], d[2], 1.0];
         let v = |x: f32, y: f32| Vertex {
             clip: [x, y, 0.5, 1.0],
@@ -105,6 +105,7 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
             mag: None,
             cube: Some(cube.clone()),
             env: None,
+            chains: Default::default(),
         };
         let frame = crate::render(ctx, &p)?;
         let pixel = &frame.rgba[..4];

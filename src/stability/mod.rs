@@ -81,7 +81,7 @@ fn grid_prepared(
 ) -> Result<Prepared> {
     let (w, h) = (texels.width, texels.height);
     let mut scene = Scene::new(SceneKind::Quad, Technique::Reflect, format, w, h)?;
-    scene.filter = Filter::Nearest;
+    scene.filter = Filter::Nearest.into();
     scene.reflect_form = form;
     scene.cube_size = 16;
     let row = |i: usize| {
@@ -114,6 +114,7 @@ fn grid_prepared(
         mag: None,
         cube: Some(CubeMap::procedural(16)),
         env: None,
+        chains: Default::default(),
     })
 }
 

@@ -25,6 +25,33 @@ pub enum MipRule {
     UnitNormal,
 }
 
+/// Every stage texture's chain, level 0 first; a texture without one has a single level.
+#[derive(Clone, Debug, Default)]
+pub struct Chains {
+    pub stage0: Vec<Texture2d>,
+    pub mag: Vec<Texture2d>,
+    pub env: Vec<Texture2d>,
+    pub cube: Vec<CubeMap>,
+}
+
+impl Chains {
+    /// The chains of the textures given, stage 0's under its own rule.
+    pub fn build(
+        stage0: Option<(&Texture2d, MipRule)>,
+        mag: Option<&Texture2d>,
+        env: Option<&Texture2d>,
+        cube: Option<&CubeMap>,
+    ) -> Self {
+        let chain = |t: Option<&Texture2d>, rule| t.map(|t| mip_chain(t, rule)).unwrap_or_default();
+        Self {
+            stage0: stage0.map(|(t, rule)| mip_chain(t, rule)).unwrap_or_default(),
+            mag: chain(mag, MipRule::Average),
+            env: chain(env, MipRule::Average),
+            cube: cube.map(cube_chain).unwrap_or_default(),
+        }
+    }
+}
+
 /// The number of levels of a `width` x `height` chain: floor(log2(max side)) + 1.
 pub fn level_count(width: u32, height: u32) -> u32 {
     32 - width.max(height).max(1).leading_zeros()

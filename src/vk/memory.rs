@@ -139,6 +139,19 @@ impl Image {
         cube: bool,
         usage: vk::ImageUsageFlags,
     ) -> Result<Self> {
+        Self::with_levels(ctx, name, format, extent, cube, 1, usage)
+    }
+
+    /// `new` with `levels` mip levels, each max(1, side >> k) ("Image Mip Level Sizing").
+    pub fn with_levels(
+        ctx: &Context,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        cube: bool,
+        levels: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
         let device = &ctx.device;
         let layers = if cube { 6 } else { 1 };
         let aspect = if format == vk::Format::D32_SFLOAT {
@@ -146,7 +159,7 @@ impl Image {
         } else {
             vk::ImageAspectFlags::COLOR
         };
-        let info = image_info(format, extent, layers, usage);
+        let info = image_info(format, extent, layers, usage).mip_levels(levels);
         crate::vk::inject::step("image")?;
         // SAFETY: the create info and what it points to outlive the call; the parent is alive.
         let image = unsafe { device.create_image(&info, None) }
@@ -200,31 +213,33 @@ impl Image {
         })
     }
 
-    /// A sampled image filled from `layers` (one tightly packed byte slice per array layer, in
-    /// Vulkan layer order), left in SHADER_READ_ONLY_OPTIMAL.
+    /// A sampled image filled from `levels` (level 0 first; per level one tightly packed byte
+    /// slice per array layer, in Vulkan layer order), left in SHADER_READ_ONLY_OPTIMAL.
     pub fn sampled_with_data(
         ctx: &Context,
         name: &str,
         format: vk::Format,
         extent: vk::Extent2D,
-        layers: &[&[u8]],
+        levels: &[Vec<&[u8]>],
     ) -> Result<Self> {
-        let cube = layers.len() == 6;
+        ensure!(!levels.is_empty(), "{name}: an image has at least one level");
+        let layer_count = levels[0].len();
+        let cube = layer_count == 6;
         ensure!(
-            cube || layers.len() == 1,
+            cube || layer_count == 1,
             "{name}: an image has 1 layer or 6 (a cube)"
         );
-        let layer_bytes = layers[0].len();
         ensure!(
-            layers.iter().all(|l| l.len() == layer_bytes),
-            "{name}: layers differ in size"
+            levels.iter().all(|l| l.len() == layer_count),
+            "{name}: levels differ in their number of layers"
         );
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-        let image = Self::new(ctx, name, format, extent, cube, usage)?;
+        let image = Self::with_levels(ctx, name, format, extent, cube, levels.len() as u32, usage)?;
+        let bytes: Vec<u8> = levels.iter().flatten().flat_map(|l| l.iter().copied()).collect();
         let staging = match Buffer::with_data(
             ctx,
             &format!("{name} staging"),
-            &layers.concat(),
+            &bytes,
             vk::BufferUsageFlags::TRANSFER_SRC,
         ) {
             Ok(b) => b,
@@ -233,7 +248,7 @@ impl Image {
                 return Err(e);
             }
         };
-        let regions = layer_regions(layers.len(), layer_bytes, extent);
+        let regions = level_regions(levels, extent);
         let submitted =
             ctx.one_time_submit(|cmd| image.record_upload(ctx, cmd, &staging, &regions));
         staging.destroy(ctx);
@@ -314,17 +329,17 @@ impl Image {
 
 pub use crate::texture::{Address, Border};
 
+/// A sampler for `levels` mip levels: `filter` within a level and `mip` between levels. One
+/// level, or min == mag filter, makes the LOD unable to change what is read except through
+/// the level it picks, which is what the model bounds (src/model/lod.rs).
 pub fn create_sampler(
     ctx: &Context,
     filter: vk::Filter,
+    mip: vk::SamplerMipmapMode,
+    levels: u32,
     address: Address,
     border: Border,
 ) -> Result<vk::Sampler> {
-    let mipmap = if filter == vk::Filter::LINEAR {
-        vk::SamplerMipmapMode::LINEAR
-    } else {
-        vk::SamplerMipmapMode::NEAREST
-    };
     let mode = match address {
         Address::Repeat => vk::SamplerAddressMode::REPEAT,
         Address::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
@@ -336,30 +351,48 @@ pub fn create_sampler(
         Border::OpaqueBlack => vk::BorderColor::FLOAT_OPAQUE_BLACK,
         Border::OpaqueWhite => vk::BorderColor::FLOAT_OPAQUE_WHITE,
     };
-    // One mip level and min == mag filter: the LOD cannot change the result, so the implicit
-    // derivatives of a dependent fetch (NV_texture_shader's "proprietary" LOD) do not matter.
+    // maxLod = q, the last level: "Image Level(s) Selection" clamps d' to [0, q] anyway.
     let info = vk::SamplerCreateInfo::default()
         .mag_filter(filter)
         .min_filter(filter)
-        .mipmap_mode(mipmap)
+        .mipmap_mode(mip)
         .address_mode_u(mode)
         .address_mode_v(mode)
         .address_mode_w(mode)
         .border_color(border)
-        .max_lod(0.0);
+        .max_lod(levels.saturating_sub(1) as f32);
     // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
 }
 
-/// One copy region per layer, each `layer_bytes` after the last, the whole extent.
-fn layer_regions(
-    layers: usize,
-    layer_bytes: usize,
-    extent: vk::Extent2D,
-) -> Vec<vk::BufferImageCopy> {
-    (0..layers)
-        .map(|layer| layer_copy((layer * layer_bytes) as u64, layer as u32, extent))
-        .collect()
+/// One copy region per level and layer, packed one after another in that order, each level
+/// max(1, side >> k) a side.
+fn level_regions(levels: &[Vec<&[u8]>], extent: vk::Extent2D) -> Vec<vk::BufferImageCopy> {
+    let mut offset = 0;
+    let mut regions = Vec::new();
+    for (level, layers) in levels.iter().enumerate() {
+        let size = |side: u32| (side >> level).max(1);
+        let level_extent = vk::Extent2D {
+            width: size(extent.width),
+            height: size(extent.height),
+        };
+        for (layer, bytes) in layers.iter().enumerate() {
+            regions.push(
+                layer_copy(offset, layer as u32, level_extent)
+                    .image_subresource(subresource(layer as u32, level as u32)),
+            );
+            offset += bytes.len() as u64;
+        }
+    }
+    regions
+}
+
+fn subresource(layer: u32, level: u32) -> vk::ImageSubresourceLayers {
+    vk::ImageSubresourceLayers::default()
+        .aspect_mask(vk::ImageAspectFlags::COLOR)
+        .mip_level(level)
+        .base_array_layer(layer)
+        .layer_count(1)
 }
 
 /// A tightly packed copy between `offset` in a buffer and colour layer `layer` of an image,
@@ -380,7 +413,7 @@ pub fn layer_copy(offset: u64, layer: u32, extent: vk::Extent2D) -> vk::BufferIm
         })
 }
 
-/// A 2D image of one mip level, or a cube (six layers, CUBE_COMPATIBLE), in optimal tiling,
+/// A 2D image of one mip level (`mip_levels` sets more), or a cube (six layers, CUBE_COMPATIBLE), in optimal tiling,
 /// starting UNDEFINED.
 fn image_info(
     format: vk::Format,
@@ -411,7 +444,7 @@ fn image_info(
         .initial_layout(vk::ImageLayout::UNDEFINED)
 }
 
-/// The view over every layer: CUBE for six, TYPE_2D for one.
+/// The view over every layer and level: CUBE for six layers, TYPE_2D for one.
 fn view_info(
     image: vk::Image,
     format: vk::Format,
@@ -430,7 +463,7 @@ fn view_info(
         .subresource_range(
             vk::ImageSubresourceRange::default()
                 .aspect_mask(aspect)
-                .level_count(1)
+                .level_count(vk::REMAINING_MIP_LEVELS)
                 .layer_count(layers),
         )
 }

@@ -3,7 +3,8 @@
 
 use ash::vk;
 
-/// One image barrier over `layers` array layers of the colour or depth aspect.
+/// One image barrier over `layers` array layers of the colour or depth aspect, every mip level
+/// (a sampled texture's chain moves between layouts whole).
 #[allow(clippy::too_many_arguments)]
 pub fn image_barrier(
     image: vk::Image,
@@ -25,7 +26,7 @@ pub fn image_barrier(
         .subresource_range(
             vk::ImageSubresourceRange::default()
                 .aspect_mask(aspect)
-                .level_count(1)
+                .level_count(vk::REMAINING_MIP_LEVELS)
                 .layer_count(layers),
         )
 }
