@@ -96,7 +96,7 @@ fn every_formulation_filter_and_address_mode_agrees_with_the_mirror() {
         ] {
             for filter in [Filter::Nearest, Filter::Linear] {
                 let mut s = scene(SceneKind::Quad, technique, NormalFormat::Rgb8).unwrap();
-                s.filter = filter;
+                s.filter = filter.into();
                 s.sampling.stage0.address = Some(address);
                 s.sampling.env.address = Some(address);
                 check(&s, &format!("{technique:?} {address:?} {filter:?}"));

@@ -45,7 +45,7 @@ fn passes(technique: Technique) {
         .into_iter()
         .filter(|c| {
             c.scene().is_some_and(|s| {
-                s.technique == technique && s.filter == reflectbump::model::Filter::Linear
+                s.technique == technique && s.filter == reflectbump::model::TextureFilter::Linear
             })
         })
         .collect();
