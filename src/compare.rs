@@ -81,12 +81,6 @@ impl Comparison {
 /// The error mask's colour for a pixel that matches no allowed outcome.
 const FAIL_COLOUR: [u8; 4] = [255, 0, 0, 255];
 
-fn within(value: u8, lo: f64, hi: f64, tol: u8) -> bool {
-    let v = f64::from(value);
-    let t = f64::from(tol);
-    v >= (lo * 255.0).round() - t && v <= (hi * 255.0).round() + t
-}
-
 /// Compares `result` with `reference` (both RGBA8, `width` x `height`). Pixels off by more than
 /// `tol` go to `candidates(x, y)` and pass when some outcome contains them, within `tol`.
 pub fn compare(
@@ -124,12 +118,8 @@ pub fn compare(
                 [0, 255, 0, 255]
             } else {
                 let outcomes = candidates(x, y);
-                let accepted = outcomes.iter().find(|e| match e {
-                    Expect::Any => true,
-                    Expect::Range { lo, hi } => {
-                        (0..4).all(|c| within(res[c], lo[c], hi[c], tol.lsb))
-                    }
-                });
+                let res4 = [res[0], res[1], res[2], res[3]];
+                let accepted = outcomes.iter().find(|e| e.accepts(res4, tol.lsb));
                 match accepted {
                     Some(Expect::Any) => {
                         out.candidate_accepted += 1;

@@ -423,7 +423,8 @@ fn draw_input<'a>(
 /// Runs the CPU model over the prepared scene with the device's precision limits.
 pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a> {
     let precision =
-        Precision::for_device(info.sub_pixel_precision_bits, info.sub_texel_precision_bits);
+        Precision::for_device(info.sub_pixel_precision_bits, info.sub_texel_precision_bits)
+            .with_mipmap_bits(info.mipmap_precision_bits);
     model_frame_with(p, precision)
 }
 

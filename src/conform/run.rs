@@ -144,7 +144,8 @@ fn run_scene_case(
     let device = Precision::for_device(
         ctx.info.sub_pixel_precision_bits,
         ctx.info.sub_texel_precision_bits,
-    );
+    )
+    .with_mipmap_bits(ctx.info.mipmap_precision_bits);
     let model = model_frame_with(&prepared, device);
     let strict = crate::check(&model, &frame);
     let mut report = model.check_probes(probes);

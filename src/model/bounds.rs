@@ -4,6 +4,7 @@
 //! docs/error-bounds.md derives the bounds.
 
 use super::interval::{self, dot, Format, Iv, Iv3, FP16, FP32};
+use super::quad::LevelSpans;
 pub use super::stage_stats::{ProbeReport, StageStat};
 use super::{sample, stages, ModelFrame, SampleChoice, StageValues};
 use crate::program::{ReflectForm, Technique};
@@ -206,29 +207,36 @@ impl ModelFrame<'_> {
             &tcs[0],
             &SampleChoice::default(),
         );
+        let spans = self.level_spans(tri, &f, x, y);
+        let b = self.boxes_at(&tcs, &spans);
+        Some((b, truth))
+    }
+
+    /// The allowed box of every probed stage over the evaluation points `tcs`, with stage 0
+    /// reading the levels in `spans`.
+    pub(super) fn boxes_at(&self, tcs: &[[[f64; 4]; 4]], spans: &LevelSpans) -> StageBoxes {
         let p = &self.params;
         let texel = || {
-            let (lo, hi) =
-                self.stage0_box(super::shade::present(self.textures.stage0, "stage-0"), &tcs);
+            let (lo, hi) = self.stage0_box(self.stage0_chain(), spans.stage0.clone(), tcs);
             box_of(lo, hi)
         };
         let mut b = StageBoxes::default();
         match p.technique {
             Technique::Reflect => {
                 let n = decode_box(p.normal_format, texel());
-                let rows = [1, 2, 3].map(|i| attribute(&tcs, i, [0, 1, 2]));
+                let rows = [1, 2, 3].map(|i| attribute(tcs, i, [0, 1, 2]));
                 let dots = rows.map(|r| dot(r, n, FP32));
-                let e = [1, 2, 3].map(|i| attribute(&tcs, i, [3, 3, 3])[0]);
+                let e = [1, 2, 3].map(|i| attribute(tcs, i, [3, 3, 3])[0]);
                 b.operand = Some(n);
                 b.dots = Some(dots);
                 b.eye = Some(e);
                 b.lookup = Some(reflect_box(p.reflect_form, dots, e));
             }
-            Technique::PerVertex => b.lookup = Some(attribute(&tcs, 0, [0, 1, 2])),
+            Technique::PerVertex => b.lookup = Some(attribute(tcs, 0, [0, 1, 2])),
             Technique::Offset | Technique::OffsetScale => {
                 let t = texel();
                 // OFFSET_PROJECTIVE_TEXTURE_2D's base is (s/q, t/q), OpFDiv's 2.5 ulp.
-                let [s1, t1, q1] = attribute(&tcs, 1, [0, 1, 3]);
+                let [s1, t1, q1] = attribute(tcs, 1, [0, 1, 3]);
                 let q1 = p.projective.offset.then_some(q1);
                 let div = |c: Iv| q1.map_or(c, |q| c.div(q, FP32));
                 let st = [div(s1), div(t1)];
@@ -240,14 +248,14 @@ impl ModelFrame<'_> {
             }
             Technique::DotTexture2d => {
                 let t = texel();
-                let rows = [1, 2].map(|i| attribute(&tcs, i, [0, 1, 2]));
+                let rows = [1, 2].map(|i| attribute(tcs, i, [0, 1, 2]));
                 let uv = rows.map(|r| dot(r, t, FP32));
                 b.operand = Some(t);
                 b.dots = Some([uv[0], uv[1], Iv::point(0.0)]);
                 b.lookup = Some([uv[0], uv[1], Iv::point(0.0)]);
             }
         }
-        Some((b, truth))
+        b
     }
 
     /// Checks the four probe images of a frame stage by stage.

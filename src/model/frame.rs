@@ -17,14 +17,29 @@ pub struct Precision {
     pub sub_texel_bits: u32,
     /// Relative error of a dependent coordinate from fp32 arithmetic (see `coordinate_error`).
     pub coordinate_relative_error: f64,
+    /// mipmapPrecisionBits: λ is "computed with mipmapPrecisionBits of accuracy" (Vulkan
+    /// "Scale Factor Operation, LOD Operation and Image Level(s) Selection").
+    pub mipmap_bits: u32,
 }
 
+/// The least mipmapPrecisionBits a device may have (Vulkan "Required Limits").
+pub const SPEC_MINIMUM_MIPMAP_BITS: u32 = 4;
+
 impl Precision {
+    /// The limits given, with mipmapPrecisionBits at the spec's minimum until `with_mipmap_bits`.
     pub fn for_device(sub_pixel_bits: u32, sub_texel_bits: u32) -> Self {
         Self {
             sub_pixel_bits,
             sub_texel_bits,
             coordinate_relative_error: coordinate_error(),
+            mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
+        }
+    }
+
+    pub fn with_mipmap_bits(self, mipmap_bits: u32) -> Self {
+        Self {
+            mipmap_bits,
+            ..self
         }
     }
 }

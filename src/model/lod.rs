@@ -68,20 +68,39 @@ pub fn lambda(mx: [Iv; 2], my: [Iv; 2], mipmap_bits: u32) -> Iv {
     }
 }
 
-/// λ of a 2D lookup of a `width` x `height` base level at the quad's (s, t).
-pub fn lambda_2d(st: &Quad<[Iv; 2]>, width: u32, height: u32, mipmap_bits: u32) -> Iv {
-    let s = derivatives(&st.map(|row| row.map(|c| c[0])));
-    let t = derivatives(&st.map(|row| row.map(|c| c[1])));
+/// The derivatives of a lookup's coordinates over the quad, each component's hull over every
+/// quad in `quads` (one per way the quad's earlier stages may have read their levels).
+pub fn quad_derivatives<const N: usize>(quads: &[Quad<[Iv; N]>]) -> ([Iv; N], [Iv; N]) {
+    let mut dx = [Iv::EVERYTHING; N];
+    let mut dy = [Iv::EVERYTHING; N];
+    for (i, q) in quads.iter().enumerate() {
+        for k in 0..N {
+            let (x, y) = derivatives(&q.map(|row| row.map(|c| c[k])));
+            (dx[k], dy[k]) = if i == 0 {
+                (x, y)
+            } else {
+                (dx[k].hull(x), dy[k].hull(y))
+            };
+        }
+    }
+    (dx, dy)
+}
+
+/// λ of a 2D lookup of a `width` x `height` base level from the derivatives of (s, t).
+pub fn lambda_2d(dx: [Iv; 2], dy: [Iv; 2], width: u32, height: u32, mipmap_bits: u32) -> Iv {
     let (w, h) = (Iv::point(f64::from(width)), Iv::point(f64::from(height)));
-    let mx = [s.0.mul(w, FP32), t.0.mul(h, FP32)];
-    let my = [s.1.mul(w, FP32), t.1.mul(h, FP32)];
+    let mx = [dx[0].mul(w, FP32), dx[1].mul(h, FP32)];
+    let my = [dy[0].mul(w, FP32), dy[1].mul(h, FP32)];
     lambda(mx, my, mipmap_bits)
 }
 
 /// (sc, tc, rc) of an interval direction on `face`, with rc the major component signed so it
 /// is positive on the face's side (the table of "Cube Map Face Selection"), linear in r.
 fn face_linear(face: usize, r: Iv3) -> (Iv, Iv, Iv) {
-    let neg = |v: Iv| Iv { lo: -v.hi, hi: -v.lo };
+    let neg = |v: Iv| Iv {
+        lo: -v.hi,
+        hi: -v.lo,
+    };
     let [x, y, z] = r;
     match face {
         0 => (neg(z), neg(y), x),
@@ -103,57 +122,72 @@ fn face_derivative(c: Iv, rc: Iv, dc: Iv, drc: Iv) -> Iv {
     num.div(den, FP32)
 }
 
-/// λ of a cube lookup of a `size` base face at the quad's R: the hull over every face one of
-/// the quad's directions may select, each face's derivatives taken at the pixel's own R
-/// (`quad[row][col]` is the pixel, `own`).
-pub fn lambda_cube(
-    quad: &Quad<Iv3>,
-    own: (usize, usize),
-    size: u32,
-    relative_error: f64,
-    mipmap_bits: u32,
-) -> Iv {
-    let comps = |k: usize| derivatives(&quad.map(|row| row.map(|r| r[k])));
-    let d = [comps(0), comps(1), comps(2)];
-    let dx: Iv3 = [d[0].0, d[1].0, d[2].0];
-    let dy: Iv3 = [d[0].1, d[1].1, d[2].1];
-    let r = quad[own.0][own.1];
-    let mut faces: Vec<usize> = Vec::new();
-    for row in quad {
-        for b in row {
-            for corner in super::interval::corners(*b) {
-                for f in sample::candidate_faces(corner, relative_error) {
-                    if !faces.contains(&f) {
-                        faces.push(f);
-                    }
-                }
-            }
-        }
-    }
+/// λ of a cube lookup of a `size` base face, from the derivatives of R and R's box at the
+/// pixel itself: the hull over every face in `faces` (the faces any of the quad's directions
+/// may select), each face's derivative transformation taken at the pixel's own R.
+pub fn lambda_cube(dx: Iv3, dy: Iv3, r: Iv3, faces: &[usize], size: u32, mipmap_bits: u32) -> Iv {
     let n = Iv::point(f64::from(size));
     let mut out: Option<Iv> = None;
-    for face in faces {
+    for &face in faces {
         let (sc, tc, rc) = face_linear(face, r);
         let (dsx, dtx, drx) = face_linear(face, dx);
         let (dsy, dty, dry) = face_linear(face, dy);
-        let mx = [face_derivative(sc, rc, dsx, drx), face_derivative(tc, rc, dtx, drx)];
-        let my = [face_derivative(sc, rc, dsy, dry), face_derivative(tc, rc, dty, dry)];
-        let l = lambda(mx.map(|m| m.mul(n, FP32)), my.map(|m| m.mul(n, FP32)), mipmap_bits);
+        let mx = [
+            face_derivative(sc, rc, dsx, drx),
+            face_derivative(tc, rc, dtx, drx),
+        ];
+        let my = [
+            face_derivative(sc, rc, dsy, dry),
+            face_derivative(tc, rc, dty, dry),
+        ];
+        let l = lambda(
+            mx.map(|m| m.mul(n, FP32)),
+            my.map(|m| m.mul(n, FP32)),
+            mipmap_bits,
+        );
         out = Some(out.map_or(l, |o| o.hull(l)));
     }
     out.unwrap_or(Iv::EVERYTHING)
 }
 
+/// Every face a direction in one of the boxes may select.
+pub fn faces_of(boxes: impl IntoIterator<Item = Iv3>, relative_error: f64) -> Vec<usize> {
+    let mut faces: Vec<usize> = Vec::new();
+    for b in boxes {
+        if b.iter().all(|c| c.contains_zero()) {
+            return (0..6).collect();
+        }
+        for corner in super::interval::corners(b) {
+            for f in sample::candidate_faces(corner, relative_error) {
+                if !faces.contains(&f) {
+                    faces.push(f);
+                }
+            }
+        }
+    }
+    faces
+}
+
 /// The levels a lookup with λ in `lambda` may read from a chain of `levels` levels
 /// ("Image Level(s) Selection", with level_base = 0 and no bias): d' = clamp(λ, 0, q); LINEAR
-/// reads floor(d') and the level above, NEAREST either rounding the spec allows.
+/// reads floor(d') and, where δ > 0, the level above; NEAREST either rounding the spec allows.
 pub fn levels(lambda: Iv, levels: usize, mode: MipMode) -> RangeInclusive<usize> {
     let q = levels.saturating_sub(1) as f64;
-    let clamp = |v: f64, otherwise: f64| if v.is_nan() { otherwise } else { v.clamp(0.0, q) };
+    let clamp = |v: f64, otherwise: f64| {
+        if v.is_nan() {
+            otherwise
+        } else {
+            v.clamp(0.0, q)
+        }
+    };
     let (lo, hi) = (clamp(lambda.lo, 0.0), clamp(lambda.hi, q));
     let (first, last) = match mode {
-        MipMode::Linear => (lo.floor(), (hi.floor() + 1.0).min(q)),
-        MipMode::Nearest => (((lo + 0.5).ceil() - 1.0).max(0.0), (hi + 0.5).floor().min(q)),
+        // A whole d' (clamped at 0 or q, say) gives δ = 0: the level above has no weight.
+        MipMode::Linear => (lo.floor(), hi.ceil().min(q)),
+        MipMode::Nearest => (
+            ((lo + 0.5).ceil() - 1.0).max(0.0),
+            (hi + 0.5).floor().min(q),
+        ),
     };
     first as usize..=last as usize
 }

@@ -11,10 +11,13 @@
 //! per-stage probe bounds (`bounds`).
 
 pub mod bounds;
+mod dependent;
+mod expect;
 mod fast;
 mod frame;
 pub mod interval;
 pub mod lod;
+mod quad;
 pub mod raster;
 pub mod sample;
 mod shade;
@@ -24,11 +27,11 @@ mod verify;
 pub mod vertex;
 
 use crate::scene::Vertex;
+pub use expect::Expect;
 pub use frame::{coordinate_error, to_unorm8, Geometry, Precision};
 use raster::Raster;
 pub use shade::{shade, Levels, Params, SampleChoice, StageValues, Textures};
 pub use stages::{decode_normal, reflect_cube_dir, Real};
-pub use verify::Expect;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Filter {

@@ -44,7 +44,9 @@ impl Chains {
     ) -> Self {
         let chain = |t: Option<&Texture2d>, rule| t.map(|t| mip_chain(t, rule)).unwrap_or_default();
         Self {
-            stage0: stage0.map(|(t, rule)| mip_chain(t, rule)).unwrap_or_default(),
+            stage0: stage0
+                .map(|(t, rule)| mip_chain(t, rule))
+                .unwrap_or_default(),
             mag: chain(mag, MipRule::Average),
             env: chain(env, MipRule::Average),
             cube: cube.map(cube_chain).unwrap_or_default(),

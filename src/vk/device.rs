@@ -44,6 +44,7 @@ pub struct DeviceInfo {
     pub timestamp_valid_bits: u32,
     pub sub_pixel_precision_bits: u32,
     pub sub_texel_precision_bits: u32,
+    pub mipmap_precision_bits: u32,
     pub max_image_dimension_2d: u32,
     pub max_image_dimension_cube: u32,
     /// Where a dynamic uniform-buffer offset may point (the GPU set-up's per-frame blocks).
@@ -312,6 +313,7 @@ pub(super) fn device_info(
         timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
         sub_pixel_precision_bits: limits.sub_pixel_precision_bits,
         sub_texel_precision_bits: limits.sub_texel_precision_bits,
+        mipmap_precision_bits: limits.mipmap_precision_bits,
         max_image_dimension_2d: limits.max_image_dimension2_d,
         max_image_dimension_cube: limits.max_image_dimension_cube,
         min_uniform_offset_alignment: limits.min_uniform_buffer_offset_alignment,

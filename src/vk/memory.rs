@@ -222,7 +222,10 @@ impl Image {
         extent: vk::Extent2D,
         levels: &[Vec<&[u8]>],
     ) -> Result<Self> {
-        ensure!(!levels.is_empty(), "{name}: an image has at least one level");
+        ensure!(
+            !levels.is_empty(),
+            "{name}: an image has at least one level"
+        );
         let layer_count = levels[0].len();
         let cube = layer_count == 6;
         ensure!(
@@ -235,7 +238,11 @@ impl Image {
         );
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
         let image = Self::with_levels(ctx, name, format, extent, cube, levels.len() as u32, usage)?;
-        let bytes: Vec<u8> = levels.iter().flatten().flat_map(|l| l.iter().copied()).collect();
+        let bytes: Vec<u8> = levels
+            .iter()
+            .flatten()
+            .flat_map(|l| l.iter().copied())
+            .collect();
         let staging = match Buffer::with_data(
             ctx,
             &format!("{name} staging"),

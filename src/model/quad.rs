@@ -1,0 +1,224 @@
+//! The levels each lookup at a pixel may read: its implicit LOD taken over the pixel's 2 x 2
+//! quad (`lod`), with the quad's other pixels evaluated on the same triangle's attribute planes,
+//! inside it or not, as the helper invocations that supply a GPU's derivatives are (Vulkan
+//! "Helper Invocations").
+
+use std::ops::RangeInclusive;
+
+use super::interval::{self, Iv, Iv3};
+use super::lod::{self, Quad};
+use super::raster::{Fragment, ScreenTriangle};
+use super::shade::present;
+use super::ModelFrame;
+use crate::program::Technique;
+use crate::texture::{CubeMap, Texture2d};
+
+/// The levels each lookup may read at one pixel, level 0 alone for a one-level texture.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LevelSpans {
+    pub stage0: RangeInclusive<usize>,
+    pub env: RangeInclusive<usize>,
+    pub cube: RangeInclusive<usize>,
+    /// λ's interval for the dependent lookups, which blend their levels by it.
+    pub env_lambda: Iv,
+    pub cube_lambda: Iv,
+}
+
+impl LevelSpans {
+    fn base() -> Self {
+        Self {
+            stage0: 0..=0,
+            env: 0..=0,
+            cube: 0..=0,
+            env_lambda: Iv::point(0.0),
+            cube_lambda: Iv::point(0.0),
+        }
+    }
+}
+
+/// A texture's chain, or the texture alone.
+fn chain<'t, T>(one: Option<&'t T>, levels: &'t [T], what: &str) -> &'t [T] {
+    if levels.is_empty() {
+        std::slice::from_ref(present(one, what))
+    } else {
+        levels
+    }
+}
+
+impl<'a> ModelFrame<'a> {
+    pub(super) fn stage0_chain(&self) -> &'a [Texture2d] {
+        chain(self.textures.stage0, self.textures.levels.stage0, "stage-0")
+    }
+
+    pub(super) fn mag_chain(&self) -> &'a [Texture2d] {
+        chain(self.textures.mag, self.textures.levels.mag, "mag")
+    }
+
+    pub(super) fn env_chain(&self) -> &'a [Texture2d] {
+        chain(self.textures.env, self.textures.levels.env, "environment")
+    }
+
+    pub(super) fn cube_chain(&self) -> &'a [CubeMap] {
+        chain(self.textures.cube, self.textures.levels.cube, "cube")
+    }
+
+    /// The levels every lookup of the fragment `f` at (x, y) may read.
+    ///
+    /// An implementation evaluates the attributes of all four pixels of a quad with one choice
+    /// of plane and sample offset, so the derivatives are taken per choice (`jitter_slots`'s
+    /// slot) and their hull kept: differences of one affine plane are exact, where boxes taken
+    /// pixel by pixel would add the jitter twice.
+    pub(super) fn level_spans(
+        &self,
+        tri: &ScreenTriangle,
+        f: &Fragment,
+        x: u32,
+        y: u32,
+    ) -> LevelSpans {
+        let mut spans = LevelSpans::base();
+        let levels = &self.textures.levels;
+        if !levels.any() {
+            return spans;
+        }
+        let own = ((y & 1) as usize, (x & 1) as usize);
+        let slots = lod::quad_of(x, y)
+            .map(|row| row.map(|(qx, qy)| self.jitter_slots(tri, f.triangle, qx, qy)));
+        // The choices every pixel of the quad has a value for (a helper may sit where w = 0).
+        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..slots[0][0].len())
+            .filter_map(|k| {
+                let [[a, b], [c, d]] = slots.each(|p| p[k]);
+                Some([[a?, b?], [c?, d?]])
+            })
+            .collect();
+        if choices.is_empty() {
+            return LevelSpans {
+                stage0: 0..=self.stage0_levels().saturating_sub(1),
+                env: 0..=levels.env.len().saturating_sub(1),
+                cube: 0..=levels.cube.len().saturating_sub(1),
+                env_lambda: Iv::EVERYTHING,
+                cube_lambda: Iv::EVERYTHING,
+            };
+        }
+        let bits = self.precision.mipmap_bits;
+        let chain0 = (self.params.technique != Technique::PerVertex).then(|| self.stage0_chain());
+        if let Some(chain0) = chain0.filter(|c| c.len() > 1) {
+            let st: Vec<Quad<[Iv; 2]>> = choices
+                .iter()
+                .map(|q| {
+                    q.each(|tc| {
+                        let (s, t) = self.stage0_st(std::slice::from_ref(tc));
+                        [Iv::new(s[0], s[1]), Iv::new(t[0], t[1])]
+                    })
+                })
+                .collect();
+            let (dx, dy) = lod::quad_derivatives(&st);
+            let l = lod::lambda_2d(dx, dy, chain0[0].width, chain0[0].height, bits);
+            spans.stage0 = lod::levels(l, chain0.len(), levels.stage0_mip);
+        }
+        if levels.cube.len() > 1 || levels.env.len() > 1 {
+            self.dependent_spans(&choices, own, &mut spans);
+        }
+        spans
+    }
+
+    /// The dependent lookup's levels. Its coordinates at the quad's pixels are taken once per
+    /// attribute choice and per level stage 0 may read, each quad reading that one level: a
+    /// LINEAR blend of two levels mixes their texels with one weight across the quad (the
+    /// weight comes from λ, which is the same function of nearly the same derivatives at the
+    /// four pixels), and the lookup's coordinates are smooth in the texel, so to first order the
+    /// blend's derivatives lie in the hull of the pure levels' (docs/error-bounds.md,
+    /// "Implicit LOD").
+    fn dependent_spans(
+        &self,
+        choices: &[Quad<[[f64; 4]; 4]>],
+        own: (usize, usize),
+        spans: &mut LevelSpans,
+    ) {
+        let levels = &self.textures.levels;
+        let bits = self.precision.mipmap_bits;
+        let err = self.precision.coordinate_relative_error;
+        let per_level: Vec<Quad<Iv3>> = spans
+            .stage0
+            .clone()
+            .flat_map(|k| {
+                choices
+                    .iter()
+                    .map(move |q| q.each(|tc| self.lookup_box_at(std::slice::from_ref(tc), k)))
+            })
+            .collect();
+        let (dx, dy) = lod::quad_derivatives(&per_level);
+        match self.params.technique {
+            Technique::Reflect | Technique::PerVertex if levels.cube.len() > 1 => {
+                let r = per_level
+                    .iter()
+                    .map(|q| q[own.0][own.1])
+                    .reduce(interval::hull3)
+                    .expect("stage 0 reads a level");
+                let boxes = per_level.iter().flat_map(|q| q.iter().flatten().copied());
+                let faces = lod::faces_of(boxes, err);
+                let l = lod::lambda_cube(dx, dy, r, &faces, levels.cube[0].size, bits);
+                spans.cube = lod::levels(l, levels.cube.len(), levels.cube_mip);
+                spans.cube_lambda = l;
+            }
+            Technique::Offset | Technique::OffsetScale | Technique::DotTexture2d
+                if levels.env.len() > 1 =>
+            {
+                let env = &levels.env[0];
+                let l = lod::lambda_2d([dx[0], dx[1]], [dy[0], dy[1]], env.width, env.height, bits);
+                spans.env = lod::levels(l, levels.env.len(), levels.env_mip);
+                spans.env_lambda = l;
+            }
+            _ => {}
+        }
+    }
+
+    /// The dependent lookup's coordinates at one quad pixel with stage 0 reading `level`: for
+    /// R, the box of its values at the corners of the texel's box (tight where the box lies in
+    /// one bilinear quad, as `reflect_outcome` argues), else the interval enclosure.
+    fn lookup_box_at(&self, tcs: &[[[f64; 4]; 4]], level: usize) -> Iv3 {
+        let one = LevelSpans {
+            stage0: level..=level,
+            ..LevelSpans::base()
+        };
+        if self.params.technique == Technique::Reflect {
+            if let Some(directions) = self.reflect_directions(tcs, &one) {
+                let err = self.precision.coordinate_relative_error;
+                let m = directions
+                    .iter()
+                    .flatten()
+                    .fold(1.0f64, |m, c| m.max(c.abs()));
+                return std::array::from_fn(|k| {
+                    let lo = directions
+                        .iter()
+                        .map(|d| d[k])
+                        .fold(f64::INFINITY, f64::min);
+                    let hi = directions
+                        .iter()
+                        .map(|d| d[k])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    Iv::new(lo - err * m, hi + err * m)
+                });
+            }
+        }
+        self.boxes_at(tcs, &one)
+            .lookup
+            .expect("every program has a lookup")
+    }
+
+    fn stage0_levels(&self) -> usize {
+        self.textures.levels.stage0.len().max(1)
+    }
+}
+
+/// `map` over a quad by reference.
+trait Each<T> {
+    fn each<U>(&self, f: impl FnMut(&T) -> U) -> Quad<U>;
+}
+
+impl<T> Each<T> for Quad<T> {
+    fn each<U>(&self, mut f: impl FnMut(&T) -> U) -> Quad<U> {
+        let [[a, b], [c, d]] = self;
+        let (a, b, c, d) = (f(a), f(b), f(c), f(d));
+        [[a, b], [c, d]]
+    }
+}
