@@ -106,6 +106,7 @@ impl<'a> ModelFrame<'a> {
             params,
             textures,
             precision,
+            quads: Default::default(),
         };
         frame.reference = frame.fast_image();
         frame

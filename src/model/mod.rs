@@ -118,4 +118,8 @@ pub struct ModelFrame<'a> {
     params: Params,
     textures: Textures<'a>,
     precision: Precision,
+    /// Each quad's LOD work, shared by its four pixels (`quad::level_spans`).
+    quads: std::sync::Mutex<
+        std::collections::HashMap<(u32, u32, usize), std::sync::Arc<quad::QuadLod>>,
+    >,
 }

@@ -36,6 +36,23 @@ impl LevelSpans {
     }
 }
 
+/// What a quad gives its four pixels.
+pub(super) struct QuadLod {
+    stage0: RangeInclusive<usize>,
+    dependent: Option<Dependent>,
+    /// No attribute choice had a value at every pixel: any derivative, any level.
+    unbounded: bool,
+}
+
+/// The dependent lookup's derivatives over the quad, its coordinates' box at each pixel, and
+/// the faces those may select (cube lookups).
+struct Dependent {
+    dx: Iv3,
+    dy: Iv3,
+    own: Quad<Iv3>,
+    faces: Vec<usize>,
+}
+
 /// A texture's chain, or the texture alone.
 fn chain<'t, T>(one: Option<&'t T>, levels: &'t [T], what: &str) -> &'t [T] {
     if levels.is_empty() {
@@ -62,12 +79,8 @@ impl<'a> ModelFrame<'a> {
         chain(self.textures.cube, self.textures.levels.cube, "cube")
     }
 
-    /// The levels every lookup of the fragment `f` at (x, y) may read.
-    ///
-    /// An implementation evaluates the attributes of all four pixels of a quad with one choice
-    /// of plane and sample offset, so the derivatives are taken per choice (`jitter_slots`'s
-    /// slot) and their hull kept: differences of one affine plane are exact, where boxes taken
-    /// pixel by pixel would add the jitter twice.
+    /// The levels every lookup of the fragment `f` at (x, y) may read. The quad's work is done
+    /// once for its four pixels (`quad_lod`, kept for the rows the verifier is on).
     pub(super) fn level_spans(
         &self,
         tri: &ScreenTriangle,
@@ -75,14 +88,65 @@ impl<'a> ModelFrame<'a> {
         x: u32,
         y: u32,
     ) -> LevelSpans {
-        let mut spans = LevelSpans::base();
         let levels = &self.textures.levels;
         if !levels.any() {
-            return spans;
+            return LevelSpans::base();
         }
-        let own = ((y & 1) as usize, (x & 1) as usize);
-        let slots = lod::quad_of(x, y)
-            .map(|row| row.map(|(qx, qy)| self.jitter_slots(tri, f.triangle, qx, qy)));
+        let key = (x & !1, y & !1, f.triangle);
+        let quad = {
+            let mut cache = self.quads.lock().expect("quad cache lock");
+            if cache.len() > 4 * self.width as usize {
+                cache.clear();
+            }
+            cache
+                .entry(key)
+                .or_insert_with(|| {
+                    std::sync::Arc::new(self.quad_lod(tri, f.triangle, key.0, key.1))
+                })
+                .clone()
+        };
+        let mut spans = LevelSpans {
+            stage0: quad.stage0.clone(),
+            ..LevelSpans::base()
+        };
+        let Some(d) = &quad.dependent else {
+            if quad.unbounded {
+                spans.env = 0..=levels.env.len().saturating_sub(1);
+                spans.cube = 0..=levels.cube.len().saturating_sub(1);
+                (spans.env_lambda, spans.cube_lambda) = (Iv::EVERYTHING, Iv::EVERYTHING);
+            }
+            return spans;
+        };
+        let bits = self.precision.mipmap_bits;
+        let own = d.own[(y & 1) as usize][(x & 1) as usize];
+        match self.params.technique {
+            Technique::Reflect | Technique::PerVertex => {
+                let l = lod::lambda_cube(d.dx, d.dy, own, &d.faces, levels.cube[0].size, bits);
+                spans.cube = lod::levels(l, levels.cube.len(), levels.cube_mip);
+                spans.cube_lambda = l;
+            }
+            _ => {
+                let env = &levels.env[0];
+                let (dx, dy) = ([d.dx[0], d.dx[1]], [d.dy[0], d.dy[1]]);
+                let l = lod::lambda_2d(dx, dy, env.width, env.height, bits);
+                spans.env = lod::levels(l, levels.env.len(), levels.env_mip);
+                spans.env_lambda = l;
+            }
+        }
+        spans
+    }
+
+    /// What the quad at (x0, y0) on `triangle` gives all four of its pixels: stage 0's levels
+    /// and the dependent lookup's derivatives.
+    ///
+    /// An implementation evaluates the attributes of all four pixels with one choice of plane
+    /// and sample offset, so the derivatives are taken per choice (`jitter_slots`'s slot) and
+    /// their hull kept: differences of one affine plane are exact, where boxes taken pixel by
+    /// pixel would add the jitter twice.
+    fn quad_lod(&self, tri: &ScreenTriangle, triangle: usize, x0: u32, y0: u32) -> QuadLod {
+        let levels = &self.textures.levels;
+        let slots = lod::quad_of(x0, y0)
+            .map(|row| row.map(|(qx, qy)| self.jitter_slots(tri, triangle, qx, qy)));
         // The choices every pixel of the quad has a value for (a helper may sit where w = 0).
         let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..slots[0][0].len())
             .filter_map(|k| {
@@ -91,15 +155,14 @@ impl<'a> ModelFrame<'a> {
             })
             .collect();
         if choices.is_empty() {
-            return LevelSpans {
+            return QuadLod {
                 stage0: 0..=self.stage0_levels().saturating_sub(1),
-                env: 0..=levels.env.len().saturating_sub(1),
-                cube: 0..=levels.cube.len().saturating_sub(1),
-                env_lambda: Iv::EVERYTHING,
-                cube_lambda: Iv::EVERYTHING,
+                dependent: None,
+                unbounded: true,
             };
         }
         let bits = self.precision.mipmap_bits;
+        let mut stage0 = 0..=0;
         let chain0 = (self.params.technique != Technique::PerVertex).then(|| self.stage0_chain());
         if let Some(chain0) = chain0.filter(|c| c.len() > 1) {
             let st: Vec<Quad<[Iv; 2]>> = choices
@@ -113,33 +176,34 @@ impl<'a> ModelFrame<'a> {
                 .collect();
             let (dx, dy) = lod::quad_derivatives(&st);
             let l = lod::lambda_2d(dx, dy, chain0[0].width, chain0[0].height, bits);
-            spans.stage0 = lod::levels(l, chain0.len(), levels.stage0_mip);
+            stage0 = lod::levels(l, chain0.len(), levels.stage0_mip);
         }
-        if levels.cube.len() > 1 || levels.env.len() > 1 {
-            self.dependent_spans(&choices, own, &mut spans);
+        let reads = match self.params.technique {
+            Technique::Reflect | Technique::PerVertex => levels.cube.len() > 1,
+            _ => levels.env.len() > 1,
+        };
+        let dependent = reads.then(|| self.dependent_derivatives(&choices, stage0.clone()));
+        QuadLod {
+            stage0,
+            dependent,
+            unbounded: false,
         }
-        spans
     }
 
-    /// The dependent lookup's levels. Its coordinates at the quad's pixels are taken once per
-    /// attribute choice and per level stage 0 may read, each quad reading that one level: a
-    /// LINEAR blend of two levels mixes their texels with one weight across the quad (the
-    /// weight comes from λ, which is the same function of nearly the same derivatives at the
-    /// four pixels), and the lookup's coordinates are smooth in the texel, so to first order the
-    /// blend's derivatives lie in the hull of the pure levels' (docs/error-bounds.md,
-    /// "Implicit LOD").
-    fn dependent_spans(
+    /// The dependent lookup's derivatives over the quad. Its coordinates at the quad's pixels
+    /// are taken once per attribute choice and per level stage 0 may read, each quad reading
+    /// that one level: a LINEAR blend of two levels mixes their texels with one weight across
+    /// the quad (the weight comes from λ, which is the same function of nearly the same
+    /// derivatives at the four pixels), and the lookup's coordinates are smooth in the texel,
+    /// so to first order the blend's derivatives lie in the hull of the pure levels'
+    /// (docs/error-bounds.md, "Implicit LOD").
+    fn dependent_derivatives(
         &self,
         choices: &[Quad<[[f64; 4]; 4]>],
-        own: (usize, usize),
-        spans: &mut LevelSpans,
-    ) {
-        let levels = &self.textures.levels;
-        let bits = self.precision.mipmap_bits;
+        stage0: RangeInclusive<usize>,
+    ) -> Dependent {
         let err = self.precision.coordinate_relative_error;
-        let per_level: Vec<Quad<Iv3>> = spans
-            .stage0
-            .clone()
+        let per_level: Vec<Quad<Iv3>> = stage0
             .flat_map(|k| {
                 choices
                     .iter()
@@ -147,29 +211,21 @@ impl<'a> ModelFrame<'a> {
             })
             .collect();
         let (dx, dy) = lod::quad_derivatives(&per_level);
-        match self.params.technique {
-            Technique::Reflect | Technique::PerVertex if levels.cube.len() > 1 => {
-                let r = per_level
+        let own: Quad<Iv3> = std::array::from_fn(|row| {
+            std::array::from_fn(|col| {
+                per_level
                     .iter()
-                    .map(|q| q[own.0][own.1])
+                    .map(|q| q[row][col])
                     .reduce(interval::hull3)
-                    .expect("stage 0 reads a level");
-                let boxes = per_level.iter().flat_map(|q| q.iter().flatten().copied());
-                let faces = lod::faces_of(boxes, err);
-                let l = lod::lambda_cube(dx, dy, r, &faces, levels.cube[0].size, bits);
-                spans.cube = lod::levels(l, levels.cube.len(), levels.cube_mip);
-                spans.cube_lambda = l;
-            }
-            Technique::Offset | Technique::OffsetScale | Technique::DotTexture2d
-                if levels.env.len() > 1 =>
-            {
-                let env = &levels.env[0];
-                let l = lod::lambda_2d([dx[0], dx[1]], [dy[0], dy[1]], env.width, env.height, bits);
-                spans.env = lod::levels(l, levels.env.len(), levels.env_mip);
-                spans.env_lambda = l;
-            }
-            _ => {}
-        }
+                    .expect("stage 0 reads a level")
+            })
+        });
+        let faces = if self.params.technique.uses_cube() {
+            lod::faces_of(own.iter().flatten().copied(), err)
+        } else {
+            Vec::new()
+        };
+        Dependent { dx, dy, own, faces }
     }
 
     /// The dependent lookup's coordinates at one quad pixel with stage 0 reading `level`: for
