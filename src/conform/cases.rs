@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{Context as _, Result};
 
-use crate::model::Filter;
+use crate::model::{Filter, MipMode, TextureFilter};
 use crate::program::{ReflectForm, Technique};
 use crate::scene::{BumpScale, Scene, Setup};
 use crate::stability::{Hard, Sweep};
@@ -54,7 +54,8 @@ fn built_in_scene(text: &str) -> Scene {
         .unwrap_or_else(|e| panic!("a built-in scene file does not parse: {e:#}"))
 }
 
-/// `technique.scene.stage0-format.filter.size[.bumps]`, e.g. `reflect.torus.hilo16.linear.256`.
+/// `technique.scene.stage0-format.filter.size[.bumps]`, e.g. `reflect.torus.hilo16.linear.256`;
+/// a mip-mapped scene names the filter between levels too (`linear-mipmap-linear`).
 pub fn case_name(scene: &Scene) -> String {
     let format = match scene.technique {
         Technique::Reflect => scene.normal_format.name(),
@@ -73,7 +74,7 @@ pub fn case_name(scene: &Scene) -> String {
         scene.technique.name(),
         scene.kind().name(),
         format,
-        scene.filter.name(),
+        filter_name(scene),
         size
     );
     if scene.bump != BumpScale::Normal {
@@ -91,6 +92,18 @@ pub fn case_name(scene: &Scene) -> String {
         }
     }
     name
+}
+
+/// The scene's filter as its lookups use it: with mip chains, within and between levels.
+fn filter_name(scene: &Scene) -> String {
+    if !scene.mipmaps {
+        return scene.filter.name().to_string();
+    }
+    let mip = match scene.filter.mip() {
+        MipMode::Linear => "linear",
+        MipMode::Nearest => "nearest",
+    };
+    format!("{}-mipmap-{mip}", scene.filter.texel().name())
 }
 
 /// The rotation of the asymmetric offset-matrix cases: A = 0.5 R(30 degrees) differs from its
@@ -179,6 +192,46 @@ pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
         }
     }
     cases.extend(gpu_setup_cases(width, height));
+    cases.extend(mipmap_cases(width, height));
+    cases
+}
+
+/// Every scene x technique x normal format mip-mapped, LINEAR_MIPMAP_LINEAR as the demos
+/// sampled, and the smooth reflections (flat bumps, where the spec leaves the cube's LOD
+/// least room) once more LINEAR_MIPMAP_NEAREST.
+fn mipmap_cases(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for kind in crate::scene::SceneKind::BUILT_IN {
+        for &technique in kind.techniques() {
+            let formats: &[NormalFormat] = if technique.uses_normal_format() {
+                &NormalFormat::ALL
+            } else {
+                &[NormalFormat::Rgb8]
+            };
+            for &format in formats {
+                let mut scene = Scene::new(kind, technique, format, width, height)
+                    .expect("valid by construction");
+                scene.mipmaps = true;
+                cases.push(Case {
+                    name: case_name(&scene),
+                    kind: CaseKind::Scene(Box::new(scene)),
+                });
+            }
+            if technique == Technique::Reflect {
+                let mut scene = Scene::new(kind, technique, NormalFormat::Hilo16, width, height)
+                    .expect("valid by construction");
+                scene.mipmaps = true;
+                scene.bump = BumpScale::Flat;
+                for filter in [TextureFilter::Linear, TextureFilter::LinearMipmapNearest] {
+                    scene.filter = filter;
+                    cases.push(Case {
+                        name: case_name(&scene),
+                        kind: CaseKind::Scene(Box::new(scene.clone())),
+                    });
+                }
+            }
+        }
+    }
     cases
 }
 

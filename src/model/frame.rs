@@ -5,6 +5,7 @@ use rayon::prelude::*;
 
 use super::raster::{interpolate, Raster, NONE};
 use super::shade::{shade, Params, SampleChoice, StageValues, Textures};
+use super::stages::Real;
 use super::ModelFrame;
 use crate::scene::Vertex;
 
@@ -108,25 +109,45 @@ impl<'a> ModelFrame<'a> {
             precision,
             quads: Default::default(),
         };
-        frame.reference = frame.fast_image();
+        // The fast path reads one level; a mip-mapped scene's reference takes each quad's LOD.
+        frame.reference = if frame.textures.levels.any() {
+            frame.mirror_image()
+        } else {
+            frame.fast_image()
+        };
         frame
     }
 
-    /// An RGBA8 image of `colour` at every kept fragment's interpolated coordinates, the clear
-    /// colour elsewhere; rows in parallel (rayon), as every pixel is independent.
-    fn image(&self, colour: impl Fn(&[[f64; 4]; 4]) -> [f64; 4] + Sync) -> Vec<u8> {
+    /// An RGBA8 image of `colour(x, y, triangle, coordinates)` at every kept fragment, the
+    /// clear colour elsewhere; rows in parallel (rayon), as every pixel is independent.
+    fn image(
+        &self,
+        colour: impl Fn(u32, u32, usize, &[[f64; 4]; 4]) -> [f64; 4] + Sync,
+    ) -> Vec<u8> {
         (0..self.height)
             .into_par_iter()
             .flat_map_iter(|y| {
                 let colour = &colour;
                 (0..self.width).flat_map(move |x| {
-                    let c = self
-                        .nominal_coordinates(x, y)
-                        .map_or(self.clear, |tc| colour(&tc));
+                    let c = self.raster.at(x, y).nominal.map_or(self.clear, |f| {
+                        let tri = &self.raster.triangles[f.triangle];
+                        colour(x, y, f.triangle, &interpolate(self.vertices, tri, f.bary))
+                    });
                     to_unorm8(c)
                 })
             })
             .collect()
+    }
+
+    /// The program's image in `T` arithmetic: with mip chains each lookup at its quad's level
+    /// (`nominal_lod`), else every lookup on its one level.
+    fn program_image<T: Real>(&self, params: &Params) -> Vec<u8> {
+        let none = SampleChoice::default();
+        if self.textures.levels.any() {
+            self.image(|x, y, triangle, _| self.shade_with_lod::<T>(params, triangle, x, y))
+        } else {
+            self.image(|_, _, _, tc| shade::<T>(params, &self.textures, tc, &none).color)
+        }
     }
 
     /// The interpolated texture coordinates of the fragment kept at (x, y), if any.
@@ -145,18 +166,17 @@ impl<'a> ModelFrame<'a> {
     }
 
     /// The reference image as `shade::<f32>` makes it, with f64 sampling and every stage value
-    /// kept: what the fast path (`reference`) must agree with.
+    /// kept: what the fast path (`reference`) must agree with, and the reference itself where
+    /// the scene has mip chains.
     pub fn mirror_image(&self) -> Vec<u8> {
-        let none = SampleChoice::default();
-        self.image(|tc| shade::<f32>(&self.params, &self.textures, tc, &none).color)
+        self.program_image::<f32>(&self.params)
     }
 
     /// The f64 truth's colours, RGBA8 like `reference`: what a variant's colour error is
     /// measured against (the bench). Made on demand: the verifier never needs it, and it costs
     /// as much as the reference.
     pub fn truth_image(&self) -> Vec<u8> {
-        let (truth, none) = (self.params.truth(), SampleChoice::default());
-        self.image(|tc| shade::<f64>(&truth, &self.textures, tc, &none).color)
+        self.program_image::<f64>(&self.params.truth())
     }
 
     /// The exact (f64) stage values at (x, y), if a fragment is kept there.

@@ -17,6 +17,7 @@ mod fast;
 mod frame;
 pub mod interval;
 pub mod lod;
+mod nominal_lod;
 mod quad;
 pub mod raster;
 pub mod sample;

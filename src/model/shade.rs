@@ -76,10 +76,52 @@ impl Params {
     }
 }
 
-/// Filter footprints fixed by the caller instead of computed from the coordinates.
+/// Filter footprints fixed by the caller instead of computed from the coordinates, and the
+/// image level d' each lookup reads where its texture has a chain (0, the base level, by
+/// default; `reference::mip_image` sets them from the quad).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SampleChoice {
     pub stage0: Option<(Axis, Axis)>,
+    pub stage0_level: f64,
+    pub dependent_level: f64,
+}
+
+/// A lookup on the chain `levels` at image level d' = `level` (Vulkan "Image Level(s)
+/// Selection" and "Texel Mipmap Filtering"): NEAREST the preferred rounding, LINEAR the
+/// blend of the two levels around it.
+pub(super) fn mip_fetch<T>(
+    levels: &[T],
+    mode: MipMode,
+    level: f64,
+    fetch: impl Fn(&T) -> [f64; 4],
+) -> [f64; 4] {
+    let q = levels.len() - 1;
+    if q == 0 {
+        return fetch(&levels[0]);
+    }
+    let d = level.clamp(0.0, q as f64);
+    match mode {
+        MipMode::Nearest => fetch(&levels[((d + 0.5).ceil() - 1.0).max(0.0) as usize]),
+        MipMode::Linear => {
+            let hi = d.floor() as usize;
+            let delta = d - hi as f64;
+            let a = fetch(&levels[hi]);
+            if delta == 0.0 {
+                return a;
+            }
+            let b = fetch(&levels[(hi + 1).min(q)]);
+            std::array::from_fn(|c| a[c] + (b[c] - a[c]) * delta)
+        }
+    }
+}
+
+/// A texture's levels: its chain, or itself alone.
+pub(super) fn levels_of<'t, T>(one: &'t T, chain: &'t [T]) -> &'t [T] {
+    if chain.is_empty() {
+        std::slice::from_ref(one)
+    } else {
+        chain
+    }
 }
 
 /// Every intermediate value of a program at one fragment; the fields a technique does not
@@ -161,25 +203,34 @@ pub fn shade<T: Real>(
     let mut v = StageValues::default();
     // Stage 0 is a TEXTURE_2D fetch in every program but per-vertex.
     let st0 = stages::projected::<T>(tc[0], params.projective.stage0);
+    let stage0_fetch = |one: Option<&Texture2d>, chain: &[Texture2d], what: &str| {
+        mip_fetch(
+            levels_of(present(one, what), chain),
+            tex.levels.stage0_mip,
+            choice.stage0_level,
+            |t| fetch_2d(t, tex.stage0_wrap, tex.stage0_filter, st0, choice.stage0),
+        )
+    };
     if params.technique != Technique::PerVertex {
-        v.texel = fetch_2d(
-            present(tex.stage0, "stage-0"),
-            tex.stage0_wrap,
-            tex.stage0_filter,
-            st0,
-            choice.stage0,
-        );
+        v.texel = stage0_fetch(tex.stage0, tex.levels.stage0, "stage-0");
     }
     let to64 = |a: [T; 3]| a.map(Into::into);
     // The 2D environment fetch of the offset techniques' last stage (CLAMP_TO_EDGE).
     let env_fetch = |st: [f64; 2]| {
-        fetch_2d(
-            present(tex.env, "environment"),
-            tex.env_wrap,
-            tex.env_filter,
-            st,
-            None,
+        mip_fetch(
+            levels_of(present(tex.env, "environment"), tex.levels.env),
+            tex.levels.env_mip,
+            choice.dependent_level,
+            |t| fetch_2d(t, tex.env_wrap, tex.env_filter, st, None),
         )
+    };
+    let cube_fetch = |r: [f64; 3]| {
+        let cubes = levels_of(present(tex.cube, "cube"), tex.levels.cube);
+        let (_, face, st, corner) = fetch_cube(&cubes[0], tex.cube_filter, r);
+        let color = mip_fetch(cubes, tex.levels.cube_mip, choice.dependent_level, |c| {
+            fetch_cube(c, tex.cube_filter, r).0
+        });
+        (color, face, st, corner)
     };
     match params.technique {
         Technique::Reflect => {
@@ -192,13 +243,11 @@ pub fn shade<T: Real>(
             let e = [T::of(tc[1][3]), T::of(tc[2][3]), T::of(tc[3][3])];
             let r = stages::reflect_by_form(params.reflect_form, n_prime, e);
             (v.n, v.n_prime, v.e, v.r) = (to64(n), to64(n_prime), to64(e), to64(r));
-            (v.color, v.face, v.face_st, v.corner) =
-                fetch_cube(present(tex.cube, "cube"), tex.cube_filter, v.r);
+            (v.color, v.face, v.face_st, v.corner) = cube_fetch(v.r);
         }
         Technique::PerVertex => {
             v.r = [tc[0][0], tc[0][1], tc[0][2]].map(|c| T::of(c).into());
-            (v.color, v.face, v.face_st, v.corner) =
-                fetch_cube(present(tex.cube, "cube"), tex.cube_filter, v.r);
+            (v.color, v.face, v.face_st, v.corner) = cube_fetch(v.r);
         }
         Technique::Offset | Technique::OffsetScale => {
             let op = signed_operand::<T>(v.texel);
@@ -208,13 +257,7 @@ pub fn shade<T: Real>(
             v.st_prime = st.map(Into::into);
             v.color = env_fetch(v.st_prime);
             if params.technique == Technique::OffsetScale {
-                let mag = fetch_2d(
-                    present(tex.mag, "mag"),
-                    tex.stage0_wrap,
-                    tex.stage0_filter,
-                    st0,
-                    choice.stage0,
-                )[0];
+                let mag = stage0_fetch(tex.mag, tex.levels.mag, "mag")[0];
                 let scale = stages::offset_scale(T::of(mag), params.mag_scale, params.mag_bias);
                 v.scale = scale.into();
                 for c in 0..3 {

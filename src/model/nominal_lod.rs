@@ -1,0 +1,126 @@
+//! The level each lookup of a mip-mapped scene reads in the reference image: the LOD as
+//! llvmpipe takes it, and most GPUs: one λ per quad from its coarse derivatives (the top-left
+//! pixel's row and column differences), ρ the exact length of each derivative in texels, and
+//! λ = log2 max(ρx, ρy) (Vulkan "Scale Factor Operation" without its approximations). The
+//! verifier does not trust this choice: it accepts every λ the spec allows (`quad`, `lod`).
+
+use super::raster::interpolate;
+use super::shade::{levels_of, present, shade, Params, SampleChoice};
+use super::stages::{self, Real};
+use super::{lod, sample, ModelFrame};
+use crate::program::Technique;
+
+/// The quad's values' coarse derivatives: (d/dx, d/dy) from the top-left pixel.
+fn coarse<const N: usize>(q: &lod::Quad<[f64; N]>) -> ([f64; N], [f64; N]) {
+    (
+        std::array::from_fn(|k| q[0][1][k] - q[0][0][k]),
+        std::array::from_fn(|k| q[1][0][k] - q[0][0][k]),
+    )
+}
+
+/// λ from texel-space derivatives (mux, mvx) and (muy, mvy), exact lengths.
+fn lambda(mx: [f64; 2], my: [f64; 2]) -> f64 {
+    let rho = mx[0].hypot(mx[1]).max(my[0].hypot(my[1]));
+    let l = rho.log2();
+    if l.is_nan() {
+        0.0
+    } else {
+        l
+    }
+}
+
+fn lambda_2d(st: &lod::Quad<[f64; 2]>, width: u32, height: u32) -> f64 {
+    let (dx, dy) = coarse(st);
+    let (w, h) = (f64::from(width), f64::from(height));
+    lambda([dx[0] * w, dx[1] * h], [dy[0] * w, dy[1] * h])
+}
+
+/// The cube's λ at the pixel whose direction is `r`: its face's derivative transformation
+/// ("Cube Map Derivative Transformation") of the quad's dR.
+fn lambda_cube(q: &lod::Quad<[f64; 3]>, r: [f64; 3], size: u32) -> f64 {
+    let (dx, dy) = coarse(q);
+    let face = sample::select_face(r);
+    let (sc, tc, rc) = sample::face_components(face, r);
+    let signed = |d: [f64; 3]| {
+        let (ds, dt, _) = sample::face_components(face, d);
+        // face_components gives |ma|; the derivative of rc keeps the sign of the face's axis.
+        let drc = if face % 2 == 0 {
+            d[face / 2]
+        } else {
+            -d[face / 2]
+        };
+        (ds, dt, drc)
+    };
+    let n = f64::from(size);
+    let m = |d: [f64; 3]| {
+        let (ds, dt, drc) = signed(d);
+        let k = 0.5 * n / (rc * rc);
+        [k * (rc * ds - sc * drc), k * (rc * dt - tc * drc)]
+    };
+    lambda(m(dx), m(dy))
+}
+
+impl ModelFrame<'_> {
+    /// The program's colour at (x, y) for the fragment on `triangle`, each lookup at the
+    /// level its quad gives it.
+    pub(super) fn shade_with_lod<T: Real>(
+        &self,
+        params: &Params,
+        triangle: usize,
+        x: u32,
+        y: u32,
+    ) -> [f64; 4] {
+        let tri = &self.raster.triangles[triangle];
+        let quad = lod::quad_of(x, y).map(|row| {
+            row.map(|(qx, qy)| {
+                tri.fragment_at(triangle, f64::from(qx) + 0.5, f64::from(qy) + 0.5)
+                    .map(|g| interpolate(self.vertices, tri, g.bary))
+            })
+        });
+        let own = quad[(y & 1) as usize][(x & 1) as usize].expect("the pixel's own fragment");
+        let choice = match quad {
+            [[Some(a), Some(b)], [Some(c), Some(d)]] => {
+                self.quad_levels::<T>(params, &[[a, b], [c, d]])
+            }
+            _ => SampleChoice::default(),
+        };
+        let own_r = shade::<T>(params, &self.textures, &own, &choice);
+        if self.params.technique.uses_cube() && self.textures.levels.cube.len() > 1 {
+            // The cube's transformation is taken on the pixel's own face.
+            let mut choice = choice;
+            let q = quad.map(|row| {
+                row.map(|tc| {
+                    tc.map_or(own_r.r, |tc| {
+                        shade::<T>(params, &self.textures, &tc, &choice).r
+                    })
+                })
+            });
+            choice.dependent_level = lambda_cube(&q, own_r.r, self.textures.levels.cube[0].size);
+            return shade::<T>(params, &self.textures, &own, &choice).color;
+        }
+        own_r.color
+    }
+
+    /// The levels of a quad's lookups: stage 0's from (s, t), the 2D environment's from
+    /// (s', t') with stage 0 at its level (the cube's is per pixel, `shade_with_lod`).
+    fn quad_levels<T: Real>(
+        &self,
+        params: &Params,
+        quad: &lod::Quad<[[f64; 4]; 4]>,
+    ) -> SampleChoice {
+        let levels = &self.textures.levels;
+        let mut choice = SampleChoice::default();
+        if params.technique != Technique::PerVertex {
+            let chain = levels_of(present(self.textures.stage0, "stage-0"), levels.stage0);
+            let st = quad
+                .map(|row| row.map(|tc| stages::projected::<f64>(tc[0], params.projective.stage0)));
+            choice.stage0_level = lambda_2d(&st, chain[0].width, chain[0].height);
+        }
+        if !params.technique.uses_cube() && levels.env.len() > 1 {
+            let st = quad
+                .map(|row| row.map(|tc| shade::<T>(params, &self.textures, &tc, &choice).st_prime));
+            choice.dependent_level = lambda_2d(&st, levels.env[0].width, levels.env[0].height);
+        }
+        choice
+    }
+}
