@@ -21,6 +21,8 @@ use crate::{model_frame_with, render, report, Prepared};
 /// The stage a failure is charged to when every probed stage is in bounds: the program's last
 /// fetch (the cube or 2D environment texel) and what combines it into the output colour.
 pub const COLOUR_STAGE: &str = "colour";
+/// The dependent lookup, as the probes name it (src/model/bounds.rs `STAGES`).
+pub const LOOKUP_STAGE: &str = "lookup";
 
 /// The spec's minimum precision limits (subPixelPrecisionBits and subTexelPrecisionBits are at
 /// least 4, Vulkan "Limit Requirements"): the relaxed bound that QualityWarning stands for.
@@ -329,6 +331,9 @@ fn colour_verdict(
         );
     }
     let at = strict.first_failure.unwrap_or_default();
+    if let Some(diagnosis) = lod_diagnosis(prepared, model, frame, strict) {
+        return (Status::Fail, LOOKUP_STAGE.to_string(), diagnosis);
+    }
     (
         Status::Fail,
         COLOUR_STAGE.to_string(),
@@ -337,6 +342,37 @@ fn colour_verdict(
             strict.failed
         ),
     )
+}
+
+/// A mip-mapped case whose failing pixels all pass once any level is accepted: the colours
+/// are right but read from the wrong levels, so the fault is in a lookup's level of detail.
+fn lod_diagnosis(
+    prepared: &Prepared,
+    model: &ModelFrame,
+    frame: &Frame,
+    strict: &Comparison,
+) -> Option<String> {
+    if !prepared.scene.mipmaps {
+        return None;
+    }
+    let any_lod = model_frame_with(prepared, model.precision().with_any_lod());
+    let anywhere = compare::compare(
+        &frame.rgba,
+        &any_lod.reference,
+        model.width,
+        model.height,
+        OUTPUT_ROUNDING,
+        |x, y| any_lod.candidates(x, y),
+    );
+    let at = strict.first_failure.unwrap_or_default();
+    anywhere.passed().then(|| {
+        format!(
+            "stage {LOOKUP_STAGE} (LOD): {} pixels fail, first at {at:?}, and pass at some \
+             other level: the level of detail is outside what the spec allows; every probed \
+             stage in bounds",
+            strict.failed
+        )
+    })
 }
 
 /// The rest of a failing scene case's artefacts in `dir`: the probes, the scene file and the

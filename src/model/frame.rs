@@ -21,6 +21,9 @@ pub struct Precision {
     /// mipmapPrecisionBits: λ is "computed with mipmapPrecisionBits of accuracy" (Vulkan
     /// "Scale Factor Operation, LOD Operation and Image Level(s) Selection").
     pub mipmap_bits: u32,
+    /// Accept every level a lookup's chain has, whatever its quad: the diagnosis that tells a
+    /// wrong LOD from a wrong colour.
+    pub any_lod: bool,
 }
 
 /// The least mipmapPrecisionBits a device may have (Vulkan "Required Limits").
@@ -34,6 +37,14 @@ impl Precision {
             sub_texel_bits,
             coordinate_relative_error: coordinate_error(),
             mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
+            any_lod: false,
+        }
+    }
+
+    pub fn with_any_lod(self) -> Self {
+        Self {
+            any_lod: true,
+            ..self
         }
     }
 
@@ -158,6 +169,11 @@ impl<'a> ModelFrame<'a> {
             &self.raster.triangles[f.triangle],
             f.bary,
         ))
+    }
+
+    /// The precision limits the frame verifies with.
+    pub fn precision(&self) -> Precision {
+        self.precision
     }
 
     /// Whether a fragment is kept at (x, y).

@@ -92,6 +92,9 @@ impl<'a> ModelFrame<'a> {
         if !levels.any() {
             return LevelSpans::base();
         }
+        if self.precision.any_lod {
+            return self.any_level();
+        }
         let key = (x & !1, y & !1, f.triangle);
         let quad = {
             let mut cache = self.quads.lock().expect("quad cache lock");
@@ -105,16 +108,14 @@ impl<'a> ModelFrame<'a> {
                 })
                 .clone()
         };
+        if quad.unbounded {
+            return self.any_level();
+        }
         let mut spans = LevelSpans {
             stage0: quad.stage0.clone(),
             ..LevelSpans::base()
         };
         let Some(d) = &quad.dependent else {
-            if quad.unbounded {
-                spans.env = 0..=levels.env.len().saturating_sub(1);
-                spans.cube = 0..=levels.cube.len().saturating_sub(1);
-                (spans.env_lambda, spans.cube_lambda) = (Iv::EVERYTHING, Iv::EVERYTHING);
-            }
             return spans;
         };
         let bits = self.precision.mipmap_bits;
@@ -156,7 +157,7 @@ impl<'a> ModelFrame<'a> {
             .collect();
         if choices.is_empty() {
             return QuadLod {
-                stage0: 0..=self.stage0_levels().saturating_sub(1),
+                stage0: 0..=0,
                 dependent: None,
                 unbounded: true,
             };
@@ -259,6 +260,18 @@ impl<'a> ModelFrame<'a> {
         self.boxes_at(tcs, &one)
             .lookup
             .expect("every program has a lookup")
+    }
+
+    /// Every level of every chain, with λ unbounded.
+    fn any_level(&self) -> LevelSpans {
+        let levels = &self.textures.levels;
+        LevelSpans {
+            stage0: 0..=self.stage0_levels().saturating_sub(1),
+            env: 0..=levels.env.len().saturating_sub(1),
+            cube: 0..=levels.cube.len().saturating_sub(1),
+            env_lambda: Iv::EVERYTHING,
+            cube_lambda: Iv::EVERYTHING,
+        }
     }
 
     fn stage0_levels(&self) -> usize {
