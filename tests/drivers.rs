@@ -62,7 +62,7 @@ fn a_driver_that_filters_wrongly_gets_every_case_reported_and_each_fail_names_it
 #[test]
 fn infinite_figures_and_unreadable_lines_cost_only_their_case() {
     let dir = tempdir("nonfinite");
-    let filter = "--filter=^reflect\\.quad\\.hilo16";
+    let filter = "--filter=^reflect\\.quad\\.hilo16\\.(linear|nearest)\\.";
     let inf_case = "reflect.quad.hilo16.linear.32";
     for (fault, victim, status) in [
         (format!("nonfinite:{inf_case}"), inf_case, "Fail"),

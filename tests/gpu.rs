@@ -38,14 +38,17 @@ fn covered_pixels(p: &Prepared, ctx: &Context) -> usize {
 /// model, and the object covers a good part of the frame.
 fn passes(technique: Technique) {
     let ctx = context();
-    // The conformance tree's LINEAR scene cases of this technique, through the pipeline
+    // The conformance tree's LINEAR single-level scene cases of this technique (tests/mipmaps.rs
+    // runs the mip-mapped ones), through the pipeline
     // `conform` runs: colours against the model, the probe variant's colours against the
     // plain program's, every probed stage within its bound.
     let cases: Vec<Case> = conform::scene_cases(SIZE, SIZE)
         .into_iter()
         .filter(|c| {
             c.scene().is_some_and(|s| {
-                s.technique == technique && s.filter == reflectbump::model::TextureFilter::Linear
+                s.technique == technique
+                    && s.filter == reflectbump::model::TextureFilter::Linear
+                    && !s.mipmaps
             })
         })
         .collect();

@@ -273,7 +273,7 @@ fn an_injected_crash_and_hang_cost_only_their_cases() {
                 "--size",
                 "64x64",
                 "--filter",
-                "^reflect\\.quad\\.hilo16",
+                "^reflect\\.quad\\.hilo16\\.(linear|nearest)\\.",
                 "--timeout",
                 "8",
             ])
