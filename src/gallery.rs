@@ -106,6 +106,8 @@ pub fn contact_sheet(ctx: &Context, tile: u32) -> Result<Canvas> {
             match Scene::new(kind, technique, NormalFormat::Hilo16, tile, tile) {
                 Ok(mut scene) => {
                     scene.bump = bump;
+                    // Mip-mapped, as the demos sampled: no sparkle on the bumpy reflections.
+                    scene.mipmaps = true;
                     let frame = render(ctx, &Prepared::new(&scene)?)?;
                     canvas.blit(x, y + LABEL_HEIGHT, tile, tile, &frame.rgba);
                 }

@@ -25,13 +25,13 @@ pub struct RenderArgs {
     technique: Technique,
     #[arg(long, default_value = "rgb8", value_enum)]
     format: NormalFormat,
-    /// Texture filtering: within a level, and between levels with --mipmaps.
+    /// Texture filtering: within a level, and between levels where the textures have mips.
     #[arg(long, visible_alias = "filter", default_value = "linear", value_enum)]
     sampling: TextureFilter,
-    /// Give every stage texture its mip chain, sampled with implicit LOD (a scene file's
-    /// `mipmaps = true`).
-    #[arg(long)]
-    mipmaps: bool,
+    /// Every stage texture with its mip chain, sampled with implicit LOD: on for a built-in
+    /// scene unless `--mipmaps false`; a scene file's own `mipmaps` key unless given.
+    #[arg(long, value_name = "BOOL")]
+    mipmaps: Option<bool>,
     /// Image size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
     size: (u32, u32),
@@ -63,7 +63,9 @@ fn scene(a: &RenderArgs) -> Result<Scene> {
         scene.setup = setup;
         scene.validate()?;
     }
-    scene.mipmaps |= a.mipmaps;
+    if let Some(m) = a.mipmaps {
+        scene.mipmaps = m;
+    }
     Ok(scene)
 }
 
@@ -73,6 +75,7 @@ fn built_or_loaded(a: &RenderArgs) -> Result<Scene> {
         (Some(kind), None) => {
             let mut s = Scene::new(kind, a.technique, a.format, a.size.0, a.size.1)?;
             s.filter = a.sampling;
+            s.mipmaps = true;
             s.reflect_form = a.form;
             Ok(s)
         }

@@ -32,11 +32,16 @@ pub struct ViewArgs {
     /// block region.
     #[arg(long, default_value = "cpu", value_enum)]
     setup: Setup,
+    /// Every stage texture with its mip chain, sampled with implicit LOD (`--mipmaps false`
+    /// shows the single-level aliasing).
+    #[arg(long, value_name = "BOOL", default_value_t = true, action = clap::ArgAction::Set)]
+    mipmaps: bool,
 }
 
 pub fn run(cli: &Cli, a: &ViewArgs) -> Result<u8> {
     let mut scene = Scene::new(a.scene, a.technique, a.format, a.size.0, a.size.1)?;
     scene.setup = a.setup;
+    scene.mipmaps = a.mipmaps;
     let script = match &a.script {
         Some(s) => reflectbump::view::parse_script(s)?,
         None => Vec::new(),
