@@ -94,6 +94,74 @@ pub fn case_name(scene: &Scene) -> String {
     name
 }
 
+/// The LOD's hard cases, mip-mapped scenes at their own sizes: where a quad's derivatives
+/// cross a cube edge, explode at grazing angles, come from huge bumps, come from helpers
+/// outside tiny triangles, or minify a normal map 64 times.
+pub fn lod_hard_cases() -> Vec<Case> {
+    let scene = |kind, technique, format, size| {
+        let mut s = Scene::new(kind, technique, format, size, size).expect("valid by construction");
+        s.mipmaps = true;
+        s
+    };
+    use crate::scene::{MeshSpec, SceneKind};
+    let mut out = Vec::new();
+    // A mirrored sphere reflects the whole cube: the -Z face at its centre, the side faces
+    // where R turns past 45 degrees, quads with pixels on two faces along those rings.
+    let mut edge = scene(
+        SceneKind::Sphere,
+        Technique::PerVertex,
+        NormalFormat::Rgb8,
+        128,
+    );
+    edge.cube_size = 32;
+    out.push(("face-edge", edge));
+    // The sphere's silhouette: R turns fastest where the surface turns away.
+    let mut grazing = scene(
+        SceneKind::Sphere,
+        Technique::Reflect,
+        NormalFormat::Hilo16,
+        128,
+    );
+    grazing.bump = BumpScale::Flat;
+    grazing.placement.scale = glam::DVec3::splat(1.3);
+    out.push(("grazing", grazing));
+    let mut bumps = scene(
+        SceneKind::Torus,
+        Technique::Reflect,
+        NormalFormat::Hilo16,
+        128,
+    );
+    bumps.bump = BumpScale::Large;
+    out.push(("huge-bumps", bumps));
+    // Triangles of a pixel or two: most quads have pixels outside their triangle.
+    let mut helpers = scene(
+        SceneKind::Torus,
+        Technique::Reflect,
+        NormalFormat::Hilo16,
+        64,
+    );
+    helpers.mesh = MeshSpec::Torus {
+        core_radius: 0.5,
+        tube_radius: 0.25,
+        segments: [128, 96],
+    };
+    out.push(("helpers", helpers));
+    let mut minified = scene(
+        SceneKind::Quad,
+        Technique::Reflect,
+        NormalFormat::Hilo16,
+        64,
+    );
+    minified.normal_map_size = 4096;
+    out.push(("minified-64x", minified));
+    out.into_iter()
+        .map(|(name, s)| Case {
+            name: format!("hard.lod.{name}"),
+            kind: CaseKind::Scene(Box::new(s)),
+        })
+        .collect()
+}
+
 /// The scene's filter as its lookups use it: with mip chains, within and between levels.
 fn filter_name(scene: &Scene) -> String {
     if !scene.mipmaps {
@@ -132,6 +200,7 @@ pub fn case_tree(width: u32, height: u32) -> Vec<Case> {
             });
         }
     }
+    cases.extend(lod_hard_cases());
     cases.push(Case {
         name: "hard.cube-ties.per-vertex".into(),
         kind: CaseKind::CubeTies,
