@@ -202,6 +202,73 @@ pub fn rotated_quad(degrees: f64, size: u32) -> Scene {
     scene
 }
 
+/// Aliasing: the mean absolute difference, in 8-bit steps, between each interior pixel and the
+/// mean of its 3 x 3 neighbourhood, over the pixels the object covers (not the clear colour).
+/// Sparkle is high-frequency energy, so a mip-mapped frame should have much less of it.
+pub fn sparkle(rgba: &[u8], width: u32, height: u32, clear: [u8; 4]) -> f64 {
+    let at = |x: u32, y: u32| &rgba[((y * width + x) * 4) as usize..][..4];
+    let (mut sum, mut n) = (0.0, 0u64);
+    for y in 1..height.saturating_sub(1) {
+        for x in 1..width.saturating_sub(1) {
+            if at(x, y) == clear {
+                continue;
+            }
+            for c in 0..3 {
+                let mut mean = 0.0;
+                for (dx, dy) in (0..3).flat_map(|a| (0..3).map(move |b| (a, b))) {
+                    mean += f64::from(at(x + dx - 1, y + dy - 1)[c]) / 9.0;
+                }
+                sum += (f64::from(at(x, y)[c]) - mean).abs();
+            }
+            n += 3;
+        }
+    }
+    sum / n.max(1) as f64
+}
+
+/// Before and after: the bumpy reflective scenes with one level and mip-mapped, side by side,
+/// with each frame's `sparkle`.
+pub fn before_after(ctx: &Context, tile: u32) -> Result<(Canvas, Vec<String>)> {
+    let rows = [SceneKind::Torus, SceneKind::Patch];
+    let mut canvas = Canvas::new(
+        2 * tile,
+        rows.len() as u32 * (tile + LABEL_HEIGHT),
+        BACKGROUND,
+    );
+    let mut lines = Vec::new();
+    let clear = crate::CLEAR.map(|c| (c * 255.0).round() as u8);
+    for (row, kind) in rows.into_iter().enumerate() {
+        let y = row as u32 * (tile + LABEL_HEIGHT);
+        for (col, mipmaps) in [false, true].into_iter().enumerate() {
+            let mut scene = Scene::preset(kind, NormalFormat::Hilo16, tile, tile);
+            scene.mipmaps = mipmaps;
+            let frame = render(ctx, &Prepared::new(&scene)?)?;
+            let e = sparkle(&frame.rgba, tile, tile, clear);
+            let label = if mipmaps { "mip-mapped" } else { "one level" };
+            canvas.text(
+                col as u32 * tile + 4,
+                y + 3,
+                &format!("{} {label}", kind.name()),
+                1,
+                WHITE,
+            );
+            canvas.text(
+                col as u32 * tile + 4,
+                y + 13,
+                &format!("sparkle {e:.1}"),
+                1,
+                WHITE,
+            );
+            canvas.blit(col as u32 * tile, y + LABEL_HEIGHT, tile, tile, &frame.rgba);
+            lines.push(format!(
+                "{:6} {label:10}: sparkle {e:.2} (8-bit steps from the 3x3 mean)",
+                kind.name()
+            ));
+        }
+    }
+    Ok((canvas, lines))
+}
+
 /// Everything `reflectbump gallery` writes and prints.
 pub fn write_gallery(ctx: &Context, dir: &Path, tile: u32) -> Result<Vec<String>> {
     let mut lines = Vec::new();
@@ -209,6 +276,14 @@ pub fn write_gallery(ctx: &Context, dir: &Path, tile: u32) -> Result<Vec<String>
     lines.push(format!(
         "contact sheet -> {}",
         dir.join("gallery.png").display()
+    ));
+
+    let (canvas, sparkles) = before_after(ctx, 2 * tile)?;
+    canvas.save(&dir.join("mipmaps.png"))?;
+    lines.extend(sparkles);
+    lines.push(format!(
+        "before and after -> {}",
+        dir.join("mipmaps.png").display()
     ));
 
     // "Mountains poke in": constant vs per-vertex matrix on the curved scenes.
