@@ -3,7 +3,7 @@
 //! and NEAREST against LINEAR.
 
 use super::BenchOptions;
-use crate::model::Filter;
+use crate::model::{Filter, MipMode, TextureFilter};
 use crate::program::{ReflectForm, Technique};
 use crate::render::Pass;
 use crate::scene::{Scene, SceneKind};
@@ -23,6 +23,8 @@ pub enum Key {
     Format(NormalFormat),
     Cube(u32),
     Nearest,
+    /// The mip-mapped torus, levels blended (LINEAR) or picked (NEAREST).
+    Mip(MipMode),
     NoGuard,
     NoDecode,
 }
@@ -40,6 +42,8 @@ impl Key {
             Key::Format(f) => format!("reflect.{}", f.name()),
             Key::Cube(size) => format!("reflect.cube{size}"),
             Key::Nearest => "reflect.nearest".into(),
+            Key::Mip(MipMode::Linear) => "reflect.mipmap-linear".into(),
+            Key::Mip(MipMode::Nearest) => "reflect.mipmap-nearest".into(),
             Key::NoGuard => "cost.no-guard".into(),
             Key::NoDecode => "cost.no-decode".into(),
         }
@@ -152,6 +156,22 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
         scene: s,
         pass: None,
     });
+    // Mip chains on every texture, sampled with implicit LOD: against `reflect`, the same
+    // scene with one level each.
+    for (mode, filter) in [
+        (MipMode::Linear, TextureFilter::Linear),
+        (MipMode::Nearest, TextureFilter::LinearMipmapNearest),
+    ] {
+        let mut s = reflect();
+        s.mipmaps = true;
+        s.filter = filter;
+        v.push(Variant {
+            key: Key::Mip(mode),
+            group: "mipmaps",
+            scene: s,
+            pass: None,
+        });
+    }
     // Where reflect's time goes: the same program with one part cut (not correct programs,
     // so no errors are measured for them).
     for (key, pass) in [

@@ -155,7 +155,7 @@ impl<'a> ModelFrame<'a> {
     fn program_image<T: Real>(&self, params: &Params) -> Vec<u8> {
         let none = SampleChoice::default();
         if self.textures.levels.any() {
-            self.image(|x, y, triangle, _| self.shade_with_lod::<T>(params, triangle, x, y))
+            self.image(|x, y, triangle, _| self.shade_with_lod::<T>(params, triangle, x, y).color)
         } else {
             self.image(|_, _, _, tc| shade::<T>(params, &self.textures, tc, &none).color)
         }
@@ -195,11 +195,17 @@ impl<'a> ModelFrame<'a> {
         self.program_image::<f64>(&self.params.truth())
     }
 
-    /// The exact (f64) stage values at (x, y), if a fragment is kept there.
+    /// The exact (f64) stage values at (x, y), if a fragment is kept there; with mip chains,
+    /// each lookup at its quad's level.
     pub fn truth_at(&self, x: u32, y: u32) -> Option<StageValues> {
+        let f = self.raster.at(x, y).nominal?;
+        let truth = self.params.truth();
+        if self.textures.levels.any() {
+            return Some(self.shade_with_lod::<f64>(&truth, f.triangle, x, y));
+        }
         let tc = self.nominal_coordinates(x, y)?;
         Some(shade::<f64>(
-            &self.params.truth(),
+            &truth,
             &self.textures,
             &tc,
             &SampleChoice::default(),

@@ -5,7 +5,7 @@
 //! verifier does not trust this choice: it accepts every λ the spec allows (`quad`, `lod`).
 
 use super::raster::interpolate;
-use super::shade::{levels_of, present, shade, Params, SampleChoice};
+use super::shade::{levels_of, present, shade, Params, SampleChoice, StageValues};
 use super::stages::{self, Real};
 use super::{lod, sample, ModelFrame};
 use crate::program::Technique;
@@ -61,15 +61,15 @@ fn lambda_cube(q: &lod::Quad<[f64; 3]>, r: [f64; 3], size: u32) -> f64 {
 }
 
 impl ModelFrame<'_> {
-    /// The program's colour at (x, y) for the fragment on `triangle`, each lookup at the
-    /// level its quad gives it.
+    /// The program at (x, y) for the fragment on `triangle`, each lookup at the level its
+    /// quad gives it: every stage value.
     pub(super) fn shade_with_lod<T: Real>(
         &self,
         params: &Params,
         triangle: usize,
         x: u32,
         y: u32,
-    ) -> [f64; 4] {
+    ) -> StageValues {
         let tri = &self.raster.triangles[triangle];
         let quad = lod::quad_of(x, y).map(|row| {
             row.map(|(qx, qy)| {
@@ -78,27 +78,26 @@ impl ModelFrame<'_> {
             })
         });
         let own = quad[(y & 1) as usize][(x & 1) as usize].expect("the pixel's own fragment");
-        let choice = match quad {
+        let mut choice = match quad {
             [[Some(a), Some(b)], [Some(c), Some(d)]] => {
                 self.quad_levels::<T>(params, &[[a, b], [c, d]])
             }
             _ => SampleChoice::default(),
         };
-        let own_r = shade::<T>(params, &self.textures, &own, &choice);
-        if self.params.technique.uses_cube() && self.textures.levels.cube.len() > 1 {
-            // The cube's transformation is taken on the pixel's own face.
-            let mut choice = choice;
-            let q = quad.map(|row| {
-                row.map(|tc| {
-                    tc.map_or(own_r.r, |tc| {
-                        shade::<T>(params, &self.textures, &tc, &choice).r
-                    })
-                })
-            });
-            choice.dependent_level = lambda_cube(&q, own_r.r, self.textures.levels.cube[0].size);
-            return shade::<T>(params, &self.textures, &own, &choice).color;
+        let values = shade::<T>(params, &self.textures, &own, &choice);
+        if !(params.technique.uses_cube() && self.textures.levels.cube.len() > 1) {
+            return values;
         }
-        own_r.color
+        // The cube's transformation is taken on the pixel's own face.
+        let q = quad.map(|row| {
+            row.map(|tc| {
+                tc.map_or(values.r, |tc| {
+                    shade::<T>(params, &self.textures, &tc, &choice).r
+                })
+            })
+        });
+        choice.dependent_level = lambda_cube(&q, values.r, self.textures.levels.cube[0].size);
+        shade::<T>(params, &self.textures, &own, &choice)
     }
 
     /// The levels of a quad's lookups: stage 0's from (s, t), the 2D environment's from
