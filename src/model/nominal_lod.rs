@@ -1,8 +1,11 @@
 //! The level each lookup of a mip-mapped scene reads in the reference image: the LOD as
-//! llvmpipe takes it, and most GPUs: one λ per quad from its coarse derivatives (the top-left
-//! pixel's row and column differences), ρ the exact length of each derivative in texels, and
-//! λ = log2 max(ρx, ρy) (Vulkan "Scale Factor Operation" without its approximations). The
-//! verifier does not trust this choice: it accepts every λ the spec allows (`quad`, `lod`).
+//! llvmpipe takes it. The derivatives are the quad's coarse ones (the top-left pixel's row and
+//! column differences), ρ² the larger squared length in texels, and λ = ½ log2 ρ² with gallivm's
+//! piecewise-linear log2 (`lp_build_fast_log2`: exponent + mantissa - 1, exact at powers of
+//! two, up to 0.086 low between them). Taken so, the reference matches lavapipe's smooth
+//! lookups to a step or two (per-vertex on the sphere: 2 pixels off by more than one step,
+//! against 637 with the exact log2). The verifier does not trust this choice: it accepts every
+//! λ the spec allows (`quad`, `lod`).
 
 use super::raster::interpolate;
 use super::shade::{levels_of, present, shade, Params, SampleChoice, StageValues};
@@ -18,15 +21,20 @@ fn coarse<const N: usize>(q: &lod::Quad<[f64; N]>) -> ([f64; N], [f64; N]) {
     )
 }
 
-/// λ from texel-space derivatives (mux, mvx) and (muy, mvy), exact lengths.
+/// λ from texel-space derivatives (mux, mvx) and (muy, mvy): ½ fast_log2 of the larger squared
+/// length.
 fn lambda(mx: [f64; 2], my: [f64; 2]) -> f64 {
-    let rho = mx[0].hypot(mx[1]).max(my[0].hypot(my[1]));
-    let l = rho.log2();
-    if l.is_nan() {
-        0.0
-    } else {
-        l
+    let rho2 = (mx[0] * mx[0] + mx[1] * mx[1]).max(my[0] * my[0] + my[1] * my[1]);
+    if rho2.is_nan() || rho2 <= 0.0 {
+        // No footprint: the base level.
+        return 0.0;
     }
+    if rho2.is_infinite() {
+        // An unbounded one: the last level (d' is clamped).
+        return f64::INFINITY;
+    }
+    let exponent = rho2.log2().floor();
+    0.5 * (exponent + rho2 / exponent.exp2() - 1.0)
 }
 
 fn lambda_2d(st: &lod::Quad<[f64; 2]>, width: u32, height: u32) -> f64 {
