@@ -327,7 +327,7 @@ fn colour_verdict(
         return (
             Status::QualityWarning,
             String::new(),
-            format!("passes only with {min} sub-pixel and sub-texel bits"),
+            format!("passes only with {min} sub-pixel, sub-texel and mipmap precision bits"),
         );
     }
     let at = strict.first_failure.unwrap_or_default();
