@@ -146,13 +146,14 @@ pub fn lod_hard_cases() -> Vec<Case> {
         segments: [128, 96],
     };
     out.push(("helpers", helpers));
+    // 2048 texels over some 32 pixels of quad.
     let mut minified = scene(
         SceneKind::Quad,
         Technique::Reflect,
         NormalFormat::Hilo16,
-        64,
+        32,
     );
-    minified.normal_map_size = 4096;
+    minified.normal_map_size = 2048;
     out.push(("minified-64x", minified));
     out.into_iter()
         .map(|(name, s)| Case {

@@ -36,6 +36,9 @@ impl LevelSpans {
     }
 }
 
+/// `jitter_slots`' first two slots: the pixel centre on the snapped and on the exact planes.
+const CENTRE_SLOTS: usize = 2;
+
 /// What a quad gives its four pixels.
 pub(super) struct QuadLod {
     stage0: RangeInclusive<usize>,
@@ -148,8 +151,11 @@ impl<'a> ModelFrame<'a> {
         let levels = &self.textures.levels;
         let slots = lod::quad_of(x0, y0)
             .map(|row| row.map(|(qx, qy)| self.jitter_slots(tri, triangle, qx, qy)));
-        // The choices every pixel of the quad has a value for (a helper may sit where w = 0).
-        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..slots[0][0].len())
+        // The choices every pixel of the quad has a value for (a helper may sit where w = 0):
+        // the centre on the snapped and on the exact planes. The four corner offsets move all
+        // four pixels by the same u = 2^-subPixelPrecisionBits, which changes a derivative by
+        // u times its own change across a pixel: second order, and left out.
+        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..CENTRE_SLOTS)
             .filter_map(|k| {
                 let [[a, b], [c, d]] = slots.each(|p| p[k]);
                 Some([[a?, b?], [c?, d?]])

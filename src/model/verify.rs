@@ -53,7 +53,8 @@ impl<'a> ModelFrame<'a> {
 
     /// The attributes at the pixel centre and the four corners of a square of one sub-pixel
     /// unit around it, each from the snapped vertices' planes and the exact ones, in that fixed
-    /// order: slot k is the same choice at every pixel (`None` where a plane has no value).
+    /// order (the centre's two first): slot k is the same choice at every pixel (`None` where a
+    /// plane has no value).
     pub(super) fn jitter_slots(
         &self,
         tri: &ScreenTriangle,
