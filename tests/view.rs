@@ -121,7 +121,8 @@ fn scripted_viewer_matches_the_headless_renders() {
         (reflectbump::render(&ctx, &p).unwrap(), p)
     };
     // a: the window's frame is the headless frame, bit for bit, and passes the comparator.
-    let scene = Scene::new(
+    // The viewer draws built-in scenes mip-mapped.
+    let mut scene = Scene::new(
         SceneKind::Torus,
         reflectbump::program::Technique::Reflect,
         NormalFormat::Hilo16,
@@ -129,6 +130,7 @@ fn scripted_viewer_matches_the_headless_renders() {
         256,
     )
     .unwrap();
+    scene.mipmaps = true;
     let (frame, p) = headless(&scene);
     let (w, h, a) = png_rgba(&shot("a.png"));
     assert_eq!((w, h), (256, 256));
@@ -210,6 +212,7 @@ fn the_viewer_drags_a_gpu_setup_scene() {
     )
     .unwrap();
     scene.setup = reflectbump::scene::Setup::Gpu;
+    scene.mipmaps = true;
     let headless = |s: &Scene| {
         let p = reflectbump::Prepared::new(s).unwrap();
         reflectbump::render(&ctx, &p).unwrap().rgba
