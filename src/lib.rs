@@ -29,7 +29,7 @@ use anyhow::{ensure, Result};
 
 use compare::{Comparison, OUTPUT_ROUNDING};
 use model::sample::Wrap;
-use model::{Geometry, Levels, ModelFrame, Params, Precision, Textures};
+use model::{levels_of, Geometry, Levels, ModelFrame, Params, Precision, Textures};
 use program::{Stage, Technique};
 use render::{
     Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
@@ -307,15 +307,6 @@ fn stage0_rule(scene: &Scene) -> MipRule {
     }
 }
 
-/// A texture's levels: its chain where the scene has one, else the texture alone.
-fn levels<'a, T>(texture: &'a T, chain: &'a [T]) -> &'a [T] {
-    if chain.is_empty() {
-        std::slice::from_ref(texture)
-    } else {
-        chain
-    }
-}
-
 /// The technique's textures and where they bind.
 fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     let mut textures = Vec::new();
@@ -337,7 +328,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     if let Some(t) = &p.stage0 {
         bind(
             BINDING_STAGE0_TEXTURE,
-            TextureRef::D2(levels(t, &p.chains.stage0)),
+            TextureRef::D2(levels_of(t, &p.chains.stage0)),
             stage0_address,
             stage0_filter,
         );
@@ -345,7 +336,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
     if let Some(t) = &p.mag {
         bind(
             BINDING_MAG,
-            TextureRef::D2(levels(t, &p.chains.mag)),
+            TextureRef::D2(levels_of(t, &p.chains.mag)),
             stage0_address,
             stage0_filter,
         );
@@ -354,7 +345,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
         let filter = sampling.cube_filter(scene_wide);
         bind(
             BINDING_ENV_CUBE,
-            TextureRef::Cube(levels(c, &p.chains.cube)),
+            TextureRef::Cube(levels_of(c, &p.chains.cube)),
             Address::ClampToEdge,
             filter,
         );
@@ -363,7 +354,7 @@ fn bindings(p: &Prepared) -> Vec<Bound<'_>> {
         let filter = sampling.env_filter(scene_wide);
         bind(
             BINDING_ENV_2D,
-            TextureRef::D2(levels(t, &p.chains.env)),
+            TextureRef::D2(levels_of(t, &p.chains.env)),
             sampling.env_address(),
             filter,
         );

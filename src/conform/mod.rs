@@ -17,6 +17,7 @@ mod reduce;
 mod repeat;
 mod run;
 mod status;
+mod verdict;
 
 pub use baseline::{read_baseline, verdict, RunVerdict};
 pub use cases::{
@@ -30,7 +31,6 @@ pub use outputs::{write_csvs, write_json, write_junit};
 pub use peer::{peer_cases, FILES as PEER_FILES};
 pub use reduce::{as_explicit, reduce, Reduced};
 pub use repeat::run_repeated;
-pub use run::{
-    run_case, run_once, write_vertex_csv, Images, COLOUR_STAGE, SPEC_MINIMUM_PRECISION_BITS,
-};
+pub use run::{run_case, run_once, write_vertex_csv, Images};
 pub use status::{CaseResult, Status};
+pub use verdict::{COLOUR_STAGE, SPEC_MINIMUM_PRECISION_BITS};

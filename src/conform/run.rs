@@ -7,26 +7,17 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
+use super::verdict::{colour_verdict, stage_verdict, COLOUR_STAGE};
 use super::{Case, CaseKind, CaseResult, Status};
-use crate::compare::{self, Comparison, OUTPUT_ROUNDING};
+use crate::compare::Comparison;
 use crate::model::bounds::ProbeReport;
-use crate::model::{ModelFrame, Precision};
+use crate::model::Precision;
 use crate::program::ReflectForm;
 use crate::render::Frame;
 use crate::stability::{GridStats, Hard, Sweep};
 use crate::vk::context::SetupError;
 use crate::vk::Context;
 use crate::{model_frame_with, render, report, Prepared};
-
-/// The stage a failure is charged to when every probed stage is in bounds: the program's last
-/// fetch (the cube or 2D environment texel) and what combines it into the output colour.
-pub const COLOUR_STAGE: &str = "colour";
-/// The dependent lookup, as the probes name it (src/model/bounds.rs `STAGES`).
-pub const LOOKUP_STAGE: &str = "lookup";
-
-/// The spec's minimum precision limits (subPixelPrecisionBits and subTexelPrecisionBits are at
-/// least 4, Vulkan "Limit Requirements"): the relaxed bound that QualityWarning stands for.
-pub const SPEC_MINIMUM_PRECISION_BITS: u32 = 4;
 
 /// The images a scene case drew, for `--repeat` to compare bit for bit.
 #[derive(Clone, PartialEq, Eq)]
@@ -273,106 +264,6 @@ fn draw_plain_and_probed(
         corrupt_frame(&mut probed);
     }
     Ok((frame, probed))
-}
-
-/// A failing verdict from the probed stages, first non-finite values, then the first stage
-/// out of its bounds; `None` when every stage is in bounds.
-fn stage_verdict(report: &ProbeReport) -> Option<(Status, String, String)> {
-    if report.non_finite > 0 {
-        let stage = report
-            .first_non_finite_stage()
-            .unwrap_or(COLOUR_STAGE)
-            .to_string();
-        let detail = format!(
-            "{} pixels with NaN or Inf in a probe, first in stage {stage}",
-            report.non_finite
-        );
-        return Some((Status::Fail, stage, detail));
-    }
-    let stage = report.first_failing_stage()?;
-    Some((
-        Status::Fail,
-        stage.stage.clone(),
-        format!(
-            "stage {} out of bounds: observed/allowed {:.3} at {:?}",
-            stage.stage,
-            stage.max_ratio,
-            stage.worst_pixel.unwrap_or_default()
-        ),
-    ))
-}
-
-/// The verdict on the colours once every stage is in bounds: Pass with the device's precision,
-/// QualityWarning with only the spec's minimum precision, else Fail at `colour`.
-fn colour_verdict(
-    prepared: &Prepared,
-    model: &ModelFrame,
-    frame: &Frame,
-    strict: &Comparison,
-) -> (Status, String, String) {
-    if strict.passed() {
-        return (Status::Pass, String::new(), String::new());
-    }
-    let min = SPEC_MINIMUM_PRECISION_BITS;
-    let relaxed_model = model_frame_with(prepared, Precision::for_device(min, min));
-    let relaxed = compare::compare(
-        &frame.rgba,
-        &relaxed_model.reference,
-        model.width,
-        model.height,
-        OUTPUT_ROUNDING,
-        |x, y| relaxed_model.candidates(x, y),
-    );
-    if relaxed.passed() {
-        return (
-            Status::QualityWarning,
-            String::new(),
-            format!("passes only with {min} sub-pixel, sub-texel and mipmap precision bits"),
-        );
-    }
-    let at = strict.first_failure.unwrap_or_default();
-    if let Some(diagnosis) = lod_diagnosis(prepared, model, frame, strict) {
-        return (Status::Fail, LOOKUP_STAGE.to_string(), diagnosis);
-    }
-    (
-        Status::Fail,
-        COLOUR_STAGE.to_string(),
-        format!(
-            "stage {COLOUR_STAGE}: {} pixels fail, first at {at:?}; every probed stage in bounds",
-            strict.failed
-        ),
-    )
-}
-
-/// A mip-mapped case whose failing pixels all pass once any level is accepted: the colours
-/// are right but read from the wrong levels, so the fault is in a lookup's level of detail.
-fn lod_diagnosis(
-    prepared: &Prepared,
-    model: &ModelFrame,
-    frame: &Frame,
-    strict: &Comparison,
-) -> Option<String> {
-    if !prepared.scene.mipmaps {
-        return None;
-    }
-    let any_lod = model_frame_with(prepared, model.precision().with_any_lod());
-    let anywhere = compare::compare(
-        &frame.rgba,
-        &any_lod.reference,
-        model.width,
-        model.height,
-        OUTPUT_ROUNDING,
-        |x, y| any_lod.candidates(x, y),
-    );
-    let at = strict.first_failure.unwrap_or_default();
-    anywhere.passed().then(|| {
-        format!(
-            "stage {LOOKUP_STAGE} (LOD): {} pixels fail, first at {at:?}, and pass at some \
-             other level: the level of detail is outside what the spec allows; every probed \
-             stage in bounds",
-            strict.failed
-        )
-    })
 }
 
 /// The rest of a failing scene case's artefacts in `dir`: the probes, the scene file and the

@@ -164,14 +164,8 @@ impl ModelFrame<'_> {
     /// and on each face the range of face coordinates they cover.
     pub(super) fn cube_outcome(&self, directions: &[[f64; 3]], spans: &LevelSpans) -> Vec<Expect> {
         let err = self.precision.coordinate_relative_error;
-        let mut candidates: Vec<usize> = Vec::new();
-        for r in directions {
-            for f in sample::candidate_faces(*r, err) {
-                if !candidates.contains(&f) {
-                    candidates.push(f);
-                }
-            }
-        }
+        let points = directions.iter().map(|r| r.map(interval::Iv::point));
+        let candidates = super::lod::faces_of(points, err);
         let mut faces = Vec::new();
         for face in candidates {
             let mut s_range = [f64::INFINITY, f64::NEG_INFINITY];

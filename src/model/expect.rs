@@ -137,15 +137,7 @@ pub fn mip_outcomes(
             })
             .collect();
     }
-    let q = (levels - 1) as f64;
-    let clamp = |v: f64, otherwise: f64| {
-        if v.is_nan() {
-            otherwise
-        } else {
-            v.clamp(0.0, q)
-        }
-    };
-    let (d_lo, d_hi) = (clamp(lambda.lo, 0.0), clamp(lambda.hi, q));
+    let (d_lo, d_hi) = super::lod::image_level(lambda, levels);
     let quantum = 2f64.powi(-(mipmap_bits as i32));
     let mut out = Vec::new();
     for d in first..=last {

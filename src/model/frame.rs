@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::raster::{interpolate, Raster, NONE};
+use super::raster::{interpolate, Fragment, Raster, NONE};
 use super::shade::{shade, Params, SampleChoice, StageValues, Textures};
 use super::stages::Real;
 use super::ModelFrame;
@@ -129,21 +129,19 @@ impl<'a> ModelFrame<'a> {
         frame
     }
 
-    /// An RGBA8 image of `colour(x, y, triangle, coordinates)` at every kept fragment, the
+    /// An RGBA8 image of `colour(x, y, fragment)` at every kept fragment, the
     /// clear colour elsewhere; rows in parallel (rayon), as every pixel is independent.
-    fn image(
-        &self,
-        colour: impl Fn(u32, u32, usize, &[[f64; 4]; 4]) -> [f64; 4] + Sync,
-    ) -> Vec<u8> {
+    fn image(&self, colour: impl Fn(u32, u32, &Fragment) -> [f64; 4] + Sync) -> Vec<u8> {
         (0..self.height)
             .into_par_iter()
             .flat_map_iter(|y| {
                 let colour = &colour;
                 (0..self.width).flat_map(move |x| {
-                    let c = self.raster.at(x, y).nominal.map_or(self.clear, |f| {
-                        let tri = &self.raster.triangles[f.triangle];
-                        colour(x, y, f.triangle, &interpolate(self.vertices, tri, f.bary))
-                    });
+                    let c = self
+                        .raster
+                        .at(x, y)
+                        .nominal
+                        .map_or(self.clear, |f| colour(x, y, &f));
                     to_unorm8(c)
                 })
             })
@@ -155,9 +153,12 @@ impl<'a> ModelFrame<'a> {
     fn program_image<T: Real>(&self, params: &Params) -> Vec<u8> {
         let none = SampleChoice::default();
         if self.textures.levels.any() {
-            self.image(|x, y, triangle, _| self.shade_with_lod::<T>(params, triangle, x, y).color)
+            self.image(|x, y, f| self.shade_with_lod::<T>(params, f.triangle, x, y).color)
         } else {
-            self.image(|_, _, _, tc| shade::<T>(params, &self.textures, tc, &none).color)
+            self.image(|_, _, f| {
+                let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+                shade::<T>(params, &self.textures, &tc, &none).color
+            })
         }
     }
 

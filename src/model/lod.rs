@@ -157,7 +157,10 @@ pub fn faces_of(boxes: impl IntoIterator<Item = Iv3>, relative_error: f64) -> Ve
         if b.iter().all(|c| c.contains_zero()) {
             return (0..6).collect();
         }
-        for corner in super::interval::corners(b) {
+        let corners = super::interval::corners(b);
+        // A point's eight corners are one direction.
+        let distinct = if b.iter().all(|c| c.lo == c.hi) { 1 } else { 8 };
+        for &corner in &corners[..distinct] {
             for f in sample::candidate_faces(corner, relative_error) {
                 if !faces.contains(&f) {
                     faces.push(f);
@@ -168,10 +171,9 @@ pub fn faces_of(boxes: impl IntoIterator<Item = Iv3>, relative_error: f64) -> Ve
     faces
 }
 
-/// The levels a lookup with λ in `lambda` may read from a chain of `levels` levels
-/// ("Image Level(s) Selection", with level_base = 0 and no bias): d' = clamp(λ, 0, q); LINEAR
-/// reads floor(d') and, where δ > 0, the level above; NEAREST either rounding the spec allows.
-pub fn levels(lambda: Iv, levels: usize, mode: MipMode) -> RangeInclusive<usize> {
+/// The range of the image level d' = clamp(λ, 0, q) on a chain of `levels` levels; an
+/// unknown (NaN) end reaches the chain's end on its side.
+pub fn image_level(lambda: Iv, levels: usize) -> (f64, f64) {
     let q = levels.saturating_sub(1) as f64;
     let clamp = |v: f64, otherwise: f64| {
         if v.is_nan() {
@@ -180,7 +182,15 @@ pub fn levels(lambda: Iv, levels: usize, mode: MipMode) -> RangeInclusive<usize>
             v.clamp(0.0, q)
         }
     };
-    let (lo, hi) = (clamp(lambda.lo, 0.0), clamp(lambda.hi, q));
+    (clamp(lambda.lo, 0.0), clamp(lambda.hi, q))
+}
+
+/// The levels a lookup with λ in `lambda` may read from a chain of `levels` levels
+/// ("Image Level(s) Selection", with level_base = 0 and no bias): d' = clamp(λ, 0, q); LINEAR
+/// reads floor(d') and, where δ > 0, the level above; NEAREST either rounding the spec allows.
+pub fn levels(lambda: Iv, levels: usize, mode: MipMode) -> RangeInclusive<usize> {
+    let q = levels.saturating_sub(1) as f64;
+    let (lo, hi) = image_level(lambda, levels);
     let (first, last) = match mode {
         // A whole d' (clamped at 0 or q, say) gives δ = 0: the level above has no weight.
         MipMode::Linear => (lo.floor(), hi.ceil().min(q)),

@@ -31,7 +31,7 @@ use crate::scene::Vertex;
 pub use expect::Expect;
 pub use frame::{coordinate_error, to_unorm8, Geometry, Precision};
 use raster::Raster;
-pub use shade::{shade, Levels, Params, SampleChoice, StageValues, Textures};
+pub use shade::{levels_of, shade, Levels, Params, SampleChoice, StageValues, Textures};
 pub use stages::{decode_normal, reflect_cube_dir, Real};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

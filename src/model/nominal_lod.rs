@@ -92,19 +92,17 @@ impl ModelFrame<'_> {
             }
             _ => SampleChoice::default(),
         };
-        let values = shade::<T>(params, &self.textures, &own, &choice);
         if !(params.technique.uses_cube() && self.textures.levels.cube.len() > 1) {
-            return values;
+            return shade::<T>(params, &self.textures, &own, &choice);
         }
-        // The cube's transformation is taken on the pixel's own face.
-        let q = quad.map(|row| {
-            row.map(|tc| {
-                tc.map_or(values.r, |tc| {
-                    shade::<T>(params, &self.textures, &tc, &choice).r
-                })
-            })
+        // The cube's transformation is taken on the pixel's own face; a helper without a value
+        // (w = 0 there) repeats the pixel's own R.
+        let r = quad.map(|row| {
+            row.map(|tc| tc.map(|tc| shade::<T>(params, &self.textures, &tc, &choice).r))
         });
-        choice.dependent_level = lambda_cube(&q, values.r, self.textures.levels.cube[0].size);
+        let own_r = r[(y & 1) as usize][(x & 1) as usize].expect("the pixel's own fragment");
+        let q = r.map(|row| row.map(|v| v.unwrap_or(own_r)));
+        choice.dependent_level = lambda_cube(&q, own_r, self.textures.levels.cube[0].size);
         shade::<T>(params, &self.textures, &own, &choice)
     }
 

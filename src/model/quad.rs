@@ -8,7 +8,7 @@ use std::ops::RangeInclusive;
 use super::interval::{self, Iv, Iv3};
 use super::lod::{self, Quad};
 use super::raster::{Fragment, ScreenTriangle};
-use super::shade::present;
+use super::shade::{levels_of, present};
 use super::ModelFrame;
 use crate::program::Technique;
 use crate::texture::{CubeMap, Texture2d};
@@ -56,30 +56,30 @@ struct Dependent {
     faces: Vec<usize>,
 }
 
-/// A texture's chain, or the texture alone.
-fn chain<'t, T>(one: Option<&'t T>, levels: &'t [T], what: &str) -> &'t [T] {
-    if levels.is_empty() {
-        std::slice::from_ref(present(one, what))
-    } else {
-        levels
-    }
-}
-
 impl<'a> ModelFrame<'a> {
     pub(super) fn stage0_chain(&self) -> &'a [Texture2d] {
-        chain(self.textures.stage0, self.textures.levels.stage0, "stage-0")
+        levels_of(
+            present(self.textures.stage0, "stage-0"),
+            self.textures.levels.stage0,
+        )
     }
 
     pub(super) fn mag_chain(&self) -> &'a [Texture2d] {
-        chain(self.textures.mag, self.textures.levels.mag, "mag")
+        levels_of(present(self.textures.mag, "mag"), self.textures.levels.mag)
     }
 
     pub(super) fn env_chain(&self) -> &'a [Texture2d] {
-        chain(self.textures.env, self.textures.levels.env, "environment")
+        levels_of(
+            present(self.textures.env, "environment"),
+            self.textures.levels.env,
+        )
     }
 
     pub(super) fn cube_chain(&self) -> &'a [CubeMap] {
-        chain(self.textures.cube, self.textures.levels.cube, "cube")
+        levels_of(
+            present(self.textures.cube, "cube"),
+            self.textures.levels.cube,
+        )
     }
 
     /// The levels every lookup of the fragment `f` at (x, y) may read. The quad's work is done

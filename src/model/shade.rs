@@ -115,8 +115,8 @@ pub(super) fn mip_fetch<T>(
     }
 }
 
-/// A texture's levels: its chain, or itself alone.
-pub(super) fn levels_of<'t, T>(one: &'t T, chain: &'t [T]) -> &'t [T] {
+/// A texture's levels: its chain where the scene has one, or itself alone.
+pub fn levels_of<'t, T>(one: &'t T, chain: &'t [T]) -> &'t [T] {
     if chain.is_empty() {
         std::slice::from_ref(one)
     } else {

@@ -43,40 +43,34 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
     // The stages' textures, each with its own sampler (filter and address mode); a cube's six
     // layers go in Vulkan order +X -X +Y -Y +Z -Z.
     for bound in &input.textures {
-        let (image, levels) = match bound.texture {
-            TextureRef::D2(levels) => {
-                let layers: Vec<Vec<&[u8]>> =
-                    levels.iter().map(|t| vec![t.bytes.as_slice()]).collect();
-                let image = Image::sampled_with_data(
-                    ctx,
-                    &format!("binding {} 2D", bound.binding),
-                    levels[0].format.vk_format(),
-                    vk::Extent2D {
-                        width: levels[0].width,
-                        height: levels[0].height,
-                    },
-                    &layers,
-                )?;
-                (image, levels.len())
-            }
-            TextureRef::Cube(levels) => {
-                let faces: Vec<Vec<&[u8]>> = levels
+        // Per level, one byte slice per layer, and the base level's format and extent.
+        let (what, format, side, levels): (_, _, _, Vec<Vec<&[u8]>>) = match bound.texture {
+            TextureRef::D2(levels) => (
+                "2D",
+                levels[0].format.vk_format(),
+                (levels[0].width, levels[0].height),
+                levels.iter().map(|t| vec![t.bytes.as_slice()]).collect(),
+            ),
+            TextureRef::Cube(levels) => (
+                "cube",
+                vk::Format::R8G8B8A8_UNORM,
+                (levels[0].size, levels[0].size),
+                levels
                     .iter()
                     .map(|c| c.faces.iter().map(Vec::as_slice).collect())
-                    .collect();
-                let image = Image::sampled_with_data(
-                    ctx,
-                    &format!("binding {} cube", bound.binding),
-                    vk::Format::R8G8B8A8_UNORM,
-                    vk::Extent2D {
-                        width: levels[0].size,
-                        height: levels[0].size,
-                    },
-                    &faces,
-                )?;
-                (image, levels.len())
-            }
+                    .collect(),
+            ),
         };
+        let image = Image::sampled_with_data(
+            ctx,
+            &format!("binding {} {what}", bound.binding),
+            format,
+            vk::Extent2D {
+                width: side.0,
+                height: side.1,
+            },
+            &levels,
+        )?;
         parts.images.push(image);
         let filter = match bound.filter.texel() {
             Filter::Linear => vk::Filter::LINEAR,
@@ -91,7 +85,7 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
             ctx,
             filter,
             mip,
-            levels as u32,
+            levels.len() as u32,
             bound.address,
             bound.border,
         )?);
