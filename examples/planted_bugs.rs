@@ -3,6 +3,8 @@
 //! (variant, the cases that catch it, the stages they name, the exit code).
 //!
 //!     cargo build --release && cargo run --release --example planted_bugs -- [OUT_DIR] [conform args...]
+//!
+//! `PLANTED_VARIANTS=name,name` runs only those variants.
 
 #[path = "../tests/plant/mod.rs"]
 mod plant;
@@ -19,7 +21,12 @@ fn main() {
     let mut table = String::from(
         "| variant | what it does | cases that Fail | of | first stage named (cases) | exit |\n|---|---|---|---|---|---|\n",
     );
-    for v in plant::VARIANTS {
+    let only = std::env::var("PLANTED_VARIANTS").ok();
+    let wanted = |name: &str| {
+        only.as_deref()
+            .is_none_or(|o| o.split(',').any(|n| n == name))
+    };
+    for v in plant::VARIANTS.iter().filter(|v| wanted(v.name)) {
         let dir = out.join(v.name);
         let _ = std::fs::remove_dir_all(&dir);
         let spirv = dir.join("spirv");

@@ -16,5 +16,12 @@ void main() {
     PROBE(probe_dots, vec4(uv, 0.0, 0.0));
     PROBE(probe_eye, vec4(0.0));
     PROBE(probe_lookup, vec4(uv, 0.0, 0.0));
-    out_color = texture(env_map, uv);
+    if (lod_gradients) {
+        // The chain rule of the two DOT_PRODUCTs with the fetched operand held fixed.
+        vec2 du = vec2(dot(dFdx(tc1.xyz), operand), dot(dFdx(tc2.xyz), operand));
+        vec2 dv = vec2(dot(dFdy(tc1.xyz), operand), dot(dFdy(tc2.xyz), operand));
+        out_color = textureGrad(env_map, uv, du, dv);
+    } else {
+        out_color = texture(env_map, uv);
+    }
 }

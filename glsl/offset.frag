@@ -28,7 +28,13 @@ void main() {
     vec2 dsdt = texture(dsdt_map, st0).xy;
     vec2 base = offset_projective ? tc1.xy / tc1.w : tc1.xy;
     vec2 st = offset_coords(base, offset_state.matrix, dsdt);
-    vec4 env = texture(env_map, st);
+    vec4 env;
+    if (lod_gradients) {
+        // The chain rule of st = base + A (ds, dt) with the fetched (ds, dt) held fixed.
+        env = textureGrad(env_map, st, dFdx(base), dFdy(base));
+    } else {
+        env = texture(env_map, st);
+    }
     PROBE(probe_operand, vec4(dsdt, 0.0, 0.0));
     PROBE(probe_dots, vec4(0.0));
     PROBE(probe_eye, vec4(0.0));

@@ -201,6 +201,7 @@ impl Prepared {
             mag_scale: self.scene.mag_scale as f32,
             mag_bias: self.scene.mag_bias as f32,
             projective: self.projective(),
+            lod: self.scene.lod,
         }
     }
 
@@ -407,6 +408,7 @@ fn draw_input<'a>(
         probes,
         reflect_form: p.scene.reflect_form,
         projective: p.projective(),
+        lod: p.scene.lod,
         pass,
     })
 }

@@ -148,3 +148,27 @@ crate::names::named!(ReflectForm, "formulation", "formulations", {
 });
 
 impl ReflectForm {}
+
+/// How the dependent lookups get their level of detail (scene key `lod`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LodMode {
+    /// texture(): the derivatives are the 2 x 2 quad's differences of the lookup's own
+    /// coordinates, helper invocations included (Vulkan "Derivative Operations").
+    #[default]
+    Implicit,
+    /// textureGrad() with the chain rule: each lookup's derivatives from the quad's
+    /// differences of the *interpolated inputs* alone, the fetched stage-0 texel held fixed.
+    /// No lookup's LOD depends on a neighbour's texture result.
+    Gradients,
+}
+
+crate::names::named!(LodMode, "LOD mode", "LOD modes", {
+    Implicit => "implicit",
+    Gradients => "gradients",
+});
+
+impl LodMode {
+    pub fn is_implicit(&self) -> bool {
+        *self == LodMode::Implicit
+    }
+}

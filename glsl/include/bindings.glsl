@@ -34,6 +34,9 @@
 // The GPU set-up's technique (SETUP_* below) and whether it evaluates the Bezier patch.
 #define SPEC_SETUP_TECHNIQUE 6
 #define SPEC_SETUP_PATCH 7
+// 1: the dependent lookups use textureGrad with the chain rule's derivatives (scene key
+// lod = "gradients"); 0: texture() with implicit LOD.
+#define SPEC_LOD_GRADIENTS 8
 
 // Values of SPEC_SETUP_TECHNIQUE: what the fragment program's stages read.
 #define SETUP_REFLECT 0

@@ -15,6 +15,22 @@ layout(constant_id = SPEC_GUARD) const bool guard = true;
 layout(binding = BINDING_STAGE0_TEXTURE) uniform sampler2D normal_map;
 layout(binding = BINDING_ENV_CUBE) uniform samplerCube env_cube;
 
+// lod = "gradients": dR along x or y from the quad's differences of the interpolated rows
+// and eye (smooth over the triangle, so a helper's values are the plane's) with the fetched n
+// held fixed. A scale k of R leaves the face coordinates' derivatives unchanged when dR is
+// scaled with it (the k terms cancel in "Cube Map Derivative Transformation"), so the
+// division-free R = (N.N) R_div takes (N.N) dR_div; where the guard replaced R by -E, -dE.
+vec3 r_gradient(vec3 n, vec3 n_prime, vec3 e, bool replaced, bool along_x) {
+    vec4 d1 = along_x ? dFdx(tc1) : dFdy(tc1);
+    vec4 d2 = along_x ? dFdx(tc2) : dFdy(tc2);
+    vec4 d3 = along_x ? dFdx(tc3) : dFdy(tc3);
+    vec3 dn = vec3(dot(d1.xyz, n), dot(d2.xyz, n), dot(d3.xyz, n));
+    vec3 de = vec3(d1.w, d2.w, d3.w);
+    float scale = reflect_form == REFLECT_FORM_DIVISION_FREE ? dot(n_prime, n_prime) : 1.0;
+    vec3 dr = scale * reflect_gradient(n_prime, e, dn, de);
+    return mix(dr, -de, bvec3(replaced));
+}
+
 void main() {
     vec4 texel = texture(normal_map, stage0_coords());
     // Signed HILO rebuilds z, RGB8 expands 2c - 1, a float map holds n itself.
@@ -36,6 +52,7 @@ void main() {
         r = reflect_division(n_prime, e);
     }
 #endif
+    bool replaced = guard && !usable_direction(r);
     if (guard) {
         r = defined_direction(r, e);
     }
@@ -43,5 +60,10 @@ void main() {
     PROBE(probe_dots, vec4(n_prime, 0.0));
     PROBE(probe_eye, vec4(e, 0.0));
     PROBE(probe_lookup, vec4(r, 0.0));
-    out_color = texture(env_cube, r);
+    if (lod_gradients) {
+        out_color = textureGrad(env_cube, r, r_gradient(n, n_prime, e, replaced, true),
+                                r_gradient(n, n_prime, e, replaced, false));
+    } else {
+        out_color = texture(env_cube, r);
+    }
 }

@@ -13,6 +13,10 @@ layout(location = 3) in vec4 tc3;
 layout(location = 0) out vec4 out_color;
 
 layout(constant_id = SPEC_STAGE0_PROJECTIVE) const bool stage0_projective = false;
+// lod = "gradients". Stage 0's own lookup keeps texture(): its coordinates are interpolated
+// inputs, so its implicit derivatives already are the inputs' (textureGrad with dFdx(st) is
+// the same lookup). Only the dependent lookups change.
+layout(constant_id = SPEC_LOD_GRADIENTS) const bool lod_gradients = false;
 
 // TEXTURE_2D's coordinates (s/q, t/q) (NV_texture_shader 3.8.13.1.3, table 3.C).
 vec2 stage0_coords() {

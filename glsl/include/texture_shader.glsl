@@ -33,6 +33,16 @@ vec3 reflect_division_free(vec3 n, vec3 e) {
     return 2.0 * n * dot(n, e) - e * dot(n, n);
 }
 
+// lod = "gradients": the chain rule of the division form R = k N - E, k = 2 (N.E)/(N.N), for
+// changes dN of N and dE of E: dR = dk N + k dN - dE with
+// dk = 2 (dN.E + N.dE - k N.dN) / (N.N). src/model/gradients.rs evaluates the same sum.
+vec3 reflect_gradient(vec3 n, vec3 e, vec3 dn, vec3 de) {
+    float nn = dot(n, n);
+    float k = 2.0 * dot(n, e) / nn;
+    float dk = 2.0 * (dot(dn, e) + dot(n, de) - k * dot(n, dn)) / nn;
+    return dk * n + k * dn - de;
+}
+
 #ifdef REFLECT_FP16
 // The division form in explicit fp16 arithmetic (shaderFloat16), a degraded variant; only
 // glsl/reflect_fp16.frag declares the Float16 capability.

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use reflectbump::model::TextureFilter;
-use reflectbump::program::{ReflectForm, Technique};
+use reflectbump::program::{LodMode, ReflectForm, Technique};
 use reflectbump::scene::{Scene, SceneKind, Setup};
 use reflectbump::texture::NormalFormat;
 
@@ -32,6 +32,9 @@ pub struct RenderArgs {
     /// scene unless `--mipmaps false`; a scene file's own `mipmaps` key unless given.
     #[arg(long, value_name = "BOOL")]
     mipmaps: Option<bool>,
+    /// How the dependent lookups take their LOD (overrides a scene file's `lod`).
+    #[arg(long, value_enum)]
+    lod: Option<LodMode>,
     /// Image size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
     size: (u32, u32),
@@ -65,6 +68,9 @@ fn scene(a: &RenderArgs) -> Result<Scene> {
     }
     if let Some(m) = a.mipmaps {
         scene.mipmaps = m;
+    }
+    if let Some(lod) = a.lod {
+        scene.lod = lod;
     }
     Ok(scene)
 }

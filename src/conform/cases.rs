@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Context as _, Result};
 
 use crate::model::{Filter, MipMode, TextureFilter};
-use crate::program::{ReflectForm, Technique};
+use crate::program::{LodMode, ReflectForm, Technique};
 use crate::scene::{BumpScale, Scene, Setup};
 use crate::stability::{Hard, Sweep};
 use crate::texture::NormalFormat;
@@ -82,6 +82,9 @@ pub fn case_name(scene: &Scene) -> String {
     }
     if scene.setup == Setup::Gpu {
         name = format!("{name}.gpu-setup");
+    }
+    if scene.lod == LodMode::Gradients {
+        name = format!("{name}.lod-gradients");
     }
     let rotation = scene.offset_matrix.rotate_degrees;
     if scene.technique.uses_offset_matrix() {
@@ -287,6 +290,9 @@ fn mipmap_cases(width: u32, height: u32) -> Vec<Case> {
                     kind: CaseKind::Scene(Box::new(scene)),
                 });
             }
+            if technique != Technique::PerVertex {
+                cases.push(gradients_case(kind, technique, width, height));
+            }
             if technique == Technique::Reflect {
                 let mut scene = Scene::new(kind, technique, NormalFormat::Hilo16, width, height)
                     .expect("valid by construction");
@@ -303,6 +309,24 @@ fn mipmap_cases(width: u32, height: u32) -> Vec<Case> {
         }
     }
     cases
+}
+
+/// The scene mip-mapped with `lod = "gradients"`: its dependent lookup through textureGrad
+/// with the chain rule's derivatives (per-vertex reflection has none: its cube lookup's
+/// coordinates are interpolated inputs, so its implicit LOD is already the inputs').
+fn gradients_case(kind: crate::scene::SceneKind, technique: Technique, w: u32, h: u32) -> Case {
+    let format = if technique == Technique::Reflect {
+        NormalFormat::Hilo16
+    } else {
+        NormalFormat::Rgb8
+    };
+    let mut scene = Scene::new(kind, technique, format, w, h).expect("valid by construction");
+    scene.mipmaps = true;
+    scene.lod = LodMode::Gradients;
+    Case {
+        name: case_name(&scene),
+        kind: CaseKind::Scene(Box::new(scene)),
+    }
 }
 
 /// Every scene x technique once more with the set-up in the vertex shader (`.gpu-setup`):

@@ -15,6 +15,7 @@ mod dependent;
 mod expect;
 mod fast;
 mod frame;
+mod gradients;
 pub mod interval;
 pub mod lod;
 mod nominal_lod;

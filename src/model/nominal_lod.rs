@@ -7,11 +7,22 @@
 //! against 637 with the exact log2). The verifier does not trust this choice: it accepts every
 //! λ the spec allows (`quad`, `lod`).
 
+use super::interval::Iv;
 use super::raster::interpolate;
 use super::shade::{levels_of, present, shade, Params, SampleChoice, StageValues};
 use super::stages::{self, Real};
-use super::{lod, sample, ModelFrame};
-use crate::program::Technique;
+use super::{gradients, lod, sample, ModelFrame};
+use crate::program::{LodMode, Technique};
+
+/// Fine derivatives at the pixel (row, col) of the quad: the shader's dFdx and dFdy on
+/// llvmpipe (the `lod = "gradients"` inputs' derivatives match its images best so: 4 to 14 %
+/// fewer candidate-accepted pixels than coarse ones on the gradients cases).
+fn fine<const N: usize>(q: &lod::Quad<[f64; N]>, row: usize, col: usize) -> ([f64; N], [f64; N]) {
+    (
+        std::array::from_fn(|k| q[row][1][k] - q[row][0][k]),
+        std::array::from_fn(|k| q[1][col][k] - q[0][col][k]),
+    )
+}
 
 /// The quad's values' coarse derivatives: (d/dx, d/dy) from the top-left pixel.
 fn coarse<const N: usize>(q: &lod::Quad<[f64; N]>) -> ([f64; N], [f64; N]) {
@@ -44,9 +55,8 @@ fn lambda_2d(st: &lod::Quad<[f64; 2]>, width: u32, height: u32) -> f64 {
 }
 
 /// The cube's λ at the pixel whose direction is `r`: its face's derivative transformation
-/// ("Cube Map Derivative Transformation") of the quad's dR.
-fn lambda_cube(q: &lod::Quad<[f64; 3]>, r: [f64; 3], size: u32) -> f64 {
-    let (dx, dy) = coarse(q);
+/// ("Cube Map Derivative Transformation") of dR.
+fn lambda_cube((dx, dy): ([f64; 3], [f64; 3]), r: [f64; 3], size: u32) -> f64 {
     let face = sample::select_face(r);
     let (sc, tc, rc) = sample::face_components(face, r);
     let signed = |d: [f64; 3]| {
@@ -86,12 +96,24 @@ impl ModelFrame<'_> {
             })
         });
         let own = quad[(y & 1) as usize][(x & 1) as usize].expect("the pixel's own fragment");
-        let mut choice = match quad {
-            [[Some(a), Some(b)], [Some(c), Some(d)]] => {
-                self.quad_levels::<T>(params, &[[a, b], [c, d]])
-            }
-            _ => SampleChoice::default(),
+        let full = match quad {
+            [[Some(a), Some(b)], [Some(c), Some(d)]] => Some([[a, b], [c, d]]),
+            _ => None,
         };
+        let mut choice =
+            full.map_or_else(SampleChoice::default, |q| self.quad_levels::<T>(params, &q));
+        if params.lod == LodMode::Gradients {
+            if let Some(q) = full {
+                self.chain_rule_level::<T>(
+                    params,
+                    &q,
+                    &own,
+                    ((y & 1) as usize, (x & 1) as usize),
+                    &mut choice,
+                );
+            }
+            return shade::<T>(params, &self.textures, &own, &choice);
+        }
         if !(params.technique.uses_cube() && self.textures.levels.cube.len() > 1) {
             return shade::<T>(params, &self.textures, &own, &choice);
         }
@@ -102,8 +124,60 @@ impl ModelFrame<'_> {
         });
         let own_r = r[(y & 1) as usize][(x & 1) as usize].expect("the pixel's own fragment");
         let q = r.map(|row| row.map(|v| v.unwrap_or(own_r)));
-        choice.dependent_level = lambda_cube(&q, own_r, self.textures.levels.cube[0].size);
+        choice.dependent_level = lambda_cube(coarse(&q), own_r, self.textures.levels.cube[0].size);
         shade::<T>(params, &self.textures, &own, &choice)
+    }
+
+    /// `lod = "gradients"`: the dependent lookup's level from the chain rule (`gradients`) at
+    /// the pixel's own values, the inputs' derivatives the quad's fine ones.
+    fn chain_rule_level<T: Real>(
+        &self,
+        params: &Params,
+        quad: &lod::Quad<[[f64; 4]; 4]>,
+        own: &[[f64; 4]; 4],
+        (row, col): (usize, usize),
+        choice: &mut SampleChoice,
+    ) {
+        let levels = &self.textures.levels;
+        let (cube, env) = (levels.cube.len() > 1, levels.env.len() > 1);
+        if !(cube && params.technique.uses_cube() || env && !params.technique.uses_cube()) {
+            return;
+        }
+        let v = shade::<T>(params, &self.textures, own, choice);
+        let points = |a: [f64; 3]| a.map(Iv::point);
+        let values = gradients::PixelValues {
+            operand: points(v.n),
+            dots: points(v.n_prime),
+            eye: points(v.e),
+        };
+        let flat =
+            quad.map(|row| row.map(|tc| std::array::from_fn::<f64, 16, _>(|k| tc[k / 4][k % 4])));
+        let base =
+            quad.map(|row| row.map(|tc| stages::projected::<f64>(tc[1], params.projective.offset)));
+        let (dbase_x, dbase_y) = fine(&base, row, col);
+        let along = |d: [f64; 16], db: [f64; 2]| {
+            let sets: gradients::InputDerivatives =
+                std::array::from_fn(|i| std::array::from_fn(|c| Iv::point(d[4 * i + c])));
+            let g = gradients::lookup_derivative(
+                params.technique,
+                params.reflect_form,
+                &sets,
+                db.map(Iv::point),
+                &values,
+            );
+            g.map(|c| 0.5 * (c.lo + c.hi))
+        };
+        let (dx, dy) = fine(&flat, row, col);
+        let (gx, gy) = (along(dx, dbase_x), along(dy, dbase_y));
+        choice.dependent_level = if params.technique.uses_cube() {
+            lambda_cube((gx, gy), v.r, levels.cube[0].size)
+        } else {
+            let (w, h) = (
+                f64::from(levels.env[0].width),
+                f64::from(levels.env[0].height),
+            );
+            lambda([gx[0] * w, gx[1] * h], [gy[0] * w, gy[1] * h])
+        };
     }
 
     /// The levels of a quad's lookups: stage 0's from (s, t), the 2D environment's from

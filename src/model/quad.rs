@@ -5,12 +5,13 @@
 
 use std::ops::RangeInclusive;
 
-use super::interval::{self, Iv, Iv3};
+use super::gradients;
+use super::interval::{self, Iv, Iv3, FP32};
 use super::lod::{self, Quad};
 use super::raster::{Fragment, ScreenTriangle};
 use super::shade::{levels_of, present};
 use super::ModelFrame;
-use crate::program::Technique;
+use crate::program::{LodMode, Technique};
 use crate::texture::{CubeMap, Texture2d};
 
 /// The levels each lookup may read at one pixel, level 0 alone for a one-level texture.
@@ -47,11 +48,12 @@ pub(super) struct QuadLod {
     unbounded: bool,
 }
 
-/// The dependent lookup's derivatives over the quad, its coordinates' box at each pixel, and
-/// the faces those may select (cube lookups).
+/// The dependent lookup's derivatives at each pixel of the quad (one value for all four with
+/// implicit LOD, the pixel's own chain rule with `lod = "gradients"`), its coordinates' box at
+/// each pixel, and the faces those may select (cube lookups).
 struct Dependent {
-    dx: Iv3,
-    dy: Iv3,
+    dx: Quad<Iv3>,
+    dy: Quad<Iv3>,
     own: Quad<Iv3>,
     faces: Vec<usize>,
 }
@@ -122,16 +124,17 @@ impl<'a> ModelFrame<'a> {
             return spans;
         };
         let bits = self.precision.mipmap_bits;
-        let own = d.own[(y & 1) as usize][(x & 1) as usize];
+        let (row, col) = ((y & 1) as usize, (x & 1) as usize);
+        let (own, dx, dy) = (d.own[row][col], d.dx[row][col], d.dy[row][col]);
         match self.params.technique {
             Technique::Reflect | Technique::PerVertex => {
-                let l = lod::lambda_cube(d.dx, d.dy, own, &d.faces, levels.cube[0].size, bits);
+                let l = lod::lambda_cube(dx, dy, own, &d.faces, levels.cube[0].size, bits);
                 spans.cube = lod::levels(l, levels.cube.len(), levels.cube_mip);
                 spans.cube_lambda = l;
             }
             _ => {
                 let env = &levels.env[0];
-                let (dx, dy) = ([d.dx[0], d.dx[1]], [d.dy[0], d.dy[1]]);
+                let (dx, dy) = ([dx[0], dx[1]], [dy[0], dy[1]]);
                 let l = lod::lambda_2d(dx, dy, env.width, env.height, bits);
                 spans.env = lod::levels(l, levels.env.len(), levels.env_mip);
                 spans.env_lambda = l;
@@ -211,13 +214,13 @@ impl<'a> ModelFrame<'a> {
     ) -> Dependent {
         let err = self.precision.coordinate_relative_error;
         let per_level: Vec<Quad<Iv3>> = stage0
+            .clone()
             .flat_map(|k| {
                 choices
                     .iter()
                     .map(move |q| q.each(|tc| self.lookup_box_at(std::slice::from_ref(tc), k)))
             })
             .collect();
-        let (dx, dy) = lod::quad_derivatives(&per_level);
         let own: Quad<Iv3> = std::array::from_fn(|row| {
             std::array::from_fn(|col| {
                 per_level
@@ -232,7 +235,80 @@ impl<'a> ModelFrame<'a> {
         } else {
             Vec::new()
         };
+        let (dx, dy) = if self.params.lod == LodMode::Gradients {
+            self.chain_rule_derivatives(choices, stage0)
+        } else {
+            let (dx, dy) = lod::quad_derivatives(&per_level);
+            ([[dx; 2]; 2], [[dy; 2]; 2])
+        };
         Dependent { dx, dy, own, faces }
+    }
+
+    /// `lod = "gradients"`: each pixel's derivatives by the chain rule (`gradients`), from the
+    /// quad's differences of the interpolated sets (per attribute choice, hulled) and the
+    /// pixel's own boxes at each level stage 0 may read.
+    fn chain_rule_derivatives(
+        &self,
+        choices: &[Quad<[[f64; 4]; 4]>],
+        stage0: RangeInclusive<usize>,
+    ) -> (Quad<Iv3>, Quad<Iv3>) {
+        let flat: Vec<Quad<[Iv; 16]>> = choices
+            .iter()
+            // Each interpolated value within 4 ULP, as `bounds::attribute` takes it.
+            .map(|q| {
+                q.each(|tc| std::array::from_fn(|k| Iv::point(tc[k / 4][k % 4]).round(4.0, FP32)))
+            })
+            .collect();
+        let (dx, dy) = lod::quad_derivatives(&flat);
+        let sets = |d: [Iv; 16]| -> gradients::InputDerivatives {
+            std::array::from_fn(|i| std::array::from_fn(|c| d[4 * i + c]))
+        };
+        let (dx, dy) = (sets(dx), sets(dy));
+        let base: Vec<Quad<[Iv; 2]>> = choices
+            .iter()
+            .map(|q| q.each(|tc| self.offset_base(tc)))
+            .collect();
+        let (base_dx, base_dy) = lod::quad_derivatives(&base);
+        let err = self.precision.coordinate_relative_error;
+        let p = &self.params;
+        let at = |row: usize, col: usize, d: &gradients::InputDerivatives, base: [Iv; 2]| {
+            let tcs: Vec<[[f64; 4]; 4]> = choices.iter().map(|q| q[row][col]).collect();
+            stage0
+                .clone()
+                .map(|k| {
+                    let one = LevelSpans {
+                        stage0: k..=k,
+                        ..LevelSpans::base()
+                    };
+                    let b = self.boxes_at(&tcs, &one);
+                    let point = [Iv::point(0.0); 3];
+                    let values = gradients::PixelValues {
+                        operand: b.operand.unwrap_or(point),
+                        dots: b.dots.unwrap_or(point),
+                        eye: b.eye.unwrap_or(point),
+                    };
+                    let g =
+                        gradients::lookup_derivative(p.technique, p.reflect_form, d, base, &values);
+                    gradients::widen(g, err)
+                })
+                .reduce(interval::hull3)
+                .expect("stage 0 reads a level")
+        };
+        let quad = |d: &gradients::InputDerivatives, base: [Iv; 2]| -> Quad<Iv3> {
+            std::array::from_fn(|row| std::array::from_fn(|col| at(row, col, d, base)))
+        };
+        (quad(&dx, base_dx), quad(&dy, base_dy))
+    }
+
+    /// The offset stage's base coordinates at one evaluation point: (s1, t1), or (s1/q1,
+    /// t1/q1) for OFFSET_PROJECTIVE_TEXTURE_2D (OpFDiv's 2.5 ULP).
+    fn offset_base(&self, tc: &[[f64; 4]; 4]) -> [Iv; 2] {
+        let [s, t, _, q] = tc[1].map(|c| Iv::point(c).round(4.0, FP32));
+        if self.params.projective.offset {
+            [s.div(q, FP32), t.div(q, FP32)]
+        } else {
+            [s, t]
+        }
     }
 
     /// The dependent lookup's coordinates at one quad pixel with stage 0 reading `level`: for

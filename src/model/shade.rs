@@ -63,6 +63,8 @@ pub struct Params {
     /// The formulation of the reflect stage the GPU program uses.
     pub reflect_form: crate::program::ReflectForm,
     pub projective: crate::program::Projective,
+    /// How the dependent lookups take their LOD.
+    pub lod: crate::program::LodMode,
 }
 
 impl Params {

@@ -20,6 +20,7 @@ pub const SPEC_STAGE0_PROJECTIVE: u32 = 4;
 pub const SPEC_OFFSET_PROJECTIVE: u32 = 5;
 pub const SPEC_SETUP_TECHNIQUE: u32 = 6;
 pub const SPEC_SETUP_PATCH: u32 = 7;
+pub const SPEC_LOD_GRADIENTS: u32 = 8;
 pub const SETUP_REFLECT: i32 = 0;
 pub const SETUP_PER_VERTEX: i32 = 1;
 pub const SETUP_OFFSET: i32 = 2;

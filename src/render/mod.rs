@@ -9,7 +9,7 @@ use anyhow::Result;
 use ash::vk;
 
 use crate::model::TextureFilter;
-use crate::program::{Projective, ReflectForm, Technique};
+use crate::program::{LodMode, Projective, ReflectForm, Technique};
 use crate::scene::{ObjectVertex, SetupBlock, Vertex};
 use crate::texture::{CubeMap, NormalFormat, Texture2d};
 use crate::vk::memory::{Address, Border, Buffer, Image};
@@ -90,6 +90,7 @@ pub struct DrawInput<'a> {
     pub probes: bool,
     pub reflect_form: ReflectForm,
     pub projective: Projective,
+    pub lod: LodMode,
     /// Draw a benchmark pass instead of the technique's program.
     pub pass: Option<Pass>,
 }

@@ -3,7 +3,7 @@
 
 use super::interface::*;
 use super::{DrawInput, Pass};
-use crate::program::{ReflectForm, Technique};
+use crate::program::{LodMode, ReflectForm, Technique};
 use crate::texture::NormalFormat;
 use crate::vk::shaders;
 
@@ -37,6 +37,10 @@ pub(super) fn fragment_program(
         Some(Pass::NoGuard | Pass::NoDecode) | None => {}
     }
     let stage0 = (SPEC_STAGE0_PROJECTIVE, i32::from(input.projective.stage0));
+    let lod = (
+        SPEC_LOD_GRADIENTS,
+        i32::from(input.lod == LodMode::Gradients),
+    );
     match input.technique {
         Technique::Reflect => {
             let format = match input.normal_format {
@@ -60,6 +64,7 @@ pub(super) fn fragment_program(
                 (SPEC_REFLECT_FORM, form),
                 (SPEC_GUARD, guard),
                 stage0,
+                lod,
             ];
             if input.reflect_form == ReflectForm::Fp16 {
                 (
@@ -92,6 +97,7 @@ pub(super) fn fragment_program(
                     (SPEC_OFFSET_SCALE, scale),
                     stage0,
                     (SPEC_OFFSET_PROJECTIVE, i32::from(input.projective.offset)),
+                    lod,
                 ],
             )
         }
@@ -101,7 +107,7 @@ pub(super) fn fragment_program(
                 shaders::DOT_TEXTURE_2D_FRAG,
                 shaders::DOT_TEXTURE_2D_PROBES_FRAG,
             ),
-            vec![stage0],
+            vec![stage0, lod],
         ),
     }
 }

@@ -17,7 +17,7 @@ use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
 
 use crate::model::TextureFilter;
-use crate::program::{ReflectForm, Technique};
+use crate::program::{LodMode, ReflectForm, Technique};
 use crate::texture::NormalFormat;
 pub use expect::{ExpectOutcome, Expectation};
 pub use gpu_setup::{ObjectVertex, Setup, SetupBlock};
@@ -313,6 +313,10 @@ pub struct Scene {
     /// sampled with implicit LOD.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub mipmaps: bool,
+    /// How the dependent lookups take their LOD: the quad's differences of their coordinates
+    /// (`implicit`) or the chain rule from the interpolated inputs (`gradients`).
+    #[serde(default, skip_serializing_if = "LodMode::is_implicit")]
+    pub lod: LodMode,
     /// How the reflect stage computes R (reflect technique only).
     #[serde(default)]
     pub reflect_form: ReflectForm,
@@ -411,6 +415,7 @@ impl Scene {
             seed: 7,
             filter: TextureFilter::Linear,
             mipmaps: false,
+            lod: LodMode::Implicit,
             reflect_form: ReflectForm::Division,
             projective_offset: false,
             setup: Setup::Cpu,
