@@ -12,10 +12,10 @@ layout(binding = BINDING_ENV_2D) uniform sampler2D env_map;
 void main() {
     vec3 operand = texture(dsdt_one_map, stage0_coords()).xyz;
     vec2 uv = vec2(dot(tc1.xyz, operand), dot(tc2.xyz, operand));
-    PROBE(probe_operand, vec4(operand, 0.0));
+    PROBE(probe_operand, vec4(operand, probe_lod(dsdt_one_map, stage0_coords())));
     PROBE(probe_dots, vec4(uv, 0.0, 0.0));
     PROBE(probe_eye, vec4(0.0));
-    PROBE(probe_lookup, vec4(uv, 0.0, 0.0));
+    PROBE(probe_lookup, vec4(uv, 0.0, probe_dependent_lod(env_map, uv)));
     if (lod_gradients) {
         // The chain rule of the two DOT_PRODUCTs with the fetched operand held fixed.
         vec2 du = vec2(dot(dFdx(tc1.xyz), operand), dot(dFdx(tc2.xyz), operand));

@@ -35,10 +35,10 @@ void main() {
     } else {
         env = texture(env_map, st);
     }
-    PROBE(probe_operand, vec4(dsdt, 0.0, 0.0));
+    PROBE(probe_operand, vec4(dsdt, 0.0, probe_lod(dsdt_map, st0)));
     PROBE(probe_dots, vec4(0.0));
     PROBE(probe_eye, vec4(0.0));
-    PROBE(probe_lookup, vec4(st, 0.0, 0.0));
+    PROBE(probe_lookup, vec4(st, 0.0, probe_dependent_lod(env_map, st)));
     if (offset_scale_variant) {
         float mag = texture(mag_map, st0).x;
         env.rgb *= offset_scale(mag, offset_state.mag_scale, offset_state.mag_bias);

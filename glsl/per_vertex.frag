@@ -12,6 +12,6 @@ void main() {
     PROBE(probe_operand, vec4(0.0));
     PROBE(probe_dots, vec4(0.0));
     PROBE(probe_eye, vec4(0.0));
-    PROBE(probe_lookup, vec4(tc0.xyz, 0.0));
+    PROBE(probe_lookup, vec4(tc0.xyz, probe_dependent_lod(env_cube, tc0.xyz)));
     out_color = texture(env_cube, tc0.xyz);
 }

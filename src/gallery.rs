@@ -9,7 +9,7 @@ use anyhow::Result;
 use font8x8::UnicodeFonts;
 use glam::DVec3;
 
-use crate::program::Technique;
+use crate::program::{LodMode, Technique};
 use crate::scene::{BumpScale, Scene, SceneKind};
 use crate::texture::NormalFormat;
 use crate::vk::Context;
@@ -226,12 +226,18 @@ pub fn sparkle(rgba: &[u8], width: u32, height: u32, clear: [u8; 4]) -> f64 {
     sum / n.max(1) as f64
 }
 
-/// Before and after: the bumpy reflective scenes with one level and mip-mapped, side by side,
-/// with each frame's `sparkle`.
+/// Before and after: the bumpy reflective scenes with one level, mip-mapped with implicit LOD
+/// and mip-mapped with the chain rule's gradients (`lod = "gradients"`), side by side, with
+/// each frame's `sparkle`.
 pub fn before_after(ctx: &Context, tile: u32) -> Result<(Canvas, Vec<String>)> {
     let rows = [SceneKind::Torus, SceneKind::Patch];
+    let columns = [
+        (false, LodMode::Implicit, "one level"),
+        (true, LodMode::Implicit, "mip-mapped"),
+        (true, LodMode::Gradients, "gradients"),
+    ];
     let mut canvas = Canvas::new(
-        2 * tile,
+        columns.len() as u32 * tile,
         rows.len() as u32 * (tile + LABEL_HEIGHT),
         BACKGROUND,
     );
@@ -239,12 +245,12 @@ pub fn before_after(ctx: &Context, tile: u32) -> Result<(Canvas, Vec<String>)> {
     let clear = crate::CLEAR.map(|c| (c * 255.0).round() as u8);
     for (row, kind) in rows.into_iter().enumerate() {
         let y = row as u32 * (tile + LABEL_HEIGHT);
-        for (col, mipmaps) in [false, true].into_iter().enumerate() {
+        for (col, (mipmaps, lod, label)) in columns.into_iter().enumerate() {
             let mut scene = Scene::preset(kind, NormalFormat::Hilo16, tile, tile);
             scene.mipmaps = mipmaps;
+            scene.lod = lod;
             let frame = render(ctx, &Prepared::new(&scene)?)?;
             let e = sparkle(&frame.rgba, tile, tile, clear);
-            let label = if mipmaps { "mip-mapped" } else { "one level" };
             canvas.text(
                 col as u32 * tile + 4,
                 y + 3,

@@ -56,10 +56,10 @@ void main() {
     if (guard) {
         r = defined_direction(r, e);
     }
-    PROBE(probe_operand, vec4(n, 0.0));
+    PROBE(probe_operand, vec4(n, probe_lod(normal_map, stage0_coords())));
     PROBE(probe_dots, vec4(n_prime, 0.0));
     PROBE(probe_eye, vec4(e, 0.0));
-    PROBE(probe_lookup, vec4(r, 0.0));
+    PROBE(probe_lookup, vec4(r, probe_dependent_lod(env_cube, r)));
     if (lod_gradients) {
         out_color = textureGrad(env_cube, r, r_gradient(n, n_prime, e, replaced, true),
                                 r_gradient(n, n_prime, e, replaced, false));

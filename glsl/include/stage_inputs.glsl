@@ -31,6 +31,12 @@ layout(location = 2) out vec4 probe_dots;     // the DOT_PRODUCT results
 layout(location = 3) out vec4 probe_eye;      // e = (q1, q2, q3)
 layout(location = 4) out vec4 probe_lookup;   // R, or the dependent (s', t')
 #define PROBE(out_var, value) out_var = value
+// The w of the operand and lookup probes: the λ an implicit-LOD lookup at these coordinates
+// computes (textureQueryLod's y, "the computed level of detail relative to the base level",
+// SPIR-V OpImageQueryLod), which the model holds against the interval the spec allows. With
+// lod = "gradients" the dependent lookup's λ is not the implicit one: 0, and not checked.
+#define probe_lod(map, c) textureQueryLod(map, c).y
+#define probe_dependent_lod(map, c) (lod_gradients ? 0.0 : textureQueryLod(map, c).y)
 #else
 #define PROBE(out_var, value)
 #endif

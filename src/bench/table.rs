@@ -10,7 +10,7 @@ use super::{Errors, Report, VariantResult};
 /// The table's columns, header and width, in the order `table_row` fills them: one list, so a
 /// header cannot sit over another column's value.
 pub const TABLE_COLUMNS: [(&str, usize); 15] = [
-    ("variant", 22),
+    ("variant", 25),
     ("median_ms", 9),
     ("p5", 8),
     ("p95", 8),

@@ -4,7 +4,7 @@
 
 use super::BenchOptions;
 use crate::model::{Filter, MipMode, TextureFilter};
-use crate::program::{ReflectForm, Technique};
+use crate::program::{LodMode, ReflectForm, Technique};
 use crate::render::Pass;
 use crate::scene::{Scene, SceneKind};
 use crate::texture::NormalFormat;
@@ -25,6 +25,9 @@ pub enum Key {
     Nearest,
     /// The mip-mapped torus, levels blended (LINEAR) or picked (NEAREST).
     Mip(MipMode),
+    /// The mip-mapped torus, LINEAR between levels, the cube's LOD from the chain rule
+    /// (`lod = "gradients"`).
+    MipGradients,
     NoGuard,
     NoDecode,
 }
@@ -44,6 +47,7 @@ impl Key {
             Key::Nearest => "reflect.nearest".into(),
             Key::Mip(MipMode::Linear) => "reflect.mipmap-linear".into(),
             Key::Mip(MipMode::Nearest) => "reflect.mipmap-nearest".into(),
+            Key::MipGradients => "reflect.mipmap-gradients".into(),
             Key::NoGuard => "cost.no-guard".into(),
             Key::NoDecode => "cost.no-decode".into(),
         }
@@ -172,6 +176,15 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
             pass: None,
         });
     }
+    let mut s = reflect();
+    s.mipmaps = true;
+    s.lod = LodMode::Gradients;
+    v.push(Variant {
+        key: Key::MipGradients,
+        group: "mipmaps",
+        scene: s,
+        pass: None,
+    });
     // Where reflect's time goes: the same program with one part cut (not correct programs,
     // so no errors are measured for them).
     for (key, pass) in [

@@ -13,9 +13,20 @@ pub fn fragment_instructions(input: &DrawInput) -> ProgramSize {
     let (_, module, constants) = fragment_program(input);
     ProgramSize {
         spirv: shaders::instruction_count(module),
-        specialised: shaders::specialised_instruction_count(module, &constants, &[SPEC_GUARD]),
+        specialised: shaders::specialised_instruction_count(module, &constants, BOOL_CONSTANTS),
     }
 }
+
+/// The specialization constants declared `bool` in the GLSL: spirv-opt takes them as
+/// true/false, not as integers.
+const BOOL_CONSTANTS: &[u32] = &[
+    SPEC_GUARD,
+    SPEC_STAGE0_PROJECTIVE,
+    SPEC_OFFSET_SCALE,
+    SPEC_OFFSET_PROJECTIVE,
+    SPEC_LOD_GRADIENTS,
+    SPEC_SETUP_PATCH,
+];
 
 /// A program's size in SPIR-V instructions.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
