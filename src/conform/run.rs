@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
-use super::verdict::{colour_verdict, stage_verdict, COLOUR_STAGE};
+use super::verdict::{colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE};
 use super::{Case, CaseKind, CaseResult, Status};
 use crate::compare::Comparison;
 use crate::model::bounds::ProbeReport;
@@ -156,7 +156,9 @@ fn run_scene_case(
             "the probe variant draws other colours than the plain program".to_string(),
         )
     } else {
-        stage_verdict(&report).unwrap_or_else(|| colour_verdict(&prepared, &model, &frame, &strict))
+        stage_verdict(&report)
+            .or_else(|| lod_probe_verdict(&report))
+            .unwrap_or_else(|| colour_verdict(&prepared, &model, &frame, &strict))
     };
     let expectations: Vec<_> = scene
         .expect
@@ -194,6 +196,7 @@ fn run_scene_case(
         duration_s: 0.0,
         stages: report.stages,
         non_finite: report.non_finite,
+        lod: report.lod,
         failing_stage,
         first_failure,
         expectations,

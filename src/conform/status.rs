@@ -69,6 +69,10 @@ pub struct CaseResult {
     pub stages: Vec<crate::model::bounds::StageStat>,
     #[serde(default)]
     pub non_finite: usize,
+    /// The LOD probes of the mip-mapped implicit-LOD lookups: the GPU's λ against the spec's
+    /// interval and the ideal λ.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lod: Vec<crate::model::lod_probe::LodStat>,
     /// The first stage, in program order, that a Fail is charged to: a probed stage
     /// (`operand`, `dots`, `eye`, `lookup`, `face`), or `colour` when every probed stage is in
     /// bounds and the final fetch or combination is not, or `expect` when the model passed and
@@ -99,6 +103,7 @@ impl CaseResult {
             duration_s: 0.0,
             stages: Vec::new(),
             non_finite: 0,
+            lod: Vec::new(),
             failing_stage: String::new(),
             first_failure: None,
             expectations: Vec::new(),
@@ -110,9 +115,22 @@ impl CaseResult {
         self.stages.iter().map(|s| s.max_ratio).fold(0.0, f64::max)
     }
 
+    /// ` lod <lookup> err <max>/<p99> outside <n>` per LOD-probed lookup.
+    fn lod_figures(&self) -> String {
+        self.lod
+            .iter()
+            .map(|l| {
+                format!(
+                    " lod {} err {:.3}/{:.3} outside {}",
+                    l.lookup, l.max_error, l.p99_error, l.outside
+                )
+            })
+            .collect()
+    }
+
     pub fn line(&self) -> String {
         format!(
-            "{:14} {:44} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} (corner {:3}) stage_ratio {:.3} gpu_ms {:8.3}{}",
+            "{:14} {:44} max_err {:3} mean_err {:.4} failed {:5} candidate_accepted {:5} (corner {:3}) stage_ratio {:.3} gpu_ms {:8.3}{}{}",
             self.status.name(),
             self.name,
             self.max_error,
@@ -122,6 +140,7 @@ impl CaseResult {
             self.corner_pixels,
             self.worst_stage_ratio(),
             self.gpu_ms,
+            self.lod_figures(),
             if self.detail.is_empty() { String::new() } else { format!("  ({})", self.detail) }
         )
     }

@@ -46,6 +46,25 @@ pub(super) fn stage_verdict(report: &ProbeReport) -> Option<(Status, String, Str
     ))
 }
 
+/// A Fail at `lookup` where a LOD probe's λ (textureQueryLod) lies outside the interval the
+/// spec allows: OpImageQueryLod returns the λ a lookup there would compute, so it obeys the
+/// same "LOD Operation" the lookup does.
+pub(super) fn lod_probe_verdict(report: &ProbeReport) -> Option<(Status, String, String)> {
+    let l = report.lod.iter().find(|l| l.outside > 0)?;
+    Some((
+        Status::Fail,
+        LOOKUP_STAGE.to_string(),
+        format!(
+            "stage {LOOKUP_STAGE} (LOD): the {} lookup's λ lies outside the spec's interval on {} \
+             pixels, by up to {:.3} at {:?}",
+            l.lookup,
+            l.outside,
+            l.max_excess,
+            l.worst_pixel.unwrap_or_default()
+        ),
+    ))
+}
+
 /// The verdict on the colours once every stage is in bounds: Pass with the device's precision,
 /// QualityWarning with only the spec's minimum precision, else Fail at `colour`.
 pub(super) fn colour_verdict(

@@ -295,6 +295,7 @@ impl ModelFrame<'_> {
         ProbeReport {
             stages: stats,
             non_finite,
+            lod: self.check_lod_probes(&probes[0], &probes[3]),
         }
     }
 

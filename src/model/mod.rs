@@ -18,6 +18,7 @@ mod frame;
 mod gradients;
 pub mod interval;
 pub mod lod;
+pub mod lod_probe;
 mod nominal_lod;
 mod quad;
 pub mod raster;

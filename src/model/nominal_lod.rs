@@ -48,6 +48,12 @@ fn lambda(mx: [f64; 2], my: [f64; 2]) -> f64 {
     0.5 * (exponent + rho2 / exponent.exp2() - 1.0)
 }
 
+/// The spec's λ without its approximations: log2 of the larger exact length ρ ("Scale Factor
+/// Operation", ρx = √(mux² + mvx²)), the ideal the LOD probes' error is measured from.
+fn ideal_lambda(mx: [f64; 2], my: [f64; 2]) -> f64 {
+    mx[0].hypot(mx[1]).max(my[0].hypot(my[1])).log2()
+}
+
 fn lambda_2d(st: &lod::Quad<[f64; 2]>, width: u32, height: u32) -> f64 {
     let (dx, dy) = coarse(st);
     let (w, h) = (f64::from(width), f64::from(height));
@@ -56,7 +62,17 @@ fn lambda_2d(st: &lod::Quad<[f64; 2]>, width: u32, height: u32) -> f64 {
 
 /// The cube's λ at the pixel whose direction is `r`: its face's derivative transformation
 /// ("Cube Map Derivative Transformation") of dR.
-fn lambda_cube((dx, dy): ([f64; 3], [f64; 3]), r: [f64; 3], size: u32) -> f64 {
+fn lambda_cube(d: ([f64; 3], [f64; 3]), r: [f64; 3], size: u32) -> f64 {
+    lambda_cube_by(d, r, size, lambda)
+}
+
+/// `lambda_cube` with λ from the face's texel-space derivatives by `lambda`.
+fn lambda_cube_by(
+    (dx, dy): ([f64; 3], [f64; 3]),
+    r: [f64; 3],
+    size: u32,
+    lambda: fn([f64; 2], [f64; 2]) -> f64,
+) -> f64 {
     let face = sample::select_face(r);
     let (sc, tc, rc) = sample::face_components(face, r);
     let signed = |d: [f64; 3]| {
@@ -201,5 +217,52 @@ impl ModelFrame<'_> {
             choice.dependent_level = lambda_2d(&st, levels.env[0].width, levels.env[0].height);
         }
         choice
+    }
+}
+
+impl ModelFrame<'_> {
+    /// The ideal λ of stage 0's lookup and of the dependent lookup at (x, y) on `triangle`:
+    /// the exact program in f64, fine derivatives at the pixel, exact lengths and log2
+    /// (`ideal_lambda`), the quad's four pixels reading stage 0 at the pixel's own ideal
+    /// level. `None` where a quad pixel has no value (w = 0 there) or a lookup has one level.
+    pub(super) fn ideal_lambdas(&self, triangle: usize, x: u32, y: u32) -> [Option<f64>; 2] {
+        let tri = &self.raster.triangles[triangle];
+        let quad = lod::quad_of(x, y).map(|row| {
+            row.map(|(qx, qy)| {
+                tri.fragment_at(triangle, f64::from(qx) + 0.5, f64::from(qy) + 0.5)
+                    .map(|g| interpolate(self.vertices, tri, g.bary))
+            })
+        });
+        let [[Some(a), Some(b)], [Some(c), Some(d)]] = quad else {
+            return [None, None];
+        };
+        let quad = [[a, b], [c, d]];
+        let (row, col) = ((y & 1) as usize, (x & 1) as usize);
+        let params = self.params.truth();
+        let levels = &self.textures.levels;
+        let mut choice = SampleChoice::default();
+        let mut out = [None, None];
+        if params.technique != Technique::PerVertex && levels.stage0.len() > 1 {
+            let chain = &levels.stage0[0];
+            let st = quad
+                .map(|row| row.map(|tc| stages::projected::<f64>(tc[0], params.projective.stage0)));
+            let (dx, dy) = fine(&st, row, col);
+            let (w, h) = (f64::from(chain.width), f64::from(chain.height));
+            let l = ideal_lambda([dx[0] * w, dx[1] * h], [dy[0] * w, dy[1] * h]);
+            choice.stage0_level = l;
+            out[0] = Some(l);
+        }
+        let shaded = quad.map(|row| row.map(|tc| shade::<f64>(&params, &self.textures, &tc, &choice)));
+        let own = &shaded[row][col];
+        if params.technique.uses_cube() && levels.cube.len() > 1 {
+            let r = shaded.each_ref().map(|row| row.each_ref().map(|v| v.r));
+            out[1] = Some(lambda_cube_by(fine(&r, row, col), own.r, levels.cube[0].size, ideal_lambda));
+        } else if !params.technique.uses_cube() && levels.env.len() > 1 {
+            let st = shaded.each_ref().map(|row| row.each_ref().map(|v| v.st_prime));
+            let (dx, dy) = fine(&st, row, col);
+            let (w, h) = (f64::from(levels.env[0].width), f64::from(levels.env[0].height));
+            out[1] = Some(ideal_lambda([dx[0] * w, dx[1] * h], [dy[0] * w, dy[1] * h]));
+        }
+        out
     }
 }

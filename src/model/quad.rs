@@ -20,6 +20,8 @@ pub struct LevelSpans {
     pub stage0: RangeInclusive<usize>,
     pub env: RangeInclusive<usize>,
     pub cube: RangeInclusive<usize>,
+    /// λ's interval for stage 0's lookup (its LOD probe is held against it).
+    pub stage0_lambda: Iv,
     /// λ's interval for the dependent lookups, which blend their levels by it.
     pub env_lambda: Iv,
     pub cube_lambda: Iv,
@@ -31,6 +33,7 @@ impl LevelSpans {
             stage0: 0..=0,
             env: 0..=0,
             cube: 0..=0,
+            stage0_lambda: Iv::point(0.0),
             env_lambda: Iv::point(0.0),
             cube_lambda: Iv::point(0.0),
         }
@@ -43,6 +46,7 @@ const CENTRE_SLOTS: usize = 2;
 /// What a quad gives its four pixels.
 pub(super) struct QuadLod {
     stage0: RangeInclusive<usize>,
+    stage0_lambda: Iv,
     dependent: Option<Dependent>,
     /// No attribute choice had a value at every pixel: any derivative, any level.
     unbounded: bool,
@@ -118,6 +122,7 @@ impl<'a> ModelFrame<'a> {
         }
         let mut spans = LevelSpans {
             stage0: quad.stage0.clone(),
+            stage0_lambda: quad.stage0_lambda,
             ..LevelSpans::base()
         };
         let Some(d) = &quad.dependent else {
@@ -167,12 +172,14 @@ impl<'a> ModelFrame<'a> {
         if choices.is_empty() {
             return QuadLod {
                 stage0: 0..=0,
+                stage0_lambda: Iv::EVERYTHING,
                 dependent: None,
                 unbounded: true,
             };
         }
         let bits = self.precision.mipmap_bits;
         let mut stage0 = 0..=0;
+        let mut stage0_lambda = Iv::point(0.0);
         let chain0 = (self.params.technique != Technique::PerVertex).then(|| self.stage0_chain());
         if let Some(chain0) = chain0.filter(|c| c.len() > 1) {
             let st: Vec<Quad<[Iv; 2]>> = choices
@@ -187,6 +194,7 @@ impl<'a> ModelFrame<'a> {
             let (dx, dy) = lod::quad_derivatives(&st);
             let l = lod::lambda_2d(dx, dy, chain0[0].width, chain0[0].height, bits);
             stage0 = lod::levels(l, chain0.len(), levels.stage0_mip);
+            stage0_lambda = l;
         }
         let reads = match self.params.technique {
             Technique::Reflect | Technique::PerVertex => levels.cube.len() > 1,
@@ -195,6 +203,7 @@ impl<'a> ModelFrame<'a> {
         let dependent = reads.then(|| self.dependent_derivatives(&choices, stage0.clone()));
         QuadLod {
             stage0,
+            stage0_lambda,
             dependent,
             unbounded: false,
         }
@@ -351,6 +360,7 @@ impl<'a> ModelFrame<'a> {
             stage0: 0..=self.stage0_levels().saturating_sub(1),
             env: 0..=levels.env.len().saturating_sub(1),
             cube: 0..=levels.cube.len().saturating_sub(1),
+            stage0_lambda: Iv::EVERYTHING,
             env_lambda: Iv::EVERYTHING,
             cube_lambda: Iv::EVERYTHING,
         }

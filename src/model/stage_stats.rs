@@ -33,6 +33,9 @@ pub struct ProbeReport {
     pub stages: Vec<StageStat>,
     /// Probe values that are NaN or infinite.
     pub non_finite: usize,
+    /// The LOD probes' figures, one per mip-mapped implicit-LOD lookup.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lod: Vec<super::lod_probe::LodStat>,
 }
 
 impl ProbeReport {
