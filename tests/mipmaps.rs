@@ -129,3 +129,72 @@ fn mip_mapped_cases_pass_and_brilinear_fails_at_the_lookup() {
         assert!(c["detail"].as_str().unwrap().contains("(LOD)"), "{c}");
     }
 }
+
+/// The LOD probe's comparator: lavapipe's own λ (textureQueryLod) lies in the spec's interval
+/// on every probed pixel, and the same probes with the cube's λ one level higher do not.
+#[test]
+fn the_lod_probe_holds_the_gpus_lambda_and_rejects_one_level_more() {
+    use reflectbump::scene::{BumpScale, Scene, SceneKind};
+    let ctx = common::context();
+    let mut scene = Scene::preset(
+        SceneKind::Torus,
+        reflectbump::texture::NormalFormat::Hilo16,
+        64,
+        64,
+    );
+    scene.mipmaps = true;
+    scene.bump = BumpScale::Flat;
+    let p = reflectbump::Prepared::new(&scene).unwrap();
+    let frame = reflectbump::render_with_probes(&ctx, &p).unwrap();
+    let probes = frame.probes.as_ref().unwrap();
+    let model = reflectbump::model_frame(&p, &ctx.info);
+    let good = model.check_probes(probes);
+    let names: Vec<&str> = good.lod.iter().map(|l| l.lookup.as_str()).collect();
+    assert_eq!(names, ["stage0", "cube"]);
+    for l in &good.lod {
+        assert!(l.checked > 300 && l.outside == 0, "{l:?}");
+    }
+    let mut raised = probes.clone();
+    for texel in raised[3].iter_mut() {
+        texel[3] += 1.0;
+    }
+    let bad = model.check_probes(&raised);
+    let cube = bad.lod.iter().find(|l| l.lookup == "cube").unwrap();
+    assert!(cube.outside > cube.checked / 2, "{cube:?}");
+    assert_eq!(ctx.message_count(), 0, "validation messages");
+}
+
+/// `lod = "gradients"` through the binary: the chain rule's cases pass on lavapipe, and they
+/// carry no dependent LOD probe (textureQueryLod has no gradient form), only stage 0's.
+#[test]
+fn gradient_lod_cases_pass_with_stage0_probed_alone() {
+    let dir = tempdir("lod-gradients");
+    let filter = r"--filter=^(reflect\.torus\.hilo16|offset\.sphere\.dsdt8)\.linear-mipmap-linear\.64\.lod-gradients$";
+    let json = dir.join("r.json");
+    let out = binary()
+        .args(["--validation", "conform", "--size=64x64", filter])
+        .arg(format!("--out={}", dir.display()))
+        .arg(format!("--json={}", json.display()))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let cases = doc["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2, "{doc}");
+    for c in cases {
+        assert_eq!(c["status"], "Pass", "{c}");
+        let lookups: Vec<&str> = c["lod"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|l| l["lookup"].as_str().unwrap())
+            .collect();
+        assert_eq!(lookups, ["stage0"], "{c}");
+    }
+}
