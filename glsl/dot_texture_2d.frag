@@ -17,9 +17,17 @@ void main() {
     PROBE(probe_eye, vec4(0.0));
     PROBE(probe_lookup, vec4(uv, 0.0, probe_dependent_lod(env_map, uv)));
     if (lod_gradients) {
-        // The chain rule of the two DOT_PRODUCTs with the fetched operand held fixed.
-        vec2 du = vec2(dot(dFdx(tc1.xyz), operand), dot(dFdx(tc2.xyz), operand));
-        vec2 dv = vec2(dot(dFdy(tc1.xyz), operand), dot(dFdy(tc2.xyz), operand));
+        // The chain rule of the two DOT_PRODUCTs: the rows' change, and the rows times the
+        // operand's change over one pixel's step of stage 0's coordinates, at stage 0's LOD.
+        vec2 st0 = stage0_coords();
+        vec2 dx0 = dFdx(st0);
+        vec2 dy0 = dFdy(st0);
+        vec3 dop_x = textureGrad(dsdt_one_map, st0 + dx0, dx0, dy0).xyz - operand;
+        vec3 dop_y = textureGrad(dsdt_one_map, st0 + dy0, dx0, dy0).xyz - operand;
+        vec2 du = vec2(dot(dFdx(tc1.xyz), operand) + dot(tc1.xyz, dop_x),
+                       dot(dFdx(tc2.xyz), operand) + dot(tc2.xyz, dop_x));
+        vec2 dv = vec2(dot(dFdy(tc1.xyz), operand) + dot(tc1.xyz, dop_y),
+                       dot(dFdy(tc2.xyz), operand) + dot(tc2.xyz, dop_y));
         out_color = textureGrad(env_map, uv, du, dv);
     } else {
         out_color = texture(env_map, uv);

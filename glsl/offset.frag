@@ -30,8 +30,14 @@ void main() {
     vec2 st = offset_coords(base, offset_state.matrix, dsdt);
     vec4 env;
     if (lod_gradients) {
-        // The chain rule of st = base + A (ds, dt) with the fetched (ds, dt) held fixed.
-        env = textureGrad(env_map, st, dFdx(base), dFdy(base));
+        // The chain rule of st = base + A (ds, dt): the base's change, and A times the DSDT
+        // map's change over one pixel's step of stage 0's coordinates, at stage 0's LOD.
+        vec2 dx0 = dFdx(st0);
+        vec2 dy0 = dFdy(st0);
+        mat2 a = mat2(offset_state.matrix.xy, offset_state.matrix.zw);
+        vec2 ddsdt_x = textureGrad(dsdt_map, st0 + dx0, dx0, dy0).xy - dsdt;
+        vec2 ddsdt_y = textureGrad(dsdt_map, st0 + dy0, dx0, dy0).xy - dsdt;
+        env = textureGrad(env_map, st, dFdx(base) + a * ddsdt_x, dFdy(base) + a * ddsdt_y);
     } else {
         env = texture(env_map, st);
     }

@@ -157,8 +157,9 @@ pub enum LodMode {
     #[default]
     Implicit,
     /// textureGrad() with the chain rule: each lookup's derivatives from the quad's
-    /// differences of the *interpolated inputs* alone, the fetched stage-0 texel held fixed.
-    /// No lookup's LOD depends on a neighbour's texture result.
+    /// differences of the interpolated inputs and the fetched stage-0 operand's forward
+    /// difference (the stage-0 texture one pixel's step of (s, t) further on). No lookup's LOD
+    /// depends on a neighbour's texture result.
     Gradients,
 }
 

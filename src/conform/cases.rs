@@ -99,7 +99,8 @@ pub fn case_name(scene: &Scene) -> String {
 
 /// The LOD's hard cases, mip-mapped scenes at their own sizes: where a quad's derivatives
 /// cross a cube edge, explode at grazing angles, come from huge bumps, come from helpers
-/// outside tiny triangles, or minify a normal map 64 times.
+/// outside tiny triangles, or minify a normal map 64 times; and the chain rule's LOD on bumps
+/// and on an offset sphere.
 pub fn lod_hard_cases() -> Vec<Case> {
     let scene = |kind, technique, format, size| {
         let mut s = Scene::new(kind, technique, format, size, size).expect("valid by construction");
@@ -158,6 +159,24 @@ pub fn lod_hard_cases() -> Vec<Case> {
     );
     minified.normal_map_size = 2048;
     out.push(("minified-64x", minified));
+    // The chain rule's LOD (`lod = "gradients"`) where its terms count most: the normal's
+    // change on the torus's bumps, and the DSDT map's change over a sphere's silhouette.
+    let mut chain = scene(
+        SceneKind::Torus,
+        Technique::Reflect,
+        NormalFormat::Hilo16,
+        128,
+    );
+    chain.lod = LodMode::Gradients;
+    out.push(("gradients-bumps", chain));
+    let mut offset = scene(
+        SceneKind::Sphere,
+        Technique::Offset,
+        NormalFormat::Rgb8,
+        128,
+    );
+    offset.lod = LodMode::Gradients;
+    out.push(("gradients-offset-sphere", offset));
     out.into_iter()
         .map(|(name, s)| Case {
             name: format!("hard.lod.{name}"),

@@ -28,7 +28,7 @@ fn box_of(lo: [f64; 4], hi: [f64; 4]) -> Iv3 {
 }
 
 /// The hull of one coordinate set over the evaluation points, plus 4 ULP of fp32 interpolation.
-fn attribute(tcs: &[[[f64; 4]; 4]], set: usize, comps: [usize; 3]) -> Iv3 {
+pub(super) fn attribute(tcs: &[[[f64; 4]; 4]], set: usize, comps: [usize; 3]) -> Iv3 {
     comps.map(|c| {
         let iv = tcs
             .iter()

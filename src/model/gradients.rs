@@ -1,26 +1,42 @@
 //! `lod = "gradients"`: the derivatives a dependent lookup hands textureGrad, by the chain rule
-//! through the program from the derivatives of the interpolated inputs, with the fetched
-//! stage-0 texel held fixed (the GLSL in glsl/include/reflect_program.glsl, glsl/offset.frag,
-//! glsl/dot_texture_2d.frag). The inputs' derivatives are the quad's differences of the
-//! interpolated sets, which lie on the triangle's planes at every pixel of the quad, helpers
-//! included; no lookup's LOD depends on a neighbour's texture result.
+//! through the program (the GLSL in glsl/include/reflect_program.glsl, glsl/offset.frag,
+//! glsl/dot_texture_2d.frag): the interpolated inputs change by the quad's differences, which
+//! lie on the triangle's planes at every pixel of the quad, helpers included; the fetched
+//! stage-0 operand by its forward difference, the stage-0 texture one step of (s, t) further
+//! on less the operand. No lookup's LOD depends on a neighbour's texture result.
 //!
 //! Everything is in intervals, so the verifier encloses the GPU's derivatives (`quad`), and the
 //! reference takes the midpoint of point inputs (`nominal_lod`).
 
-use super::interval::{dot, dot_self, Iv, Iv3, FP32};
+use std::ops::RangeInclusive;
+
+use super::bounds::attribute;
+use super::interval::{dot, dot_self, hull3, sub3, Iv, Iv3, FP32};
+use super::lod::{self, Quad};
+use super::quad::{Each, LevelSpans};
+use super::{stages, ModelFrame};
 use crate::program::{ReflectForm, Technique};
 
 /// d/dx (or d/dy) of the four interpolated sets (s, t, r, q) of stages 0..3.
 pub type InputDerivatives = [[Iv; 4]; 4];
 
-/// What the chain rule needs from the pixel itself: the stage-0 operand and, for the reflect
-/// stage, its N and E.
+/// What the chain rule needs from the pixel itself: the stage-0 operand, the rows (s, t, r)
+/// of stages 1..3 and, for the reflect stage, its N and E.
 #[derive(Clone, Copy, Debug)]
 pub struct PixelValues {
     pub operand: Iv3,
+    pub rows: [Iv3; 3],
     pub dots: Iv3,
     pub eye: Iv3,
+}
+
+/// The program's state the chain rule reads: the technique, the reflect formulation and
+/// OFFSET_TEXTURE_MATRIX_NV (a1, a2, a3, a4).
+#[derive(Clone, Copy, Debug)]
+pub struct Program {
+    pub technique: Technique,
+    pub form: ReflectForm,
+    pub offset_matrix: [f32; 4],
 }
 
 /// The division form's dR for changes dn of N and de of E, in the GLSL's order
@@ -46,19 +62,22 @@ fn xyz(d: [Iv; 4]) -> Iv3 {
 }
 
 /// The dependent lookup's derivative along one axis at a pixel: its coordinates' change for
-/// the inputs' change `d` (stage 0's (s, t) and the offset stage's base are the inputs' own).
-/// `base` is d(s1, t1) or, for the projective offset stage, d(s1/q1, t1/q1).
+/// the inputs' change `d` and the operand's change `d_operand`. `base` is d(s1, t1) or, for
+/// the projective offset stage, d(s1/q1, t1/q1).
 pub fn lookup_derivative(
-    technique: Technique,
-    form: ReflectForm,
+    program: Program,
     d: &InputDerivatives,
     base: [Iv; 2],
+    d_operand: Iv3,
     at: &PixelValues,
 ) -> Iv3 {
     let zero = Iv::point(0.0);
-    match technique {
+    // The rows' change times the operand plus the rows times the operand's change.
+    let dot_change =
+        |i: usize| dot(xyz(d[i]), at.operand, FP32).add(dot(at.rows[i - 1], d_operand, FP32), FP32);
+    match program.technique {
         Technique::Reflect => {
-            let dn = [1, 2, 3].map(|i| dot(xyz(d[i]), at.operand, FP32));
+            let dn = [1, 2, 3].map(dot_change);
             let de = [d[1][3], d[2][3], d[3][3]];
             // The guard's -E fallback (E = 0, or R not finite) is where N.N or E may vanish;
             // there any derivative is possible.
@@ -66,19 +85,22 @@ pub fn lookup_derivative(
                 return [Iv::EVERYTHING; 3];
             }
             let dr = reflect_gradient(at.dots, at.eye, dn, de);
-            if form == ReflectForm::DivisionFree {
+            if program.form == ReflectForm::DivisionFree {
                 let nn = dot_self(at.dots, FP32);
                 return dr.map(|c| c.mul(nn, FP32));
             }
             dr
         }
         Technique::PerVertex => xyz(d[0]),
-        Technique::Offset | Technique::OffsetScale => [base[0], base[1], zero],
-        Technique::DotTexture2d => [
-            dot(xyz(d[1]), at.operand, FP32),
-            dot(xyz(d[2]), at.operand, FP32),
-            zero,
-        ],
+        Technique::Offset | Technique::OffsetScale => {
+            // s' = s + a1 ds + a3 dt, t' = t + a2 ds + a4 dt (bounds::boxes_at's order).
+            let a = program.offset_matrix.map(|v| Iv::point(f64::from(v)));
+            let [ds, dt, _] = d_operand;
+            let s = base[0].add(a[0].mul(ds, FP32).add(a[2].mul(dt, FP32), FP32), FP32);
+            let t = base[1].add(a[1].mul(ds, FP32).add(a[3].mul(dt, FP32), FP32), FP32);
+            [s, t, zero]
+        }
+        Technique::DotTexture2d => [dot_change(1), dot_change(2), zero],
     }
 }
 
@@ -92,6 +114,148 @@ pub fn widen(d: Iv3, relative: f64) -> Iv3 {
             hi: c.hi + relative * m,
         }
     })
+}
+
+/// One level of stage 0 and nothing else mip-mapped.
+fn at_level(k: usize) -> LevelSpans {
+    LevelSpans {
+        stage0: k..=k,
+        ..LevelSpans::base()
+    }
+}
+
+impl ModelFrame<'_> {
+    /// Each pixel's derivatives of the dependent lookup by the chain rule, from the quad's
+    /// differences of the interpolated sets (per attribute choice, hulled) and the pixel's own
+    /// boxes at each level stage 0 may read.
+    pub(super) fn chain_rule_derivatives(
+        &self,
+        choices: &[Quad<[[f64; 4]; 4]>],
+        stage0: RangeInclusive<usize>,
+    ) -> (Quad<Iv3>, Quad<Iv3>) {
+        let flat: Vec<Quad<[Iv; 16]>> = choices
+            .iter()
+            // Each interpolated value within 4 ULP, as `bounds::attribute` takes it.
+            .map(|q| {
+                q.each(|tc| std::array::from_fn(|k| Iv::point(tc[k / 4][k % 4]).round(4.0, FP32)))
+            })
+            .collect();
+        let (dx, dy) = lod::quad_derivatives(&flat);
+        let sets = |d: [Iv; 16]| -> InputDerivatives {
+            std::array::from_fn(|i| std::array::from_fn(|c| d[4 * i + c]))
+        };
+        let base: Vec<Quad<[Iv; 2]>> = choices
+            .iter()
+            .map(|q| q.each(|tc| self.offset_base(tc)))
+            .collect();
+        let (base_dx, base_dy) = lod::quad_derivatives(&base);
+        let axes = [(true, sets(dx), base_dx), (false, sets(dy), base_dy)];
+        let [gx, gy] = axes.map(|(along_x, d, base)| {
+            std::array::from_fn(|row| {
+                std::array::from_fn(|col| {
+                    let axis = Axis { along_x, d, base };
+                    self.pixel_gradient(choices, (row, col), &axis, stage0.clone())
+                })
+            })
+        });
+        (gx, gy)
+    }
+
+    /// The chain rule at the quad pixel `at` along one axis, hulled over stage 0's levels.
+    fn pixel_gradient(
+        &self,
+        choices: &[Quad<[[f64; 4]; 4]>],
+        (row, col): (usize, usize),
+        axis: &Axis,
+        stage0: RangeInclusive<usize>,
+    ) -> Iv3 {
+        let p = &self.params;
+        let program = Program {
+            technique: p.technique,
+            form: p.reflect_form,
+            offset_matrix: p.offset_matrix,
+        };
+        let tcs: Vec<[[f64; 4]; 4]> = choices.iter().map(|q| q[row][col]).collect();
+        let stepped = self.stepped(choices, (row, col), axis.along_x);
+        let rows = [1, 2, 3].map(|i| attribute(&tcs, i, [0, 1, 2]));
+        let point = [Iv::point(0.0); 3];
+        let err = self.precision.coordinate_relative_error;
+        stage0
+            .map(|k| {
+                let b = self.boxes_at(&tcs, &at_level(k));
+                let operand = b.operand.unwrap_or(point);
+                let d_operand = match (p.technique, self.boxes_at(&stepped, &at_level(k)).operand) {
+                    (Technique::PerVertex, _) | (_, None) => point,
+                    (_, Some(further)) => sub3(further, operand, FP32),
+                };
+                let values = PixelValues {
+                    operand,
+                    rows,
+                    dots: b.dots.unwrap_or(point),
+                    eye: b.eye.unwrap_or(point),
+                };
+                widen(
+                    lookup_derivative(program, &axis.d, axis.base, d_operand, &values),
+                    err,
+                )
+            })
+            .reduce(hull3)
+            .expect("stage 0 reads a level")
+    }
+
+    /// The evaluation points one step of stage 0's (s, t) further on, as the GLSL's
+    /// st + dFdx(st) (or dFdy): each choice's own point moved by either row's difference
+    /// (either column's for y), since dFdx may be fine or coarse.
+    fn stepped(
+        &self,
+        choices: &[Quad<[[f64; 4]; 4]>],
+        (row, col): (usize, usize),
+        along_x: bool,
+    ) -> Vec<[[f64; 4]; 4]> {
+        let projective = self.params.projective.stage0;
+        let st = |tc: &[[f64; 4]; 4]| stages::projected::<f64>(tc[0], projective);
+        let diff = |a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]| {
+            let (a, b) = (st(a), st(b));
+            [a[0] - b[0], a[1] - b[1]]
+        };
+        let mut out = Vec::new();
+        for q in choices {
+            let own = q[row][col];
+            let steps = if along_x {
+                [diff(&q[0][1], &q[0][0]), diff(&q[1][1], &q[1][0])]
+            } else {
+                [diff(&q[1][0], &q[0][0]), diff(&q[1][1], &q[0][1])]
+            };
+            for step in steps {
+                let s = st(&own);
+                // A point whose (s/q, t/q) is the target, q kept.
+                let w = if projective { own[0][3] } else { 1.0 };
+                let mut tc = own;
+                tc[0][0] = (s[0] + step[0]) * w;
+                tc[0][1] = (s[1] + step[1]) * w;
+                out.push(tc);
+            }
+        }
+        out
+    }
+
+    /// The offset stage's base coordinates at one evaluation point: (s1, t1), or (s1/q1,
+    /// t1/q1) for OFFSET_PROJECTIVE_TEXTURE_2D (OpFDiv's 2.5 ULP).
+    fn offset_base(&self, tc: &[[f64; 4]; 4]) -> [Iv; 2] {
+        let [s, t, _, q] = tc[1].map(|c| Iv::point(c).round(4.0, FP32));
+        if self.params.projective.offset {
+            [s.div(q, FP32), t.div(q, FP32)]
+        } else {
+            [s, t]
+        }
+    }
+}
+
+/// One axis of the chain rule: x or y, the inputs' change along it and the offset base's.
+struct Axis {
+    along_x: bool,
+    d: InputDerivatives,
+    base: [Iv; 2],
 }
 
 #[cfg(test)]

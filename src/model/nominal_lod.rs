@@ -163,28 +163,47 @@ impl ModelFrame<'_> {
         let points = |a: [f64; 3]| a.map(Iv::point);
         let values = gradients::PixelValues {
             operand: points(v.n),
+            rows: [1, 2, 3].map(|i| points([own[i][0], own[i][1], own[i][2]])),
             dots: points(v.n_prime),
             eye: points(v.e),
+        };
+        let program = gradients::Program {
+            technique: params.technique,
+            form: params.reflect_form,
+            offset_matrix: params.offset_matrix,
+        };
+        // The operand one fine step of stage 0's (s, t) further on, less the operand.
+        let projective = params.projective.stage0;
+        let st = quad.map(|row| row.map(|tc| stages::projected::<f64>(tc[0], projective)));
+        let (st_dx, st_dy) = fine(&st, row, col);
+        let operand_change = |step: [f64; 2]| {
+            let mut tc = *own;
+            let w = if projective { own[0][3] } else { 1.0 };
+            let s = st[row][col];
+            tc[0][0] = (s[0] + step[0]) * w;
+            tc[0][1] = (s[1] + step[1]) * w;
+            let further = shade::<T>(params, &self.textures, &tc, choice).n;
+            std::array::from_fn(|k| Iv::point(further[k] - v.n[k]))
         };
         let flat =
             quad.map(|row| row.map(|tc| std::array::from_fn::<f64, 16, _>(|k| tc[k / 4][k % 4])));
         let base =
             quad.map(|row| row.map(|tc| stages::projected::<f64>(tc[1], params.projective.offset)));
         let (dbase_x, dbase_y) = fine(&base, row, col);
-        let along = |d: [f64; 16], db: [f64; 2]| {
+        let along = |d: [f64; 16], db: [f64; 2], step: [f64; 2]| {
             let sets: gradients::InputDerivatives =
                 std::array::from_fn(|i| std::array::from_fn(|c| Iv::point(d[4 * i + c])));
             let g = gradients::lookup_derivative(
-                params.technique,
-                params.reflect_form,
+                program,
                 &sets,
                 db.map(Iv::point),
+                operand_change(step),
                 &values,
             );
             g.map(|c| 0.5 * (c.lo + c.hi))
         };
         let (dx, dy) = fine(&flat, row, col);
-        let (gx, gy) = (along(dx, dbase_x), along(dy, dbase_y));
+        let (gx, gy) = (along(dx, dbase_x, st_dx), along(dy, dbase_y, st_dy));
         choice.dependent_level = if params.technique.uses_cube() {
             lambda_cube((gx, gy), v.r, levels.cube[0].size)
         } else {
@@ -252,15 +271,26 @@ impl ModelFrame<'_> {
             choice.stage0_level = l;
             out[0] = Some(l);
         }
-        let shaded = quad.map(|row| row.map(|tc| shade::<f64>(&params, &self.textures, &tc, &choice)));
+        let shaded =
+            quad.map(|row| row.map(|tc| shade::<f64>(&params, &self.textures, &tc, &choice)));
         let own = &shaded[row][col];
         if params.technique.uses_cube() && levels.cube.len() > 1 {
             let r = shaded.each_ref().map(|row| row.each_ref().map(|v| v.r));
-            out[1] = Some(lambda_cube_by(fine(&r, row, col), own.r, levels.cube[0].size, ideal_lambda));
+            out[1] = Some(lambda_cube_by(
+                fine(&r, row, col),
+                own.r,
+                levels.cube[0].size,
+                ideal_lambda,
+            ));
         } else if !params.technique.uses_cube() && levels.env.len() > 1 {
-            let st = shaded.each_ref().map(|row| row.each_ref().map(|v| v.st_prime));
+            let st = shaded
+                .each_ref()
+                .map(|row| row.each_ref().map(|v| v.st_prime));
             let (dx, dy) = fine(&st, row, col);
-            let (w, h) = (f64::from(levels.env[0].width), f64::from(levels.env[0].height));
+            let (w, h) = (
+                f64::from(levels.env[0].width),
+                f64::from(levels.env[0].height),
+            );
             out[1] = Some(ideal_lambda([dx[0] * w, dx[1] * h], [dy[0] * w, dy[1] * h]));
         }
         out

@@ -5,8 +5,7 @@
 
 use std::ops::RangeInclusive;
 
-use super::gradients;
-use super::interval::{self, Iv, Iv3, FP32};
+use super::interval::{self, Iv, Iv3};
 use super::lod::{self, Quad};
 use super::raster::{Fragment, ScreenTriangle};
 use super::shade::{levels_of, present};
@@ -28,7 +27,7 @@ pub struct LevelSpans {
 }
 
 impl LevelSpans {
-    fn base() -> Self {
+    pub(super) fn base() -> Self {
         Self {
             stage0: 0..=0,
             env: 0..=0,
@@ -253,73 +252,6 @@ impl<'a> ModelFrame<'a> {
         Dependent { dx, dy, own, faces }
     }
 
-    /// `lod = "gradients"`: each pixel's derivatives by the chain rule (`gradients`), from the
-    /// quad's differences of the interpolated sets (per attribute choice, hulled) and the
-    /// pixel's own boxes at each level stage 0 may read.
-    fn chain_rule_derivatives(
-        &self,
-        choices: &[Quad<[[f64; 4]; 4]>],
-        stage0: RangeInclusive<usize>,
-    ) -> (Quad<Iv3>, Quad<Iv3>) {
-        let flat: Vec<Quad<[Iv; 16]>> = choices
-            .iter()
-            // Each interpolated value within 4 ULP, as `bounds::attribute` takes it.
-            .map(|q| {
-                q.each(|tc| std::array::from_fn(|k| Iv::point(tc[k / 4][k % 4]).round(4.0, FP32)))
-            })
-            .collect();
-        let (dx, dy) = lod::quad_derivatives(&flat);
-        let sets = |d: [Iv; 16]| -> gradients::InputDerivatives {
-            std::array::from_fn(|i| std::array::from_fn(|c| d[4 * i + c]))
-        };
-        let (dx, dy) = (sets(dx), sets(dy));
-        let base: Vec<Quad<[Iv; 2]>> = choices
-            .iter()
-            .map(|q| q.each(|tc| self.offset_base(tc)))
-            .collect();
-        let (base_dx, base_dy) = lod::quad_derivatives(&base);
-        let err = self.precision.coordinate_relative_error;
-        let p = &self.params;
-        let at = |row: usize, col: usize, d: &gradients::InputDerivatives, base: [Iv; 2]| {
-            let tcs: Vec<[[f64; 4]; 4]> = choices.iter().map(|q| q[row][col]).collect();
-            stage0
-                .clone()
-                .map(|k| {
-                    let one = LevelSpans {
-                        stage0: k..=k,
-                        ..LevelSpans::base()
-                    };
-                    let b = self.boxes_at(&tcs, &one);
-                    let point = [Iv::point(0.0); 3];
-                    let values = gradients::PixelValues {
-                        operand: b.operand.unwrap_or(point),
-                        dots: b.dots.unwrap_or(point),
-                        eye: b.eye.unwrap_or(point),
-                    };
-                    let g =
-                        gradients::lookup_derivative(p.technique, p.reflect_form, d, base, &values);
-                    gradients::widen(g, err)
-                })
-                .reduce(interval::hull3)
-                .expect("stage 0 reads a level")
-        };
-        let quad = |d: &gradients::InputDerivatives, base: [Iv; 2]| -> Quad<Iv3> {
-            std::array::from_fn(|row| std::array::from_fn(|col| at(row, col, d, base)))
-        };
-        (quad(&dx, base_dx), quad(&dy, base_dy))
-    }
-
-    /// The offset stage's base coordinates at one evaluation point: (s1, t1), or (s1/q1,
-    /// t1/q1) for OFFSET_PROJECTIVE_TEXTURE_2D (OpFDiv's 2.5 ULP).
-    fn offset_base(&self, tc: &[[f64; 4]; 4]) -> [Iv; 2] {
-        let [s, t, _, q] = tc[1].map(|c| Iv::point(c).round(4.0, FP32));
-        if self.params.projective.offset {
-            [s.div(q, FP32), t.div(q, FP32)]
-        } else {
-            [s, t]
-        }
-    }
-
     /// The dependent lookup's coordinates at one quad pixel with stage 0 reading `level`: for
     /// R, the box of its values at the corners of the texel's box (tight where the box lies in
     /// one bilinear quad, as `reflect_outcome` argues), else the interval enclosure.
@@ -372,7 +304,7 @@ impl<'a> ModelFrame<'a> {
 }
 
 /// `map` over a quad by reference.
-trait Each<T> {
+pub(super) trait Each<T> {
     fn each<U>(&self, f: impl FnMut(&T) -> U) -> Quad<U>;
 }
 
