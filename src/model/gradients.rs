@@ -290,12 +290,14 @@ mod tests {
             let numeric = (a[i] - b[i]) / (2.0 * h);
             let mid = 0.5 * (g[i].lo + g[i].hi);
             assert!(
-                (mid - numeric).abs() < 1e-6,
+                (mid - numeric).abs() < 1e-5,
                 "component {i}: {mid} vs {numeric}"
             );
+            // fp32's bound on some twenty operations on values of order 1.
+            let width = g[i].hi - g[i].lo;
             assert!(
-                g[i].hi - g[i].lo < 1e-6,
-                "a point's gradient is nearly a point"
+                width < 1e-4,
+                "a point's gradient is nearly a point: {width}"
             );
         }
     }
