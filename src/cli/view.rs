@@ -1,7 +1,7 @@
 //! `reflectbump view`: a scene in a window.
 
 use anyhow::Result;
-use reflectbump::program::Technique;
+use reflectbump::program::{LodMode, Technique};
 use reflectbump::scene::Setup;
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
@@ -36,12 +36,17 @@ pub struct ViewArgs {
     /// shows the single-level aliasing).
     #[arg(long, value_name = "BOOL", default_value_t = true, action = clap::ArgAction::Set)]
     mipmaps: bool,
+    /// How the dependent lookups take their LOD: `implicit` (texture) or `gradients`
+    /// (textureGrad with the chain rule's derivatives).
+    #[arg(long, default_value = "implicit", value_enum)]
+    lod: LodMode,
 }
 
 pub fn run(cli: &Cli, a: &ViewArgs) -> Result<u8> {
     let mut scene = Scene::new(a.scene, a.technique, a.format, a.size.0, a.size.1)?;
     scene.setup = a.setup;
     scene.mipmaps = a.mipmaps;
+    scene.lod = a.lod;
     let script = match &a.script {
         Some(s) => reflectbump::view::parse_script(s)?,
         None => Vec::new(),

@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
-use super::verdict::{colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE};
+use super::verdict::{colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE, LOOKUP_STAGE};
 use super::{Case, CaseKind, CaseResult, Status};
 use crate::compare::Comparison;
 use crate::model::bounds::ProbeReport;
@@ -219,12 +219,21 @@ fn failing_pixel(
         let e = expectations.iter().find(|e| !e.passed)?;
         return Some((e.worst_pixel[0], e.worst_pixel[1]));
     }
-    report
+    // A stage charged by its probe: its worst pixel; charged by a LOD probe: the farthest λ;
+    // charged by the colours (the LOD diagnosis, `colour`): a failing colour.
+    let probed = report
         .stages
         .iter()
-        .find(|s| s.stage == stage)
-        .and_then(|s| s.worst_pixel)
-        .or_else(|| strict.deepest_failure())
+        .find(|s| s.stage == stage && (s.max_ratio > 1.0 || s.non_finite > 0))
+        .and_then(|s| s.worst_pixel);
+    let lod = || {
+        report
+            .lod
+            .iter()
+            .find(|l| stage == LOOKUP_STAGE && l.outside > 0)
+            .and_then(|l| l.worst_pixel)
+    };
+    probed.or_else(lod).or_else(|| strict.deepest_failure())
 }
 
 /// The stage the scene's own expectations are charged to when the model is satisfied and an
