@@ -7,7 +7,9 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
-use super::verdict::{colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE, LOOKUP_STAGE};
+use super::verdict::{
+    colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE, LOOKUP_STAGE,
+};
 use super::{Case, CaseKind, CaseResult, Status};
 use crate::compare::Comparison;
 use crate::model::bounds::ProbeReport;

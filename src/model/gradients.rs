@@ -5,7 +5,7 @@
 //! stage-0 operand by its forward difference, the stage-0 texture one step of (s, t) further
 //! on less the operand. No lookup's LOD depends on a neighbour's texture result.
 //!
-//! Everything is in intervals, so the verifier encloses the GPU's derivatives (`quad`), and the
+//! Everything is in intervals, so the verifier encloses the GPU's derivatives (below), and the
 //! reference takes the midpoint of point inputs (`nominal_lod`).
 
 use std::ops::RangeInclusive;
