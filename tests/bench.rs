@@ -78,7 +78,11 @@ fn quick_bench_writes_a_complete_report() {
         .iter()
         .map(|p| (p[0].clone(), p[1].clone()))
     {
-        positive(&k, &format!("exponent of {name}"));
+        // A fit over --quick's small frames on a shared machine: its value is a measurement
+        // (CI once saw -0.06 for a variant whose time barely grows there), so only its being
+        // a number is asserted.
+        let k = k.as_f64().unwrap_or(f64::NAN);
+        assert!(k.is_finite(), "exponent of {name} = {k}");
     }
     for key in [
         "one_thread_mpix_per_s",
