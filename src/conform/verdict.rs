@@ -1,7 +1,7 @@
 //! A scene case's verdict from its probed stages and its colours: the stage a failure is
 //! charged to, the relaxed retry that QualityWarning stands for, and the LOD diagnosis.
 
-use crate::compare::{self, Comparison, OUTPUT_ROUNDING};
+use crate::compare::Comparison;
 use crate::model::bounds::ProbeReport;
 use crate::model::{ModelFrame, Precision};
 use crate::render::Frame;
@@ -122,14 +122,5 @@ fn lod_diagnosis(
 
 /// Whether `frame` passes the model of `prepared` verified with `precision`.
 fn passes_with(prepared: &Prepared, frame: &Frame, precision: Precision) -> bool {
-    let model = model_frame_with(prepared, precision);
-    compare::compare(
-        &frame.rgba,
-        &model.reference,
-        model.width,
-        model.height,
-        OUTPUT_ROUNDING,
-        |x, y| model.candidates(x, y),
-    )
-    .passed()
+    crate::check(&model_frame_with(prepared, precision), frame).passed()
 }
