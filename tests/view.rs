@@ -22,12 +22,16 @@ impl Xvfb {
         // for its server's socket, so two never pick the same free number.
         static PICKING: std::sync::Mutex<()> = std::sync::Mutex::new(());
         let _picking = PICKING.lock().unwrap_or_else(|e| e.into_inner());
-        // A display number no other server holds (no lock file, no socket).
+        // A display number no live server holds. A lock file names its server's pid; one
+        // whose server is gone (a killed run) is stale, and Xvfb replaces it and the socket.
+        let held = |n: u32| {
+            std::fs::read_to_string(format!("/tmp/.X{n}-lock"))
+                .ok()
+                .and_then(|pid| pid.trim().parse::<u32>().ok())
+                .is_some_and(|pid| Path::new(&format!("/proc/{pid}")).exists())
+        };
         let n = (90..200)
-            .find(|n| {
-                !Path::new(&format!("/tmp/.X{n}-lock")).exists()
-                    && !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-            })
+            .find(|&n| !held(n))
             .expect("a free X display number");
         let display = format!(":{n}");
         let child = Command::new("Xvfb")

@@ -49,7 +49,7 @@ pub struct ConformArgs {
     #[arg(long)]
     no_isolation: bool,
     /// Worker processes running cases side by side (default: one per CPU, as deqp-runner);
-    /// each takes the next few cases as it finishes, and the reports keep the case order.
+    /// each takes the next case as it finishes, and the reports keep the case order.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
     jobs: Option<u32>,
     /// Run each case N times and compare images, verdicts and figures bit for bit: a case
@@ -75,7 +75,8 @@ pub struct ConformArgs {
     /// gtest interface: run these cases (`Suite.test:Suite.test`), printing gtest's lines.
     #[arg(long = "gtest_filter", value_name = "PATTERNS")]
     gtest_filter: Option<String>,
-    /// Internal: run the named cases and print one result line each (the isolated child).
+    /// Internal: run the cases named on stdin (or by --case) and print one result line each
+    /// (the isolated child).
     #[arg(long, hide = true)]
     worker: bool,
     #[arg(long = "case", hide = true)]
@@ -301,17 +302,13 @@ fn run_in_workers(
         |n| n as usize,
     );
     let child = child_args(cli, args, &args.out);
-    let results = if jobs <= 1 {
-        conform::run_isolated(&exe, &child, selected, timeout, print)?
-    } else {
-        run_in_parallel(&exe, &child, selected, timeout, jobs)?
-    };
+    let results = run_in_parallel(&exe, &child, selected, timeout, jobs)?;
     Ok((results, ctx.info.clone()))
 }
 
-/// Cases handed out a few at a time to `jobs` threads, each running its batch in a worker
-/// process; a batch's crash or hang still costs only its case. Results come back in case
-/// order, whatever order they finish in.
+/// `jobs` threads, each feeding the next case of the run to its own worker process as that
+/// one finishes (the sweeps do not queue behind each other); results come back in case order,
+/// whatever order they finish in.
 fn run_in_parallel(
     exe: &std::path::Path,
     child: &[String],
@@ -319,33 +316,17 @@ fn run_in_parallel(
     timeout: Duration,
     jobs: usize,
 ) -> Result<Vec<CaseResult>> {
-    // Small batches keep the long cases (the sweeps) from queueing behind each other; each
-    // batch pays one worker start (a Vulkan instance and device).
-    const BATCH: usize = 4;
-    let batches: Vec<(usize, &[Case])> = selected
-        .chunks(BATCH)
-        .enumerate()
-        .map(|(i, c)| (i * BATCH, c))
-        .collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let printing = std::sync::Mutex::new(());
+    let queue = conform::CaseQueue::new(selected);
     let done = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..jobs)
+        let workers: Vec<_> = (0..jobs.min(selected.len()))
             .map(|_| {
-                scope.spawn(|| -> Result<()> {
-                    loop {
-                        let b = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&(first, cases)) = batches.get(b) else {
-                            return Ok(());
-                        };
-                        let results = conform::run_isolated(exe, child, cases, timeout, |r| {
-                            let _line = printing.lock().unwrap_or_else(|e| e.into_inner());
-                            print(r);
-                        })?;
+                scope.spawn(|| {
+                    conform::run_isolated(exe, child, &queue, timeout, |i, r| {
                         let mut all = done.lock().unwrap_or_else(|e| e.into_inner());
-                        all.extend(results.into_iter().enumerate().map(|(k, r)| (first + k, r)));
-                    }
+                        print(&r);
+                        all.push((i, r));
+                    })
                 })
             })
             .collect();
@@ -409,10 +390,19 @@ fn find<'a>(all: &'a [Case], name: &str) -> Result<&'a Case> {
         .with_context(|| format!("no case named {name:?} (see `reflectbump conform --list`)"))
 }
 
+/// The isolated child: runs the cases named on stdin, one a line (or by `--case`), until its
+/// input ends, printing one result line each.
 fn worker(cli: &Cli, args: &ConformArgs, all: Vec<Case>) -> Result<u8> {
+    use std::io::BufRead as _;
     let ctx = context(cli, false)?;
     let rerun = rerun_command(cli);
-    for name in &args.cases {
+    let names: Box<dyn Iterator<Item = String>> = if args.cases.is_empty() {
+        Box::new(std::io::stdin().lock().lines().map_while(Result::ok))
+    } else {
+        Box::new(args.cases.clone().into_iter())
+    };
+    for name in names {
+        let name = name.as_str();
         let r = run_with_messages(&ctx, find(&all, name)?, &args.out, &rerun, args.repeat);
         let json = if conform::garbles(name) {
             "{\"name\": garbled by the injected fault".to_string()

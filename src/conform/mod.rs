@@ -26,7 +26,7 @@ pub use cases::{
 };
 pub use fault::{garbles, FAULT_VAR};
 pub use gtest::{dotted_name, gtest_name};
-pub use isolate::{run_isolated, RESULT_PREFIX};
+pub use isolate::{run_isolated, CaseQueue, RESULT_PREFIX};
 pub use outputs::{write_csvs, write_json, write_junit};
 pub use peer::{peer_cases, FILES as PEER_FILES};
 pub use reduce::{as_explicit, reduce, Reduced};
