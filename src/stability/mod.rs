@@ -126,53 +126,121 @@ pub fn run_grid(
     form: ReflectForm,
     inputs: Inputs,
 ) -> Result<GridStats> {
-    let p = grid_prepared(texels, format, form, inputs)?;
-    let frame = render_with_probes(ctx, &p)?;
-    let lookup = &frame.probes.as_ref().context("probe draw without probes")?[3];
-    let tex = p.stage0.as_ref().expect("grid texture");
-    let rows = inputs.rows.map(|r| r.map(f64::from));
-    let eye = inputs.eye.map(f64::from);
-    let w = tex.width as usize;
-    let check = DirectionCheck::new(format, rows, eye);
-    let stats = lookup
-        .par_iter()
-        .enumerate()
-        .fold(GridStats::default, |mut s, (i, r)| {
-            let gpu = [r[0], r[1], r[2]].map(f64::from);
-            s.pixels += 1;
-            if gpu.iter().any(|v| !v.is_finite()) {
-                s.non_finite += 1;
-                return s;
+    let grid = draw_grid(ctx, texels, format, form, inputs)?;
+    grid.check()
+}
+
+/// A grid drawn and read back, with what its check needs.
+struct DrawnGrid {
+    prepared: Prepared,
+    frame: crate::render::Frame,
+    format: NormalFormat,
+    form: ReflectForm,
+    inputs: Inputs,
+}
+
+fn draw_grid(
+    ctx: &Context,
+    texels: Texture2d,
+    format: NormalFormat,
+    form: ReflectForm,
+    inputs: Inputs,
+) -> Result<DrawnGrid> {
+    let prepared = grid_prepared(texels, format, form, inputs)?;
+    let frame = render_with_probes(ctx, &prepared)?;
+    Ok(DrawnGrid {
+        prepared,
+        frame,
+        format,
+        form,
+        inputs,
+    })
+}
+
+/// Draws the grids one after another while the ones already drawn are checked: the draw is
+/// mostly one thread (set-up, the copies of the read-back, the first touch of new memory) and
+/// the check is spread over every core, so a sweep takes about the longer of the two, not
+/// their sum. At most two grids wait to be checked, which bounds the memory held.
+fn run_grids(
+    ctx: &Context,
+    grids: impl Iterator<Item = (Texture2d, NormalFormat, Inputs)>,
+) -> Result<GridStats> {
+    let (drawn, to_check) = std::sync::mpsc::sync_channel::<DrawnGrid>(1);
+    std::thread::scope(|scope| {
+        let checker = scope.spawn(move || -> Result<GridStats> {
+            let mut total = GridStats::default();
+            for grid in to_check {
+                total.merge(grid.check()?);
             }
-            let texel = tex.texel((i % w) as u32, (i / w) as u32);
-            let (observed, bound) = check.check(texel, form, gpu);
-            // The fp32 division form's bound, which the other formulations are also held to;
-            // the same check when the grid is drawn in that form.
-            let bound32 = if form == ReflectForm::Division {
-                bound
-            } else {
-                check.check(texel, ReflectForm::Division, gpu).1
-            };
-            let ratio = |b: f64| {
-                if observed == 0.0 {
-                    0.0
-                } else if b == 0.0 {
-                    f64::INFINITY
-                } else {
-                    observed / b
-                }
-            };
-            s.max_angle = s.max_angle.max(observed);
-            s.max_ratio = s.max_ratio.max(ratio(bound));
-            s.max_ratio_fp32 = s.max_ratio_fp32.max(ratio(bound32));
-            s.unbounded += usize::from(bound >= std::f64::consts::PI);
-            s
-        })
-        .reduce(GridStats::default, |mut a, b| {
-            a.merge(b);
-            a
+            Ok(total)
         });
-    Ok(stats)
+        for (texels, format, inputs) in grids {
+            let grid = draw_grid(ctx, texels, format, ReflectForm::Division, inputs)?;
+            if drawn.send(grid).is_err() {
+                // The checker has stopped on an error, which its join reports.
+                break;
+            }
+        }
+        drop(drawn);
+        checker
+            .join()
+            .unwrap_or_else(|_| anyhow::bail!("the grid checker panicked"))
+    })
+}
+
+impl DrawnGrid {
+    fn check(&self) -> Result<GridStats> {
+        let (format, form) = (self.format, self.form);
+        let lookup = &self
+            .frame
+            .probes
+            .as_ref()
+            .context("probe draw without probes")?[3];
+        let tex = self.prepared.stage0.as_ref().expect("grid texture");
+        let rows = self.inputs.rows.map(|r| r.map(f64::from));
+        let eye = self.inputs.eye.map(f64::from);
+        let w = tex.width as usize;
+        let check = DirectionCheck::new(format, rows, eye);
+        let stats = lookup
+            .par_iter()
+            .enumerate()
+            .fold(GridStats::default, |mut s, (i, r)| {
+                let gpu = [r[0], r[1], r[2]].map(f64::from);
+                s.pixels += 1;
+                if gpu.iter().any(|v| !v.is_finite()) {
+                    s.non_finite += 1;
+                    return s;
+                }
+                let texel = tex.texel((i % w) as u32, (i / w) as u32);
+                let (observed, bound) = check.check(texel, form, gpu);
+                // The fp32 division form's bound, which the other formulations are also held
+                // to; the same check when the grid is drawn in that form.
+                let bound32 = if form == ReflectForm::Division {
+                    bound
+                } else {
+                    check.check(texel, ReflectForm::Division, gpu).1
+                };
+                let ratio = |b: f64| {
+                    if observed == 0.0 {
+                        0.0
+                    } else if b == 0.0 {
+                        f64::INFINITY
+                    } else {
+                        observed / b
+                    }
+                };
+                s.max_angle = s.max_angle.max(observed);
+                s.max_ratio = s.max_ratio.max(ratio(bound));
+                s.max_ratio_fp32 = s.max_ratio_fp32.max(ratio(bound32));
+                s.unbounded += usize::from(bound >= std::f64::consts::PI);
+                s
+            })
+            .reduce(GridStats::default, |mut a, b| {
+                a.merge(b);
+                a
+            });
+        Ok(stats)
+    }
 }
 
 fn texture(width: u32, height: u32, format: TexelFormat, bytes: Vec<u8>) -> Texture2d {

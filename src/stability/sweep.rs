@@ -3,8 +3,7 @@
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
-use super::{run_grid, skewed_rows, texture, GridStats, Inputs, IDENTITY, TILE};
-use crate::program::ReflectForm;
+use super::{run_grids, skewed_rows, texture, GridStats, Inputs, IDENTITY, TILE};
 use crate::texture::{NormalFormat, TexelFormat};
 use crate::vk::Context;
 
@@ -46,11 +45,11 @@ impl Sweep {
     }
 
     pub fn run(self, ctx: &Context) -> Result<GridStats> {
-        let mut total = GridStats::default();
         match self {
-            Sweep::Rgb8Exhaustive => {
-                for inputs in Self::configs() {
-                    for tile in 0..16u32 {
+            Sweep::Rgb8Exhaustive => run_grids(
+                ctx,
+                Self::configs().into_iter().flat_map(|inputs| {
+                    (0..16u32).map(move |tile| {
                         let bytes = (0..TILE * TILE)
                             .flat_map(|i| {
                                 let v = (tile << 20) | i;
@@ -63,49 +62,33 @@ impl Sweep {
                             })
                             .collect();
                         let tex = texture(TILE, TILE, TexelFormat::Rgba8Unorm, bytes);
-                        total.merge(run_grid(
-                            ctx,
-                            tex,
-                            NormalFormat::Rgb8,
-                            ReflectForm::Division,
-                            inputs,
-                        )?);
-                    }
-                }
-            }
-            Sweep::Hilo8Exhaustive => {
-                for inputs in Self::configs() {
+                        (tex, NormalFormat::Rgb8, inputs)
+                    })
+                }),
+            ),
+            Sweep::Hilo8Exhaustive => run_grids(
+                ctx,
+                Self::configs().into_iter().map(|inputs| {
                     let bytes = (0..256u32 * 256)
                         .flat_map(|i| [(i & 255) as u8, (i >> 8) as u8])
                         .collect();
                     let tex = texture(256, 256, TexelFormat::Rg8Snorm, bytes);
-                    total.merge(run_grid(
-                        ctx,
-                        tex,
-                        NormalFormat::Hilo8,
-                        ReflectForm::Division,
-                        inputs,
-                    )?);
-                }
-            }
+                    (tex, NormalFormat::Hilo8, inputs)
+                }),
+            ),
             Sweep::Hilo16Random => {
                 let mut rng = fastrand::Rng::with_seed(16);
-                for tile in 0..16 {
-                    let bytes = (0..TILE * TILE)
-                        .flat_map(|_| rng.u32(..).to_le_bytes())
-                        .collect();
-                    let tex = texture(TILE, TILE, TexelFormat::Rg16Snorm, bytes);
-                    let inputs = Self::configs()[tile % 2];
-                    total.merge(run_grid(
-                        ctx,
-                        tex,
-                        NormalFormat::Hilo16,
-                        ReflectForm::Division,
-                        inputs,
-                    )?);
-                }
+                run_grids(
+                    ctx,
+                    (0..16).map(move |tile| {
+                        let bytes = (0..TILE * TILE)
+                            .flat_map(|_| rng.u32(..).to_le_bytes())
+                            .collect();
+                        let tex = texture(TILE, TILE, TexelFormat::Rg16Snorm, bytes);
+                        (tex, NormalFormat::Hilo16, Self::configs()[tile % 2])
+                    }),
+                )
             }
         }
-        Ok(total)
     }
 }
