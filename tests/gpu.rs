@@ -57,12 +57,10 @@ fn passes(technique: Technique) {
         let r = conform::run_case(&ctx, case, None, "reflectbump conform");
         println!("{}", r.line());
         assert_eq!(r.status, Status::Pass, "{}", r.line());
-        let prepared = prepare(&case.scene().expect("a scene case"));
-        assert!(
-            covered_pixels(&prepared, &ctx) > (SIZE * SIZE / 10) as usize,
-            "{}",
-            case.name
-        );
+        // The pixels the case checked a probed stage at (coverage certain): the case's own
+        // figure, so the model is not built a second time.
+        let checked = r.stages.iter().map(|s| s.checked).max().unwrap_or(0);
+        assert!(checked > (SIZE * SIZE / 10) as usize, "{}", case.name);
     }
     assert_no_messages(&ctx);
 }
