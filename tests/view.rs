@@ -23,7 +23,7 @@ impl Xvfb {
         static PICKING: std::sync::Mutex<()> = std::sync::Mutex::new(());
         let _picking = PICKING.lock().unwrap_or_else(|e| e.into_inner());
         // A display number no live server holds. A lock file names its server's pid; one
-        // whose server is gone (a killed run) is stale, and Xvfb replaces it and the socket.
+        // whose server is gone (a killed run) is stale, and is removed with its socket.
         let held = |n: u32| {
             std::fs::read_to_string(format!("/tmp/.X{n}-lock"))
                 .ok()
@@ -33,6 +33,9 @@ impl Xvfb {
         let n = (90..200)
             .find(|&n| !held(n))
             .expect("a free X display number");
+        // A stale socket would pass the wait below before the new server listens on it.
+        let _ = std::fs::remove_file(format!("/tmp/.X{n}-lock"));
+        let _ = std::fs::remove_file(format!("/tmp/.X11-unix/X{n}"));
         let display = format!(":{n}");
         let child = Command::new("Xvfb")
             .args([
@@ -72,7 +75,18 @@ impl Xvfb {
 }
 
 impl Drop for Xvfb {
+    /// SIGTERM, so the server removes its lock file and socket (a SIGKILLed one leaves both,
+    /// and enough of those used up the display numbers); SIGKILL if it lingers.
     fn drop(&mut self) {
+        let _ = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status();
+        for _ in 0..40 {
+            if matches!(self.child.try_wait(), Ok(Some(_))) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
