@@ -280,6 +280,15 @@ pub fn renderer(
     render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, pass)?)
 }
 
+/// The prepared scene drawn with probes, only probe attachment `k` read back (RGBA32F per
+/// pixel).
+pub fn render_probe(ctx: &vk::Context, p: &Prepared, k: usize) -> Result<Vec<[f32; 4]>> {
+    let renderer = probe_renderer(ctx, p)?;
+    let probe = renderer.read_back_probe(ctx, k);
+    renderer.destroy(ctx);
+    probe
+}
+
 /// A renderer whose frames also fill the probe attachments (the viewer's probe view).
 pub fn probe_renderer(ctx: &vk::Context, p: &Prepared) -> Result<render::Renderer> {
     let textures = bindings(p);

@@ -42,6 +42,22 @@ impl Renderer {
         })
     }
 
+    /// Draws one frame and reads back only probe attachment `k` (0..PROBE_COUNT): the sweeps
+    /// check one probe of a million-pixel grid, and copying the other three and the colour
+    /// (52 MB) was a tenth of their draw.
+    pub fn read_back_probe(&self, ctx: &Context, k: usize) -> Result<Vec<[f32; 4]>> {
+        anyhow::ensure!(
+            self.probes && k < super::PROBE_COUNT,
+            "probe {k} read back from a renderer without it"
+        );
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
+        let pixels = (u64::from(self.width) * u64::from(self.height)) as usize;
+        let start = self.offsets[k + 1] as usize;
+        Ok(bytemuck::pod_collect_to_vec(
+            &self.readback.mapped()?[start..start + pixels * 16],
+        ))
+    }
+
     /// Draws one frame and reads every target back.
     pub fn read_back(&self, ctx: &Context) -> Result<Frame> {
         ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;

@@ -4,7 +4,7 @@
 //! bumps), each run with every formulation of the reflect stage and judged by the per-pixel
 //! bounds of `model::bounds` (docs/error-bounds.md).
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use glam::Mat3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -15,7 +15,7 @@ use crate::program::{ReflectForm, Technique};
 use crate::scene::{Mesh, Scene, SceneKind, Vertex};
 use crate::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
 use crate::vk::Context;
-use crate::{render_with_probes, Prepared};
+use crate::{render_probe, Prepared};
 
 mod edges;
 mod hard;
@@ -133,7 +133,8 @@ pub fn run_grid(
 /// A grid drawn and read back, with what its check needs.
 struct DrawnGrid {
     prepared: Prepared,
-    frame: crate::render::Frame,
+    /// The lookup probe: R at every pixel.
+    lookup: Vec<[f32; 4]>,
     format: NormalFormat,
     form: ReflectForm,
     inputs: Inputs,
@@ -147,10 +148,11 @@ fn draw_grid(
     inputs: Inputs,
 ) -> Result<DrawnGrid> {
     let prepared = grid_prepared(texels, format, form, inputs)?;
-    let frame = render_with_probes(ctx, &prepared)?;
+    // Probe 3 of glsl/include/stage_inputs.glsl: probe_lookup.
+    let lookup = render_probe(ctx, &prepared, 3)?;
     Ok(DrawnGrid {
         prepared,
-        frame,
+        lookup,
         format,
         form,
         inputs,
@@ -191,11 +193,7 @@ fn run_grids(
 impl DrawnGrid {
     fn check(&self) -> Result<GridStats> {
         let (format, form) = (self.format, self.form);
-        let lookup = &self
-            .frame
-            .probes
-            .as_ref()
-            .context("probe draw without probes")?[3];
+        let lookup = &self.lookup;
         let tex = self.prepared.stage0.as_ref().expect("grid texture");
         let rows = self.inputs.rows.map(|r| r.map(f64::from));
         let eye = self.inputs.eye.map(f64::from);
