@@ -51,29 +51,26 @@ impl Renderer {
             "probe {k} read back from a renderer without it"
         );
         ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
+        Ok(self.probe_texels(self.readback.mapped()?, k))
+    }
+
+    /// Probe attachment `k`'s texels in the read-back bytes. RGBA32F texels are [f32; 4] in the
+    /// host's byte order; the copy needs no alignment of the mapped bytes.
+    fn probe_texels(&self, bytes: &[u8], k: usize) -> Vec<[f32; 4]> {
         let pixels = (u64::from(self.width) * u64::from(self.height)) as usize;
         let start = self.offsets[k + 1] as usize;
-        Ok(bytemuck::pod_collect_to_vec(
-            &self.readback.mapped()?[start..start + pixels * 16],
-        ))
+        bytemuck::pod_collect_to_vec(&bytes[start..start + pixels * 16])
     }
 
     /// Draws one frame and reads every target back.
     pub fn read_back(&self, ctx: &Context) -> Result<Frame> {
         ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
         let pixels = u64::from(self.width) * u64::from(self.height);
-        let readback = &self.readback;
-        let offsets = &self.offsets;
-        let bytes = readback.mapped()?;
+        let bytes = self.readback.mapped()?;
         let colour_len = (pixels * 4) as usize;
-        let probes = self.probes.then(|| {
-            std::array::from_fn(|k| {
-                // RGBA32F texels are [f32; 4] in the host's byte order; the copy needs no
-                // alignment of the mapped bytes.
-                let start = offsets[k + 1] as usize;
-                bytemuck::pod_collect_to_vec(&bytes[start..start + (pixels * 16) as usize])
-            })
-        });
+        let probes = self
+            .probes
+            .then(|| std::array::from_fn(|k| self.probe_texels(bytes, k)));
         let vertex_probe = match self.setup.as_ref().and_then(|s| s.probe.as_ref()) {
             Some(probe) => Some(bytemuck::pod_collect_to_vec(probe.mapped()?)),
             None => None,

@@ -126,8 +126,7 @@ pub fn run_grid(
     form: ReflectForm,
     inputs: Inputs,
 ) -> Result<GridStats> {
-    let grid = draw_grid(ctx, texels, format, form, inputs)?;
-    grid.check()
+    Ok(draw_grid(ctx, texels, format, form, inputs)?.check())
 }
 
 /// A grid drawn and read back, with what its check needs.
@@ -169,29 +168,29 @@ fn run_grids(
 ) -> Result<GridStats> {
     let (drawn, to_check) = std::sync::mpsc::sync_channel::<DrawnGrid>(1);
     std::thread::scope(|scope| {
-        let checker = scope.spawn(move || -> Result<GridStats> {
+        let checker = scope.spawn(move || {
             let mut total = GridStats::default();
             for grid in to_check {
-                total.merge(grid.check()?);
+                total.merge(grid.check());
             }
-            Ok(total)
+            total
         });
         for (texels, format, inputs) in grids {
             let grid = draw_grid(ctx, texels, format, ReflectForm::Division, inputs)?;
             if drawn.send(grid).is_err() {
-                // The checker has stopped on an error, which its join reports.
+                // The checker has panicked, which its join reports.
                 break;
             }
         }
         drop(drawn);
         checker
             .join()
-            .unwrap_or_else(|_| anyhow::bail!("the grid checker panicked"))
+            .map_err(|_| anyhow::anyhow!("the grid checker panicked"))
     })
 }
 
 impl DrawnGrid {
-    fn check(&self) -> Result<GridStats> {
+    fn check(&self) -> GridStats {
         let (format, form) = (self.format, self.form);
         let lookup = &self.lookup;
         let tex = self.prepared.stage0.as_ref().expect("grid texture");
@@ -199,7 +198,7 @@ impl DrawnGrid {
         let eye = self.inputs.eye.map(f64::from);
         let w = tex.width as usize;
         let check = DirectionCheck::new(format, rows, eye);
-        let stats = lookup
+        lookup
             .par_iter()
             .enumerate()
             .fold(GridStats::default, |mut s, (i, r)| {
@@ -236,8 +235,7 @@ impl DrawnGrid {
             .reduce(GridStats::default, |mut a, b| {
                 a.merge(b);
                 a
-            });
-        Ok(stats)
+            })
     }
 }
 
