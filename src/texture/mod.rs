@@ -1,5 +1,5 @@
-//! CPU-side texel images: procedural height fields, normal maps in the two encodings the
-//! scenes use, and cube maps (procedural, or six PNG files).
+//! CPU-side texel images: height fields (`height`), normal maps in the two encodings the
+//! scenes use, the offset maps, and cube maps (procedural, or six PNG files).
 
 use std::path::Path;
 
@@ -7,8 +7,10 @@ use anyhow::{ensure, Context as _, Result};
 use glam::DVec3;
 
 mod cube;
+mod height;
 pub mod mip;
 pub use cube::{face_direction, sphere_map, CubeMap, FACE_NAMES};
+pub use height::HeightField;
 
 /// Sampler addressing of a 2D map (Vulkan "Wrapping Operation"). Cube images ignore it: they
 /// are seamless unless VK_EXT_non_seamless_cube_map.
@@ -187,118 +189,6 @@ impl Texture2d {
     pub fn texel(&self, x: u32, y: u32) -> [f64; 4] {
         let at = (y as usize * self.width as usize + x as usize) * self.format.bytes_per_texel();
         self.format.decode(&self.bytes, at)
-    }
-}
-
-/// A height field in [0, 1]-ish units on a periodic grid (the normal maps are sampled REPEAT).
-#[derive(Clone, Debug)]
-pub struct HeightField {
-    pub size: u32,
-    pub h: Vec<f64>,
-}
-
-impl HeightField {
-    /// Bumps, dimples and ripples at seeded random places; periodic in both directions so the
-    /// REPEAT-sampled normal map has no seam.
-    ///
-    /// Made once per (size, seed) in a process: a 256x256 field is 1.6 M exp/cos evaluations,
-    /// which was half of a 32x32 conformance case's time (perf), and every case of a run draws
-    /// one of the same few fields.
-    pub fn procedural(size: u32, seed: u64) -> Self {
-        use std::collections::HashMap;
-        use std::sync::{Mutex, OnceLock, PoisonError};
-        // A handful of (size, seed) pairs per run; the bound only keeps a long-lived process
-        // (the viewer) from collecting fields it no longer draws.
-        const KEPT: usize = 8;
-        static MADE: OnceLock<Mutex<HashMap<(u32, u64), HeightField>>> = OnceLock::new();
-        let made = MADE.get_or_init(Default::default);
-        if let Some(h) = made
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .get(&(size, seed))
-        {
-            return h.clone();
-        }
-        // Made outside the lock, so parallel cases of other fields do not wait on this one.
-        let h = Self::generate(size, seed);
-        let mut made = made.lock().unwrap_or_else(PoisonError::into_inner);
-        if made.len() >= KEPT {
-            made.clear();
-        }
-        made.insert((size, seed), h.clone());
-        h
-    }
-
-    fn generate(size: u32, seed: u64) -> Self {
-        let mut rng = fastrand::Rng::with_seed(seed);
-        let n = size as usize;
-        let mut h = vec![0.0; n * n];
-        let features: Vec<(f64, f64, f64, f64, u8)> = (0..24)
-            .map(|i| {
-                let kind = (i % 3) as u8;
-                (
-                    rng.f64(),
-                    rng.f64(),
-                    0.04 + 0.08 * rng.f64(),
-                    0.5 + 0.5 * rng.f64(),
-                    kind,
-                )
-            })
-            .collect();
-        for y in 0..n {
-            for x in 0..n {
-                let (u, v) = ((x as f64 + 0.5) / n as f64, (y as f64 + 0.5) / n as f64);
-                let mut sum = 0.0;
-                for &(cx, cy, radius, amp, kind) in &features {
-                    // Shortest periodic offset, so features wrap across the edges.
-                    let dx = (u - cx + 0.5).rem_euclid(1.0) - 0.5;
-                    let dy = (v - cy + 0.5).rem_euclid(1.0) - 0.5;
-                    let d2 = (dx * dx + dy * dy) / (radius * radius);
-                    sum += match kind {
-                        0 => amp * (-d2).exp(),
-                        1 => -amp * (-d2).exp(),
-                        _ => amp * 0.5 * (d2.sqrt() * 6.0).cos() * (-d2 * 0.25).exp(),
-                    };
-                }
-                h[y * n + x] = sum;
-            }
-        }
-        Self { size, h }
-    }
-
-    fn at(&self, x: i64, y: i64) -> f64 {
-        let n = self.size as i64;
-        self.h[(y.rem_euclid(n) * n + x.rem_euclid(n)) as usize]
-    }
-
-    /// A square grey PNG (red channel / 255) as heights.
-    pub fn from_png(path: &Path) -> Result<Self> {
-        let img = load_png_rgba8(path)?;
-        let (w, h) = img.dimensions();
-        ensure!(
-            w == h,
-            "height map {}: {w}x{h} is not square",
-            path.display()
-        );
-        let h = img.pixels().map(|p| f64::from(p[0]) / 255.0).collect();
-        Ok(Self { size: w, h })
-    }
-
-    /// Unit normals by central differences (periodic), n = normalize(-s dh/dx, -s dh/dy, 1)
-    /// with dh in height units per texel times `size`, so `bump_scale` does not depend on the
-    /// resolution. z > 0 always: the normals are a tangent-space hemisphere.
-    pub fn normals(&self, bump_scale: f64) -> Vec<DVec3> {
-        let n = self.size as i64;
-        let k = bump_scale * self.size as f64 / 2.0 / 32.0;
-        let mut out = Vec::with_capacity((n * n) as usize);
-        for y in 0..n {
-            for x in 0..n {
-                let dx = self.at(x + 1, y) - self.at(x - 1, y);
-                let dy = self.at(x, y + 1) - self.at(x, y - 1);
-                out.push(DVec3::new(-k * dx, -k * dy, 1.0).normalize());
-            }
-        }
-        out
     }
 }
 
