@@ -390,20 +390,77 @@ pub fn cube_range(
             )
         }
     };
-    let mut lo = [f64::INFINITY; 4];
-    let mut hi = [f64::NEG_INFINITY; 4];
-    let mut corner = false;
+    // On bytes: RGBA8's decoding is monotonic, so the range of the decoded texels is the
+    // decoded range of the bytes, and each row of the box on the face is one contiguous slice
+    // (an interval box of R can cover a whole face, on every level of the chain).
+    let size = i64::from(cube.size);
+    let mut range = ByteRange::EMPTY;
+    let (on_i0, on_i1) = (i0.max(0), i1.min(size - 1));
     for j in j0..=j1 {
+        let row_on_face = (0..size).contains(&j);
+        if row_on_face && on_i0 <= on_i1 {
+            range.include_all(cube.row(face, j as u32, on_i0 as u32..on_i1 as u32 + 1));
+        }
         for i in i0..=i1 {
+            if row_on_face && (0..size).contains(&i) {
+                continue;
+            }
             match cube_texel(face, i, j, cube.size) {
-                Some((f, x, y)) => {
-                    include(&mut lo, &mut hi, cube.texel(f, x, y), None);
-                }
-                None => corner = true,
+                Some((f, x, y)) => range.include_texel(cube.row(f, y, x..x + 1)),
+                None => range.corner = true,
             }
         }
     }
-    (lo, hi, corner)
+    range.decoded()
+}
+
+/// The per-channel least and greatest byte of RGBA8 texels, and whether a cube corner was hit.
+struct ByteRange {
+    lo: [u8; 4],
+    hi: [u8; 4],
+    any: bool,
+    corner: bool,
+}
+
+impl ByteRange {
+    const EMPTY: Self = ByteRange {
+        lo: [u8::MAX; 4],
+        hi: [0; 4],
+        any: false,
+        corner: false,
+    };
+
+    fn include_all(&mut self, texels: &[u8]) {
+        for texel in texels.chunks_exact(4) {
+            self.include_texel(texel);
+        }
+    }
+
+    fn include_texel(&mut self, texel: &[u8]) {
+        for ((lo, hi), &b) in self.lo.iter_mut().zip(&mut self.hi).zip(texel) {
+            *lo = (*lo).min(b);
+            *hi = (*hi).max(b);
+        }
+        self.any = true;
+    }
+
+    /// As `include` leaves an empty range: +Inf..-Inf.
+    fn decoded(&self) -> ([f64; 4], [f64; 4], bool) {
+        let unorm = |b: [u8; 4], empty: f64| {
+            b.map(|v| {
+                if self.any {
+                    f64::from(v) / 255.0
+                } else {
+                    empty
+                }
+            })
+        };
+        (
+            unorm(self.lo, f64::INFINITY),
+            unorm(self.hi, f64::NEG_INFINITY),
+            self.corner,
+        )
+    }
 }
 
 /// Grows the per-channel range `lo..hi` to hold `low` (and `high`, or `low` again).

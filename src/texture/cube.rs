@@ -130,6 +130,12 @@ impl CubeMap {
         TexelFormat::Rgba8Unorm.decode(&self.faces[face], at)
     }
 
+    /// The bytes of texels `x` (a range) of row `y` of `face`, RGBA8 each.
+    pub fn row(&self, face: usize, y: u32, x: std::ops::Range<u32>) -> &[u8] {
+        let at = |x: u32| ((y * self.size + x) * 4) as usize;
+        &self.faces[face][at(x.start)..at(x.end)]
+    }
+
     /// The stored texel nearest to direction d (used to bake derived maps, not by the model).
     pub fn nearest(&self, d: DVec3) -> [u8; 4] {
         use crate::model::sample::{face_coords, select_face};
