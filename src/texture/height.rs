@@ -5,8 +5,12 @@ use std::path::Path;
 
 use anyhow::{ensure, Result};
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::load_png_rgba8;
+
+/// Bumps, dimples and ripples in a procedural field.
+const FEATURES: usize = 24;
 
 /// A height field in [0, 1]-ish units on a periodic grid (the normal maps are sampled REPEAT).
 #[derive(Clone, Debug)]
@@ -51,26 +55,33 @@ impl HeightField {
         let mut rng = fastrand::Rng::with_seed(seed);
         let n = size as usize;
         let mut h = vec![0.0; n * n];
-        let features: Vec<(f64, f64, f64, f64, u8)> = (0..24)
-            .map(|i| {
-                let kind = (i % 3) as u8;
-                (
-                    rng.f64(),
-                    rng.f64(),
-                    0.04 + 0.08 * rng.f64(),
-                    0.5 + 0.5 * rng.f64(),
-                    kind,
-                )
-            })
+        let features: [(f64, f64, f64, f64, u8); FEATURES] = std::array::from_fn(|i| {
+            let kind = (i % 3) as u8;
+            (
+                rng.f64(),
+                rng.f64(),
+                0.04 + 0.08 * rng.f64(),
+                0.5 + 0.5 * rng.f64(),
+                kind,
+            )
+        });
+        // Each feature's periodic offset along x depends on the column alone and along y on
+        // the row alone: computed once per column and row, by the same operations as per
+        // texel, so the field is bit-identical; the rows are independent and go to rayon
+        // (a 2048x2048 field, one hard case's, took 1.8 s on one thread).
+        let offset = |i: usize, centre: f64| {
+            let c = (i as f64 + 0.5) / n as f64;
+            (c - centre + 0.5).rem_euclid(1.0) - 0.5
+        };
+        let dx: Vec<[f64; FEATURES]> = (0..n)
+            .map(|x| std::array::from_fn(|k| offset(x, features[k].0)))
             .collect();
-        for y in 0..n {
-            for x in 0..n {
-                let (u, v) = ((x as f64 + 0.5) / n as f64, (y as f64 + 0.5) / n as f64);
+        h.par_chunks_mut(n).enumerate().for_each(|(y, row)| {
+            let dy: [f64; FEATURES] = std::array::from_fn(|k| offset(y, features[k].1));
+            for (x, out) in row.iter_mut().enumerate() {
                 let mut sum = 0.0;
-                for &(cx, cy, radius, amp, kind) in &features {
-                    // Shortest periodic offset, so features wrap across the edges.
-                    let dx = (u - cx + 0.5).rem_euclid(1.0) - 0.5;
-                    let dy = (v - cy + 0.5).rem_euclid(1.0) - 0.5;
+                for (k, &(_, _, radius, amp, kind)) in features.iter().enumerate() {
+                    let (dx, dy) = (dx[x][k], dy[k]);
                     let d2 = (dx * dx + dy * dy) / (radius * radius);
                     sum += match kind {
                         0 => amp * (-d2).exp(),
@@ -78,9 +89,9 @@ impl HeightField {
                         _ => amp * 0.5 * (d2.sqrt() * 6.0).cos() * (-d2 * 0.25).exp(),
                     };
                 }
-                h[y * n + x] = sum;
+                *out = sum;
             }
-        }
+        });
         Self { size, h }
     }
 
