@@ -3,6 +3,8 @@
 //! gluTextureTestUtil computeTextureLookupDiff). `compare` sees two images, a tolerance and a
 //! callback for candidates, nothing else.
 
+use rayon::prelude::*;
+
 use crate::model::Expect;
 
 /// The colour tolerance, in 8-bit steps, around the reference or around a candidate range.
@@ -83,13 +85,18 @@ const FAIL_COLOUR: [u8; 4] = [255, 0, 0, 255];
 
 /// Compares `result` with `reference` (both RGBA8, `width` x `height`). Pixels off by more than
 /// `tol` go to `candidates(x, y)` and pass when some outcome contains them, within `tol`.
+///
+/// Two rows a task on rayon: a pixel's candidates are independent of every other pixel's, and
+/// the model's work for a 2 x 2 quad is shared by its four pixels, which one band then holds.
+/// A failing frame sends most pixels to `candidates`, and a run of one case (a planted bug,
+/// `--reduce`) has no other case beside it to fill the second core.
 pub fn compare(
     result: &[u8],
     reference: &[u8],
     width: u32,
     height: u32,
     tol: Tolerance,
-    mut candidates: impl FnMut(u32, u32) -> Vec<Expect>,
+    candidates: impl Fn(u32, u32) -> Vec<Expect> + Sync,
 ) -> Comparison {
     assert_eq!(result.len(), reference.len(), "images of different sizes");
     assert_eq!(
@@ -97,49 +104,105 @@ pub fn compare(
         (width * height * 4) as usize,
         "image size does not match"
     );
-    let mut out = Comparison {
+    let row_bytes = (width * 4) as usize;
+    let mut mask = vec![0; result.len()];
+    let totals = mask
+        .par_chunks_mut((2 * row_bytes).max(1))
+        .enumerate()
+        .map(|(band, mask)| {
+            let mut t = Totals::default();
+            for (i, mask_row) in mask.chunks_mut(row_bytes).enumerate() {
+                let y = (2 * band + i) as u32;
+                for x in 0..width {
+                    let at = ((y * width + x) * 4) as usize;
+                    let colour = t.pixel(
+                        (x, y),
+                        &result[at..at + 4],
+                        &reference[at..at + 4],
+                        tol,
+                        &candidates,
+                    );
+                    mask_row[(x * 4) as usize..][..4].copy_from_slice(&colour);
+                }
+            }
+            t
+        })
+        .reduce(Totals::default, Totals::merge);
+    Comparison {
         width,
         height,
-        mask: vec![0; result.len()],
-        ..Default::default()
-    };
-    let mut sum = 0u64;
-    for y in 0..height {
-        for x in 0..width {
-            let at = ((y * width + x) * 4) as usize;
-            let (res, reference) = (&result[at..at + 4], &reference[at..at + 4]);
-            let err = (0..4)
-                .map(|c| res[c].abs_diff(reference[c]))
-                .max()
-                .unwrap_or(0);
-            out.max_error = out.max_error.max(err);
-            sum += u64::from(err);
-            let colour: [u8; 4] = if err <= tol.lsb {
-                [0, 255, 0, 255]
-            } else {
-                let outcomes = candidates(x, y);
-                let res4 = [res[0], res[1], res[2], res[3]];
-                let accepted = outcomes.iter().find(|e| e.accepts(res4, tol.lsb));
-                match accepted {
-                    Some(Expect::Any) => {
-                        out.candidate_accepted += 1;
-                        out.any_accepted += 1;
-                        [0, 0, 255, 255]
-                    }
-                    Some(_) => {
-                        out.candidate_accepted += 1;
-                        [255, 255, 0, 255]
-                    }
-                    None => {
-                        out.failed += 1;
-                        out.first_failure.get_or_insert((x, y));
-                        FAIL_COLOUR
-                    }
-                }
-            };
-            out.mask[at..at + 4].copy_from_slice(&colour);
+        max_error: totals.max_error,
+        mean_error: totals.sum as f64 / f64::from(width * height).max(1.0),
+        failed: totals.failed,
+        candidate_accepted: totals.candidate_accepted,
+        any_accepted: totals.any_accepted,
+        mask,
+        first_failure: totals.first_failure,
+    }
+}
+
+/// A band's share of a comparison's figures.
+#[derive(Default)]
+struct Totals {
+    max_error: u8,
+    sum: u64,
+    failed: usize,
+    candidate_accepted: usize,
+    any_accepted: usize,
+    first_failure: Option<(u32, u32)>,
+}
+
+impl Totals {
+    /// One pixel's verdict, counted; returns its mask colour.
+    fn pixel(
+        &mut self,
+        (x, y): (u32, u32),
+        res: &[u8],
+        reference: &[u8],
+        tol: Tolerance,
+        candidates: impl Fn(u32, u32) -> Vec<Expect>,
+    ) -> [u8; 4] {
+        let err = (0..4)
+            .map(|c| res[c].abs_diff(reference[c]))
+            .max()
+            .unwrap_or(0);
+        self.max_error = self.max_error.max(err);
+        self.sum += u64::from(err);
+        if err <= tol.lsb {
+            return [0, 255, 0, 255];
+        }
+        let res4 = [res[0], res[1], res[2], res[3]];
+        match candidates(x, y).iter().find(|e| e.accepts(res4, tol.lsb)) {
+            Some(Expect::Any) => {
+                self.candidate_accepted += 1;
+                self.any_accepted += 1;
+                [0, 0, 255, 255]
+            }
+            Some(_) => {
+                self.candidate_accepted += 1;
+                [255, 255, 0, 255]
+            }
+            None => {
+                self.failed += 1;
+                self.first_failure.get_or_insert((x, y));
+                FAIL_COLOUR
+            }
         }
     }
-    out.mean_error = sum as f64 / f64::from(width * height).max(1.0);
-    out
+
+    /// The figures of two bands; the first failure is the earlier in row order.
+    fn merge(self, other: Self) -> Self {
+        let first_failure = match (self.first_failure, other.first_failure) {
+            (Some(a), Some(b)) => Some(if (a.1, a.0) <= (b.1, b.0) { a } else { b }),
+            (a, b) => a.or(b),
+        };
+        Totals {
+            max_error: self.max_error.max(other.max_error),
+            sum: self.sum + other.sum,
+            failed: self.failed + other.failed,
+            candidate_accepted: self.candidate_accepted + other.candidate_accepted,
+            any_accepted: self.any_accepted + other.any_accepted,
+            first_failure,
+        }
+    }
 }

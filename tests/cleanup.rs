@@ -6,12 +6,17 @@
 
 use std::process::Command;
 
+use rayon::prelude::*;
+
 use reflectbump::vk::inject::{CONTEXT_STEPS, FAIL_VAR, MEMORY_STEPS, RENDERER_STEPS};
 
 /// Renders a probed offset-scale quad (three stage textures, five targets, every kind of
 /// object) failing at `step`; returns the exit code and stderr.
 fn render_failing_at(step: &str) -> (Option<i32>, String) {
-    let dir = std::env::temp_dir().join(format!("reflectbump-cleanup-{}", std::process::id()));
+    // A folder per step: the steps run in parallel.
+    let tag: String = step.chars().filter(char::is_ascii_alphanumeric).collect();
+    let dir =
+        std::env::temp_dir().join(format!("reflectbump-cleanup-{}-{tag}", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
         .args([
             "--validation",
@@ -52,24 +57,32 @@ fn assert_clean_failure(step: &str, code: Option<i32>, stderr: &str) {
 
 #[test]
 fn a_failure_at_any_step_of_the_set_up_leaves_nothing_alive() {
-    for step in CONTEXT_STEPS.iter().chain(&RENDERER_STEPS) {
-        let (code, stderr) = render_failing_at(step);
-        assert_clean_failure(step, code, &stderr);
-    }
+    // Each step is its own process, mostly one core's work: two at a time (rayon).
+    CONTEXT_STEPS
+        .par_iter()
+        .chain(&RENDERER_STEPS)
+        .for_each(|step| {
+            let (code, stderr) = render_failing_at(step);
+            assert_clean_failure(step, code, &stderr);
+        });
     // Each image, view and buffer in turn, until the K-th is never reached.
-    let mut reached = 0;
-    for step in MEMORY_STEPS {
-        for k in 1.. {
-            let spec = format!("{step}#{k}");
-            let (code, stderr) = render_failing_at(&spec);
-            if code == Some(0) {
-                assert!(k > 1, "{step}: never reached");
-                break;
+    let reached: usize = MEMORY_STEPS
+        .par_iter()
+        .map(|step| {
+            let mut reached = 0;
+            for k in 1.. {
+                let spec = format!("{step}#{k}");
+                let (code, stderr) = render_failing_at(&spec);
+                if code == Some(0) {
+                    assert!(k > 1, "{step}: never reached");
+                    break;
+                }
+                assert_clean_failure(&spec, code, &stderr);
+                reached += 1;
             }
-            assert_clean_failure(&spec, code, &stderr);
-            reached += 1;
-        }
-    }
+            reached
+        })
+        .sum();
     // 3 textures + 5 targets + depth images and views, buffers with staging.
     assert!(reached >= 20, "{reached} memory steps");
 }

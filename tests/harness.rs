@@ -238,22 +238,12 @@ fn two_runs_give_bit_identical_images() {
 
 #[test]
 fn every_case_runs_without_messages_or_leaks() {
-    // Synchronization validation is on (ContextOptions::validation), as in `conform --validation`.
-    let ctx = context();
-    for case in conform::scene_cases(64, 64) {
-        let r = conform::run_case(&ctx, &case, None, "reflectbump conform");
+    // Synchronization validation is on (ContextOptions::validation), as in `conform --validation`;
+    // each thread's context must end with no message and no live allocation.
+    common::for_each_on_contexts(&conform::scene_cases(64, 64), |ctx, case| {
+        let r = conform::run_case(ctx, case, None, "reflectbump conform");
         assert_eq!(r.status, Status::Pass, "{}: {}", case.name, r.detail);
-    }
-    assert_eq!(
-        ctx.message_count(),
-        0,
-        "validation messages (printed above)"
-    );
-    assert_eq!(
-        ctx.live_allocations(),
-        0,
-        "gpu-allocator reports live allocations"
-    );
+    });
 }
 
 #[test]

@@ -173,28 +173,30 @@ fn every_documented_key_renders_with_every_technique_it_applies_to() {
         std::env::temp_dir().join(format!("reflectbump-keys-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     write_textures(&dir);
-    let ctx = common::context();
-    let mut ran = 0;
-    for (key, snippet, mesh, techniques) in keys(&dir) {
-        for technique in techniques {
-            let text = scene_text(&snippet, mesh, technique);
-            let scene = Scene::from_toml(&text, &dir)
-                .unwrap_or_else(|e| panic!("{key} with {technique}: {e:#}\n{text}"));
-            let case = Case {
-                name: format!("{key} / {technique}"),
-                kind: CaseKind::Scene(Box::new(scene)),
-            };
-            let r = conform::run_case(&ctx, &case, Some(&dir.join("out")), "reflectbump");
-            assert!(
-                r.status == conform::Status::Pass || r.status == conform::Status::QualityWarning,
-                "{key} with {technique}: {} {}\n{text}",
-                r.status.name(),
-                r.detail
-            );
-            ran += 1;
-        }
-    }
-    assert_eq!(ctx.message_count(), 0, "validation messages");
+    let renders: Vec<_> = keys(&dir)
+        .into_iter()
+        .flat_map(|(key, snippet, mesh, techniques)| {
+            techniques
+                .iter()
+                .map(move |&technique| (key, scene_text(&snippet, mesh, technique), technique))
+        })
+        .collect();
+    common::for_each_on_contexts(&renders, |ctx, (key, text, technique)| {
+        let scene = Scene::from_toml(text, &dir)
+            .unwrap_or_else(|e| panic!("{key} with {technique}: {e:#}\n{text}"));
+        let case = Case {
+            name: format!("{key} / {technique}"),
+            kind: CaseKind::Scene(Box::new(scene)),
+        };
+        let r = conform::run_case(ctx, &case, Some(&dir.join("out")), "reflectbump");
+        assert!(
+            r.status == conform::Status::Pass || r.status == conform::Status::QualityWarning,
+            "{key} with {technique}: {} {}\n{text}",
+            r.status.name(),
+            r.detail
+        );
+    });
+    let ran = renders.len();
     assert!(ran >= 70, "{ran} renders");
 }
 

@@ -104,18 +104,22 @@ impl<'a> ModelFrame<'a> {
             return self.any_level();
         }
         let key = (x & !1, y & !1, f.triangle);
-        let quad = {
+        // Made outside the lock, so the verifier's bands (compare::compare) do not wait on
+        // each other's quads; a band holds its quads' rows, so each is made once.
+        let cached = self
+            .quads
+            .lock()
+            .expect("quad cache lock")
+            .get(&key)
+            .cloned();
+        let quad = cached.unwrap_or_else(|| {
+            let made = std::sync::Arc::new(self.quad_lod(tri, f.triangle, key.0, key.1));
             let mut cache = self.quads.lock().expect("quad cache lock");
             if cache.len() > 4 * self.width as usize {
                 cache.clear();
             }
-            cache
-                .entry(key)
-                .or_insert_with(|| {
-                    std::sync::Arc::new(self.quad_lod(tri, f.triangle, key.0, key.1))
-                })
-                .clone()
-        };
+            cache.entry(key).or_insert(made).clone()
+        });
         if quad.unbounded {
             return self.any_level();
         }

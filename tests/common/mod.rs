@@ -17,6 +17,38 @@ pub fn context() -> Context {
     .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
 }
 
+/// Runs `f` on every item, on as many threads as the machine has cores, each thread with its
+/// own validated context (a context's queue and command pool are not shared between threads),
+/// and requires that no context saw a validation message or kept an allocation. A loop of
+/// whole cases spends most of its time on one core otherwise: the set-up, the pipelines and
+/// the read-back of a small frame are serial.
+pub fn for_each_on_contexts<T: Sync>(items: &[T], f: impl Fn(&Context, &T) + Sync) {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+    std::thread::scope(|s| {
+        for _ in 0..threads.min(items.len()) {
+            s.spawn(|| {
+                let ctx = context();
+                while let Some(item) =
+                    items.get(next.fetch_add(1, std::sync::atomic::Ordering::Relaxed))
+                {
+                    f(&ctx, item);
+                }
+                assert_eq!(
+                    ctx.message_count(),
+                    0,
+                    "validation messages (printed above)"
+                );
+                assert_eq!(
+                    ctx.live_allocations(),
+                    0,
+                    "gpu-allocator reports live allocations"
+                );
+            });
+        }
+    });
+}
+
 /// The release binary the tests drive, as users run it.
 pub fn binary() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_reflectbump"))
