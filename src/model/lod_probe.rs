@@ -2,6 +2,7 @@
 //! operand and lookup probes) held against the interval the spec allows there (`quad`,
 //! `lod`), and measured against the ideal λ (`nominal_lod::ideal_lambdas`).
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::interval::Iv;
@@ -40,6 +41,9 @@ impl LodStat {
     }
 }
 
+/// A pixel (x, y) and, per lookup, its GPU λ, the interval allowed and the ideal λ.
+type LodSample = (u32, u32, [Option<(f64, Iv, f64)>; 2]);
+
 /// How far `v` lies outside `iv`.
 fn excess(v: f64, iv: Iv) -> f64 {
     (iv.lo - v).max(v - iv.hi).max(0.0)
@@ -68,47 +72,27 @@ impl ModelFrame<'_> {
         }
         let mut errors: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
         let mut worst_error = [0.0f64; 2];
-        for y in 0..self.height {
-            for x in 0..self.width {
-                let cov = self.raster.at(x, y);
-                let Some(f) = cov.nominal else { continue };
-                if !cov.alternatives.is_empty() || cov.background_possible {
+        for (x, y, samples) in self.lod_samples(operand, lookup) {
+            for (k, sample) in samples.into_iter().enumerate() {
+                let Some((gpu, allowed, ideal)) = sample.filter(|_| wanted[k]) else {
                     continue;
-                }
-                let tri = &self.raster.triangles[f.triangle];
-                let spans = self.level_spans(tri, &f, x, y);
-                let ideal = self.ideal_lambdas(f.triangle, x, y);
-                let at = (y * self.width + x) as usize;
-                let gpu = [f64::from(operand[at][3]), f64::from(lookup[at][3])];
-                let allowed = [
-                    spans.stage0_lambda,
-                    if technique.uses_cube() {
-                        spans.cube_lambda
-                    } else {
-                        spans.env_lambda
-                    },
-                ];
-                for k in 0..2 {
-                    let Some(ideal) = ideal[k].filter(|_| wanted[k]) else {
-                        continue;
-                    };
-                    let s = &mut stats[k];
-                    s.checked += 1;
-                    let e = excess(gpu[k], allowed[k]);
-                    if e > 0.0 || gpu[k].is_nan() {
-                        s.outside += 1;
-                        if e >= s.max_excess {
-                            s.max_excess = e;
-                            s.worst_pixel = Some((x, y));
-                        }
+                };
+                let s = &mut stats[k];
+                s.checked += 1;
+                let e = excess(gpu, allowed);
+                if e > 0.0 || gpu.is_nan() {
+                    s.outside += 1;
+                    if e >= s.max_excess {
+                        s.max_excess = e;
+                        s.worst_pixel = Some((x, y));
                     }
-                    let err = (gpu[k].clamp(0.0, q[k]) - ideal.clamp(0.0, q[k])).abs();
-                    if err.is_finite() {
-                        errors[k].push(err);
-                        if err > worst_error[k] && s.outside == 0 {
-                            worst_error[k] = err;
-                            s.worst_pixel = Some((x, y));
-                        }
+                }
+                let err = (gpu.clamp(0.0, q[k]) - ideal.clamp(0.0, q[k])).abs();
+                if err.is_finite() {
+                    errors[k].push(err);
+                    if err > worst_error[k] && s.outside == 0 {
+                        worst_error[k] = err;
+                        s.worst_pixel = Some((x, y));
                     }
                 }
             }
@@ -129,5 +113,45 @@ impl ModelFrame<'_> {
             .filter(|(s, w)| *w && s.checked > 0)
             .map(|(s, _)| s)
             .collect()
+    }
+
+    /// Per pixel of certain coverage, in row order: each lookup's GPU λ, the interval allowed
+    /// and the ideal λ (`None` where it has none). The model's work, on rayon by bands of two
+    /// rows (a band holds its quads, whose LOD work `level_spans` shares); the figures are
+    /// then taken in row order, as one pass would.
+    fn lod_samples(&self, operand: &[[f32; 4]], lookup: &[[f32; 4]]) -> Vec<LodSample> {
+        let cube = self.params.technique.uses_cube();
+        let bands: Vec<Vec<_>> = (0..self.height.div_ceil(2))
+            .into_par_iter()
+            .map(|band| {
+                let rows = 2 * band..(2 * band + 2).min(self.height);
+                let pixels = rows.flat_map(|y| (0..self.width).map(move |x| (x, y)));
+                pixels
+                    .filter_map(|(x, y)| {
+                        let cov = self.raster.at(x, y);
+                        let f = cov
+                            .nominal
+                            .filter(|_| cov.alternatives.is_empty() && !cov.background_possible)?;
+                        let tri = &self.raster.triangles[f.triangle];
+                        let spans = self.level_spans(tri, &f, x, y);
+                        let ideal = self.ideal_lambdas(f.triangle, x, y);
+                        let at = (y * self.width + x) as usize;
+                        let gpu = [f64::from(operand[at][3]), f64::from(lookup[at][3])];
+                        let dependent = if cube {
+                            spans.cube_lambda
+                        } else {
+                            spans.env_lambda
+                        };
+                        let allowed = [spans.stage0_lambda, dependent];
+                        Some((
+                            x,
+                            y,
+                            std::array::from_fn(|k| ideal[k].map(|i| (gpu[k], allowed[k], i))),
+                        ))
+                    })
+                    .collect()
+            })
+            .collect();
+        bands.into_iter().flatten().collect()
     }
 }
