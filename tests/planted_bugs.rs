@@ -9,6 +9,8 @@ mod plant;
 use common::tempdir;
 use std::path::Path;
 
+use rayon::prelude::*;
+
 fn exe() -> &'static Path {
     Path::new(env!("CARGO_BIN_EXE_reflectbump"))
 }
@@ -95,20 +97,9 @@ fn every_planted_bug_fails_at_its_stage_and_every_rewrite_passes() {
     let names: Vec<&str> = plant::VARIANTS.iter().map(|v| v.name).collect();
     let bugs = plant::VARIANTS.iter().filter(|v| v.stage.is_some()).count();
     assert!(bugs >= 10 && names.len() - bugs >= 2, "{names:?}");
-    // Two at a time: each conform run is mostly one lavapipe worker on one core.
-    std::thread::scope(|s| {
-        for pair in plant::VARIANTS.chunks(2) {
-            let handles: Vec<_> = pair
-                .iter()
-                .map(|v| s.spawn(move || run_variant(v)))
-                .collect();
-            for h in handles {
-                if let Err(e) = h.join() {
-                    std::panic::resume_unwind(e);
-                }
-            }
-        }
-    });
+    // On rayon's threads, one per core: each conform run is mostly one worker on one core, and
+    // a slow variant (a failing mip-mapped case) does not hold up a fast one beside it.
+    plant::VARIANTS.par_iter().for_each(run_variant);
 }
 
 /// `conform --reduce` on a planted bug's failing case writes a minimal.toml of at most two
