@@ -42,6 +42,13 @@ impl LevelSpans {
 /// `jitter_slots`' first two slots: the pixel centre on the snapped and on the exact planes.
 const CENTRE_SLOTS: usize = 2;
 
+/// How many quads' LOD work a frame keeps: three passes read it (the probe check, the LOD
+/// probes, the candidates of the pixels off the reference), and a mip-mapped case spent half
+/// its time making it again in each when only a few rows were kept. At about 0.7 KB a quad
+/// (three 2 x 2 quads of boxes) this is 45 MB at most, every quad of a 256 x 256 frame (16 K
+/// quads, most in one triangle); a larger frame falls back to the rows its bands are on.
+const QUADS_KEPT: usize = 1 << 16;
+
 /// What a quad gives its four pixels.
 pub(super) struct QuadLod {
     stage0: RangeInclusive<usize>,
@@ -105,7 +112,7 @@ impl<'a> ModelFrame<'a> {
         }
         let key = (x & !1, y & !1, f.triangle);
         // Made outside the lock, so the verifier's bands (compare::compare) do not wait on
-        // each other's quads; a band holds its quads' rows, so each is made once.
+        // each other's quads; a band holds its quads' rows, so each is made once per pass.
         let cached = self
             .quads
             .lock()
@@ -115,7 +122,7 @@ impl<'a> ModelFrame<'a> {
         let quad = cached.unwrap_or_else(|| {
             let made = std::sync::Arc::new(self.quad_lod(tri, f.triangle, key.0, key.1));
             let mut cache = self.quads.lock().expect("quad cache lock");
-            if cache.len() > 4 * self.width as usize {
+            if cache.len() > (4 * self.width as usize).max(QUADS_KEPT) {
                 cache.clear();
             }
             cache.entry(key).or_insert(made).clone()
