@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::load_png_rgba8;
 
-/// Bumps, dimples and ripples in a procedural field.
+/// How many bumps, dimples and ripples a procedural field has.
 const FEATURES: usize = 24;
 
 /// A height field in [0, 1]-ish units on a periodic grid (the normal maps are sampled REPEAT).
