@@ -280,11 +280,15 @@ pub fn renderer(
     render::Renderer::new(ctx, &draw_input(ctx, p, &textures, false, pass)?)
 }
 
-/// The prepared scene drawn with probes, only probe attachment `k` read back (RGBA32F per
+/// The prepared scene drawn with probes, only `probe` taken from the read-back (RGBA32F per
 /// pixel).
-pub fn render_probe(ctx: &vk::Context, p: &Prepared, k: usize) -> Result<Vec<[f32; 4]>> {
+pub fn render_probe(
+    ctx: &vk::Context,
+    p: &Prepared,
+    probe: render::Probe,
+) -> Result<Vec<[f32; 4]>> {
     let renderer = probe_renderer(ctx, p)?;
-    let probe = renderer.read_back_probe(ctx, k);
+    let probe = renderer.read_back_probe(ctx, probe);
     renderer.destroy(ctx);
     probe
 }

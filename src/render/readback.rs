@@ -3,7 +3,7 @@
 use anyhow::{Context as _, Result};
 use ash::vk;
 
-use super::{Frame, FrameTiming, Renderer};
+use super::{Frame, FrameTiming, Probe, Renderer};
 use crate::vk::Context;
 
 impl Renderer {
@@ -42,16 +42,16 @@ impl Renderer {
         })
     }
 
-    /// Draws one frame and reads back only probe attachment `k` (0..PROBE_COUNT): the sweeps
-    /// check one probe of a million-pixel grid, and copying the other three and the colour
-    /// (52 MB) was a tenth of their draw.
-    pub fn read_back_probe(&self, ctx: &Context, k: usize) -> Result<Vec<[f32; 4]>> {
+    /// Draws one frame and takes only `probe` out of the read-back buffer. The GPU still copies
+    /// every target there; what the sweeps save is the host's copies of the other three probes
+    /// and the colour (52 MB a million-pixel grid, a tenth of their draw).
+    pub fn read_back_probe(&self, ctx: &Context, probe: Probe) -> Result<Vec<[f32; 4]>> {
         anyhow::ensure!(
-            self.probes && k < super::PROBE_COUNT,
-            "probe {k} read back from a renderer without it"
+            self.probes,
+            "{probe:?} read back from a renderer without probes"
         );
         ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
-        Ok(self.probe_texels(self.readback.mapped()?, k))
+        Ok(self.probe_texels(self.readback.mapped()?, probe.index()))
     }
 
     /// Probe attachment `k`'s texels in the read-back bytes. RGBA32F texels are [f32; 4] in the

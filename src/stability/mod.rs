@@ -147,8 +147,7 @@ fn draw_grid(
     inputs: Inputs,
 ) -> Result<DrawnGrid> {
     let prepared = grid_prepared(texels, format, form, inputs)?;
-    // Probe 3 of glsl/include/stage_inputs.glsl: probe_lookup.
-    let lookup = render_probe(ctx, &prepared, 3)?;
+    let lookup = render_probe(ctx, &prepared, crate::render::Probe::Lookup)?;
     Ok(DrawnGrid {
         prepared,
         lookup,
