@@ -177,35 +177,6 @@ pub fn decode_box(format: NormalFormat, t: Iv3) -> Iv3 {
     }
 }
 
-/// One empty figure per stage of `STAGES`.
-fn stage_stats() -> Vec<StageStat> {
-    STAGES
-        .iter()
-        .map(|s| StageStat {
-            stage: s.to_string(),
-            ..Default::default()
-        })
-        .collect()
-}
-
-/// The figures of two bands of rows, `a` the earlier: a tie of ratios keeps `a`'s pixel.
-fn merge_stage_stats(
-    (mut a, a_non_finite): (Vec<StageStat>, usize),
-    (b, b_non_finite): (Vec<StageStat>, usize),
-) -> (Vec<StageStat>, usize) {
-    for (a, b) in a.iter_mut().zip(b) {
-        a.checked += b.checked;
-        a.unbounded += b.unbounded;
-        a.non_finite += b.non_finite;
-        a.max_observed = a.max_observed.max(b.max_observed);
-        if b.max_ratio > a.max_ratio {
-            a.max_ratio = b.max_ratio;
-            a.worst_pixel = b.worst_pixel;
-        }
-    }
-    (a, a_non_finite + b_non_finite)
-}
-
 impl ModelFrame<'_> {
     /// R's box for the reflect program at evaluation points `tcs` with the stage-0 texel box
     /// [lo, hi].
@@ -291,48 +262,38 @@ impl ModelFrame<'_> {
 
     /// Checks the four probe images of a frame stage by stage.
     pub fn check_probes(&self, probes: &[Vec<[f32; 4]>; 4]) -> ProbeReport {
-        // Two rows a task, as compare::compare: the pixels are independent, and a band holds
-        // the quads whose LOD work its pixels share. Bands merge in row order, so the worst
-        // pixel is the first of the largest ratio, as in one pass.
-        let (mut stats, non_finite) = (0..self.height.div_ceil(2))
-            .into_par_iter()
-            .map(|band| {
-                let mut totals = (stage_stats(), 0);
-                for y in 2 * band..(2 * band + 2).min(self.height) {
+        // The pixels are independent; the bands merge in row order, so the worst pixel is the
+        // first of the largest ratio, as in one pass.
+        let mut report = self
+            .quad_row_bands()
+            .map(|rows| {
+                let mut part = ProbeReport::empty(&STAGES);
+                for y in rows {
                     for x in 0..self.width {
-                        self.probe_pixel(&mut totals, probes, x, y);
+                        self.probe_pixel(&mut part, probes, x, y);
                     }
                 }
-                totals
+                part
             })
-            .reduce(|| (stage_stats(), 0), merge_stage_stats);
-        stats.retain(|s| s.checked > 0 || s.non_finite > 0);
-        ProbeReport {
-            stages: stats,
-            non_finite,
-            lod: self.check_lod_probes(&probes[0], &probes[3]),
-        }
+            .reduce(|| ProbeReport::empty(&STAGES), ProbeReport::merge);
+        report.stages.retain(|s| s.checked > 0 || s.non_finite > 0);
+        report.lod = self.check_lod_probes(&probes[0], &probes[3]);
+        report
     }
 
-    /// Counts one pixel's probes into `(stats, non_finite)`.
-    fn probe_pixel(
-        &self,
-        (stats, non_finite): &mut (Vec<StageStat>, usize),
-        probes: &[Vec<[f32; 4]>; 4],
-        x: u32,
-        y: u32,
-    ) {
+    /// Counts one pixel's probes into `part`.
+    fn probe_pixel(&self, part: &mut ProbeReport, probes: &[Vec<[f32; 4]>; 4], x: u32, y: u32) {
         let at = (y * self.width + x) as usize;
         let gpu: [[f64; 4]; 4] = std::array::from_fn(|k| probes[k][at].map(f64::from));
         if gpu.iter().flatten().any(|v| !v.is_finite()) {
-            *non_finite += 1;
+            part.non_finite += 1;
             for (k, probe) in gpu.iter().enumerate() {
-                stats[k].non_finite += usize::from(probe.iter().any(|v| !v.is_finite()));
+                part.stages[k].non_finite += usize::from(probe.iter().any(|v| !v.is_finite()));
             }
             return;
         }
         for (i, m) in self.pixel_measures(x, y, &gpu) {
-            let s = &mut stats[i];
+            let s = &mut part.stages[i];
             s.checked += 1;
             s.unbounded += usize::from(m.unbounded);
             s.max_observed = s.max_observed.max(m.observed);

@@ -116,15 +116,13 @@ impl ModelFrame<'_> {
     }
 
     /// Per pixel of certain coverage, in row order: each lookup's GPU λ, the interval allowed
-    /// and the ideal λ (`None` where it has none). The model's work, on rayon by bands of two
-    /// rows (a band holds its quads, whose LOD work `level_spans` shares); the figures are
-    /// then taken in row order, as one pass would.
+    /// and the ideal λ (`None` where it has none). The model's work, by `quad_row_bands`; the
+    /// figures are then taken in row order, as one pass would.
     fn lod_samples(&self, operand: &[[f32; 4]], lookup: &[[f32; 4]]) -> Vec<LodSample> {
         let cube = self.params.technique.uses_cube();
-        let bands: Vec<Vec<_>> = (0..self.height.div_ceil(2))
-            .into_par_iter()
-            .map(|band| {
-                let rows = 2 * band..(2 * band + 2).min(self.height);
+        let bands: Vec<Vec<_>> = self
+            .quad_row_bands()
+            .map(|rows| {
                 let pixels = rows.flat_map(|y| (0..self.width).map(move |x| (x, y)));
                 pixels
                     .filter_map(|(x, y)| {

@@ -3,7 +3,9 @@
 //! inside it or not, as the helper invocations that supply a GPU's derivatives are (Vulkan
 //! "Helper Invocations").
 
-use std::ops::RangeInclusive;
+use std::ops::{Range, RangeInclusive};
+
+use rayon::prelude::*;
 
 use super::interval::{self, Iv, Iv3};
 use super::lod::{self, Quad};
@@ -94,8 +96,18 @@ impl<'a> ModelFrame<'a> {
         )
     }
 
+    /// The frame's rows two at a time, on rayon, for the passes over every pixel (the probe
+    /// check, the LOD probes): a band holds whole 2 x 2 quads, so the four pixels that share a
+    /// quad's LOD work (`level_spans`) are in one task and the quad is made once.
+    pub(super) fn quad_row_bands(&self) -> impl IndexedParallelIterator<Item = Range<u32>> {
+        let height = self.height;
+        (0..height.div_ceil(2))
+            .into_par_iter()
+            .map(move |band| 2 * band..(2 * band + 2).min(height))
+    }
+
     /// The levels every lookup of the fragment `f` at (x, y) may read. The quad's work is done
-    /// once for its four pixels (`quad_lod`, kept for the rows the verifier is on).
+    /// once for its four pixels (`quad_lod`, kept in `quads`).
     pub(super) fn level_spans(
         &self,
         tri: &ScreenTriangle,

@@ -28,6 +28,22 @@ pub struct StageStat {
     pub non_finite: usize,
 }
 
+impl StageStat {
+    /// Adds the figures of `later`, the next part of the frame in row order: on a tie of
+    /// ratios the worst pixel stays this part's, the first in the frame as in one pass.
+    fn merge(&mut self, later: StageStat) {
+        self.checked += later.checked;
+        self.unbounded += later.unbounded;
+        self.non_finite += later.non_finite;
+        self.max_observed = self.max_observed.max(later.max_observed);
+        if later.max_ratio > self.max_ratio {
+            self.max_ratio = later.max_ratio;
+            self.worst_pixel = later.worst_pixel;
+            self.worst_vertex = later.worst_vertex;
+        }
+    }
+}
+
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct ProbeReport {
     pub stages: Vec<StageStat>,
@@ -39,6 +55,31 @@ pub struct ProbeReport {
 }
 
 impl ProbeReport {
+    /// No figures yet, one per stage of `stages`: what a part of a frame is counted into.
+    pub fn empty(stages: &[&str]) -> Self {
+        Self {
+            stages: stages
+                .iter()
+                .map(|s| StageStat {
+                    stage: s.to_string(),
+                    ..Default::default()
+                })
+                .collect(),
+            ..Default::default()
+        }
+    }
+
+    /// The figures of this part of a frame and of `later`, the next part in row order, made
+    /// from the same `empty` stages.
+    pub fn merge(mut self, later: Self) -> Self {
+        for (stage, later) in self.stages.iter_mut().zip(later.stages) {
+            stage.merge(later);
+        }
+        self.non_finite += later.non_finite;
+        self.lod.extend(later.lod);
+        self
+    }
+
     pub fn passed(&self) -> bool {
         self.non_finite == 0 && self.stages.iter().all(|s| s.max_ratio <= 1.0)
     }
