@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{bail, ensure, Result};
 use glam::DVec3;
 
-use super::{load_png_rgba8, TexelFormat, Texture2d};
+use super::{load_square_png, TexelFormat, Texture2d};
 
 /// The 2D environment map of the offset techniques: a sphere map of `cube` seen along -z, so
 /// that (s, t) = 0.5 + 0.5 n.xy of an eye-space normal n looks up what a mirror with that
@@ -105,12 +105,7 @@ impl CubeMap {
         let mut size = None;
         for name in FACE_NAMES {
             let path = pattern.replace("{face}", name);
-            let img = load_png_rgba8(Path::new(&path))?;
-            let (w, h) = img.dimensions();
-            ensure!(
-                w == h,
-                "cube face {path}: {w}x{h} is not square; every face must be square"
-            );
+            let (w, img) = load_square_png(Path::new(&path), "cube face")?;
             match size {
                 None => size = Some(w),
                 Some(s) if s != w => {

@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use anyhow::{ensure, Result};
+use anyhow::Result;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::load_png_rgba8;
+use super::load_square_png;
 
 /// How many bumps, dimples and ripples a procedural field has.
 const FEATURES: usize = 24;
@@ -102,13 +102,7 @@ impl HeightField {
 
     /// A square grey PNG (red channel / 255) as heights.
     pub fn from_png(path: &Path) -> Result<Self> {
-        let img = load_png_rgba8(path)?;
-        let (w, h) = img.dimensions();
-        ensure!(
-            w == h,
-            "height map {}: {w}x{h} is not square",
-            path.display()
-        );
+        let (w, img) = load_square_png(path, "height map")?;
         let h = img.pixels().map(|p| f64::from(p[0]) / 255.0).collect();
         Ok(Self { size: w, h })
     }

@@ -292,14 +292,8 @@ pub fn dsdt_map(size: u32, normals: &[DVec3]) -> Texture2d {
 
 /// Unit normals from an RGB8 normal-map PNG, n = normalize(2c/255 - 1); the map must be square.
 pub fn normals_from_png(path: &Path) -> Result<(u32, Vec<DVec3>)> {
-    let img = load_png_rgba8(path)?;
-    let (w, h) = img.dimensions();
-    ensure!(
-        w == h,
-        "normal map {}: {w}x{h} is not square",
-        path.display()
-    );
-    let mut normals = Vec::with_capacity((w * h) as usize);
+    let (w, img) = load_square_png(path, "normal map")?;
+    let mut normals = Vec::with_capacity((w * w) as usize);
     for p in img.pixels() {
         let n = DVec3::new(p[0].into(), p[1].into(), p[2].into()) * (2.0 / 255.0) - DVec3::ONE;
         ensure!(
@@ -382,6 +376,15 @@ pub fn mag_map(height: &HeightField) -> Texture2d {
 pub fn load_png_rgba8(path: &Path) -> Result<image::RgbaImage> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
     decode_png_rgba8(&bytes, &path.display().to_string())
+}
+
+/// A square PNG as RGBA8 and its side; `what` names the texture in the error of one that is
+/// not square (the height, normal and cube maps are periodic or faces, so square by definition).
+pub fn load_square_png(path: &Path, what: &str) -> Result<(u32, image::RgbaImage)> {
+    let img = load_png_rgba8(path)?;
+    let (w, h) = img.dimensions();
+    ensure!(w == h, "{what} {}: {w}x{h} is not square", path.display());
+    Ok((w, img))
 }
 
 /// Decodes PNG bytes as RGBA8; `name` names the source in errors. Images over 4096 x 4096 are
