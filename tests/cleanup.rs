@@ -30,6 +30,8 @@ fn render_failing_at(step: &str) -> (Option<i32>, String) {
         .env(FAIL_VAR, step)
         .output()
         .expect("run reflectbump");
+    // Only the exit code and stderr are checked; the images are not kept (some 40 folders a run).
+    let _ = std::fs::remove_dir_all(&dir);
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
