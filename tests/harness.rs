@@ -264,8 +264,11 @@ fn an_injected_crash_and_hang_cost_only_their_cases() {
                 "64x64",
                 "--filter",
                 "^reflect\\.quad\\.hilo16\\.(linear|nearest)\\.",
+                // The hang costs the whole timeout; the other two cases, worker start with
+                // validation included, answer in 0.3-0.45 s here with a second conform run
+                // beside them (measured), so 2 s is a margin of 4x, not a guess.
                 "--timeout",
-                "8",
+                "2",
             ])
             .arg(format!("--out={}", out.display()))
             .env(conform::FAULT_VAR, &fault)
