@@ -397,14 +397,17 @@ pub fn cube_range(
     let mut range = ByteRange::EMPTY;
     let (on_i0, on_i1) = (i0.max(0), i1.min(size - 1));
     for j in j0..=j1 {
-        let row_on_face = (0..size).contains(&j);
-        if row_on_face && on_i0 <= on_i1 {
-            range.include_all(cube.row(face, j as u32, on_i0 as u32..on_i1 as u32 + 1));
-        }
-        for i in i0..=i1 {
-            if row_on_face && (0..size).contains(&i) {
-                continue;
+        // The texels off the face (a footprint's neighbours on the adjacent faces, or a
+        // corner): a row of the box above or below the face, else the columns left and right.
+        let off_face = if (0..size).contains(&j) {
+            if on_i0 <= on_i1 {
+                range.include_all(cube.row(face, j as u32, on_i0 as u32..on_i1 as u32 + 1));
             }
+            (i0..i1.min(-1) + 1).chain(i0.max(size)..i1 + 1)
+        } else {
+            (i0..i1 + 1).chain(0..0)
+        };
+        for i in off_face {
             match cube_texel(face, i, j, cube.size) {
                 Some((f, x, y)) => range.include_texel(cube.row(f, y, x..x + 1)),
                 None => range.corner = true,
@@ -430,9 +433,28 @@ impl ByteRange {
         corner: false,
     };
 
+    /// Four texels a step, lane by lane (pminub/pmaxub on SSE2), then the lanes folded: a
+    /// box can cover every texel of a face on every level, and min and max are exact, so the
+    /// order they are taken in changes nothing.
     fn include_all(&mut self, texels: &[u8]) {
-        for texel in texels.chunks_exact(4) {
+        let mut lo = [u8::MAX; 16];
+        let mut hi = [0u8; 16];
+        let mut fours = texels.chunks_exact(16);
+        for four in &mut fours {
+            for k in 0..16 {
+                lo[k] = lo[k].min(four[k]);
+                hi[k] = hi[k].max(four[k]);
+            }
+        }
+        for texel in fours.remainder().chunks_exact(4) {
             self.include_texel(texel);
+        }
+        if texels.len() >= 16 {
+            for k in 0..16 {
+                self.lo[k % 4] = self.lo[k % 4].min(lo[k]);
+                self.hi[k % 4] = self.hi[k % 4].max(hi[k]);
+            }
+            self.any = true;
         }
     }
 
