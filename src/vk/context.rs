@@ -162,7 +162,7 @@ impl Context {
             physical_device,
             debug_settings: Default::default(),
             buffer_device_address: false,
-            allocation_sizes: Default::default(),
+            allocation_sizes: memory_block_sizes(),
         })
         .context("gpu-allocator Allocator::new")?;
         partial.allocator = Some(allocator);
@@ -452,4 +452,16 @@ fn destroy_instance(
         }
         instance.destroy_instance(None);
     }
+}
+
+/// gpu-allocator keeps one empty block per memory type and frees the rest, and gives an
+/// allocation larger than a block a block of its own, freed with it. Every memory type of a
+/// CPU device (lavapipe) is host-visible, so the 64 MB host default governed a sweep grid's
+/// 84 MB read-back buffer and 80 MB of probe targets: each grid's renderer got fresh memory and
+/// the kernel faulted it in again (10 % of a sweep's time, perf). 256 MB blocks, the largest
+/// gpu-allocator makes, hold a grid's targets, and a block's pages stay in place between
+/// renderers; untouched pages of a block cost address space only.
+fn memory_block_sizes() -> gpu_allocator::AllocationSizes {
+    const MB: u64 = 1024 * 1024;
+    gpu_allocator::AllocationSizes::new(256 * MB, 256 * MB)
 }
