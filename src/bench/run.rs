@@ -68,7 +68,7 @@ pub fn run(
         .iter()
         .position(|v| v.key == Key::Reflect)
         .expect("the variants include reflect");
-    let cpu_model = cpu_model(o, &prepared[reflect], &results[reflect], ctx);
+    let cpu_model = cpu_model(o, &vs[reflect], &prepared[reflect], ctx)?;
     let vertex_sweep = vertices::vertex_sweep(ctx, o, &mut tick)?;
     Ok(Report {
         device: device_json(ctx),
@@ -227,35 +227,55 @@ fn scale_exponents(scale: &[ScalePoint]) -> Vec<(String, f64, f64)> {
         .collect()
 }
 
-/// Frames the CPU model's rate is the median of.
+/// Rounds the CPU model's rate is the median of.
 const CPU_MODEL_RUNS: usize = 5;
 
-/// The CPU model against the device on the reflect variant's bench frame.
+/// The CPU model against the device on the reflect variant's bench frame. Each round draws one
+/// device frame, then shades the model's frame on every thread and on one: this VM's second
+/// vCPU gave 1.2x to 2.0x from minute to minute (docs/bench.md), so rates taken minutes apart
+/// compared the model on one machine with the device on another. The medians of the rounds
+/// are reported; the variant's own frames (its row of the table) are not reused.
 fn cpu_model(
     o: &BenchOptions,
+    v: &Variant,
     p: &Prepared,
-    timed: &VariantResult,
     ctx: &Context,
-) -> serde_json::Value {
+) -> Result<serde_json::Value> {
     let model = model_frame(p, &ctx.info);
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
-    // Five frames each: the model's time moves by up to 2x between single frames on a shared
-    // machine, as the device's does between frames.
-    let (one, covered) = model.shading_rate(1, CPU_MODEL_RUNS);
-    let (all, _) = model.shading_rate(threads, CPU_MODEL_RUNS);
-    let device_rate = covered as f64 / (timed.gpu_ms.median * 1e3);
-    serde_json::json!({
+    let device = renderer(ctx, p, v.pass)?;
+    let rounds = (|| {
+        // llvmpipe compiles the pipeline on its first draw.
+        device.frame(ctx)?;
+        let mut rounds = Vec::with_capacity(CPU_MODEL_RUNS);
+        for _ in 0..CPU_MODEL_RUNS {
+            let gpu_ms = device.frame(ctx)?.gpu_ms;
+            let (all, covered) = model.shading_rate(threads, 1);
+            let (one, _) = model.shading_rate(1, 1);
+            rounds.push((covered as f64 / (gpu_ms * 1e3), all, one, covered));
+        }
+        Ok::<_, anyhow::Error>(rounds)
+    })();
+    device.destroy(ctx);
+    let rounds = rounds?;
+    let median = |pick: fn(&(f64, f64, f64, usize)) -> f64| {
+        stats(&rounds.iter().map(pick).collect::<Vec<_>>()).median
+    };
+    let (device_rate, all, one) = (median(|r| r.0), median(|r| r.1), median(|r| r.2));
+    Ok(serde_json::json!({
         "frame": format!("{}x{}", o.width, o.height),
-        "covered_pixels": covered,
+        "covered_pixels": rounds.first().map_or(0, |r| r.3),
         "threads": threads,
         "runs": CPU_MODEL_RUNS,
+        "interleaved": true,
         "one_thread_mpix_per_s": one,
         "all_threads_mpix_per_s": all,
         "device_mpix_per_s": device_rate,
         "all_threads_over_device": all / device_rate,
-    })
+        "all_threads_over_device_per_round": rounds.iter().map(|r| r.1 / r.0).collect::<Vec<_>>(),
+    }))
 }
 
 fn device_json(ctx: &Context) -> serde_json::Value {

@@ -214,7 +214,7 @@ fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
     let mut x = 0;
     while x < width {
         let t = kept[x];
-        let end = x + kept[x..].iter().take_while(|&&k| k == t).count();
+        let end = x + run_length(&kept[x..], t);
         if t == NONE {
             for pixel in row[4 * x..4 * end].chunks_exact_mut(4) {
                 pixel.copy_from_slice(&clear);
@@ -234,6 +234,23 @@ fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
         }
     }
     lanes.flush(kernel, row);
+}
+
+/// How many of `kept`, from its start, hold `t`: sixteen at a time (a compare and a mask on
+/// vectors), then one by one. The scan passes every pixel of the frame, background included,
+/// and one at a time it was 4 % of the reference image's time at 3840x2160 (perf annotate).
+#[inline(always)]
+fn run_length(kept: &[u32], t: u32) -> usize {
+    let mut n = 0;
+    for chunk in kept.chunks_exact(16) {
+        let chunk: &[u32; 16] = chunk.try_into().expect("chunks of 16");
+        if chunk.iter().fold(true, |all, &k| all & (k == t)) {
+            n += 16;
+        } else {
+            break;
+        }
+    }
+    n + kept[n..].iter().take_while(|&&k| k == t).count()
 }
 
 impl ModelFrame<'_> {
