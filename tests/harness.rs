@@ -264,9 +264,9 @@ fn an_injected_crash_and_hang_cost_only_their_cases() {
                 "64x64",
                 "--filter",
                 "^reflect\\.quad\\.hilo16\\.(linear|nearest)\\.",
-                // The hang costs the whole timeout; the other two cases, worker start with
-                // validation included, answer in 0.3-0.45 s here with a second conform run
-                // beside them (measured), so 2 s is a margin of 4x, not a guess.
+                // The hang costs the whole timeout; a run of these three cases without the
+                // fault, worker start with validation included, took 0.26-0.43 s here with a
+                // second conform run beside it (measured), so 2 s is a margin of 4x.
                 "--timeout",
                 "2",
             ])

@@ -460,7 +460,9 @@ fn destroy_instance(
 /// 84 MB read-back buffer and 80 MB of probe targets: each grid's renderer got fresh memory and
 /// the kernel faulted it in again (10 % of a sweep's time, perf). 256 MB blocks, the largest
 /// gpu-allocator makes, hold a grid's targets, and a block's pages stay in place between
-/// renderers; untouched pages of a block cost address space only.
+/// renderers; untouched pages of a block cost address space only. On a discrete GPU only the
+/// host-visible types change (device memory already had 256 MB blocks): at most one 256 MB
+/// block of each per context, made at its first allocation.
 fn memory_block_sizes() -> gpu_allocator::AllocationSizes {
     const MB: u64 = 1024 * 1024;
     gpu_allocator::AllocationSizes::new(256 * MB, 256 * MB)
