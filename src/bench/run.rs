@@ -245,28 +245,28 @@ fn cpu_model(
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
+    let covered = model.covered_pixels();
     let device = renderer(ctx, p, v.pass)?;
+    // Per round, Mpix/s: the device, the model on every thread, the model on one.
     let rounds = (|| {
         // llvmpipe compiles the pipeline on its first draw.
         device.frame(ctx)?;
-        let mut rounds = Vec::with_capacity(CPU_MODEL_RUNS);
-        for _ in 0..CPU_MODEL_RUNS {
-            let gpu_ms = device.frame(ctx)?.gpu_ms;
-            let (all, covered) = model.shading_rate(threads, 1);
-            let (one, _) = model.shading_rate(1, 1);
-            rounds.push((covered as f64 / (gpu_ms * 1e3), all, one, covered));
-        }
-        Ok::<_, anyhow::Error>(rounds)
+        (0..CPU_MODEL_RUNS)
+            .map(|_| {
+                let gpu_ms = device.frame(ctx)?.gpu_ms;
+                let all = model.shading_rate(threads);
+                let one = model.shading_rate(1);
+                Ok([covered as f64 / (gpu_ms * 1e3), all, one])
+            })
+            .collect::<Result<Vec<[f64; 3]>>>()
     })();
     device.destroy(ctx);
     let rounds = rounds?;
-    let median = |pick: fn(&(f64, f64, f64, usize)) -> f64| {
-        stats(&rounds.iter().map(pick).collect::<Vec<_>>()).median
-    };
-    let (device_rate, all, one) = (median(|r| r.0), median(|r| r.1), median(|r| r.2));
+    let median = |k: usize| stats(&rounds.iter().map(|r| r[k]).collect::<Vec<_>>()).median;
+    let (device_rate, all, one) = (median(0), median(1), median(2));
     Ok(serde_json::json!({
         "frame": format!("{}x{}", o.width, o.height),
-        "covered_pixels": rounds.first().map_or(0, |r| r.3),
+        "covered_pixels": covered,
         "threads": threads,
         "runs": CPU_MODEL_RUNS,
         "interleaved": true,
@@ -274,7 +274,7 @@ fn cpu_model(
         "all_threads_mpix_per_s": all,
         "device_mpix_per_s": device_rate,
         "all_threads_over_device": all / device_rate,
-        "all_threads_over_device_per_round": rounds.iter().map(|r| r.1 / r.0).collect::<Vec<_>>(),
+        "all_threads_over_device_per_round": rounds.iter().map(|r| r[1] / r[0]).collect::<Vec<_>>(),
     }))
 }
 

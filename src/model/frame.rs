@@ -213,11 +213,10 @@ impl<'a> ModelFrame<'a> {
         ))
     }
 
-    /// The CPU model's own throughput: covered pixels shaded per second (the reference
-    /// image's work) on `threads` threads, the median of `runs` frames as the device's time is
-    /// the median of its frames, and how many pixels a frame covers.
-    pub fn shading_rate(&self, threads: usize, runs: usize) -> (f64, usize) {
-        let covered = self.raster.kept.iter().filter(|&&t| t != NONE).count();
+    /// The CPU model's own throughput on `threads` threads: one frame of the reference image's
+    /// work (`covered_pixels` shaded), in Mpix/s. The bench interleaves such frames with the
+    /// device's and takes the median of the rounds.
+    pub fn shading_rate(&self, threads: usize) -> f64 {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -225,16 +224,16 @@ impl<'a> ModelFrame<'a> {
         // The image is written once before the clock starts, as the device's framebuffer
         // exists before its frame: first-touch page faults are not shading.
         let mut image = self.reference.clone();
-        let mut seconds: Vec<f64> = (0..runs.max(1))
-            .map(|_| {
-                let start = std::time::Instant::now();
-                pool.install(|| self.fast_image_into(&mut image));
-                start.elapsed().as_secs_f64().max(1e-9)
-            })
-            .collect();
+        let start = std::time::Instant::now();
+        pool.install(|| self.fast_image_into(&mut image));
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
         std::hint::black_box(image);
-        seconds.sort_by(f64::total_cmp);
-        (covered as f64 / seconds[seconds.len() / 2] / 1e6, covered)
+        self.covered_pixels() as f64 / seconds / 1e6
+    }
+
+    /// The pixels the reference image shades (a fragment kept).
+    pub fn covered_pixels(&self) -> usize {
+        self.raster.kept.iter().filter(|&&t| t != NONE).count()
     }
 
     /// The stage values of the fragment this model keeps at (x, y), if any.
