@@ -4,11 +4,15 @@
 //! 8-wide vector instructions in the AVX2 build, and the texel loads between them are gather
 //! loops over the lanes in use. The arithmetic is `scalar`'s, operation for operation.
 //!
-//! Two things are written for the vectoriser. Rust's float-to-int `as` saturates, which LLVM
+//! Three things are written for the vectoriser. Rust's float-to-int `as` saturates, which LLVM
 //! keeps scalar, so an integral float becomes an integer through its bits (`int_of`, and
-//! `super::unorm8`), after a clamp to +-2^22 that changes nothing a texture can address. And every loop runs over all
-//! lanes, whatever the block holds: lanes past `len` compute on stale inputs and are never
-//! loaded from or written out.
+//! `super::unorm8`), after a clamp to +-2^22 that changes nothing a texture can address. A
+//! choice of the program (projective or not, REPEAT or CLAMP_TO_EDGE) is taken outside the
+//! loops over lanes, and a lane's own choice (a cube footprint on its face or across an edge)
+//! is a select, not a branch: either kept a loop scalar, two lanes to an xmm register and a
+//! branch per lane (perf annotate; the two loops were a fifth of the row function). And every
+//! loop runs over all lanes, whatever the block holds: lanes past `len` compute on stale inputs
+//! and are never loaded from or written out.
 //!
 //! It covers the reflect programs of the demos and the bench: an RGB8 or HILO16 normal map with
 //! LINEAR filtering, REPEAT on power-of-two sizes or CLAMP_TO_EDGE, a LINEAR cube, and the fp32
@@ -27,7 +31,9 @@ pub(super) struct Reflect<'a> {
     normal: &'a Texture2d,
     /// The normal map's and the cube faces' texels as words (4 bytes each, little-endian).
     normal_texels: &'a [u32],
-    face_texels: [&'a [u32]; 6],
+    /// The cube's six faces one after another, as words: texel i of face f is word
+    /// f size^2 + i, so a lane's gather is one indexed load whatever its face.
+    cube_texels: Vec<u32>,
     hilo: bool,
     repeat: bool,
     cube: &'a CubeMap,
@@ -58,14 +64,37 @@ fn axis(coord: f32, size: u32) -> (i32, f32) {
     (int_of(i0), u - i0)
 }
 
-/// The two texels of an axis: REPEAT by mask (power-of-two sizes), or CLAMP_TO_EDGE.
+/// The two texels of an axis under REPEAT, by mask (power-of-two sizes).
 #[inline(always)]
-fn wrap(i: i32, n: u32, repeat: bool) -> (u32, u32) {
-    let n = n as i32;
-    if repeat {
-        ((i & (n - 1)) as u32, ((i + 1) & (n - 1)) as u32)
-    } else {
-        (i.clamp(0, n - 1) as u32, (i + 1).clamp(0, n - 1) as u32)
+fn repeat(i: i32, n: u32) -> (u32, u32) {
+    let mask = n as i32 - 1;
+    ((i & mask) as u32, ((i + 1) & mask) as u32)
+}
+
+/// The two texels of an axis under CLAMP_TO_EDGE.
+#[inline(always)]
+fn clamp_to_edge(i: i32, n: u32) -> (u32, u32) {
+    let last = n as i32 - 1;
+    (i.clamp(0, last) as u32, (i + 1).clamp(0, last) as u32)
+}
+
+impl Footprint {
+    /// Each corner's texel index in a w x h map from the lanes' first texels (xi, yi).
+    #[inline(always)]
+    fn corners(
+        &mut self,
+        xi: &Block<i32>,
+        yi: &Block<i32>,
+        (w, h): (u32, u32),
+        wrap: impl Fn(i32, u32) -> (u32, u32),
+    ) {
+        for i in 0..BLOCK {
+            let ((x0, x1), (y0, y1)) = (wrap(xi[i], w), wrap(yi[i], h));
+            self.at[0][i] = y0 * w + x0;
+            self.at[1][i] = y0 * w + x1;
+            self.at[2][i] = y1 * w + x0;
+            self.at[3][i] = y1 * w + x1;
+        }
     }
 }
 
@@ -124,19 +153,14 @@ impl<'a> Reflect<'a> {
             && map.filter == Filter::Linear
             && cube_filter == Filter::Linear
             && p.form != ReflectForm::Fp16;
-        let f = &cube.faces;
-        let face_texels = [
-            words(&f[0])?,
-            words(&f[1])?,
-            words(&f[2])?,
-            words(&f[3])?,
-            words(&f[4])?,
-            words(&f[5])?,
-        ];
+        let mut cube_texels = Vec::with_capacity(6 * cube.size as usize * cube.size as usize);
+        for face in &cube.faces {
+            cube_texels.extend_from_slice(words(face)?);
+        }
         covered.then_some(Self {
             normal: map.tex,
             normal_texels: words(&map.tex.bytes)?,
-            face_texels,
+            cube_texels,
             hilo,
             repeat,
             cube,
@@ -170,27 +194,31 @@ impl<'a> Reflect<'a> {
     }
 
     /// Stage 0's footprint in the normal map: (s, t), or (s/q, t/q) in a projective program.
+    /// The two program choices are taken outside the loops over lanes: inside one they kept
+    /// the loop scalar (perf annotate: two lanes to an xmm register, a branch per lane).
     #[inline(always)]
     fn normal_footprint(&self, l: &Lanes) -> Footprint {
         let (w, h) = (self.normal.width, self.normal.height);
+        let (mut s, mut t) = (l.tc[0], l.tc[1]);
+        if self.projective {
+            for ((s, t), q) in s.iter_mut().zip(&mut t).zip(&l.tc[3]) {
+                (*s, *t) = (*s / q, *t / q);
+            }
+        }
         let mut f = Footprint {
             at: [[0; BLOCK]; 4],
             a: [0.0; BLOCK],
             b: [0.0; BLOCK],
         };
+        let (mut xi, mut yi) = ([0i32; BLOCK], [0i32; BLOCK]);
         for i in 0..BLOCK {
-            let (s, t) = if self.projective {
-                (l.tc[0][i] / l.tc[3][i], l.tc[1][i] / l.tc[3][i])
-            } else {
-                (l.tc[0][i], l.tc[1][i])
-            };
-            let ((xi, a), (yi, b)) = (axis(s, w), axis(t, h));
-            let ((x0, x1), (y0, y1)) = (wrap(xi, w, self.repeat), wrap(yi, h, self.repeat));
-            f.at[0][i] = y0 * w + x0;
-            f.at[1][i] = y0 * w + x1;
-            f.at[2][i] = y1 * w + x0;
-            f.at[3][i] = y1 * w + x1;
-            (f.a[i], f.b[i]) = (a, b);
+            (xi[i], f.a[i]) = axis(s[i], w);
+            (yi[i], f.b[i]) = axis(t[i], h);
+        }
+        if self.repeat {
+            f.corners(&xi, &yi, (w, h), repeat);
+        } else {
+            f.corners(&xi, &yi, (w, h), clamp_to_edge);
         }
         f
     }
@@ -199,6 +227,7 @@ impl<'a> Reflect<'a> {
     /// loads, the filter; a footprint that reaches past its face is filtered seamlessly by
     /// `scalar::cube_edge`.
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // a lane reads three arrays and writes four
     fn cube_fetch(&self, r: &[Block<f32>; 3], n: usize, out: &mut Block<u32>) {
         let faces = cube_faces(r);
         let size = self.cube.size;
@@ -208,28 +237,32 @@ impl<'a> Reflect<'a> {
             b: [0.0; BLOCK],
         };
         let mut axes = [[0i32; BLOCK]; 2];
+        for i in 0..BLOCK {
+            (axes[0][i], foot.a[i]) = axis(0.5 * faces.sc[i] / faces.ma[i] + 0.5, size);
+            (axes[1][i], foot.b[i]) = axis(0.5 * faces.tc[i] / faces.ma[i] + 0.5, size);
+        }
+        // Selects, not branches, so the loop stays a vector loop; `as u32` sends a negative
+        // first texel past size - 1, so one compare tests both ends. An edge lane loads its
+        // face's texel 0 four times and is filtered below.
         let mut edge = [false; BLOCK];
         for i in 0..BLOCK {
-            let (si, a) = axis(0.5 * faces.sc[i] / faces.ma[i] + 0.5, size);
-            let (ti, b) = axis(0.5 * faces.tc[i] / faces.ma[i] + 0.5, size);
-            let inside = |k: i32| k >= 0 && k + 1 < size as i32;
-            edge[i] = !(inside(si) && inside(ti));
-            // An edge lane loads texel 0 four times (any face has it) and is filtered below.
+            let (si, ti) = (axes[0][i] as u32, axes[1][i] as u32);
+            edge[i] = (si >= size.wrapping_sub(1)) | (ti >= size.wrapping_sub(1));
+            let face = faces.face[i] * size * size;
             let (at, dx, dy) = if edge[i] {
-                (0, 0, 0)
+                (face, 0, 0)
             } else {
-                (ti as u32 * size + si as u32, 1, size)
+                (face + ti * size + si, 1, size)
             };
             foot.at[0][i] = at;
             foot.at[1][i] = at + dx;
             foot.at[2][i] = at + dy;
             foot.at[3][i] = at + dx + dy;
-            (axes[0][i], axes[1][i], foot.a[i], foot.b[i]) = (si, ti, a, b);
         }
         let mut texels = [[0u32; BLOCK]; 4];
         for (corner, at) in texels.iter_mut().zip(&foot.at) {
-            for i in 0..n {
-                corner[i] = u32::from_le(self.face_texels[faces.face[i]][at[i] as usize]);
+            for (t, &at) in corner[..n].iter_mut().zip(&at[..n]) {
+                *t = u32::from_le(self.cube_texels[at as usize]);
             }
         }
         for i in 0..BLOCK {
@@ -242,7 +275,7 @@ impl<'a> Reflect<'a> {
         for i in (0..n).filter(|&i| edge[i]) {
             let s = (axes[0][i], foot.a[i]);
             let t = (axes[1][i], foot.b[i]);
-            let c = scalar::cube_edge(self.cube, faces.face[i], s, t);
+            let c = scalar::cube_edge(self.cube, faces.face[i] as usize, s, t);
             out[i] = pack(c);
         }
     }
@@ -303,7 +336,7 @@ fn directions(l: &Lanes, n: &[Block<f32>; 3], form: ReflectForm) -> [Block<f32>;
 
 /// Each lane's face and (sc, tc, |ma|), by `scalar::face_of`.
 struct Faces {
-    face: Block<usize>,
+    face: Block<u32>,
     sc: Block<f32>,
     tc: Block<f32>,
     ma: Block<f32>,
@@ -319,7 +352,8 @@ fn cube_faces(r: &[Block<f32>; 3]) -> Faces {
         ma: [0.0; BLOCK],
     };
     for i in 0..BLOCK {
-        (f.face[i], f.sc[i], f.tc[i], f.ma[i]) = scalar::face_of([r[0][i], r[1][i], r[2][i]]);
+        let (face, sc, tc, ma) = scalar::face_of([r[0][i], r[1][i], r[2][i]]);
+        (f.face[i], f.sc[i], f.tc[i], f.ma[i]) = (face as u32, sc, tc, ma);
     }
     f
 }

@@ -25,10 +25,16 @@ use crate::scene::Vertex;
 /// Pixels shaded together, a stage at a time.
 const BLOCK: usize = 64;
 
+/// Lanes `push_span` writes at a time: a whole number of vectors, so that no scalar tail loop
+/// runs after each of a short span's components (they were 3.5 % of the row function, perf
+/// annotate at 3840x2160). A push of k lanes writes up to CHUNK - 1 past them: the padding of
+/// `Lanes::tc` holds those, and the next push or no one reads them.
+const CHUNK: usize = 8;
+
 /// A block of covered pixels of one row, struct of arrays: `tc[4 k + c]` is component c of
 /// coordinate set k as the fragment shader receives it (f32), `xs` the pixels' columns.
 struct Lanes {
-    tc: [[f32; BLOCK]; 16],
+    tc: [[f32; BLOCK + CHUNK]; 16],
     xs: [u32; BLOCK],
     len: usize,
 }
@@ -78,15 +84,27 @@ impl<'a> Kernel<'a> {
     }
 }
 
-/// `to_unorm8`'s rounding: in f64, v * 255 + 0.5 is exact for an f32 v, and its floor is
-/// taken through the bits of 2^52 + floor rather than a saturating `as`, which LLVM keeps
-/// scalar (max/min send NaN to 0, as `to_unorm8`'s clamp and `as` do).
+/// `to_unorm8`'s rounding, floor(c 255 + 0.5) of the clamped c, exactly and in f32 (the f64
+/// round trip it replaced was 7 % of the row function, perf annotate at 3840x2160). The FMA
+/// rounds the exact X = c 255 + 0.5 once; rounding is monotonic and integers below 2^24 are
+/// floats, so floor of the rounded value is floor(X) or, where X rounded up onto an integer q,
+/// q - 1, and the second FMA's sign, that of X - q rounded, tells which. Where the CPU has no
+/// FMA instruction `mul_add` is libm's fmaf: as exact, slower. max/min send NaN to 0, as
+/// `to_unorm8`'s clamp and `as` do; the integer is taken through the bits of 2^23 + q rather
+/// than a saturating `as`, which LLVM keeps scalar. Checked at every step's boundary against
+/// the f64 formula (`tests::unorm8_is_the_exact_floor`).
 #[inline(always)]
 #[allow(clippy::manual_clamp)] // clamp keeps NaN, which has no integer bits to take
 fn unorm8(v: f32) -> u32 {
-    const MAGIC: f64 = 4_503_599_627_370_496.0;
-    let x = (f64::from(v.max(0.0).min(1.0)) * 255.0 + 0.5).floor();
-    ((x + MAGIC).to_bits() - MAGIC.to_bits()) as u32
+    const MAGIC: f32 = 8_388_608.0;
+    let c = v.max(0.0).min(1.0);
+    let q = c.mul_add(255.0, 0.5).floor();
+    let q = if c.mul_add(255.0, 0.5 - q) < 0.0 {
+        q - 1.0
+    } else {
+        q
+    };
+    (q + MAGIC).to_bits() - MAGIC.to_bits()
 }
 
 /// An RGBA colour as RGBA8, packed little-endian.
@@ -114,21 +132,24 @@ impl Lanes {
         let start = self.len;
         let py = f64::from(y) + 0.5;
         let plane = Plane::of(tri, corners, py);
-        let mut p = [0.0f64; BLOCK];
-        let mut r = [0.0f64; BLOCK];
-        for (i, (p, r)) in p[..k].iter_mut().zip(&mut r[..k]).enumerate() {
-            *p = f64::from(x0) + i as f64 + 0.5;
-            *r = 1.0 / (plane.d[0] + *p * plane.d[1]);
-        }
-        for (c, tc) in self
-            .tc
-            .iter_mut()
-            .enumerate()
-            .filter(|(c, _)| reads & 1 << c != 0)
-        {
-            let (n0, n1) = (plane.n[0][c], plane.n[1][c]);
-            for ((v, p), r) in tc[start..start + k].iter_mut().zip(&p).zip(&r) {
-                *v = ((n0 + p * n1) * r) as f32;
+        for j in (0..k).step_by(CHUNK) {
+            let mut p = [0.0f64; CHUNK];
+            let mut r = [0.0f64; CHUNK];
+            for (i, (p, r)) in p.iter_mut().zip(&mut r).enumerate() {
+                *p = f64::from(x0) + (j + i) as f64 + 0.5;
+                *r = 1.0 / (plane.d[0] + *p * plane.d[1]);
+            }
+            for (c, tc) in self
+                .tc
+                .iter_mut()
+                .enumerate()
+                .filter(|(c, _)| reads & 1 << c != 0)
+            {
+                let (n0, n1) = (plane.n[0][c], plane.n[1][c]);
+                let out = &mut tc[start + j..start + j + CHUNK];
+                for ((v, p), r) in out.iter_mut().zip(&p).zip(&r) {
+                    *v = ((n0 + p * n1) * r) as f32;
+                }
             }
         }
         for (x, px) in self.xs[start..start + k].iter_mut().zip(x0..) {
@@ -206,7 +227,7 @@ fn shade_row(frame: &ModelFrame, kernel: &Kernel, y: u32, row: &mut [u8]) {
     let width = frame.width as usize;
     let kept = &frame.raster.kept[y as usize * width..][..width];
     let mut lanes = Lanes {
-        tc: [[0.0; BLOCK]; 16],
+        tc: [[0.0; BLOCK + CHUNK]; 16],
         xs: [0; BLOCK],
         len: 0,
     };
@@ -287,5 +308,36 @@ impl ModelFrame<'_> {
             .par_chunks_mut(self.width as usize * 4)
             .enumerate()
             .for_each(|(y, row)| shade_row(self, kernel, y as u32, row));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::unorm8;
+
+    /// The f64 formula `unorm8` replaced: c 255 + 0.5 is exact in f64 for an f32 c.
+    #[allow(clippy::manual_clamp)] // as `unorm8`: NaN to 0
+    fn exact(v: f32) -> u32 {
+        (f64::from(v.max(0.0).min(1.0)) * 255.0 + 0.5).floor() as u32
+    }
+
+    /// Every float within 4096 steps of each boundary (k - 0.5) / 255 where the result
+    /// changes, the ends and the values outside [0, 1].
+    #[test]
+    fn unorm8_is_the_exact_floor() {
+        let mut checked = 0;
+        for k in 0..=256 {
+            let edge = ((f64::from(k) - 0.5) / 255.0) as f32;
+            let bits = edge.max(0.0).to_bits();
+            for b in bits.saturating_sub(4096)..bits + 4096 {
+                let v = f32::from_bits(b);
+                assert_eq!(unorm8(v), exact(v), "{v:e}");
+                checked += 1;
+            }
+        }
+        for v in [f32::NAN, -0.0, -1.0, 1.5, f32::INFINITY, f32::NEG_INFINITY] {
+            assert_eq!(unorm8(v), exact(v), "{v}");
+        }
+        assert!(checked > 2_000_000);
     }
 }
