@@ -22,8 +22,11 @@ use super::raster::{ScreenTriangle, NONE};
 use super::ModelFrame;
 use crate::scene::Vertex;
 
-/// Pixels shaded together, a stage at a time.
-const BLOCK: usize = 64;
+/// Pixels shaded together, a stage at a time. Measured on the bench's frame (one thread,
+/// 3840x2160, AVX2): 64 lanes shade 10 % fewer pixels a second than 32, 128 fewer still, 16 as
+/// many. (Not measured why: a row's last, partial block wastes fewer lanes, and the block's
+/// arrays take half the cache.)
+const BLOCK: usize = 32;
 
 /// Lanes `push_span` writes at a time: a whole number of vectors, so that no scalar tail loop
 /// runs after each of a short span's components (they were 3.5 % of the row function, perf
