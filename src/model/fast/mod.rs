@@ -87,27 +87,15 @@ impl<'a> Kernel<'a> {
     }
 }
 
-/// `to_unorm8`'s rounding, floor(c 255 + 0.5) of the clamped c, exactly and in f32 (the f64
-/// round trip it replaced was 7 % of the row function, perf annotate at 3840x2160). The FMA
-/// rounds the exact X = c 255 + 0.5 once; rounding is monotonic and integers below 2^24 are
-/// floats, so floor of the rounded value is floor(X) or, where X rounded up onto an integer q,
-/// q - 1, and the second FMA's sign, that of X - q rounded, tells which. Where the CPU has no
-/// FMA instruction `mul_add` is libm's fmaf: as exact, slower. max/min send NaN to 0, as
-/// `to_unorm8`'s clamp and `as` do; the integer is taken through the bits of 2^23 + q rather
-/// than a saturating `as`, which LLVM keeps scalar. Checked at every step's boundary against
-/// the f64 formula (`tests::unorm8_is_the_exact_floor`).
+/// `to_unorm8`'s rounding: in f64, v * 255 + 0.5 is exact for an f32 v, and its floor is
+/// taken through the bits of 2^52 + floor rather than a saturating `as`, which LLVM keeps
+/// scalar (max/min send NaN to 0, as `to_unorm8`'s clamp and `as` do).
 #[inline(always)]
 #[allow(clippy::manual_clamp)] // clamp keeps NaN, which has no integer bits to take
 fn unorm8(v: f32) -> u32 {
-    const MAGIC: f32 = 8_388_608.0;
-    let c = v.max(0.0).min(1.0);
-    let q = c.mul_add(255.0, 0.5).floor();
-    let q = if c.mul_add(255.0, 0.5 - q) < 0.0 {
-        q - 1.0
-    } else {
-        q
-    };
-    (q + MAGIC).to_bits() - MAGIC.to_bits()
+    const MAGIC: f64 = 4_503_599_627_370_496.0;
+    let x = (f64::from(v.max(0.0).min(1.0)) * 255.0 + 0.5).floor();
+    ((x + MAGIC).to_bits() - MAGIC.to_bits()) as u32
 }
 
 /// An RGBA colour as RGBA8, packed little-endian.
@@ -311,36 +299,5 @@ impl ModelFrame<'_> {
             .par_chunks_mut(self.width as usize * 4)
             .enumerate()
             .for_each(|(y, row)| shade_row(self, kernel, y as u32, row));
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::unorm8;
-
-    /// The f64 formula `unorm8` replaced: c 255 + 0.5 is exact in f64 for an f32 c.
-    #[allow(clippy::manual_clamp)] // as `unorm8`: NaN to 0
-    fn exact(v: f32) -> u32 {
-        (f64::from(v.max(0.0).min(1.0)) * 255.0 + 0.5).floor() as u32
-    }
-
-    /// Every float within 4096 steps of each boundary (k - 0.5) / 255 where the result
-    /// changes, the ends and the values outside [0, 1].
-    #[test]
-    fn unorm8_is_the_exact_floor() {
-        let mut checked = 0;
-        for k in 0..=256 {
-            let edge = ((f64::from(k) - 0.5) / 255.0) as f32;
-            let bits = edge.max(0.0).to_bits();
-            for b in bits.saturating_sub(4096)..bits + 4096 {
-                let v = f32::from_bits(b);
-                assert_eq!(unorm8(v), exact(v), "{v:e}");
-                checked += 1;
-            }
-        }
-        for v in [f32::NAN, -0.0, -1.0, 1.5, f32::INFINITY, f32::NEG_INFINITY] {
-            assert_eq!(unorm8(v), exact(v), "{v}");
-        }
-        assert!(checked > 2_000_000);
     }
 }
