@@ -29,7 +29,7 @@ type Block<T> = [T; BLOCK];
 
 pub(super) struct Reflect<'a> {
     normal: &'a Texture2d,
-    /// The normal map's and the cube faces' texels as words (4 bytes each, little-endian).
+    /// The normal map's texels as words (4 bytes each, little-endian).
     normal_texels: &'a [u32],
     /// The cube's six faces one after another, as words: texel i of face f is word
     /// f size^2 + i, so a lane's gather is one indexed load whatever its face.
