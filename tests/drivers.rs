@@ -195,9 +195,9 @@ fn driver_settings_reach_the_driver_from_env_and_from_a_matrix_file() {
             "--filter=^reflect\\.quad\\.rgb8\\.linear",
         ])
         .arg("--env=LP_NATIVE_VECTOR_WIDTH=128")
-        // As the matrix's vector-width-128 row: without it an AVX-512 host's 128-bit path
-        // corrupts the heap at random (docs/driver-issues.md).
-        .arg("--env=GALLIUM_OVERRIDE_CPU_CAPS=avx")
+        // As the matrix's vector-width-128 row: with AVX on, the 128-bit path corrupts memory
+        // at random on AVX-512 and AVX2 hosts alike (docs/driver-issues.md).
+        .arg("--env=GALLIUM_OVERRIDE_CPU_CAPS=sse4.1")
         .arg(format!("--out={}", dir.display())));
     assert_eq!(out.status.code(), Some(0));
     // llvmpipe names its vector width in the device name.
