@@ -3,7 +3,7 @@
 //! variant that draws other colours, a device without a feature, driver configurations from
 //! the command line and from a matrix file. Every run goes through the binary users run.
 
-mod common;
+use crate::common;
 use common::{binary, results, tempdir};
 
 use std::path::Path;

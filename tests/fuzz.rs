@@ -2,7 +2,7 @@
 //! reaches the keys no example uses) and of a valid PNG, through the parsers users' files go
 //! through; and a corpus of inputs that must be refused.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::LazyLock;

@@ -2,7 +2,7 @@
 //! Every test runs with VK_LAYER_KHRONOS_validation and fails on any message; a missing layer,
 //! loader or device fails the test, it never skips.
 
-mod common;
+use crate::common;
 use common::context;
 
 use reflectbump::conform::{self, Case, CaseKind, Status};

@@ -2,7 +2,7 @@
 //! shader's outputs on the device and refuses wrong ones, the CPU set-up computes the same
 //! mathematics, and a device without vertex-stage stores reports NotSupported.
 
-mod common;
+use crate::common;
 
 use reflectbump::conform::{self, Status};
 use reflectbump::program::Technique;

@@ -1,7 +1,7 @@
 //! The conformance harness: case names, selection, baselines, scene files, bad input, fuzzing,
 //! process isolation with injected faults, determinism and leaks.
 
-mod common;
+use crate::common;
 use common::{binary, context, results as read_results, tempdir};
 
 use std::path::{Path, PathBuf};

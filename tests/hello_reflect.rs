@@ -2,7 +2,7 @@
 //! test writes the library's `quad` scene as raw inputs, runs the example on them, and
 //! compares its PNG with the library's render of the same scene.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 

@@ -3,7 +3,7 @@
 //! the binary users run the mip-mapped cases pass on lavapipe while a real llvmpipe shortcut
 //! that bends LINEAR_MIPMAP_LINEAR (gallivm's brilinear) fails at the lookup stage.
 
-mod common;
+use crate::common;
 use common::{binary, results, tempdir};
 
 use reflectbump::model::interval::Iv;

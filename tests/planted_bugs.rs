@@ -3,8 +3,8 @@
 //! rewrite of the same mathematics passes. examples/planted_bugs.rs runs the whole case tree
 //! per variant for the catch matrix in docs/conformance.md.
 
-mod common;
-mod plant;
+use crate::common;
+use crate::plant;
 
 use common::tempdir;
 use std::path::Path;

@@ -3,7 +3,7 @@
 //! as `peer.*`; here each runs through `conform --filter`, the path a driver team runs,
 //! validation on, and must pass the model and its own oracle.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

@@ -2,7 +2,7 @@
 //! through the conformance pipeline (colours and probes against the model, validation on).
 //! A key nobody tried is a key that panics on the first user who does (`env_map` did).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

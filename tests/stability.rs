@@ -1,6 +1,6 @@
 //! Numerical stability: probes, per-stage bounds, sweeps, hard cases, formulations.
 
-mod common;
+use crate::common;
 use common::context;
 
 use proptest::prelude::*;

@@ -7,7 +7,7 @@ use std::process::{Child, Command};
 use reflectbump::scene::{Scene, SceneKind};
 use reflectbump::texture::NormalFormat;
 
-mod common;
+use crate::common;
 
 /// An Xvfb server on its own display number, stopped when dropped. Xvfb must be installed
 /// (.ci/install-deps does it): without it the test fails.

@@ -42,11 +42,16 @@ impl<'a> ModelFrame<'a> {
         x: u32,
         y: u32,
     ) -> Vec<[[f64; 4]; 4]> {
-        let mut out = vec![interpolate(self.vertices, tri, f.bary)];
+        // Sized once and filled in place: growing from one entry reallocated twice per pixel
+        // (glibc's arena lock then contended on the verifier's threads), and the slots' array
+        // of ten optional attribute sets was copied on the way (perf, tests/gpu.rs).
+        let mut out = Vec::with_capacity(11);
+        out.push(interpolate(self.vertices, tri, f.bary));
         out.extend(
-            self.jitter_slots(tri, f.triangle, x, y)
+            self.jitter_barys(tri, f.triangle, x, y)
                 .into_iter()
-                .flatten(),
+                .flatten()
+                .map(|b| interpolate(self.vertices, tri, b)),
         );
         out
     }
@@ -62,17 +67,28 @@ impl<'a> ModelFrame<'a> {
         x: u32,
         y: u32,
     ) -> [Option<[[f64; 4]; 4]>; 10] {
+        self.jitter_barys(tri, triangle, x, y)
+            .map(|bary| bary.map(|b| interpolate(self.vertices, tri, b)))
+    }
+
+    /// `jitter_slots`' barycentrics, slot by slot.
+    fn jitter_barys(
+        &self,
+        tri: &ScreenTriangle,
+        triangle: usize,
+        x: u32,
+        y: u32,
+    ) -> [Option<[f64; 3]>; 10] {
         let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
         let u = 2f64.powi(-(self.precision.sub_pixel_bits as i32));
         let offsets = [(0.0, 0.0), (-u, -u), (u, -u), (-u, u), (u, u)];
         std::array::from_fn(|k| {
             let (dx, dy) = offsets[k / 2];
-            let bary = if k % 2 == 0 {
+            if k % 2 == 0 {
                 tri.fragment_at(triangle, px + dx, py + dy).map(|g| g.bary)
             } else {
                 tri.exact_bary(px + dx, py + dy)
-            };
-            bary.map(|b| interpolate(self.vertices, tri, b))
+            }
         })
     }
 

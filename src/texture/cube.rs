@@ -60,7 +60,16 @@ impl CubeMap {
     /// Every face tells itself apart: its own base colour, brightness ramps along s (red-ish)
     /// and t (green-ish) so a flipped or rotated face shows, a grid every size/8 texels, and a
     /// bright light lobe around one direction so the reflection has a highlight to follow.
+    ///
+    /// Made once per size in a process (`super::kept`).
     pub fn procedural(size: u32) -> Self {
+        use std::collections::HashMap;
+        use std::sync::{Mutex, OnceLock};
+        static MADE: OnceLock<Mutex<HashMap<u32, CubeMap>>> = OnceLock::new();
+        super::kept(&MADE, size, || Self::generate(size))
+    }
+
+    fn generate(size: u32) -> Self {
         const BASE: [[f64; 3]; 6] = [
             [0.80, 0.25, 0.20],
             [0.20, 0.70, 0.75],

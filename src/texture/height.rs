@@ -23,32 +23,12 @@ impl HeightField {
     /// Bumps, dimples and ripples at seeded random places; periodic in both directions so the
     /// REPEAT-sampled normal map has no seam.
     ///
-    /// Made once per (size, seed) in a process: a 256x256 field is 1.6 M exp/cos evaluations,
-    /// which was half of a 32x32 conformance case's time (perf), and every case of a run draws
-    /// one of the same few fields.
+    /// Made once per (size, seed) in a process (`super::kept`).
     pub fn procedural(size: u32, seed: u64) -> Self {
         use std::collections::HashMap;
-        use std::sync::{Mutex, OnceLock, PoisonError};
-        // A handful of (size, seed) pairs per run; the bound only keeps a long-lived process
-        // (the viewer) from collecting fields it no longer draws.
-        const KEPT: usize = 8;
+        use std::sync::{Mutex, OnceLock};
         static MADE: OnceLock<Mutex<HashMap<(u32, u64), HeightField>>> = OnceLock::new();
-        let made = MADE.get_or_init(Default::default);
-        if let Some(h) = made
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .get(&(size, seed))
-        {
-            return h.clone();
-        }
-        // Made outside the lock, so parallel cases of other fields do not wait on this one.
-        let h = Self::generate(size, seed);
-        let mut made = made.lock().unwrap_or_else(PoisonError::into_inner);
-        if made.len() >= KEPT {
-            made.clear();
-        }
-        made.insert((size, seed), h.clone());
-        h
+        super::kept(&MADE, (size, seed), || Self::generate(size, seed))
     }
 
     fn generate(size: u32, seed: u64) -> Self {

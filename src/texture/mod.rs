@@ -12,6 +12,40 @@ pub mod mip;
 pub use cube::{face_direction, sphere_map, CubeMap, FACE_NAMES};
 pub use height::HeightField;
 
+/// A made texture from a process-wide cache keyed by what it is made from, or `make()`'s
+/// result, kept. Every case of a run draws one of a few procedural textures, and a worker
+/// process runs many cases; a 256x256 height field is 1.6 M exp/cos evaluations (half of a
+/// 32x32 case's time, perf), a 128^2 cube 98 K normalisations and powers. The bound only keeps
+/// a long-lived process (the viewer) from collecting textures it no longer draws. Made outside
+/// the lock, so parallel cases of other textures do not wait on this one.
+fn kept<K, V>(
+    cache: &'static std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<K, V>>>,
+    key: K,
+    make: impl FnOnce() -> V,
+) -> V
+where
+    K: std::hash::Hash + Eq + Send,
+    V: Clone + Send,
+{
+    use std::sync::PoisonError;
+    const KEPT: usize = 8;
+    let made = cache.get_or_init(Default::default);
+    if let Some(v) = made
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .get(&key)
+    {
+        return v.clone();
+    }
+    let v = make();
+    let mut made = made.lock().unwrap_or_else(PoisonError::into_inner);
+    if made.len() >= KEPT {
+        made.clear();
+    }
+    made.insert(key, v.clone());
+    v
+}
+
 /// Sampler addressing of a 2D map (Vulkan "Wrapping Operation"). Cube images ignore it: they
 /// are seamless unless VK_EXT_non_seamless_cube_map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,7 +1,5 @@
 //! What the test files share: a validated context, the binary, scratch folders, results.csv.
 
-#![allow(dead_code)] // each test file uses its own part
-
 use reflectbump::vk::{Context, ContextOptions};
 
 /// A context with the validation layer on. A missing loader, layer or device fails the test:
