@@ -238,11 +238,9 @@ impl Image {
         );
         let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
         let image = Self::with_levels(ctx, name, format, extent, cube, levels.len() as u32, usage)?;
-        let bytes: Vec<u8> = levels
-            .iter()
-            .flatten()
-            .flat_map(|l| l.iter().copied())
-            .collect();
+        // Level by level, each level's layers in order (`level_regions`' offsets); copied a
+        // slice at a time (a byte-wise collect was 4 % of a conformance case, perf).
+        let bytes: Vec<u8> = levels.concat().concat();
         let staging = match Buffer::with_data(
             ctx,
             &format!("{name} staging"),
