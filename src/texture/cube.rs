@@ -63,9 +63,7 @@ impl CubeMap {
     ///
     /// Made once per size in a process (`super::kept`).
     pub fn procedural(size: u32) -> Self {
-        use std::collections::HashMap;
-        use std::sync::{Mutex, OnceLock};
-        static MADE: OnceLock<Mutex<HashMap<u32, CubeMap>>> = OnceLock::new();
+        static MADE: super::Kept<u32, CubeMap> = super::Kept::new();
         super::kept(&MADE, size, || Self::generate(size))
     }
 

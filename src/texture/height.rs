@@ -25,9 +25,7 @@ impl HeightField {
     ///
     /// Made once per (size, seed) in a process (`super::kept`).
     pub fn procedural(size: u32, seed: u64) -> Self {
-        use std::collections::HashMap;
-        use std::sync::{Mutex, OnceLock};
-        static MADE: OnceLock<Mutex<HashMap<(u32, u64), HeightField>>> = OnceLock::new();
+        static MADE: super::Kept<(u32, u64), HeightField> = super::Kept::new();
         super::kept(&MADE, (size, seed), || Self::generate(size, seed))
     }
 

@@ -12,17 +12,16 @@ pub mod mip;
 pub use cube::{face_direction, sphere_map, CubeMap, FACE_NAMES};
 pub use height::HeightField;
 
+/// A process-wide cache of made textures, for `kept`.
+type Kept<K, V> = std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<K, V>>>;
+
 /// A made texture from a process-wide cache keyed by what it is made from, or `make()`'s
 /// result, kept. Every case of a run draws one of a few procedural textures, and a worker
 /// process runs many cases; a 256x256 height field is 1.6 M exp/cos evaluations (half of a
 /// 32x32 case's time, perf), a 128^2 cube 98 K normalisations and powers. The bound only keeps
 /// a long-lived process (the viewer) from collecting textures it no longer draws. Made outside
 /// the lock, so parallel cases of other textures do not wait on this one.
-fn kept<K, V>(
-    cache: &'static std::sync::OnceLock<std::sync::Mutex<std::collections::HashMap<K, V>>>,
-    key: K,
-    make: impl FnOnce() -> V,
-) -> V
+fn kept<K, V>(cache: &'static Kept<K, V>, key: K, make: impl FnOnce() -> V) -> V
 where
     K: std::hash::Hash + Eq + Send,
     V: Clone + Send,
