@@ -53,13 +53,17 @@ enum Command {
 
 /// The context every subcommand draws with, as the global options ask for it.
 pub(crate) fn context(cli: &Cli, verbose: bool) -> Result<Context> {
-    Context::new(&ContextOptions {
+    Context::new(&context_options(cli, verbose))
+}
+
+pub(crate) fn context_options(cli: &Cli, verbose: bool) -> ContextOptions {
+    ContextOptions {
         validation: cli.validation,
         device: cli.device.clone(),
         verbose,
         window_extensions: Vec::new(),
         disabled_features: cli.disabled_features.clone(),
-    })
+    }
 }
 
 fn run(cli: &Cli) -> Result<u8> {

@@ -13,7 +13,7 @@ use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
 use reflectbump::vk::{Context, DeviceInfo};
 
 use super::parse;
-use crate::{context, Cli};
+use crate::{context, context_options, Cli};
 
 #[derive(clap::Args)]
 pub struct ConformArgs {
@@ -279,9 +279,9 @@ fn run_in_workers(
     args: &ConformArgs,
     selected: &[Case],
 ) -> Result<(Vec<CaseResult>, DeviceInfo)> {
-    // The parent holds a context too: it names the device in the reports.
-    let ctx = context(cli, true)?;
-    println!("device: {} ({})", ctx.info.name, ctx.info.driver_info);
+    // The parent names the device in the reports; only the workers draw.
+    let info = reflectbump::vk::device::describe_device(&context_options(cli, true))?;
+    println!("device: {} ({})", info.name, info.driver_info);
     for (key, value) in &args.envs {
         println!("env: {key}={value}");
     }
@@ -303,7 +303,7 @@ fn run_in_workers(
     );
     let child = child_args(cli, args, &args.out);
     let results = run_in_parallel(&exe, &child, selected, timeout, jobs)?;
-    Ok((results, ctx.info.clone()))
+    Ok((results, info))
 }
 
 /// `jobs` threads, each feeding the next case of the run to its own worker process as that

@@ -6,7 +6,7 @@ use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use super::device::{device_info, disable_features, pick_physical_device};
+use super::device::choose_device;
 pub use super::device::{list_devices, DeviceInfo, DeviceVerdict, OPTIONAL_FEATURES};
 use super::inject;
 use anyhow::{Context as _, Result};
@@ -131,15 +131,7 @@ impl Context {
             partial.debug = Some((loader, messenger));
         }
 
-        let (physical_device, queue_family, verdicts) =
-            pick_physical_device(&instance, options.device.as_deref())?;
-        if options.verbose {
-            for v in &verdicts {
-                eprintln!("{v}");
-            }
-        }
-        let mut info = device_info(&instance, physical_device, queue_family);
-        disable_features(&mut info, &options.disabled_features)?;
+        let (physical_device, queue_family, info) = choose_device(&instance, options)?;
 
         let device = partial
             .device
@@ -278,6 +270,21 @@ impl Drop for Context {
     }
 }
 
+/// The layer `--validation` loads is installed, or the error names its package.
+pub(super) fn require_validation_layer(entry: &ash::Entry) -> Result<()> {
+    // SAFETY: a query of live handles; ash sizes the output.
+    let layers = unsafe { entry.enumerate_instance_layer_properties() }
+        .context("vkEnumerateInstanceLayerProperties")?;
+    let found = layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
+    if found {
+        Ok(())
+    } else {
+        Err(SetupError::NoValidationLayer.into())
+    }
+}
+
 /// The instance, with the validation layer, synchronization validation and a messenger for
 /// vkCreateInstance / vkDestroyInstance where `options.validation` asks for them.
 fn create_instance(
@@ -286,15 +293,7 @@ fn create_instance(
     messages: &Arc<MessageCounter>,
 ) -> Result<ash::Instance> {
     if options.validation {
-        // SAFETY: a query of live handles; ash sizes the output.
-        let layers = unsafe { entry.enumerate_instance_layer_properties() }
-            .context("vkEnumerateInstanceLayerProperties")?;
-        let found = layers
-            .iter()
-            .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
-        if !found {
-            return Err(SetupError::NoValidationLayer.into());
-        }
+        require_validation_layer(entry)?;
     }
     let app = vk::ApplicationInfo::default()
         .application_name(c"reflectbump")

@@ -4,7 +4,7 @@
 use anyhow::{bail, Context as _, Result};
 use ash::vk;
 
-use super::context::SetupError;
+use super::context::{require_validation_layer, ContextOptions, SetupError};
 
 /// The optional device features the program uses, by their Vulkan names; everything else it
 /// needs is required of the device (`reject_reason`).
@@ -106,7 +106,7 @@ const REQUIRED_FORMATS: &[(vk::Format, vk::FormatFeatureFlags)] = &[
 ];
 
 /// Leaves the optional features named in `--disable-feature` off, as a device without them.
-pub(super) fn disable_features(info: &mut DeviceInfo, names: &[String]) -> Result<()> {
+fn disable_features(info: &mut DeviceInfo, names: &[String]) -> Result<()> {
     for name in names {
         match name.as_str() {
             "shaderFloat16" => info.shader_float16 = false,
@@ -174,7 +174,7 @@ fn graphics_queue_family(instance: &ash::Instance, pd: vk::PhysicalDevice) -> Op
         .map(|i| i as u32)
 }
 
-pub(super) fn pick_physical_device(
+fn pick_physical_device(
     instance: &ash::Instance,
     wanted: Option<&str>,
 ) -> Result<(vk::PhysicalDevice, u32, Vec<DeviceVerdict>)> {
@@ -239,19 +239,59 @@ pub(super) fn pick_physical_device(
     }
 }
 
-/// The verdict lines for every device, without creating a logical device.
-pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
+/// `f` on an instance with no layer and no extension, destroyed after it: for the questions
+/// about devices that need no logical device.
+fn on_bare_instance<T>(f: impl FnOnce(&ash::Entry, &ash::Instance) -> Result<T>) -> Result<T> {
     // SAFETY: loading the Vulkan loader runs its own initialisation only.
     let entry = unsafe { ash::Entry::load() }.map_err(|e| SetupError::NoLoader(e.to_string()))?;
     let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
     let info = vk::InstanceCreateInfo::default().application_info(&app);
     // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     let instance = unsafe { entry.create_instance(&info, None) }.context("vkCreateInstance")?;
-    let result = (|| {
+    let result = f(&entry, &instance);
+    // SAFETY: made above; `f` made nothing from it that outlives it (no device).
+    unsafe { instance.destroy_instance(None) };
+    result
+}
+
+/// The device a context made with `options` would take, and what it offers, without making
+/// the context: no logical device, and the validation layer looked for but not loaded.
+/// `conform`'s parent names the device in its reports this way while its workers draw. A whole
+/// context there cost the parent 84-141 ms of CPU a run, this 54-88 ms (`perf stat
+/// --no-inherit`, a run of one case), most of it the loader opening every installed driver.
+pub fn describe_device(options: &ContextOptions) -> Result<DeviceInfo> {
+    on_bare_instance(|entry, instance| {
+        if options.validation {
+            require_validation_layer(entry)?;
+        }
+        Ok(choose_device(instance, options)?.2)
+    })
+}
+
+/// The physical device `options` select, its graphics queue family, and its facts with the
+/// features `options` disable turned off; the verdicts printed where `options.verbose`.
+pub(super) fn choose_device(
+    instance: &ash::Instance,
+    options: &ContextOptions,
+) -> Result<(vk::PhysicalDevice, u32, DeviceInfo)> {
+    let (pd, queue_family, verdicts) = pick_physical_device(instance, options.device.as_deref())?;
+    if options.verbose {
+        for v in &verdicts {
+            eprintln!("{v}");
+        }
+    }
+    let mut info = device_info(instance, pd, queue_family);
+    disable_features(&mut info, &options.disabled_features)?;
+    Ok((pd, queue_family, info))
+}
+
+/// The verdict lines for every device, without creating a logical device.
+pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
+    on_bare_instance(|_, instance| {
         // SAFETY: a query of live handles; ash sizes the output.
         let devices = unsafe { instance.enumerate_physical_devices() }
             .context("vkEnumeratePhysicalDevices")?;
-        let chosen = pick_physical_device(&instance, None)
+        let chosen = pick_physical_device(instance, None)
             .ok()
             .map(|(pd, _, _)| pd);
         let mut out = Vec::new();
@@ -262,11 +302,11 @@ pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
                 .device_name_as_c_str()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            let mut rejected = reject_reason(&instance, pd);
+            let mut rejected = reject_reason(instance, pd);
             if rejected.is_none() && chosen != Some(pd) {
                 rejected = Some("another device is preferred".into());
             }
-            let info = graphics_queue_family(&instance, pd).map(|q| device_info(&instance, pd, q));
+            let info = graphics_queue_family(instance, pd).map(|q| device_info(instance, pd, q));
             out.push((
                 DeviceVerdict {
                     index,
@@ -278,17 +318,10 @@ pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
             ));
         }
         Ok(out)
-    })();
-    // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
-    unsafe { instance.destroy_instance(None) };
-    result
+    })
 }
 
-pub(super) fn device_info(
-    instance: &ash::Instance,
-    pd: vk::PhysicalDevice,
-    queue_family: u32,
-) -> DeviceInfo {
+fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u32) -> DeviceInfo {
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
     // SAFETY: a query of live handles; ash sizes the output.
