@@ -279,3 +279,30 @@ fn the_driver_matrix_and_its_baselines_name_real_cases() {
         }
     }
 }
+
+/// `conform`'s parent names the device from a bare instance (`describe_device`) while its
+/// workers draw with a whole context: both must take the same device and report the same
+/// facts, `--disable-feature` included, or the reports would name a device no case ran on.
+#[test]
+fn the_parents_device_is_the_one_a_context_takes() {
+    use reflectbump::vk::{device::describe_device, Context, ContextOptions};
+    let options = ContextOptions {
+        validation: true,
+        disabled_features: vec!["shaderFloat16".into()],
+        ..ContextOptions::default()
+    };
+    let described = describe_device(&options).unwrap();
+    let ctx = Context::new(&options).unwrap();
+    assert_eq!(format!("{described:?}"), format!("{:?}", ctx.info));
+    assert!(!described.shader_float16, "the disabled feature is off");
+    let bad = ContextOptions {
+        device: Some("no such device".into()),
+        ..options
+    };
+    let err = describe_device(&bad).unwrap_err();
+    assert!(
+        format!("{err:#}").contains("no usable Vulkan device"),
+        "{err:#}"
+    );
+    assert_eq!(ctx.message_count(), 0);
+}
