@@ -218,3 +218,96 @@ proptest! {
         prop_assert!(fa.add(fb, FP16).contains((ha + hb).to_f64()));
     }
 }
+
+/// The sweeps' lane-wise check (`DirectionCheck::check_lanes`) is a second implementation of
+/// `check`, so it must give `check`'s bits: every normal format and formulation, the inputs the
+/// sweeps and hard cases use (scaled eyes and rows down to denormals, a zero eye, zero rows), on
+/// random texels and the encodings' ends, with the GPU's R anywhere, zero and not finite.
+#[test]
+fn the_lane_wise_direction_check_gives_the_scalar_bits() {
+    use reflectbump::model::direction::{DirectionCheck, LANES};
+    use reflectbump::model::stages;
+    let mut rng = fastrand::Rng::with_seed(7);
+    let skewed = [[1.1, -0.3, 0.2], [0.4, 0.7, -0.5], [-0.2, 0.6, 1.3]];
+    let eye = [0.2, 0.3, 1.0];
+    let scaled = |k: f64, m: [[f64; 3]; 3]| m.map(|r| r.map(|c| c * k));
+    let mut configs = vec![
+        ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], eye),
+        (skewed, [-0.5, 0.1, 2.0]),
+        (skewed, [0.0; 3]),
+        ([[0.0; 3]; 3], eye),
+    ];
+    for k in [1e-40, 1e-20, 1e20, 1e36] {
+        configs.push((scaled(k, skewed), eye));
+        configs.push((skewed, eye.map(|c| c * k)));
+    }
+    let ends = [-1.0, 0.0, 1.0, 127.0 / 255.0, 128.0 / 255.0, 1e-30];
+    let texel = |rng: &mut fastrand::Rng, format: NormalFormat| -> [f64; 4] {
+        let v = |rng: &mut fastrand::Rng| match format {
+            _ if rng.u8(..8) == 0 => ends[rng.usize(..ends.len())],
+            NormalFormat::Rgb8 => f64::from(rng.u8(..)) / 255.0,
+            NormalFormat::Hilo8 => f64::from(rng.i8(-127..)) / 127.0,
+            NormalFormat::Hilo16 => f64::from(rng.i16(-32767..)) / 32767.0,
+            NormalFormat::Rgba16f => rng.f64() * 4.0 - 2.0,
+        };
+        [v(rng), v(rng), v(rng), 1.0]
+    };
+    let specials = [
+        [0.0; 3],
+        [f64::NAN, 0.0, 1.0],
+        [f64::INFINITY, 1.0, 0.0],
+        [0.0, 0.0, -1.0],
+    ];
+    let gpu = |rng: &mut fastrand::Rng| -> [f64; 3] {
+        if rng.u8(..8) == 0 {
+            specials[rng.usize(..specials.len())]
+        } else {
+            [0, 1, 2].map(|_| rng.f64() * 2.0 - 1.0)
+        }
+    };
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    let mut compared = 0;
+    for format in [
+        NormalFormat::Rgb8,
+        NormalFormat::Hilo8,
+        NormalFormat::Hilo16,
+        NormalFormat::Rgba16f,
+    ] {
+        for &(rows, e) in &configs {
+            let check = DirectionCheck::new(format, rows, e);
+            for form in [
+                ReflectForm::Division,
+                ReflectForm::Normalize,
+                ReflectForm::DivisionFree,
+                ReflectForm::Fp16,
+            ] {
+                for _ in 0..32 {
+                    let texels: [[f64; 4]; LANES] =
+                        std::array::from_fn(|_| texel(&mut rng, format));
+                    // A quarter of the GPU's Rs are the truth scaled, where the cosine may
+                    // round past 1 and only the clamp keeps the angle 0.
+                    let g: [[f64; 3]; LANES] = std::array::from_fn(|l| {
+                        if rng.u8(..4) > 0 {
+                            return gpu(&mut rng);
+                        }
+                        let n = stages::decode_normal::<f64>(format, texels[l]);
+                        let n_prime = rows.map(|r| r[0] * n[0] + r[1] * n[1] + r[2] * n[2]);
+                        let k = rng.f64() * 3.0;
+                        stages::reflect_by_form(ReflectForm::Division, n_prime, e).map(|c| c * k)
+                    });
+                    let lanes = check.check_lanes(&texels, form, &g);
+                    for l in 0..LANES {
+                        let scalar = check.check(texels[l], form, g[l]);
+                        assert!(
+                            same(lanes[l].0, scalar.0) && same(lanes[l].1, scalar.1),
+                            "{format:?} {form:?} rows {rows:?} e {e:?} texel {:?} gpu {:?}: lanes {:?}, scalar {scalar:?}",
+                            texels[l], g[l], lanes[l]
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 4 * configs.len() * 4 * 32 * LANES);
+}

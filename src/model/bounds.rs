@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::interval::{self, dot, Format, Iv, Iv3, FP16, FP32};
 use super::quad::LevelSpans;
 pub use super::stage_stats::{ProbeReport, StageStat};
-use super::{sample, stages, ModelFrame, SampleChoice, StageValues};
+use super::{sample, ModelFrame, SampleChoice, StageValues};
 use crate::program::{ReflectForm, Technique};
 use crate::texture::NormalFormat;
 
@@ -42,6 +42,7 @@ pub(super) fn attribute(tcs: &[[[f64; 4]; 4]], set: usize, comps: [usize; 3]) ->
 }
 
 /// R's interval in a formulation; the guard's fallbacks join it where it may fire.
+#[inline(always)]
 pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
     let f: Format = if form == ReflectForm::Fp16 {
         FP16
@@ -49,7 +50,8 @@ pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
         FP32
     };
     let (n, e) = if form == ReflectForm::Fp16 {
-        (n.map(|c| c.convert(f)), e.map(|c| c.convert(f)))
+        let convert = |v: Iv3| [v[0].convert(f), v[1].convert(f), v[2].convert(f)];
+        (convert(n), convert(e))
     } else {
         (n, e)
     };
@@ -74,7 +76,8 @@ pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
     let may_guard = r.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite())
         || r.iter().all(|c| c.contains_zero());
     if may_guard {
-        let minus_e = e.map(|c| Iv::new(-c.hi, -c.lo));
+        let minus = |c: Iv| Iv::new(-c.hi, -c.lo);
+        let minus_e = [minus(e[0]), minus(e[1]), minus(e[2])];
         let fallback = if e.iter().all(|c| c.contains_zero()) {
             interval::hull3(minus_e, [Iv::point(0.0), Iv::point(0.0), Iv::point(-1.0)])
         } else {
@@ -86,34 +89,55 @@ pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
     }
 }
 
+#[inline(always)]
 fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
-    let d = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b));
-    d.clamp(-1.0, 1.0).acos()
+pub(super) fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    cosine(a, b).clamp(-1.0, 1.0).acos()
+}
+
+/// The cosine of the angle between a and b, unclamped (`angle` without its acos, which the
+/// lane-wise check takes per lane: the rest is vector arithmetic).
+#[inline(always)]
+pub(super) fn cosine(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (norm(a) * norm(b))
 }
 
 /// The largest angle between `truth` and a vector of the box: at a corner, since the angle to
 /// a fixed direction is quasi-convex below 90 degrees; pi if the box reaches the origin or is
 /// unbounded.
-fn angle_bound(b: Iv3, truth: [f64; 3]) -> f64 {
+pub(super) fn angle_bound(b: Iv3, truth: [f64; 3]) -> f64 {
+    widest_angle(least_cosine(b, truth))
+}
+
+/// The least cosine between `truth` and a corner of the box; -inf (which no cosine is) if the
+/// box reaches the origin or is unbounded. acos falls as the cosine rises, so the widest corner
+/// is the one of least cosine: one acos instead of eight (the sweeps evaluate this for every
+/// one of 2^25 pixels).
+#[inline(always)]
+pub(super) fn least_cosine(b: Iv3, truth: [f64; 3]) -> f64 {
     if b.iter().all(|c| c.contains_zero())
         || b.iter().any(|c| !c.lo.is_finite() || !c.hi.is_finite())
     {
-        return std::f64::consts::PI;
+        return f64::NEG_INFINITY;
     }
-    // acos falls as the cosine rises, so the widest corner is the one of least cosine: one
-    // acos instead of eight (the sweeps evaluate this for every one of 2^25 pixels).
     let norm_truth = norm(truth);
-    let least_cosine = interval::corners(b)
+    interval::corners(b)
         .iter()
         .map(|v| {
             let d = (v[0] * truth[0] + v[1] * truth[1] + v[2] * truth[2]) / (norm(*v) * norm_truth);
             d.clamp(-1.0, 1.0)
         })
-        .fold(1.0, f64::min);
+        .fold(1.0, f64::min)
+}
+
+/// `angle_bound` from `least_cosine`: pi past 90 degrees or where the box reaches the origin.
+pub(super) fn widest_angle(least_cosine: f64) -> f64 {
+    if least_cosine == f64::NEG_INFINITY {
+        return std::f64::consts::PI;
+    }
     let worst = least_cosine.acos();
     if worst > std::f64::consts::FRAC_PI_2 {
         std::f64::consts::PI
@@ -162,10 +186,14 @@ pub(super) fn component_ratio(gpu: f64, truth: f64, b: Iv) -> f64 {
 }
 
 /// The decoded stage-0 operand's box from the filtered texel's box (fp32 arithmetic).
+#[inline(always)]
 pub fn decode_box(format: NormalFormat, t: Iv3) -> Iv3 {
     let one = Iv::point(1.0);
     match format {
-        NormalFormat::Rgb8 => t.map(|c| Iv::point(2.0).mul(c, FP32).sub(one, FP32)),
+        NormalFormat::Rgb8 => {
+            let expand = |c: Iv| Iv::point(2.0).mul(c, FP32).sub(one, FP32);
+            [expand(t[0]), expand(t[1]), expand(t[2])]
+        }
         NormalFormat::Hilo8 | NormalFormat::Hilo16 => {
             let z = one
                 .sub(t[0].square(FP32), FP32)
@@ -348,65 +376,6 @@ impl ModelFrame<'_> {
             out.push((3, measure));
         }
         out
-    }
-}
-
-/// R's check at synthetic inputs (the sweeps and hard cases): the texel exact (NEAREST at a
-/// texel centre), rows and eye constant attributes (4 ULP of interpolation), so their boxes
-/// are made once for a whole grid.
-pub struct DirectionCheck {
-    format: NormalFormat,
-    rows: [[f64; 3]; 3],
-    e: [f64; 3],
-    rows_iv: [Iv3; 3],
-    e_iv: Iv3,
-}
-
-impl DirectionCheck {
-    pub fn new(format: NormalFormat, rows: [[f64; 3]; 3], e: [f64; 3]) -> Self {
-        Self {
-            format,
-            rows,
-            e,
-            rows_iv: rows.map(|r| r.map(|c| Iv::point(c).round(4.0, FP32))),
-            e_iv: e.map(|c| Iv::point(c).round(4.0, FP32)),
-        }
-    }
-
-    /// The observed angle between the GPU's R and the truth at `texel`, and the allowed angle
-    /// in `bound_form`.
-    pub fn check(&self, texel: [f64; 4], bound_form: ReflectForm, gpu: [f64; 3]) -> (f64, f64) {
-        if let Some(check) = self.defined_check(gpu) {
-            return check;
-        }
-        let t = [0, 1, 2].map(|k| Iv::point(texel[k]).convert(FP32));
-        let n_iv = decode_box(self.format, t);
-        let dots = self.rows_iv.map(|r| dot(r, n_iv, FP32));
-        let n = stages::decode_normal::<f64>(self.format, texel);
-        let n_prime = self.rows.map(|r| r[0] * n[0] + r[1] * n[1] + r[2] * n[2]);
-        let truth = stages::reflect_by_form(ReflectForm::Division, n_prime, self.e);
-        let bound = angle_bound(reflect_box(bound_form, dots, self.e_iv), truth);
-        (angle(gpu, truth), bound)
-    }
-
-    /// Where the inputs fix R exactly, whatever the arithmetic: with E = 0 every formulation
-    /// computes R = 0 (or NaN), which the guard turns into -Z; with zero texel-matrix rows N'
-    /// is exactly 0, so R = k 0 - E = -E for any finite k and NaN otherwise, which the guard
-    /// also turns into -E. The interval bound cannot see either (it allows any direction around
-    /// a zero divisor), so these inputs are held to the defined value: -Z exactly, or -E within
-    /// E's own rounding (glsl/include/texture_shader.glsl, docs/error-bounds.md).
-    fn defined_check(&self, gpu: [f64; 3]) -> Option<(f64, f64)> {
-        let zero = |v: &[f64; 3]| v.iter().all(|c| *c == 0.0);
-        if zero(&self.e) {
-            let minus_z = [0.0, 0.0, -1.0];
-            return Some((angle(gpu, minus_z), 0.0));
-        }
-        if self.rows.iter().all(zero) {
-            let minus_e = self.e.map(|c| -c);
-            let box_ = self.e_iv.map(|c| Iv::new(-c.hi, -c.lo));
-            return Some((angle(gpu, minus_e), angle_bound(box_, minus_e)));
-        }
-        None
     }
 }
 

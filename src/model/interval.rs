@@ -1,6 +1,11 @@
 //! Interval arithmetic with the spec's rounding bounds, to enclose every value a conformant
 //! implementation may compute at a stage (docs/error-bounds.md has the derivation).
 //!
+//! The operations are `inline(always)` and the three-vector ones written out, not `map`ped (an
+//! array's `map` kept its closure a call): the sweeps' lane-wise check (`super::direction`)
+//! calls them inside loops over lanes, which become vector code only where the whole body is in
+//! view.
+//!
 //! Each operation is exact on the interval ends, then widened by the operation's bound from
 //! Vulkan "Precision and Operation of SPIR-V Instructions": add, sub and mul correctly rounded
 //! (1 ULP covers either rounding mode), OpFDiv 2.5 ULP, inversesqrt 2 ULP, sqrt inherited from
@@ -35,10 +40,12 @@ pub struct Iv {
 }
 
 impl Iv {
+    #[inline(always)]
     pub fn point(v: f64) -> Self {
         Self { lo: v, hi: v }
     }
 
+    #[inline(always)]
     pub fn new(a: f64, b: f64) -> Self {
         Self {
             lo: a.min(b),
@@ -51,6 +58,7 @@ impl Iv {
         hi: f64::INFINITY,
     };
 
+    #[inline(always)]
     pub fn hull(self, o: Iv) -> Iv {
         Iv {
             lo: self.lo.min(o.lo),
@@ -62,16 +70,19 @@ impl Iv {
         v >= self.lo && v <= self.hi
     }
 
+    #[inline(always)]
     pub fn contains_zero(self) -> bool {
         self.lo <= 0.0 && self.hi >= 0.0
     }
 
+    #[inline(always)]
     fn magnitude(self) -> f64 {
         self.lo.abs().max(self.hi.abs())
     }
 
     /// Widened by `ulps` ULPs of `f` at the interval's magnitude; past the format's range the
     /// result may be infinite.
+    #[inline(always)]
     pub fn round(self, ulps: f64, f: Format) -> Iv {
         let slack = ulps * f.ulp * self.magnitude() + f.min_normal;
         let out = Iv {
@@ -96,6 +107,7 @@ impl Iv {
         }
     }
 
+    #[inline(always)]
     pub fn add(self, o: Iv, f: Format) -> Iv {
         Iv {
             lo: self.lo + o.lo,
@@ -104,6 +116,7 @@ impl Iv {
         .round(1.0, f)
     }
 
+    #[inline(always)]
     pub fn sub(self, o: Iv, f: Format) -> Iv {
         Iv {
             lo: self.lo - o.hi,
@@ -112,6 +125,7 @@ impl Iv {
         .round(1.0, f)
     }
 
+    #[inline(always)]
     fn mul_exact(self, o: Iv) -> Iv {
         // 0 * inf is NaN; the product of a zero end with anything is 0 here. Written out (the
         // sweeps call this for every one of 2^25 pixels), in the fold's order.
@@ -128,11 +142,13 @@ impl Iv {
         }
     }
 
+    #[inline(always)]
     pub fn mul(self, o: Iv, f: Format) -> Iv {
         self.mul_exact(o).round(1.0, f)
     }
 
     /// x * x, which is never negative (tighter than mul for an interval around 0).
+    #[inline(always)]
     pub fn square(self, f: Format) -> Iv {
         let (a, b) = (self.lo * self.lo, self.hi * self.hi);
         let lo = if self.contains_zero() { 0.0 } else { a.min(b) };
@@ -141,6 +157,7 @@ impl Iv {
 
     /// OpFDiv, 2.5 ULP; a divisor interval that reaches 0 gives everything (the bound holds
     /// only for |y| in [2^-126, 2^126], and the guard takes over at 0).
+    #[inline(always)]
     pub fn div(self, o: Iv, f: Format) -> Iv {
         if o.lo <= f.min_normal && o.hi >= -f.min_normal {
             return Iv::EVERYTHING;
@@ -150,6 +167,7 @@ impl Iv {
     }
 
     /// sqrt of max(0, x), inherited from 1/inversesqrt: 2 ULP + 2.5 ULP, rounded up to 5.
+    #[inline(always)]
     pub fn sqrt_clamped(self, f: Format) -> Iv {
         Iv {
             lo: self.lo.max(0.0).sqrt(),
@@ -159,6 +177,7 @@ impl Iv {
     }
 
     /// inversesqrt, 2 ULP.
+    #[inline(always)]
     pub fn inverse_sqrt(self, f: Format) -> Iv {
         if self.lo <= f.min_normal {
             return Iv::EVERYTHING;
@@ -171,6 +190,7 @@ impl Iv {
     }
 
     /// The format's rounding of an input (a conversion, correctly rounded).
+    #[inline(always)]
     pub fn convert(self, f: Format) -> Iv {
         self.round(1.0, f)
     }
@@ -181,6 +201,7 @@ pub type Iv3 = [Iv; 3];
 /// OpDot in any summation order: the exact sum of the products, widened by 3 ULPs of the sum
 /// of their magnitudes (|fl(dot) - dot| <= 3 u sum |a_i b_i| for three terms in any order, each
 /// product and partial sum rounded once).
+#[inline(always)]
 pub fn dot(a: Iv3, b: Iv3, f: Format) -> Iv {
     let p = [
         a[0].mul_exact(b[0]),
@@ -223,16 +244,17 @@ pub fn dot_any(a: &[Iv], b: &[Iv], f: Format) -> Iv {
 }
 
 /// x . x as a sum of squares (never negative), any order.
+#[inline(always)]
 pub fn dot_self(a: Iv3, f: Format) -> Iv {
-    let p = a.map(|x| {
-        x.square(Format {
-            ulp: 0.0,
-            min_normal: 0.0,
-            max: f64::INFINITY,
-        })
-    });
-    let lo: f64 = p.iter().map(|x| x.lo).sum();
-    let hi: f64 = p.iter().map(|x| x.hi).sum();
+    const EXACT: Format = Format {
+        ulp: 0.0,
+        min_normal: 0.0,
+        max: f64::INFINITY,
+    };
+    // The squares' ends are never negative, so this is `Sum`'s fold from -0.0 bit for bit.
+    let p = [a[0].square(EXACT), a[1].square(EXACT), a[2].square(EXACT)];
+    let lo = p[0].lo + p[1].lo + p[2].lo;
+    let hi = p[0].hi + p[1].hi + p[2].hi;
     let slack = 3.0 * f.ulp * hi + 3.0 * f.min_normal;
     Iv {
         lo: (lo - slack).max(0.0),
@@ -241,19 +263,23 @@ pub fn dot_self(a: Iv3, f: Format) -> Iv {
     .round(0.0, f)
 }
 
+#[inline(always)]
 pub fn scale(v: Iv3, k: Iv, f: Format) -> Iv3 {
-    v.map(|c| c.mul(k, f))
+    [v[0].mul(k, f), v[1].mul(k, f), v[2].mul(k, f)]
 }
 
+#[inline(always)]
 pub fn sub3(a: Iv3, b: Iv3, f: Format) -> Iv3 {
-    [0, 1, 2].map(|i| a[i].sub(b[i], f))
+    [a[0].sub(b[0], f), a[1].sub(b[1], f), a[2].sub(b[2], f)]
 }
 
+#[inline(always)]
 pub fn hull3(a: Iv3, b: Iv3) -> Iv3 {
-    [0, 1, 2].map(|i| a[i].hull(b[i]))
+    [a[0].hull(b[0]), a[1].hull(b[1]), a[2].hull(b[2])]
 }
 
 /// The 8 corners of a box.
+#[inline(always)]
 pub fn corners(b: Iv3) -> [[f64; 3]; 8] {
     let ([x0, x1], [y0, y1], [z0, z1]) =
         ([b[0].lo, b[0].hi], [b[1].lo, b[1].hi], [b[2].lo, b[2].hi]);

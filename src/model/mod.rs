@@ -12,6 +12,7 @@
 
 pub mod bounds;
 mod dependent;
+pub mod direction;
 mod expect;
 mod fast;
 mod frame;

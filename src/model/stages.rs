@@ -29,8 +29,9 @@ pub fn dot<T: Real>(a: [T; 3], b: [T; 3]) -> T {
 /// The dot-product operand of stage 0 (NV_texture_shader 3.8.13.1.14): EXPAND_NORMAL (2c - 1)
 /// for an unsigned RGB8 map, z = sqrt(max(0, 1 - hi^2 - lo^2)) of the filtered (hi, lo) for
 /// signed HILO16.
+#[inline(always)]
 pub fn decode_normal<T: Real>(format: NormalFormat, texel: [f64; 4]) -> [T; 3] {
-    let c = texel.map(T::of);
+    let c = [T::of(texel[0]), T::of(texel[1]), T::of(texel[2])];
     let one = T::one();
     let two = one + one;
     match format {
@@ -139,7 +140,7 @@ pub fn defined_direction<T: Real>(r: [T; 3], e: [T; 3]) -> [T; 3] {
     let bad = |v: &[T; 3]| v.iter().any(|c| !c.is_finite()) || v.iter().all(|c| *c == T::zero());
     let mut r = r;
     if bad(&r) {
-        r = e.map(|c| -c);
+        r = [-e[0], -e[1], -e[2]];
     }
     if bad(&r) {
         r = [T::zero(), T::zero(), -T::one()];

@@ -9,7 +9,7 @@ use glam::Mat3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::model::bounds::DirectionCheck;
+use crate::model::direction::{DirectionCheck, LANES};
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
 use crate::scene::{Mesh, Scene, SceneKind, Vertex};
@@ -191,50 +191,65 @@ fn run_grids(
 impl DrawnGrid {
     fn check(&self) -> GridStats {
         let (format, form) = (self.format, self.form);
-        let lookup = &self.lookup;
         let tex = self.prepared.stage0.as_ref().expect("grid texture");
         let rows = self.inputs.rows.map(|r| r.map(f64::from));
         let eye = self.inputs.eye.map(f64::from);
         let w = tex.width as usize;
         let check = DirectionCheck::new(format, rows, eye);
-        lookup
-            .par_iter()
+        // LANES pixels a step (`DirectionCheck::check_lanes`); a last, shorter chunk repeats
+        // its last pixel in the spare lanes and counts none of them.
+        self.lookup
+            .par_chunks(LANES)
             .enumerate()
-            .fold(GridStats::default, |mut s, (i, r)| {
-                let gpu = [r[0], r[1], r[2]].map(f64::from);
-                s.pixels += 1;
-                if gpu.iter().any(|v| !v.is_finite()) {
-                    s.non_finite += 1;
-                    return s;
-                }
-                let texel = tex.texel((i % w) as u32, (i / w) as u32);
-                let (observed, bound) = check.check(texel, form, gpu);
+            .fold(GridStats::default, |mut s, (c, chunk)| {
+                let pixel = |l: usize| l.min(chunk.len() - 1);
+                let gpu: [[f64; 3]; LANES] =
+                    std::array::from_fn(|l| [0, 1, 2].map(|k| f64::from(chunk[pixel(l)][k])));
+                let texels = std::array::from_fn(|l| {
+                    let i = c * LANES + pixel(l);
+                    tex.texel((i % w) as u32, (i / w) as u32)
+                });
+                let checked = check.check_lanes(&texels, form, &gpu);
                 // The fp32 division form's bound, which the other formulations are also held
                 // to; the same check when the grid is drawn in that form.
-                let bound32 = if form == ReflectForm::Division {
-                    bound
+                let checked32 = if form == ReflectForm::Division {
+                    checked
                 } else {
-                    check.check(texel, ReflectForm::Division, gpu).1
+                    check.check_lanes(&texels, ReflectForm::Division, &gpu)
                 };
-                let ratio = |b: f64| {
-                    if observed == 0.0 {
-                        0.0
-                    } else if b == 0.0 {
-                        f64::INFINITY
-                    } else {
-                        observed / b
-                    }
-                };
-                s.max_angle = s.max_angle.max(observed);
-                s.max_ratio = s.max_ratio.max(ratio(bound));
-                s.max_ratio_fp32 = s.max_ratio_fp32.max(ratio(bound32));
-                s.unbounded += usize::from(bound >= std::f64::consts::PI);
+                for l in 0..chunk.len() {
+                    s.add(gpu[l], checked[l], checked32[l].1);
+                }
                 s
             })
             .reduce(GridStats::default, |mut a, b| {
                 a.merge(b);
                 a
             })
+    }
+}
+
+impl GridStats {
+    /// One pixel: the GPU's R, its (observed, allowed) angles, and the fp32 bound.
+    fn add(&mut self, gpu: [f64; 3], (observed, bound): (f64, f64), bound32: f64) {
+        self.pixels += 1;
+        if gpu.iter().any(|v| !v.is_finite()) {
+            self.non_finite += 1;
+            return;
+        }
+        let ratio = |b: f64| {
+            if observed == 0.0 {
+                0.0
+            } else if b == 0.0 {
+                f64::INFINITY
+            } else {
+                observed / b
+            }
+        };
+        self.max_angle = self.max_angle.max(observed);
+        self.max_ratio = self.max_ratio.max(ratio(bound));
+        self.max_ratio_fp32 = self.max_ratio_fp32.max(ratio(bound32));
+        self.unbounded += usize::from(bound >= std::f64::consts::PI);
     }
 }
 
