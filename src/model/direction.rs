@@ -19,7 +19,7 @@ use crate::program::ReflectForm;
 use crate::texture::NormalFormat;
 
 /// The pixels `check_lanes` takes at once: eight f64, two AVX2 registers a quantity.
-pub const LANES: usize = 8;
+pub const LANES: usize = 32;
 
 type Lane = [f64; LANES];
 
