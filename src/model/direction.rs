@@ -19,8 +19,7 @@ use crate::program::ReflectForm;
 use crate::texture::NormalFormat;
 
 /// The pixels `check_lanes` takes at once. The three sweeps took 13.4 user-seconds at 8 lanes,
-/// 10.5-11.9 at 16, 9.0-10.2 at 32 and 9.4-10.0 at 64 (AVX2, one sitting): past 8 the loops
-/// are vectorised as loops rather than unrolled.
+/// 10.5-11.9 at 16, 9.0-10.2 at 32 and 9.4-10.0 at 64 (AVX2, one sitting).
 pub const LANES: usize = 32;
 
 type Lane = [f64; LANES];
