@@ -3,6 +3,7 @@
 use anyhow::{Context as _, Result};
 use ash::vk;
 
+use super::record::Copies;
 use super::{Frame, FrameTiming, Probe, Renderer};
 use crate::vk::Context;
 
@@ -16,7 +17,7 @@ impl Renderer {
     /// and wait, and fragment-shader invocations where the device counts them.
     pub fn frame(&self, ctx: &Context) -> Result<FrameTiming> {
         let start = std::time::Instant::now();
-        ctx.one_time_submit(|cmd| self.record(ctx, cmd, false))?;
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, Copies::None))?;
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
         let fragment_invocations = match self.statistics {
             Some(pool) => {
@@ -42,15 +43,16 @@ impl Renderer {
         })
     }
 
-    /// Draws one frame and takes only `probe` out of the read-back buffer. The GPU still copies
-    /// every target there; what the sweeps save is the host's copies of the other three probes
-    /// and the colour (52 MB a million-pixel grid, a tenth of their draw).
+    /// Draws one frame and copies only `probe` into the read-back buffer and out of it: a
+    /// sweep's million-pixel grid reads 16 MB instead of all five targets' 68 MB (lavapipe's
+    /// copies are the CPU's memcpy).
     pub fn read_back_probe(&self, ctx: &Context, probe: Probe) -> Result<Vec<[f32; 4]>> {
         anyhow::ensure!(
             self.probes,
             "{probe:?} read back from a renderer without probes"
         );
-        ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
+        let target = probe.index() + 1;
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, Copies::Target(target)))?;
         Ok(self.probe_texels(self.readback.mapped()?, probe.index()))
     }
 
@@ -64,7 +66,7 @@ impl Renderer {
 
     /// Draws one frame and reads every target back.
     pub fn read_back(&self, ctx: &Context) -> Result<Frame> {
-        ctx.one_time_submit(|cmd| self.record(ctx, cmd, true))?;
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, Copies::All))?;
         let pixels = u64::from(self.width) * u64::from(self.height);
         let bytes = self.readback.mapped()?;
         let colour_len = (pixels * 4) as usize;

@@ -9,6 +9,15 @@ use crate::vk::memory::layer_copy;
 use crate::vk::sync::{copy_to_host_barrier, image_barrier, memory_barrier, pipeline_barrier};
 use crate::vk::Context;
 
+/// Which targets a recorded frame copies into the read-back buffer: none (a timed frame),
+/// all, or one (target 0 is the colour, probe k is target k + 1).
+#[derive(Clone, Copy)]
+pub(super) enum Copies {
+    None,
+    All,
+    Target(usize),
+}
+
 impl Renderer {
     /// The same barrier on the colour target and every probe attachment.
     fn targets_barrier(
@@ -22,17 +31,19 @@ impl Renderer {
             .collect()
     }
 
-    /// Records one frame: clear, draw between timestamps (and the statistics query), and with
-    /// `copy` the copies of every target into the read-back buffer.
-    pub(super) fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: bool) {
+    /// Records one frame: clear, draw between timestamps (and the statistics query), and the
+    /// copies `copy` asks for into the read-back buffer.
+    pub(super) fn record(&self, ctx: &Context, cmd: vk::CommandBuffer, copy: Copies) {
         let own = Slot {
             vertices: self.vertex_buffer.buffer,
             timestamps: &self.timestamps,
             setup_region: 0,
         };
         self.record_frame(ctx, cmd, &own, self.statistics);
-        if copy {
-            self.record_copies(ctx, cmd);
+        match copy {
+            Copies::None => {}
+            Copies::All => self.record_copies(ctx, cmd, None),
+            Copies::Target(k) => self.record_copies(ctx, cmd, Some(k)),
         }
     }
 
@@ -207,9 +218,10 @@ impl Renderer {
         }
     }
 
-    /// Every target copied into the read-back buffer at its offset, then made visible to the
-    /// host.
-    fn record_copies(&self, ctx: &Context, cmd: vk::CommandBuffer) {
+    /// Every target (or only target `only`) copied into the read-back buffer at its offset,
+    /// then made visible to the host. Every target still goes to TRANSFER_SRC_OPTIMAL, the
+    /// layout the next frame's transitions start from.
+    fn record_copies(&self, ctx: &Context, cmd: vk::CommandBuffer, only: Option<usize>) {
         let device = &ctx.device;
         // Colour attachment writes -> copy reads (read-after-write on every target).
         let to_copy = self.targets_barrier(
@@ -225,7 +237,8 @@ impl Renderer {
             ),
         );
         pipeline_barrier(device, cmd, &[], &to_copy);
-        for (t, &offset) in self.targets.iter().zip(&self.offsets) {
+        let copied = self.targets.iter().zip(&self.offsets).enumerate();
+        for (_, (t, &offset)) in copied.filter(|(k, _)| only.is_none_or(|o| o == *k)) {
             let region = layer_copy(offset, 0, self.extent);
             // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
             unsafe {
