@@ -98,12 +98,37 @@ fn lerp4(a: [f64; 4], b: [f64; 4], t: f64) -> [f64; 4] {
     ]
 }
 
+/// A bilinear cell's four texels: (i0, j0), (i0 + 1, j0), (i0, j0 + 1), (i0 + 1, j0 + 1).
+type Cell = [[f64; 4]; 4];
+
+fn texture2d_cell(tex: &Texture2d, wrap: Wrap, i0: i64, j0: i64) -> Cell {
+    [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(di, dj)| wrap.fetch(tex, i0 + di, j0 + dj))
+}
+
+/// The bilinear blend of a cell at weights (a, b): along s, then t.
+fn blend(c: &Cell, a: f64, b: f64) -> [f64; 4] {
+    let top = lerp4(c[0], c[1], a);
+    let bottom = lerp4(c[2], c[3], a);
+    lerp4(top, bottom, b)
+}
+
 /// Bilinear fetch of a 2D texture.
 pub fn texture2d_linear(tex: &Texture2d, wrap: Wrap, s: Axis, t: Axis) -> [f64; 4] {
-    let texel = |di: i64, dj: i64| wrap.fetch(tex, s.i0 + di, t.i0 + dj);
-    let top = lerp4(texel(0, 0), texel(1, 0), s.frac);
-    let bottom = lerp4(texel(0, 1), texel(1, 1), s.frac);
-    lerp4(top, bottom, t.frac)
+    blend(&texture2d_cell(tex, wrap, s.i0, t.i0), s.frac, t.frac)
+}
+
+/// `corner_range` of `texture2d_linear` over axes of one cell (`cell_axes`): the cell's four
+/// texels are read once, not at each corner (a failing frame's verifier spent 7 % of its time
+/// decoding them again, perf).
+pub fn texture2d_cell_range(
+    tex: &Texture2d,
+    wrap: Wrap,
+    s: [Axis; 2],
+    t: [Axis; 2],
+) -> ([f64; 4], [f64; 4]) {
+    debug_assert!(s[0].i0 == s[1].i0 && t[0].i0 == t[1].i0, "axes of one cell");
+    let cell = texture2d_cell(tex, wrap, s[0].i0, t[0].i0);
+    corner_range(s, t, |a, b| blend(&cell, a.frac, b.frac))
 }
 
 /// A coordinate range's two ends as filter axes, the weights snapped outwards (down at the
@@ -145,7 +170,7 @@ pub fn texture2d_linear_cell_range(
 ) -> Option<([f64; 4], [f64; 4])> {
     let s = cell_axes(s_range, tex.width, bits)?;
     let t = cell_axes(t_range, tex.height, bits)?;
-    Some(corner_range(s, t, |a, b| texture2d_linear(tex, wrap, a, b)))
+    Some(texture2d_cell_range(tex, wrap, s, t))
 }
 
 /// Nearest fetch of a 2D texture: texel floor(coord * size).
@@ -297,6 +322,11 @@ pub fn cube_texel(face: usize, i: i64, j: i64, size: u32) -> Option<(usize, u32,
     ))
 }
 
+/// A bilinear cell wholly on `face`, at texel (x, y).
+fn cube_cell(cube: &CubeMap, face: usize, x: u32, y: u32) -> Cell {
+    [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(dx, dy)| cube.texel(face, x + dx, y + dy))
+}
+
 /// A seamless bilinear cube fetch. The second value is true when the footprint needed a corner
 /// texel, which Vulkan only recommends (average of the other three) and the CTS accepts as
 /// anything.
@@ -305,14 +335,8 @@ pub fn cube_linear(cube: &CubeMap, face: usize, s: Axis, t: Axis) -> ([f64; 4], 
     if s.i0 >= 0 && t.i0 >= 0 && s.i0 + 1 < n && t.i0 + 1 < n {
         // The whole footprint on the face (almost every fetch): the same four texels and the
         // same lerps as below, without the edge walk.
-        let (x, y) = (s.i0 as u32, t.i0 as u32);
-        let top = lerp4(cube.texel(face, x, y), cube.texel(face, x + 1, y), s.frac);
-        let bottom = lerp4(
-            cube.texel(face, x, y + 1),
-            cube.texel(face, x + 1, y + 1),
-            s.frac,
-        );
-        return (lerp4(top, bottom, t.frac), false);
+        let cell = cube_cell(cube, face, s.i0 as u32, t.i0 as u32);
+        return (blend(&cell, s.frac, t.frac), false);
     }
     let taps = [(0, 0), (1, 0), (0, 1), (1, 1)]
         .map(|(di, dj)| cube_texel(face, s.i0 + di, t.i0 + dj, cube.size));
@@ -358,7 +382,9 @@ pub fn cube_linear_cell_range(
     let on_face = |a: [Axis; 2]| (a[0].i0 >= 0 && a[0].i0 + 1 < n).then_some(a);
     let s = on_face(cell_axes(s_range, cube.size, bits)?)?;
     let t = on_face(cell_axes(t_range, cube.size, bits)?)?;
-    Some(corner_range(s, t, |a, b| cube_linear(cube, face, a, b).0))
+    // `cube_linear`'s footprint on the face, its four texels read once for the four corners.
+    let cell = cube_cell(cube, face, s[0].i0 as u32, t[0].i0 as u32);
+    Some(corner_range(s, t, |a, b| blend(&cell, a.frac, b.frac)))
 }
 
 /// The per-channel range of every texel a fetch may read when its face coordinates lie in

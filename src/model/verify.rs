@@ -173,7 +173,7 @@ impl<'a> ModelFrame<'a> {
         let one_quad = cell.is_some();
         let (lo, hi) = match cell {
             Some((sa, ta)) if self.textures.stage0_filter == Filter::Linear => {
-                sample::corner_range(sa, ta, |a, b| sample::texture2d_linear(tex, wrap, a, b))
+                sample::texture2d_cell_range(tex, wrap, sa, ta)
             }
             _ => sample::texture2d_range(tex, wrap, self.textures.stage0_filter, s, t),
         };
