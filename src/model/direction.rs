@@ -133,7 +133,7 @@ impl DirectionCheck {
         bound_form: ReflectForm,
         gpu: &[[f64; 3]; LANES],
     ) -> [(f64, f64); LANES] {
-        if self.defined_check([1.0, 0.0, 0.0]).is_some() {
+        if self.inputs_fix_r() {
             return std::array::from_fn(|i| self.check(texels[i], bound_form, gpu[i]));
         }
         checked_lanes(self, texels, bound_form, gpu)
@@ -195,17 +195,22 @@ impl DirectionCheck {
     /// a zero divisor), so these inputs are held to the defined value: -Z exactly, or -E within
     /// E's own rounding (glsl/include/texture_shader.glsl, docs/error-bounds.md).
     fn defined_check(&self, gpu: [f64; 3]) -> Option<(f64, f64)> {
-        let zero = |v: &[f64; 3]| v.iter().all(|c| *c == 0.0);
-        if zero(&self.e) {
+        if !self.inputs_fix_r() {
+            return None;
+        }
+        if self.e.iter().all(|c| *c == 0.0) {
             let minus_z = [0.0, 0.0, -1.0];
             return Some((angle(gpu, minus_z), 0.0));
         }
-        if self.rows.iter().all(zero) {
-            let minus_e = self.e.map(|c| -c);
-            let box_ = self.e_iv.map(|c| Iv::new(-c.hi, -c.lo));
-            return Some((angle(gpu, minus_e), angle_bound(box_, minus_e)));
-        }
-        None
+        let minus_e = self.e.map(|c| -c);
+        let box_ = self.e_iv.map(|c| Iv::new(-c.hi, -c.lo));
+        Some((angle(gpu, minus_e), angle_bound(box_, minus_e)))
+    }
+
+    /// A zero eye or zero rows (`defined_check`).
+    fn inputs_fix_r(&self) -> bool {
+        let zero = |v: &[f64; 3]| v.iter().all(|c| *c == 0.0);
+        zero(&self.e) || self.rows.iter().all(zero)
     }
 }
 
