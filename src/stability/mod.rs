@@ -69,6 +69,28 @@ impl GridStats {
         self.max_ratio_fp32 = self.max_ratio_fp32.max(o.max_ratio_fp32);
         self.unbounded += o.unbounded;
     }
+
+    /// One pixel: the GPU's R, its (observed, allowed) angles, and the fp32 bound.
+    fn add(&mut self, gpu: [f64; 3], (observed, bound): (f64, f64), bound32: f64) {
+        self.pixels += 1;
+        if gpu.iter().any(|v| !v.is_finite()) {
+            self.non_finite += 1;
+            return;
+        }
+        let ratio = |b: f64| {
+            if observed == 0.0 {
+                0.0
+            } else if b == 0.0 {
+                f64::INFINITY
+            } else {
+                observed / b
+            }
+        };
+        self.max_angle = self.max_angle.max(observed);
+        self.max_ratio = self.max_ratio.max(ratio(bound));
+        self.max_ratio_fp32 = self.max_ratio_fp32.max(ratio(bound32));
+        self.unbounded += usize::from(bound >= std::f64::consts::PI);
+    }
 }
 
 /// A full-screen quad whose stage-0 coordinates hit one texel centre per pixel (NEAREST), with
@@ -226,30 +248,6 @@ impl DrawnGrid {
                 a.merge(b);
                 a
             })
-    }
-}
-
-impl GridStats {
-    /// One pixel: the GPU's R, its (observed, allowed) angles, and the fp32 bound.
-    fn add(&mut self, gpu: [f64; 3], (observed, bound): (f64, f64), bound32: f64) {
-        self.pixels += 1;
-        if gpu.iter().any(|v| !v.is_finite()) {
-            self.non_finite += 1;
-            return;
-        }
-        let ratio = |b: f64| {
-            if observed == 0.0 {
-                0.0
-            } else if b == 0.0 {
-                f64::INFINITY
-            } else {
-                observed / b
-            }
-        };
-        self.max_angle = self.max_angle.max(observed);
-        self.max_ratio = self.max_ratio.max(ratio(bound));
-        self.max_ratio_fp32 = self.max_ratio_fp32.max(ratio(bound32));
-        self.unbounded += usize::from(bound >= std::f64::consts::PI);
     }
 }
 
