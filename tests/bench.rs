@@ -3,7 +3,7 @@
 
 #[test]
 fn quick_bench_writes_a_complete_report() {
-    let dir = std::env::temp_dir().join(format!("reflectbump-bench-{}", std::process::id()));
+    let dir = crate::common::tempdir("bench");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_reflectbump"))
         .args(["--validation", "bench", "--quick"])
         .arg(format!("--out={}", dir.display()))

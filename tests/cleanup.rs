@@ -15,8 +15,7 @@ use reflectbump::vk::inject::{CONTEXT_STEPS, FAIL_VAR, MEMORY_STEPS, RENDERER_ST
 fn render_failing_at(step: &str) -> (Option<i32>, String) {
     // A folder per step: the steps run in parallel.
     let tag: String = step.chars().filter(char::is_ascii_alphanumeric).collect();
-    let dir =
-        std::env::temp_dir().join(format!("reflectbump-cleanup-{}-{tag}", std::process::id()));
+    let dir = crate::common::tempdir(&format!("cleanup-{tag}"));
     let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
         .args([
             "--validation",

@@ -58,7 +58,7 @@ fn the_one_file_example_draws_the_librarys_picture() {
 
     let png = dir.join("hello.png");
     let status = std::process::Command::new(example())
-        .arg(&dir)
+        .arg(&*dir)
         .arg(&png)
         .status()
         .unwrap();

@@ -8,11 +8,15 @@ use crate::common;
 use std::process::Command;
 
 fn conform(args: &[&str]) -> (Option<i32>, String) {
+    // A folder per call: this file's tests run side by side.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = common::tempdir(&format!("peer-{call}"));
     let out = Command::new(env!("CARGO_BIN_EXE_reflectbump"))
         .args(["--validation", "conform"])
         .args(args)
         .arg("--out")
-        .arg(std::env::temp_dir().join(format!("reflectbump-peer-{}", std::process::id())))
+        .arg(&*dir)
         .output()
         .unwrap();
     let text = format!(

@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use reflectbump::conform::{self, Case, CaseKind};
 use reflectbump::scene::Scene;
@@ -169,9 +169,7 @@ fn model_accepts(
 
 #[test]
 fn every_documented_key_renders_with_every_technique_it_applies_to() {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("reflectbump-keys-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tempdir("keys");
     write_textures(&dir);
     let renders: Vec<_> = keys(&dir)
         .into_iter()
@@ -204,9 +202,7 @@ fn every_documented_key_renders_with_every_technique_it_applies_to() {
 /// makes) a cube, and the picture is the user's map.
 #[test]
 fn a_users_env_map_is_what_the_offset_techniques_show() {
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("reflectbump-envmap-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tempdir("envmap");
     write_textures(&dir);
     for technique in OFFSET {
         let text = scene_text(

@@ -102,8 +102,7 @@ fn png_rgba(path: &Path) -> (u32, u32, Vec<u8>) {
 #[test]
 fn scripted_viewer_matches_the_headless_renders() {
     let x = Xvfb::start();
-    let dir = std::env::temp_dir().join(format!("reflectbump-view-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tempdir("view");
     let shot = |n: &str| dir.join(n);
     let script = format!(
         "screenshot {}; drag 25 0; rotate 10; drag 25 0; screenshot {}; technique offset; screenshot {}; resize 300x200; screenshot {}; probe 4; screenshot {}; quit",

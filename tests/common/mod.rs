@@ -52,12 +52,44 @@ pub fn binary() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_reflectbump"))
 }
 
-/// An empty scratch folder of this test process.
-pub fn tempdir(name: &str) -> std::path::PathBuf {
+/// A test's scratch folder. A passing test's folder is removed when the test ends (a suite run
+/// wrote some 50 MB of frames and results there, and CI machines keep /tmp); a failing test's
+/// is kept, and named on stderr, so its artefacts can be read.
+pub struct Scratch(std::path::PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for Scratch {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        // A failed assertion unwinds through here: the folder is the evidence.
+        if std::thread::panicking() {
+            eprintln!(
+                "kept the failing test's scratch folder {}",
+                self.0.display()
+            );
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// An empty scratch folder of this test process (see `Scratch`).
+pub fn tempdir(name: &str) -> Scratch {
     let dir = std::env::temp_dir().join(format!("reflectbump-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    Scratch(dir)
 }
 
 /// `(test, status)` of a run's results.csv.
