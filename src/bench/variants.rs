@@ -30,6 +30,7 @@ pub enum Key {
     MipGradients,
     NoGuard,
     NoDecode,
+    Inputs,
 }
 
 impl Key {
@@ -50,6 +51,7 @@ impl Key {
             Key::MipGradients => "reflect.mipmap-gradients".into(),
             Key::NoGuard => "cost.no-guard".into(),
             Key::NoDecode => "cost.no-decode".into(),
+            Key::Inputs => "cost.inputs".into(),
         }
     }
 }
@@ -190,6 +192,7 @@ pub fn variants(o: &BenchOptions) -> Vec<Variant> {
     for (key, pass) in [
         (Key::NoGuard, Pass::NoGuard),
         (Key::NoDecode, Pass::NoDecode),
+        (Key::Inputs, Pass::Inputs),
     ] {
         v.push(Variant {
             key,

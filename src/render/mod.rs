@@ -104,6 +104,9 @@ pub enum Pass {
     FloorFill,
     /// The reflect program's two texture fetches with no math.
     FloorFetch,
+    /// floor.fetch reading every input the reflect program reads, summed into the cube's
+    /// coordinate: the interpolation the stages cannot do without.
+    Inputs,
     /// The reflect program without its defined-behaviour guard (SPEC_GUARD = 0).
     NoGuard,
     /// The reflect program reading its texel as the normal, no decode (SPEC_NORMAL_FORMAT =

@@ -45,6 +45,7 @@ pub(super) fn fragment_program(
     match input.pass {
         Some(Pass::FloorFill) => return ("floor_fill.frag", shaders::FLOOR_FILL_FRAG, vec![]),
         Some(Pass::FloorFetch) => return ("floor_fetch.frag", shaders::FLOOR_FETCH_FRAG, vec![]),
+        Some(Pass::Inputs) => return ("floor_inputs.frag", shaders::FLOOR_INPUTS_FRAG, vec![]),
         Some(Pass::NoGuard | Pass::NoDecode) | None => {}
     }
     let stage0 = (SPEC_STAGE0_PROJECTIVE, i32::from(input.projective.stage0));

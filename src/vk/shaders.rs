@@ -21,6 +21,7 @@ pub const OFFSET_FRAG: &[u8] = spirv!("offset.frag");
 pub const DOT_TEXTURE_2D_FRAG: &[u8] = spirv!("dot_texture_2d.frag");
 pub const FLOOR_FILL_FRAG: &[u8] = spirv!("floor_fill.frag");
 pub const FLOOR_FETCH_FRAG: &[u8] = spirv!("floor_fetch.frag");
+pub const FLOOR_INPUTS_FRAG: &[u8] = spirv!("floor_inputs.frag");
 
 // The probe variants (compiled with PROBES defined).
 pub const REFLECT_PROBES_FRAG: &[u8] = spirv!("reflect.frag.probes");
