@@ -7,7 +7,9 @@ use crate::common;
 
 use std::process::Command;
 
-fn conform(args: &[&str]) -> (Option<i32>, String) {
+/// The run's exit code and output, and its folder: held by the caller, so a failing
+/// assertion keeps the run's artefacts.
+fn conform(args: &[&str]) -> (Option<i32>, String, common::Scratch) {
     // A folder per call: this file's tests run side by side.
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -24,7 +26,7 @@ fn conform(args: &[&str]) -> (Option<i32>, String) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    (out.status.code(), text)
+    (out.status.code(), text, dir)
 }
 
 /// Every file under examples/peer/ is built into `conform` (a file left out of
@@ -55,7 +57,7 @@ fn every_peer_file_is_a_conform_case() {
 
 #[test]
 fn every_ported_case_passes_its_own_expectations() {
-    let (code, stdout) = conform(&["--filter", "^peer\\."]);
+    let (code, stdout, _run) = conform(&["--filter", "^peer\\."]);
     assert_eq!(code, Some(0), "{stdout}");
     let lines: Vec<&str> = stdout.lines().filter(|l| l.contains(" peer.")).collect();
     assert_eq!(
@@ -83,7 +85,7 @@ fn every_example_scene_passes_conform() {
         .collect();
     args.push("--jobs=2".into());
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let (code, stdout) = conform(&args);
+    let (code, stdout, _run) = conform(&args);
     assert_eq!(code, Some(0), "{stdout}");
     assert!(
         stdout.contains(&format!("{} cases: Pass {}", files.len(), files.len())),
