@@ -6,7 +6,7 @@
 //! each). `check_lanes` makes it at `LANES` pixels at once, bit for bit: each step is a loop
 //! over the lanes of the scalar step's own function (`bounds::reflect_box`, `interval::dot`,
 //! ...), all `inline(always)`, which the compiler turns into vector instructions; only the two
-//! acos are a call per lane. tests/unit.rs holds the two to the same bits.
+//! acos are a call per lane. tests/stability.rs holds the two to the same bits.
 
 use multiversion::multiversion;
 

@@ -3,7 +3,7 @@
 use anyhow::{Context as _, Result};
 use ash::vk;
 
-use super::record::Copies;
+use super::record::{probe_target, Copies};
 use super::{Frame, FrameTiming, Probe, Renderer};
 use crate::vk::Context;
 
@@ -51,16 +51,15 @@ impl Renderer {
             self.probes,
             "{probe:?} read back from a renderer without probes"
         );
-        let target = probe.index() + 1;
-        ctx.one_time_submit(|cmd| self.record(ctx, cmd, Copies::Target(target)))?;
-        Ok(self.probe_texels(self.readback.mapped()?, probe.index()))
+        ctx.one_time_submit(|cmd| self.record(ctx, cmd, Copies::Probe(probe)))?;
+        Ok(self.probe_texels(self.readback.mapped()?, probe))
     }
 
-    /// Probe attachment `k`'s texels in the read-back bytes. RGBA32F texels are [f32; 4] in the
-    /// host's byte order; the copy needs no alignment of the mapped bytes.
-    fn probe_texels(&self, bytes: &[u8], k: usize) -> Vec<[f32; 4]> {
+    /// `probe`'s texels in the read-back bytes. RGBA32F texels are [f32; 4] in the host's byte
+    /// order; the copy needs no alignment of the mapped bytes.
+    fn probe_texels(&self, bytes: &[u8], probe: Probe) -> Vec<[f32; 4]> {
         let pixels = (u64::from(self.width) * u64::from(self.height)) as usize;
-        let start = self.offsets[k + 1] as usize;
+        let start = self.offsets[probe_target(probe)] as usize;
         bytemuck::pod_collect_to_vec(&bytes[start..start + pixels * 16])
     }
 
@@ -72,7 +71,7 @@ impl Renderer {
         let colour_len = (pixels * 4) as usize;
         let probes = self
             .probes
-            .then(|| std::array::from_fn(|k| self.probe_texels(bytes, k)));
+            .then(|| Probe::ALL.map(|p| self.probe_texels(bytes, p)));
         let vertex_probe = match self.setup.as_ref().and_then(|s| s.probe.as_ref()) {
             Some(probe) => Some(bytemuck::pod_collect_to_vec(probe.mapped()?)),
             None => None,

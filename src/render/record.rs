@@ -4,18 +4,24 @@
 use ash::vk;
 
 use super::program::uses_push_constants;
-use super::{Renderer, Slot};
+use super::{Probe, Renderer, Slot};
 use crate::vk::memory::layer_copy;
 use crate::vk::sync::{copy_to_host_barrier, image_barrier, memory_barrier, pipeline_barrier};
 use crate::vk::Context;
 
 /// Which targets a recorded frame copies into the read-back buffer: none (a timed frame),
-/// all, or one (target 0 is the colour, probe k is target k + 1).
+/// all, or one probe's.
 #[derive(Clone, Copy)]
 pub(super) enum Copies {
     None,
     All,
-    Target(usize),
+    Probe(Probe),
+}
+
+/// The index of `probe`'s attachment in `Renderer::targets` and `offsets`: target 0 is the
+/// colour, probe k is target k + 1.
+pub(super) fn probe_target(probe: Probe) -> usize {
+    probe.index() + 1
 }
 
 impl Renderer {
@@ -43,7 +49,7 @@ impl Renderer {
         match copy {
             Copies::None => {}
             Copies::All => self.record_copies(ctx, cmd, None),
-            Copies::Target(k) => self.record_copies(ctx, cmd, Some(k)),
+            Copies::Probe(p) => self.record_copies(ctx, cmd, Some(probe_target(p))),
         }
     }
 
@@ -237,8 +243,10 @@ impl Renderer {
             ),
         );
         pipeline_barrier(device, cmd, &[], &to_copy);
-        let copied = self.targets.iter().zip(&self.offsets).enumerate();
-        for (_, (t, &offset)) in copied.filter(|(k, _)| only.is_none_or(|o| o == *k)) {
+        for (k, (t, &offset)) in self.targets.iter().zip(&self.offsets).enumerate() {
+            if only.is_some_and(|o| o != k) {
+                continue;
+            }
             let region = layer_copy(offset, 0, self.extent);
             // SAFETY: `cmd` is recording, and every handle it names outlives the submission.
             unsafe {
