@@ -22,7 +22,17 @@ pub(crate) struct Cli {
     /// vulkan-validationlayers); any message fails the run.
     #[arg(long, global = true)]
     pub(crate) validation: bool,
-    /// Device index or name substring (see `reflectbump devices`).
+    /// The Khronos validation layer `--validation` loads (implies it): `system` (the
+    /// vulkan-validationlayers package, the default), `current` (Chromium's newer build that
+    /// `bash .ci/install-deps` unpacks), or a folder holding a layer manifest.
+    #[arg(
+        long = "validation-layer",
+        value_name = "current|system|DIR",
+        global = true
+    )]
+    pub(crate) validation_layer: Option<String>,
+    /// Device index or name substring (see `reflectbump devices`); `--device SwiftShader`
+    /// takes the second driver `bash .ci/install-deps` installs.
     #[arg(long, global = true)]
     pub(crate) device: Option<String>,
     /// Leave an optional device feature off even where the device has it (shaderFloat16,
@@ -80,13 +90,23 @@ fn run(cli: &Cli) -> Result<u8> {
 fn main() -> ExitCode {
     // Bad arguments are bad input (exit 3), not clap's usual 2, which `conform` uses for
     // "only unexpected improvements"; --help and --version are no error.
-    let cli = match Cli::try_parse() {
+    let mut cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
             return ExitCode::from(if e.use_stderr() { 3 } else { 0 });
         }
     };
+    // Before any Vulkan call and any thread: the loader reads both when it starts, and every
+    // worker inherits them.
+    reflectbump::vk::drivers::register_swiftshader();
+    if let Some(layer) = &cli.validation_layer {
+        if let Err(e) = reflectbump::vk::drivers::select_validation_layer(layer) {
+            eprintln!("error: {e:#}");
+            return ExitCode::from(3);
+        }
+        cli.validation = true;
+    }
     match run(&cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {

@@ -98,15 +98,7 @@ fn cases(args: &ConformArgs) -> Result<Vec<Case>> {
 /// (a worker, or a driver configuration of `--matrix`).
 pub(super) fn child_args(cli: &Cli, args: &ConformArgs, out_dir: &std::path::Path) -> Vec<String> {
     let mut out = Vec::new();
-    if cli.validation {
-        out.push("--validation".into());
-    }
-    if let Some(d) = &cli.device {
-        out.push(format!("--device={d}"));
-    }
-    for f in &cli.disabled_features {
-        out.push(format!("--disable-feature={f}"));
-    }
+    out.extend(global_args(cli));
     out.push("conform".into());
     out.push(format!("--size={}x{}", args.size.0, args.size.1));
     out.push(format!("--out={}", out_dir.display()));
@@ -117,11 +109,31 @@ pub(super) fn child_args(cli: &Cli, args: &ConformArgs, out_dir: &std::path::Pat
     out
 }
 
+/// The global options as a child or a re-run needs them: validation, its layer, the device and
+/// the features left off.
+fn global_args(cli: &Cli) -> Vec<String> {
+    let mut out = Vec::new();
+    if cli.validation {
+        out.push("--validation".into());
+    }
+    if let Some(l) = &cli.validation_layer {
+        out.push(format!("--validation-layer={l}"));
+    }
+    if let Some(d) = &cli.device {
+        out.push(format!("--device={d}"));
+    }
+    for f in &cli.disabled_features {
+        out.push(format!("--disable-feature={f}"));
+    }
+    out
+}
+
 /// The command that re-runs a case, for its artefacts.
 fn rerun_command(cli: &Cli) -> String {
     let mut cmd = String::from("reflectbump");
-    if cli.validation {
-        cmd.push_str(" --validation");
+    for a in global_args(cli) {
+        cmd.push(' ');
+        cmd.push_str(&a);
     }
     cmd.push_str(" conform --no-isolation");
     cmd

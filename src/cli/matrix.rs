@@ -7,6 +7,8 @@
 //! name = "vector-width-128"
 //! about = "llvmpipe's 128-bit code path"
 //! env = { LP_NATIVE_VECTOR_WIDTH = "128" }
+//! device = "SwiftShader"                        # --device; optional
+//! validation_layer = "current"                  # --validation-layer; optional
 //! baseline = "baselines/vector-width-128.csv"   # relative to the matrix file; optional
 //! ```
 
@@ -34,6 +36,10 @@ struct Config {
     about: String,
     #[serde(default)]
     env: BTreeMap<String, String>,
+    /// `--device` for this configuration (e.g. "SwiftShader", the second driver).
+    device: Option<String>,
+    /// `--validation-layer` for this configuration (e.g. "current").
+    validation_layer: Option<String>,
     baseline: Option<PathBuf>,
 }
 
@@ -42,7 +48,7 @@ fn load(file: &Path) -> Result<Vec<Config>> {
         .with_context(|| format!("cannot read the matrix file {}", file.display()))?;
     let parsed: MatrixFile = toml::from_str(&text).map_err(|e| {
         anyhow::anyhow!(
-            "matrix file {}: {} (each [[config]] takes name, about, env, baseline)",
+            "matrix file {}: {} (each [[config]] takes name, about, env, device, validation_layer, baseline)",
             file.display(),
             e.to_string().trim_end().replace('\n', " ")
         )
@@ -77,6 +83,17 @@ fn load(file: &Path) -> Result<Vec<Config>> {
 
 /// The child command for one configuration: the same selection, its own folder and baseline.
 fn command(cli: &Cli, args: &ConformArgs, config: &Config, out: &Path) -> Result<Command> {
+    ensure!(
+        config.device.is_none() || cli.device.is_none(),
+        "configuration {:?} names its own device; leave --device off with --matrix",
+        config.name
+    );
+    ensure!(
+        config.validation_layer.is_none() || cli.validation_layer.is_none(),
+        "configuration {:?} names its own validation layer; leave --validation-layer off with \
+         --matrix",
+        config.name
+    );
     let exe = std::env::current_exe().context("locate the reflectbump executable")?;
     let mut cmd = Command::new(exe);
     // The same options as a worker gets, then this configuration's own outputs and selection.
@@ -94,6 +111,12 @@ fn command(cli: &Cli, args: &ConformArgs, config: &Config, out: &Path) -> Result
     }
     for (k, v) in &config.env {
         cmd.arg(format!("--env={k}={v}"));
+    }
+    if let Some(d) = &config.device {
+        cmd.arg(format!("--device={d}"));
+    }
+    if let Some(l) = &config.validation_layer {
+        cmd.arg(format!("--validation-layer={l}"));
     }
     Ok(cmd)
 }
@@ -134,7 +157,14 @@ pub fn run(cli: &Cli, args: &ConformArgs, file: &Path) -> Result<u8> {
     let mut codes = Vec::new();
     for config in &configs {
         let out = args.out.join(&config.name);
-        let env: Vec<String> = config.env.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let mut env: Vec<String> = config.env.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        env.extend(config.device.iter().map(|d| format!("--device {d}")));
+        env.extend(
+            config
+                .validation_layer
+                .iter()
+                .map(|l| format!("--validation-layer {l}")),
+        );
         let env = if env.is_empty() {
             "(none)".to_string()
         } else {

@@ -69,7 +69,22 @@ fn device_type_name(t: vk::PhysicalDeviceType) -> &'static str {
     }
 }
 
-/// Higher is preferred: discrete > integrated > virtual > CPU > other.
+/// Higher is preferred: discrete > integrated > virtual > CPU > other, and SwiftShader below
+/// every other device: the project installs it as the second driver to check verdicts on
+/// (`vk::drivers`), so it is taken only when `--device` names it, and the default device stays
+/// a GPU where there is one, else lavapipe.
+fn device_rank(instance: &ash::Instance, pd: vk::PhysicalDevice) -> u32 {
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    // SAFETY: a query of live handles; ash sizes the output.
+    unsafe { instance.get_physical_device_properties2(pd, &mut props2) };
+    let device_type = props2.properties.device_type;
+    if driver.driver_id == vk::DriverId::GOOGLE_SWIFTSHADER {
+        return 0;
+    }
+    device_type_rank(device_type)
+}
+
 fn device_type_rank(t: vk::PhysicalDeviceType) -> u32 {
     match t {
         vk::PhysicalDeviceType::DISCRETE_GPU => 4,
@@ -203,7 +218,7 @@ fn pick_physical_device(
             }
         }
         if rejected.is_none() {
-            let rank = device_type_rank(props.device_type);
+            let rank = device_rank(instance, pd);
             // Ties keep enumeration order, so the choice is stable from run to run.
             if best.is_none_or(|(r, _)| rank > r) {
                 best = Some((rank, index));
@@ -229,11 +244,12 @@ fn pick_physical_device(
             Ok((pd, family, verdicts))
         }
         None => {
-            let lines: Vec<String> = if verdicts.is_empty() {
+            let mut lines: Vec<String> = if verdicts.is_empty() {
                 vec!["  (the loader reports no physical device)".into()]
             } else {
                 verdicts.iter().map(|v| format!("  {v}")).collect()
             };
+            lines.extend(wanted.and_then(super::drivers::missing_swiftshader_hint));
             bail!(SetupError::NoDevice(lines.join("\n")))
         }
     }
@@ -321,6 +337,27 @@ pub fn list_devices() -> Result<Vec<(DeviceVerdict, Option<DeviceInfo>)>> {
     })
 }
 
+/// The driver's own version string, or where it gives none (SwiftShader) its name and, for the
+/// project's SwiftShader, the chromium-common version it was unpacked from: a report must say
+/// which build produced it.
+fn driver_description(driver: &vk::PhysicalDeviceDriverProperties) -> String {
+    let text = |s: Result<&std::ffi::CStr, _>| {
+        s.map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    let info = text(driver.driver_info_as_c_str());
+    if !info.is_empty() {
+        return info;
+    }
+    let name = text(driver.driver_name_as_c_str());
+    match super::drivers::swiftshader_version() {
+        Some(v) if driver.driver_id == vk::DriverId::GOOGLE_SWIFTSHADER => {
+            format!("{name}, chromium-common {v}")
+        }
+        _ => name,
+    }
+}
+
 fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u32) -> DeviceInfo {
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
     let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
@@ -338,10 +375,7 @@ fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u
             .unwrap_or_default(),
         device_type: props.device_type,
         api_version: props.api_version,
-        driver_info: driver
-            .driver_info_as_c_str()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
+        driver_info: driver_description(&driver),
         timestamp_period_ns: limits.timestamp_period,
         timestamp_valid_bits: families[queue_family as usize].timestamp_valid_bits,
         sub_pixel_precision_bits: limits.sub_pixel_precision_bits,

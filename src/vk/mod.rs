@@ -3,6 +3,7 @@
 
 pub mod context;
 pub mod device;
+pub mod drivers;
 pub mod inject;
 pub mod memory;
 pub mod shaders;
