@@ -70,7 +70,7 @@ pub fn register_swiftshader() {
     if files
         .to_string_lossy()
         .split(':')
-        .any(|f| manifest == PathBuf::from(f))
+        .any(|f| manifest.as_os_str() == f)
     {
         return;
     }
