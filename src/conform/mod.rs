@@ -17,6 +17,7 @@ mod reduce;
 mod repeat;
 mod run;
 mod status;
+mod synthetic;
 mod verdict;
 
 pub use baseline::{read_baseline, verdict, RunVerdict};

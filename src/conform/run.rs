@@ -10,13 +10,11 @@ use super::fault::{self, Fault};
 use super::verdict::{
     colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE, LOOKUP_STAGE,
 };
-use super::{Case, CaseKind, CaseResult, Status};
+use super::{synthetic, Case, CaseKind, CaseResult, Status};
 use crate::compare::Comparison;
 use crate::model::bounds::ProbeReport;
 use crate::model::Precision;
-use crate::program::ReflectForm;
 use crate::render::Frame;
-use crate::stability::{GridStats, Hard, Sweep};
 use crate::vk::context::SetupError;
 use crate::vk::Context;
 use crate::{model_frame_with, render, report, Prepared};
@@ -87,11 +85,19 @@ fn run_case_inner(
         CaseKind::Scene(_) | CaseKind::SceneFile(_) => &case.scene().expect("a scene case"),
         CaseKind::Hard(hard, form) => match hard.scene(*form) {
             Some(s) => &s.clone(),
-            None => return Ok((run_grid_case(ctx, case, *hard, *form)?, None)),
+            None => {
+                let r = synthetic::grid_case(ctx, case, *hard, *form, (out, rerun))?;
+                return Ok((r, None));
+            }
         },
-        CaseKind::Sweep(sweep) => return Ok((run_sweep_case(ctx, case, *sweep)?, None)),
-        CaseKind::CubeTies => return Ok((run_ties_case(ctx, case)?, None)),
-        CaseKind::NearSingular => return Ok((run_near_singular_case(case), None)),
+        CaseKind::Sweep(sweep) => {
+            return Ok((
+                synthetic::sweep_case(ctx, case, *sweep, (out, rerun))?,
+                None,
+            ))
+        }
+        CaseKind::CubeTies => return Ok((synthetic::ties_case(ctx, case)?, None)),
+        CaseKind::NearSingular => return Ok((synthetic::near_singular_case(case), None)),
     };
     let max = ctx.info.max_image_dimension_2d;
     if scene.width > max || scene.height > max {
@@ -158,9 +164,17 @@ fn run_scene_case(
             "the probe variant draws other colours than the plain program".to_string(),
         )
     } else {
-        stage_verdict(&report)
-            .or_else(|| lod_probe_verdict(&report))
-            .unwrap_or_else(|| colour_verdict(&prepared, &model, &frame, &strict))
+        stage_verdict(&report).unwrap_or_else(|| {
+            let colours = colour_verdict(&prepared, &model, &frame, &strict);
+            match lod_probe_verdict(&report, (&prepared, &model), probes) {
+                // A QualityWarning on λ stands only where the colours pass.
+                Some(lod) if lod.0 == Status::Fail || colours.0 == Status::Pass => lod,
+                Some(lod) if colours.0 == Status::QualityWarning => {
+                    (colours.0, colours.1, format!("{}; {}", colours.2, lod.2))
+                }
+                _ => colours,
+            }
+        })
     };
     let expectations: Vec<_> = scene
         .expect
@@ -316,108 +330,4 @@ pub fn write_vertex_csv(dir: &Path, prepared: &Prepared, probed: &Frame) -> Resu
     let path = dir.join("vertex.csv");
     std::fs::write(&path, crate::model::vertex::vertex_csv(&measures))
         .with_context(|| format!("write {}", path.display()))
-}
-
-fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseResult {
-    let passed = stats.non_finite == 0 && stats.max_ratio <= 1.0;
-    let mut r = CaseResult::without_figures(
-        &case.name,
-        if passed { Status::Pass } else { Status::Fail },
-        format!(
-            "{} px, max angle {:.3e} rad, observed/allowed {:.3} (fp32 bound {:.3}), unbounded {}, NaN/Inf {}{detail_extra}",
-            stats.pixels, stats.max_angle, stats.max_ratio, stats.max_ratio_fp32, stats.unbounded, stats.non_finite
-        ),
-    );
-    r.non_finite = stats.non_finite;
-    if !passed {
-        r.failing_stage = "lookup".into();
-    }
-    r.stages = vec![crate::model::bounds::StageStat {
-        stage: "lookup".into(),
-        checked: stats.pixels,
-        unbounded: stats.unbounded,
-        max_observed: stats.max_angle,
-        max_ratio: stats.max_ratio,
-        worst_pixel: None,
-        worst_vertex: None,
-        non_finite: stats.non_finite,
-    }];
-    r
-}
-
-fn not_supported(ctx: &Context, case: &Case, form: ReflectForm) -> Option<CaseResult> {
-    (form == ReflectForm::Fp16 && !ctx.info.shader_float16).then(|| {
-        CaseResult::without_figures(
-            &case.name,
-            Status::NotSupported,
-            "the device lacks shaderFloat16".into(),
-        )
-    })
-}
-
-fn run_grid_case(ctx: &Context, case: &Case, hard: Hard, form: ReflectForm) -> Result<CaseResult> {
-    if let Some(r) = not_supported(ctx, case, form) {
-        return Ok(r);
-    }
-    let mut total = GridStats::default();
-    for (texels, format, inputs) in hard.grids() {
-        let s = crate::stability::run_grid(ctx, texels, format, form, inputs)?;
-        total = GridStats {
-            pixels: total.pixels + s.pixels,
-            non_finite: total.non_finite + s.non_finite,
-            max_angle: total.max_angle.max(s.max_angle),
-            max_ratio: total.max_ratio.max(s.max_ratio),
-            max_ratio_fp32: total.max_ratio_fp32.max(s.max_ratio_fp32),
-            unbounded: total.unbounded + s.unbounded,
-        };
-    }
-    Ok(stability_result(case, &total, ""))
-}
-
-fn run_sweep_case(ctx: &Context, case: &Case, sweep: Sweep) -> Result<CaseResult> {
-    let start = Instant::now();
-    let stats = sweep.run(ctx)?;
-    Ok(stability_result(
-        case,
-        &stats,
-        &format!(", {:.1} s", start.elapsed().as_secs_f64()),
-    ))
-}
-
-fn run_ties_case(ctx: &Context, case: &Case) -> Result<CaseResult> {
-    let ties = crate::stability::cube_ties(ctx)?;
-    let passed = ties.iter().all(|t| t.accepted);
-    let detail = ties
-        .iter()
-        .map(|t| {
-            format!(
-                "{:?} -> face {:?} of {:?}",
-                t.direction, t.chosen, t.allowed
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("; ");
-    Ok(pass_or_fail(case, passed, detail, "face"))
-}
-
-/// A case without image figures: Pass, or Fail charged to `stage`.
-fn pass_or_fail(case: &Case, passed: bool, detail: String, stage: &str) -> CaseResult {
-    let status = if passed { Status::Pass } else { Status::Fail };
-    let mut r = CaseResult::without_figures(&case.name, status, detail);
-    if !passed {
-        r.failing_stage = stage.into();
-    }
-    r
-}
-
-fn run_near_singular_case(case: &Case) -> CaseResult {
-    let rows = crate::stability::near_singular_modelview();
-    let passed = rows.iter().all(|&(_, angle, bound)| angle <= bound);
-    let detail = rows
-        .iter()
-        .map(|(c, a, b)| format!("cond {c:.0e}: R moves {a:.2e} rad (bound {b:.2e})"))
-        .collect::<Vec<_>>()
-        .join("; ");
-    // M^-T feeds the texel-matrix rows, so a wrong one shows first in the dot products.
-    pass_or_fail(case, passed, detail, "dots")
 }

@@ -46,23 +46,41 @@ pub(super) fn stage_verdict(report: &ProbeReport) -> Option<(Status, String, Str
     ))
 }
 
-/// A Fail at `lookup` where a LOD probe's λ (textureQueryLod) lies outside the interval the
-/// spec allows: OpImageQueryLod returns the λ a lookup there would compute, so it obeys the
-/// same "LOD Operation" the lookup does.
-pub(super) fn lod_probe_verdict(report: &ProbeReport) -> Option<(Status, String, String)> {
+/// A LOD probe's λ (textureQueryLod) outside the interval the spec allows with the device's
+/// mipmapPrecisionBits: OpImageQueryLod returns the λ a lookup there would compute, so it obeys
+/// the same "LOD Operation" the lookup does. Within the interval of the spec's minimum
+/// mipmapPrecisionBits (4, "Limit Requirements") it is a QualityWarning, as the relaxed retry
+/// of the colours is; beyond that a Fail at `lookup`. `None` when every λ is in bounds.
+pub(super) fn lod_probe_verdict(
+    report: &ProbeReport,
+    (prepared, model): (&Prepared, &ModelFrame),
+    probes: &[Vec<[f32; 4]>; 4],
+) -> Option<(Status, String, String)> {
     let l = report.lod.iter().find(|l| l.outside > 0)?;
-    Some((
-        Status::Fail,
-        LOOKUP_STAGE.to_string(),
-        format!(
-            "stage {LOOKUP_STAGE} (LOD): the {} lookup's λ lies outside the spec's interval on {} \
-             pixels, by up to {:.3} at {:?}",
-            l.lookup,
-            l.outside,
-            l.max_excess,
-            l.worst_pixel.unwrap_or_default()
-        ),
-    ))
+    let min = SPEC_MINIMUM_PRECISION_BITS;
+    let relaxed = model_frame_with(prepared, model.precision().with_mipmap_bits(min));
+    let relaxed = relaxed.check_lod_probes(&probes[0], &probes[3]);
+    let within_minimum = relaxed.iter().all(|r| r.outside == 0);
+    let what = format!(
+        "the {} lookup's λ lies outside the spec's interval on {} pixels, by up to {:.3} at {:?}",
+        l.lookup,
+        l.outside,
+        l.max_excess,
+        l.worst_pixel.unwrap_or_default()
+    );
+    Some(if within_minimum {
+        (
+            Status::QualityWarning,
+            String::new(),
+            format!("{what} with the device's mipmapPrecisionBits; within it with {min}"),
+        )
+    } else {
+        (
+            Status::Fail,
+            LOOKUP_STAGE.to_string(),
+            format!("stage {LOOKUP_STAGE} (LOD): {what}"),
+        )
+    })
 }
 
 /// The verdict on the colours once every stage is in bounds: Pass with the device's precision,

@@ -11,7 +11,8 @@
 use multiversion::multiversion;
 
 use super::bounds::{
-    angle, angle_bound, cosine, decode_box, least_cosine, reflect_box, widest_angle,
+    angle, angle_bound, converted_texel, cosine, decode_box, least_cosine, reflect_box,
+    widest_angle, Conversion,
 };
 use super::interval::{dot, Iv, Iv3, FP32};
 use super::stages;
@@ -83,10 +84,13 @@ fn iv_at3(v: &Ivs3, i: usize) -> Iv3 {
     [at(0), at(1), at(2)]
 }
 
-/// The texel exact (NEAREST at a texel centre), rows and eye constant attributes (4 ULP of
+/// The texel known (NEAREST at a texel centre) up to its conversion (`converted_texel`), rows
+/// and eye constant attributes (4 ULP of
 /// interpolation), so their boxes are made once for a whole grid.
 pub struct DirectionCheck {
     format: NormalFormat,
+    /// The texel's conversion slack (`Conversion::slack`).
+    slack: f64,
     rows: [[f64; 3]; 3],
     e: [f64; 3],
     rows_iv: [Iv3; 3],
@@ -94,9 +98,15 @@ pub struct DirectionCheck {
 }
 
 impl DirectionCheck {
-    pub fn new(format: NormalFormat, rows: [[f64; 3]; 3], e: [f64; 3]) -> Self {
+    pub fn new(
+        format: NormalFormat,
+        rows: [[f64; 3]; 3],
+        e: [f64; 3],
+        conversion: Conversion,
+    ) -> Self {
         Self {
             format,
+            slack: conversion.slack(format),
             rows,
             e,
             rows_iv: rows.map(|r| r.map(|c| Iv::point(c).round(4.0, FP32))),
@@ -110,12 +120,17 @@ impl DirectionCheck {
         if let Some(check) = self.defined_check(gpu) {
             return check;
         }
-        let t = [0, 1, 2].map(|k| Iv::point(texel[k]).convert(FP32));
+        let t = [0, 1, 2].map(|k| converted_texel(texel[k], self.slack));
         let n_iv = decode_box(self.format, t);
         let dots = self.rows_iv.map(|r| dot(r, n_iv, FP32));
         let truth = self.truth(stages::decode_normal::<f64>(self.format, texel));
         let bound = angle_bound(reflect_box(bound_form, dots, self.e_iv), truth);
         (angle(gpu, truth), bound)
+    }
+
+    /// The exact R of the division form (f64) at `texel`, decoded exactly.
+    pub fn truth_at(&self, texel: [f64; 4]) -> [f64; 3] {
+        self.truth(stages::decode_normal::<f64>(self.format, texel))
     }
 
     /// The exact R of the division form (f64) at the decoded normal `n`.
@@ -149,7 +164,7 @@ impl DirectionCheck {
         let t = ivs3(
             #[inline(always)]
             |i| {
-                let convert = |c: f64| Iv::point(c).convert(FP32);
+                let convert = |c: f64| converted_texel(c, self.slack);
                 [
                     convert(texel[0][i]),
                     convert(texel[1][i]),

@@ -72,6 +72,8 @@ pub struct TieOutcome {
     pub allowed: Vec<usize>,
     pub chosen: Vec<usize>,
     pub accepted: bool,
+    /// The pixel the device drew, RGBA8, to compare by hand with each face's texel there.
+    pub pixel: [u8; 4],
 }
 
 pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
@@ -135,6 +137,7 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
             allowed,
             chosen,
             accepted,
+            pixel: [pixel[0], pixel[1], pixel[2], pixel[3]],
         });
     }
     Ok(out)

@@ -9,6 +9,7 @@ use glam::Mat3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub use crate::model::bounds::Conversion;
 use crate::model::direction::{DirectionCheck, LANES};
 use crate::model::Filter;
 use crate::program::{ReflectForm, Technique};
@@ -45,8 +46,32 @@ fn skewed_rows() -> [[f32; 3]; 3] {
     [0, 1, 2].map(|i| m.row(i).to_array())
 }
 
+/// The pixel with the largest observed / allowed angle, with every input that decides it: what
+/// a driver engineer needs to reproduce the case on a few values (`OUT/<case>/worst.json`).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct WorstPixel {
+    /// Observed / allowed at this pixel.
+    pub ratio: f64,
+    /// The pixel, which is also the texel (one texel centre per pixel, NEAREST).
+    pub pixel: [u32; 2],
+    /// The texel's format (`NormalFormat`, e.g. Rgb8) and its bytes as stored.
+    pub format: String,
+    pub texel_bytes: Vec<u8>,
+    /// The texel decoded exactly ("Fixed-Point Data Conversions"), before EXPAND_NORMAL.
+    pub texel: [f64; 4],
+    /// The constant texel-matrix rows and eye vector of the grid.
+    pub rows: [[f64; 3]; 3],
+    pub eye: [f64; 3],
+    /// R in f64 from the exact inputs (the division form), and what the GPU's lookup probe held.
+    pub truth: [f64; 3],
+    pub gpu: [f64; 3],
+    /// The angle between the two and the angle the bound allows there, radians.
+    pub observed_rad: f64,
+    pub allowed_rad: f64,
+}
+
 /// What one grid draw measured.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct GridStats {
     pub pixels: usize,
     pub non_finite: usize,
@@ -58,10 +83,16 @@ pub struct GridStats {
     pub max_ratio_fp32: f64,
     /// Pixels whose bound is unbounded (a divisor interval reaches 0; the guard may fire).
     pub unbounded: usize,
+    /// Where `max_ratio` was measured (none when every angle is 0).
+    pub worst: Option<WorstPixel>,
 }
 
 impl GridStats {
-    fn merge(&mut self, o: GridStats) {
+    /// Both grids' figures together, the worst pixel of the two kept.
+    pub fn merge(&mut self, o: GridStats) {
+        if o.worst.as_ref().map(|w| w.ratio) > self.worst.as_ref().map(|w| w.ratio) {
+            self.worst = o.worst;
+        }
         self.pixels += o.pixels;
         self.non_finite += o.non_finite;
         self.max_angle = self.max_angle.max(o.max_angle);
@@ -70,12 +101,13 @@ impl GridStats {
         self.unbounded += o.unbounded;
     }
 
-    /// One pixel: the GPU's R, its (observed, allowed) angles, and the fp32 bound.
-    fn add(&mut self, gpu: [f64; 3], (observed, bound): (f64, f64), bound32: f64) {
+    /// One pixel: the GPU's R, its (observed, allowed) angles, and the fp32 bound; its ratio
+    /// (infinite for NaN or Inf), for the caller to keep the worst pixel.
+    fn add(&mut self, gpu: [f64; 3], (observed, bound): (f64, f64), bound32: f64) -> f64 {
         self.pixels += 1;
         if gpu.iter().any(|v| !v.is_finite()) {
             self.non_finite += 1;
-            return;
+            return f64::INFINITY;
         }
         let ratio = |b: f64| {
             if observed == 0.0 {
@@ -90,6 +122,7 @@ impl GridStats {
         self.max_ratio = self.max_ratio.max(ratio(bound));
         self.max_ratio_fp32 = self.max_ratio_fp32.max(ratio(bound32));
         self.unbounded += usize::from(bound >= std::f64::consts::PI);
+        ratio(bound)
     }
 }
 
@@ -140,15 +173,17 @@ fn grid_prepared(
     })
 }
 
-/// Draws a grid with probes and checks R at every pixel.
+/// Draws a grid with probes and checks R at every pixel, taking the texels' conversion as
+/// `conversion` says.
 pub fn run_grid(
     ctx: &Context,
     texels: Texture2d,
     format: NormalFormat,
     form: ReflectForm,
     inputs: Inputs,
+    conversion: Conversion,
 ) -> Result<GridStats> {
-    Ok(draw_grid(ctx, texels, format, form, inputs)?.check())
+    Ok(draw_grid(ctx, texels, format, form, inputs)?.check(conversion))
 }
 
 /// A grid drawn and read back, with what its check needs.
@@ -186,13 +221,14 @@ fn draw_grid(
 fn run_grids(
     ctx: &Context,
     grids: impl Iterator<Item = (Texture2d, NormalFormat, Inputs)>,
+    conversion: Conversion,
 ) -> Result<GridStats> {
     let (drawn, to_check) = std::sync::mpsc::sync_channel::<DrawnGrid>(1);
     std::thread::scope(|scope| {
         let checker = scope.spawn(move || {
             let mut total = GridStats::default();
             for grid in to_check {
-                total.merge(grid.check());
+                total.merge(grid.check(conversion));
             }
             total
         });
@@ -211,13 +247,13 @@ fn run_grids(
 }
 
 impl DrawnGrid {
-    fn check(&self) -> GridStats {
+    fn check(&self, conversion: Conversion) -> GridStats {
         let (format, form) = (self.format, self.form);
         let tex = self.prepared.stage0.as_ref().expect("grid texture");
         let rows = self.inputs.rows.map(|r| r.map(f64::from));
         let eye = self.inputs.eye.map(f64::from);
         let w = tex.width as usize;
-        let check = DirectionCheck::new(format, rows, eye);
+        let check = DirectionCheck::new(format, rows, eye, conversion);
         // LANES pixels a step (`DirectionCheck::check_lanes`); a last, shorter chunk repeats
         // its last pixel in the spare lanes and counts none of them.
         self.lookup
@@ -240,7 +276,11 @@ impl DrawnGrid {
                     check.check_lanes(&texels, ReflectForm::Division, &gpu)
                 };
                 for l in 0..chunk.len() {
-                    s.add(gpu[l], checked[l], checked32[l].1);
+                    let ratio = s.add(gpu[l], checked[l], checked32[l].1);
+                    if ratio > s.worst.as_ref().map_or(0.0, |w| w.ratio) {
+                        let i = c * LANES + l;
+                        s.worst = Some(self.worst_pixel(i, gpu[l], checked[l], ratio, &check));
+                    }
                 }
                 s
             })
@@ -248,6 +288,39 @@ impl DrawnGrid {
                 a.merge(b);
                 a
             })
+    }
+}
+
+impl DrawnGrid {
+    /// The pixel at index `i`, described for its reproducer.
+    fn worst_pixel(
+        &self,
+        i: usize,
+        gpu: [f64; 3],
+        checked: (f64, f64),
+        ratio: f64,
+        check: &DirectionCheck,
+    ) -> WorstPixel {
+        let tex = self.prepared.stage0.as_ref().expect("grid texture");
+        let w = tex.width as usize;
+        let (x, y) = ((i % w) as u32, (i / w) as u32);
+        let n = tex.format.bytes_per_texel();
+        let rows = self.inputs.rows.map(|r| r.map(f64::from));
+        let eye = self.inputs.eye.map(f64::from);
+        let texel = tex.texel(x, y);
+        WorstPixel {
+            ratio,
+            pixel: [x, y],
+            format: format!("{:?}", self.format),
+            texel_bytes: tex.bytes[i * n..(i + 1) * n].to_vec(),
+            texel,
+            rows,
+            eye,
+            truth: check.truth_at(texel),
+            gpu,
+            observed_rad: checked.0,
+            allowed_rad: checked.1,
+        }
     }
 }
 

@@ -4,6 +4,7 @@ use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
 use super::{run_grids, skewed_rows, texture, GridStats, Inputs, IDENTITY, TILE};
+use crate::model::bounds::Conversion;
 use crate::texture::{NormalFormat, TexelFormat};
 use crate::vk::Context;
 
@@ -44,7 +45,7 @@ impl Sweep {
         ]
     }
 
-    pub fn run(self, ctx: &Context) -> Result<GridStats> {
+    pub fn run(self, ctx: &Context, conversion: Conversion) -> Result<GridStats> {
         match self {
             Sweep::Rgb8Exhaustive => run_grids(
                 ctx,
@@ -65,6 +66,7 @@ impl Sweep {
                         (tex, NormalFormat::Rgb8, inputs)
                     })
                 }),
+                conversion,
             ),
             Sweep::Hilo8Exhaustive => run_grids(
                 ctx,
@@ -75,6 +77,7 @@ impl Sweep {
                     let tex = texture(256, 256, TexelFormat::Rg8Snorm, bytes);
                     (tex, NormalFormat::Hilo8, inputs)
                 }),
+                conversion,
             ),
             Sweep::Hilo16Random => {
                 let mut rng = fastrand::Rng::with_seed(16);
@@ -87,6 +90,7 @@ impl Sweep {
                         let tex = texture(TILE, TILE, TexelFormat::Rg16Snorm, bytes);
                         (tex, NormalFormat::Hilo16, Self::configs()[tile % 2])
                     }),
+                    conversion,
                 )
             }
         }
