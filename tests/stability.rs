@@ -8,7 +8,7 @@ use reflectbump::conform::{self, CaseKind, Status};
 use reflectbump::model::interval::{self, Iv, FP16, FP32};
 use reflectbump::program::{ReflectForm, Technique};
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
-use reflectbump::stability::{self, Hard};
+use reflectbump::stability::{self, Conversion, Hard};
 use reflectbump::texture::NormalFormat;
 use reflectbump::{model_frame, render, render_with_probes, Prepared};
 
@@ -138,7 +138,8 @@ fn degenerate_inputs_take_the_defined_directions() {
             ReflectForm::DivisionFree,
         ] {
             for (texels, format, inputs) in hard.grids() {
-                let s = stability::run_grid(&ctx, texels, format, form, inputs).unwrap();
+                let s = stability::run_grid(&ctx, texels, format, form, inputs, Conversion::Strict)
+                    .unwrap();
                 assert_eq!(s.non_finite, 0, "{what}");
                 assert_eq!(s.max_angle, 0.0, "{what} ({}): {s:?}", form.name());
             }
@@ -156,7 +157,15 @@ fn fp16_fails_the_fp32_bound() {
     for hard in [Hard::Grazing, Hard::TinyNormal] {
         let mut worst = stability::GridStats::default();
         for (texels, format, inputs) in hard.grids() {
-            let s = stability::run_grid(&ctx, texels, format, ReflectForm::Fp16, inputs).unwrap();
+            let s = stability::run_grid(
+                &ctx,
+                texels,
+                format,
+                ReflectForm::Fp16,
+                inputs,
+                Conversion::Strict,
+            )
+            .unwrap();
             worst.max_ratio = worst.max_ratio.max(s.max_ratio);
             worst.max_ratio_fp32 = worst.max_ratio_fp32.max(s.max_ratio_fp32);
         }
@@ -274,7 +283,7 @@ fn the_lane_wise_direction_check_gives_the_scalar_bits() {
         NormalFormat::Rgba16f,
     ] {
         for &(rows, e) in &configs {
-            let check = DirectionCheck::new(format, rows, e);
+            let check = DirectionCheck::new(format, rows, e, Conversion::Strict);
             for form in [
                 ReflectForm::Division,
                 ReflectForm::Normalize,
