@@ -4,13 +4,35 @@
 //!
 //!     cargo build --release && cargo run --release --example planted_bugs -- [OUT_DIR] [conform args...]
 //!
+//! On a driver with expected failures, give its device and baseline, e.g. `--device=SwiftShader
+//! --baseline=tests/driver-configs/swiftshader.csv`: a case counts as failing only where its
+//! status is no success (Pass, QualityWarning, NotSupported, Flake) and the baseline does not
+//! list it with that status, as the run's own exit code counts it.
+//!
 //! `PLANTED_VARIANTS=name,name` runs only those variants.
 
 #[path = "../tests/plant/mod.rs"]
 mod plant;
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
+
+/// The `name,Status` lines of the `--baseline=FILE` among `args` (none without one).
+fn baseline(args: &[&str]) -> BTreeSet<(String, String)> {
+    let Some(file) = args.iter().find_map(|a| a.strip_prefix("--baseline=")) else {
+        return BTreeSet::new();
+    };
+    let text = std::fs::read_to_string(file).unwrap_or_else(|e| panic!("read {file}: {e}"));
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .filter_map(|l| l.split_once(','))
+        .map(|(n, s)| (n.trim().to_string(), s.trim().to_string()))
+        .collect()
+}
+
+fn is_success(status: &str) -> bool {
+    matches!(status, "Pass" | "QualityWarning" | "NotSupported" | "Flake")
+}
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -18,6 +40,7 @@ fn main() {
     let extra: Vec<String> = args.collect();
     let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
     let exe = plant::release_exe();
+    let expected = baseline(&extra);
     let mut table = String::from(
         "| variant | what it does | cases that Fail | of | first stage named (cases) | exit |\n|---|---|---|---|---|---|\n",
     );
@@ -38,7 +61,13 @@ fn main() {
             args.extend(filter.as_deref());
         }
         let (code, cases) = plant::conform(&exe, &spirv, &dir.join("conform"), &args);
-        let failed: Vec<&plant::Outcome> = cases.values().filter(|o| o.status != "Pass").collect();
+        let failed: Vec<&plant::Outcome> = cases
+            .iter()
+            .filter(|(name, o)| {
+                !is_success(&o.status) && !expected.contains(&((*name).clone(), o.status.clone()))
+            })
+            .map(|(_, o)| o)
+            .collect();
         let mut stages: BTreeMap<String, usize> = BTreeMap::new();
         for o in &failed {
             let key = if o.status == "Fail" {

@@ -49,8 +49,9 @@ pub(super) fn stage_verdict(report: &ProbeReport) -> Option<(Status, String, Str
 /// A LOD probe's λ (textureQueryLod) outside the interval the spec allows with the device's
 /// mipmapPrecisionBits: OpImageQueryLod returns the λ a lookup there would compute, so it obeys
 /// the same "LOD Operation" the lookup does. Within the interval of the spec's minimum
-/// mipmapPrecisionBits (4, "Limit Requirements") it is a QualityWarning, as the relaxed retry
-/// of the colours is; beyond that a Fail at `lookup`. `None` when every λ is in bounds.
+/// mipmapPrecisionBits (4, "Limit Requirements") and the CTS's neighbour tolerance for cube
+/// lookups (`Precision::neighbour_cube_lod`) it is a QualityWarning, as the relaxed retry of
+/// the colours is; beyond that a Fail at `lookup`. `None` when every λ is in bounds.
 pub(super) fn lod_probe_verdict(
     report: &ProbeReport,
     (prepared, model): (&Prepared, &ModelFrame),
@@ -58,7 +59,11 @@ pub(super) fn lod_probe_verdict(
 ) -> Option<(Status, String, String)> {
     let l = report.lod.iter().find(|l| l.outside > 0)?;
     let min = SPEC_MINIMUM_PRECISION_BITS;
-    let relaxed = model_frame_with(prepared, model.precision().with_mipmap_bits(min));
+    let relaxed = model
+        .precision()
+        .with_mipmap_bits(min)
+        .with_neighbour_cube_lod();
+    let relaxed = model_frame_with(prepared, relaxed);
     let relaxed = relaxed.check_lod_probes(&probes[0], &probes[3]);
     let within_minimum = relaxed.iter().all(|r| r.outside == 0);
     let what = format!(

@@ -24,6 +24,14 @@ pub struct Precision {
     /// Accept every level a lookup's chain has, whatever its quad: the diagnosis that tells a
     /// wrong LOD from a wrong colour.
     pub any_lod: bool,
+    /// A cube lookup's implicit λ may be the one the derivative transformation gives at any of
+    /// its quad's directions, not only the pixel's own: the VK-GL-CTS's tolerance (it takes a
+    /// cube lookup's λ over the pixel's neighbours', "implementations do this in practice",
+    /// gluTextureTestUtil.cpp computeTextureLookupDiff), which an implementation that
+    /// differences the projected face coordinates needs (SwiftShader, docs/driver-issues.md).
+    /// The spec's own transformation is at the pixel; the relaxed retry of the LOD probes
+    /// allows this.
+    pub neighbour_cube_lod: bool,
 }
 
 /// The least mipmapPrecisionBits a device may have (Vulkan "Required Limits").
@@ -38,6 +46,14 @@ impl Precision {
             coordinate_relative_error: coordinate_error(),
             mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
             any_lod: false,
+            neighbour_cube_lod: false,
+        }
+    }
+
+    pub fn with_neighbour_cube_lod(self) -> Self {
+        Self {
+            neighbour_cube_lod: true,
+            ..self
         }
     }
 

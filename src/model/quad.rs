@@ -155,18 +155,18 @@ impl<'a> ModelFrame<'a> {
         let (own, dx, dy) = (d.own[row][col], d.dx[row][col], d.dy[row][col]);
         match self.params.technique {
             Technique::Reflect | Technique::PerVertex => {
-                // The transformation at any direction of the quad, not only the pixel's own:
-                // an implementation that differences the projected face coordinates (a secant,
-                // as SwiftShader does) gets the transformation at some direction between the
-                // pixels' (the mean value theorem), and the VK-GL-CTS widens a cube lookup's λ
-                // to its neighbours' ("implementations do this in practice",
-                // gluTextureTestUtil.cpp computeTextureLookupDiff). docs/error-bounds.md.
-                let quad_r = d
-                    .own
-                    .iter()
-                    .flatten()
-                    .fold(own, |h, r| interval::hull3(h, *r));
-                let l = lod::lambda_cube(dx, dy, quad_r, &d.faces, levels.cube[0].size, bits);
+                // `Precision::neighbour_cube_lod`: with implicit LOD, the λ at any of the
+                // quad's directions (explicit gradients are the pixel's own).
+                let size = levels.cube[0].size;
+                let at = |r: Iv3| lod::lambda_cube(dx, dy, r, &d.faces, size, bits);
+                let neighbours =
+                    self.precision.neighbour_cube_lod && self.params.lod == LodMode::Implicit;
+                let quad: &[Iv3] = if neighbours {
+                    d.own.as_flattened()
+                } else {
+                    &[]
+                };
+                let l = quad.iter().fold(at(own), |h, r| h.hull(at(*r)));
                 spans.cube = lod::levels(l, levels.cube.len(), levels.cube_mip);
                 spans.cube_lambda = l;
             }
