@@ -154,11 +154,7 @@ fn fp16_fails_the_fp32_bound() {
     if !ctx.info.shader_float16 {
         panic!("the device lacks shaderFloat16; lavapipe has it");
     }
-    // Not TinyNormal: its RGB8 codes 127 and 128 put n = 2t - 1 at +-1/255, where the spec's
-    // texel conversion freedom (1 part in 2^16 of t, 1.5e-5 in n, 0.4 % of |n|;
-    // `bounds::TEXEL_CONVERSION_RELATIVE`) is larger than fp16's rounding, so no bound a
-    // conformant fp32 device meets can tell the two apart there.
-    for hard in [Hard::Grazing] {
+    for hard in [Hard::Grazing, Hard::TinyNormal] {
         let mut worst = stability::GridStats::default();
         for (texels, format, inputs) in hard.grids() {
             let s = stability::run_grid(

@@ -55,9 +55,9 @@ fn write_worst(out: Option<&Path>, case: &Case, stats: &GridStats, rerun: &str) 
         .with_context(|| format!("write {}", dir.join("command.txt").display()))
 }
 
-/// A grid case's verdict: Pass within the spec's texel conversion, QualityWarning when only
-/// the CTS's coarser conversion precision holds (`Conversion::Relaxed`, measured by `again`),
-/// else Fail; a case that does not pass leaves its worst pixel under `OUT/<case>/`.
+/// A grid case's verdict: Pass with the texels converted exactly, QualityWarning when only the
+/// spec's conversion accuracy and the CTS's conversion precision hold (`Conversion::Relaxed`,
+/// measured by `again`), else Fail; a case that does not pass leaves its worst pixel under `OUT/<case>/`.
 fn grid_result(
     case: &Case,
     stats: &GridStats,
@@ -75,8 +75,8 @@ fn grid_result(
             result.status = Status::QualityWarning;
             result.failing_stage.clear();
             result.detail.push_str(&format!(
-                "; within bounds only with one step of texel conversion error (the CTS's \
-                 conversion precision): observed/allowed {:.3}",
+                "; within bounds only with the texels' conversion off by the spec's 1 part in \
+                 2^16 and the CTS's one step: observed/allowed {:.3}",
                 relaxed.max_ratio
             ));
         }

@@ -190,44 +190,44 @@ pub(super) fn component_ratio(gpu: f64, truth: f64, b: Iv) -> f64 {
 /// "Floating-Point Computation" bounds how it is computed: outside shaders, "such as texture
 /// image specification and sampling", results need only be "accurate to about 1 part in
 /// 10^5". 10^-5 lies between 2^-17 and 2^-16; "about" does not say which, so the looser one.
-/// SwiftShader meets it exactly: its UNORM8 texels come back as c * 257 / 65536, which is
-/// c / 255 low by 1 part in 65536 (docs/driver-issues.md). The scene cases' texel box is
-/// already a whole step of the format wider (the CTS's colour threshold), so this bounds only
-/// the checks that take a NEAREST texel as known: the sweeps and the hard cases.
 pub const TEXEL_CONVERSION_RELATIVE: f64 = 1.0 / 65536.0;
 
-/// How exactly a check takes a fetched texel's conversion to floating point.
+/// How exactly a check takes a fetched texel's conversion to floating point: the sweeps and the
+/// hard cases know each pixel's texel (NEAREST at its centre), so this is all that stands
+/// between the texel and the shader's arithmetic they judge. (The scene cases' texel box is a
+/// whole step of the format wide already, the CTS's colour threshold.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Conversion {
-    /// The spec's accuracy, `TEXEL_CONVERSION_RELATIVE` of the value: a Pass.
+    /// Exact, then rounded to fp32: the Pass bound, which keeps the checks sharp enough to see
+    /// fp32 arithmetic (lavapipe converts to within 1e-8).
     Strict,
-    /// One step of the format besides (1/255, 1/127, 1/32767): the VK-GL-CTS's own conversion
-    /// precision where it reads sampled texels back as floats (vktTextureFilteringExplicitLodTests
-    /// .cpp `getPrecision`: tcu::NormalizedFormat of the channel's bits, one fewer for SNORM) and
-    /// the scene cases' texel box. A check that passes only with it is a QualityWarning, as the
-    /// CTS's own retry at lower precision is ("Inaccurate filtering results").
+    /// Within the spec's accuracy (`TEXEL_CONVERSION_RELATIVE`) and one step of the format
+    /// besides (1/255, 1/127, 1/32767), the VK-GL-CTS's own conversion precision where it reads
+    /// sampled texels back as floats (vktTextureFilteringExplicitLodTests.cpp `getPrecision`:
+    /// tcu::NormalizedFormat of the channel's bits, one fewer for SNORM). A check that passes
+    /// only with it is a QualityWarning, "within specification, but not of high quality", as
+    /// the CTS's own retry at lower precision is ("Inaccurate filtering results").
     Relaxed,
 }
 
 impl Conversion {
-    /// The absolute slack beyond `TEXEL_CONVERSION_RELATIVE` for texels of `format`.
-    pub fn slack(self, format: NormalFormat) -> f64 {
+    /// The relative and the absolute slack of a texel of `format`.
+    pub fn slack(self, format: NormalFormat) -> (f64, f64) {
         match self {
-            Conversion::Strict => 0.0,
-            Conversion::Relaxed => format.texel_format().step(),
+            Conversion::Strict => (0.0, 0.0),
+            Conversion::Relaxed => (TEXEL_CONVERSION_RELATIVE, format.texel_format().step()),
         }
     }
 }
 
-/// A fetched texel component `c` as the shader may receive it: the conversion's relative error
-/// (`TEXEL_CONVERSION_RELATIVE`), `slack` besides (`Conversion::slack`), and the fp32 rounding
-/// of the result.
+/// A fetched texel component `c` as the shader may receive it: `slack` (relative, absolute;
+/// `Conversion::slack`) and the fp32 rounding of the result.
 #[inline(always)]
-pub fn converted_texel(c: f64, slack: f64) -> Iv {
-    let iv = Iv::point(c).round(TEXEL_CONVERSION_RELATIVE / FP32.ulp + 1.0, FP32);
+pub fn converted_texel(c: f64, (relative, absolute): (f64, f64)) -> Iv {
+    let iv = Iv::point(c).round(relative / FP32.ulp + 1.0, FP32);
     Iv {
-        lo: iv.lo - slack,
-        hi: iv.hi + slack,
+        lo: iv.lo - absolute,
+        hi: iv.hi + absolute,
     }
 }
 

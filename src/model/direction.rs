@@ -90,7 +90,7 @@ fn iv_at3(v: &Ivs3, i: usize) -> Iv3 {
 pub struct DirectionCheck {
     format: NormalFormat,
     /// The texel's conversion slack (`Conversion::slack`).
-    slack: f64,
+    slack: (f64, f64),
     rows: [[f64; 3]; 3],
     e: [f64; 3],
     rows_iv: [Iv3; 3],
