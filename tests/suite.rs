@@ -24,5 +24,6 @@ mod planted_bugs;
 mod ported;
 mod scene_keys;
 mod stability;
+mod swiftshader;
 mod unit;
 mod view;

@@ -1,0 +1,179 @@
+//! The second driver: SwiftShader, which `bash .ci/install-deps` unpacks from Debian's
+//! chromium-common, is listed beside lavapipe, taken only by name, and gives the verdicts its
+//! baseline and docs/driver-issues.md say, through the binary as users run it.
+
+use crate::common::{binary, repo_dir, results, tempdir};
+
+/// Fails the test, naming the fix, where SwiftShader is not installed: the README's test
+/// command installs it, so its absence is a broken set-up, not a reason to skip.
+fn require_swiftshader() {
+    assert!(
+        reflectbump::vk::drivers::swiftshader_manifest().is_some(),
+        "SwiftShader is not installed; {}",
+        reflectbump::vk::drivers::INSTALL_HINT
+    );
+}
+
+/// `(status, failing stage)` of one case of a run's results.json.
+fn outcome(json: &std::path::Path, name: &str) -> (String, String) {
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    let case = doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == name)
+        .unwrap_or_else(|| panic!("{name} not in {doc}"));
+    (
+        case["status"].as_str().unwrap().to_string(),
+        case["failing_stage"].as_str().unwrap_or("").to_string(),
+    )
+}
+
+#[test]
+fn swiftshader_is_listed_and_taken_only_by_name() {
+    require_swiftshader();
+    let out = binary().arg("devices").output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = |name: &str| {
+        text.lines()
+            .find(|l| l.contains(name) && (l.starts_with("accept") || l.starts_with("reject")))
+            .unwrap_or_else(|| panic!("no {name} line in:\n{text}"))
+            .to_string()
+    };
+    // The default device stays lavapipe on a machine without a GPU.
+    assert!(line("llvmpipe").starts_with("accept"), "{text}");
+    assert!(line("SwiftShader").starts_with("reject"), "{text}");
+    assert!(
+        text.contains("chromium-common"),
+        "the version is named: {text}"
+    );
+
+    let dir = tempdir("swiftshader-device");
+    let json = dir.join("r.json");
+    let out = binary()
+        .args(["--validation", "--device", "SwiftShader", "conform"])
+        .arg("--filter=^reflect\\.quad\\.rgb8\\.linear\\.256$")
+        .arg(format!("--out={}", dir.display()))
+        .arg(format!("--json={}", json.display()))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    let device = stdout.lines().find(|l| l.starts_with("device:")).unwrap();
+    assert!(device.contains("SwiftShader"), "{device}");
+    assert_eq!(
+        outcome(&json, "reflect.quad.rgb8.linear.256"),
+        ("Pass".into(), String::new())
+    );
+}
+
+/// A few cases of each kind against SwiftShader's baseline: a baselined failure at its stage,
+/// a QualityWarning that is a success, a Pass; and the run exits 0 against the baseline.
+#[test]
+fn swiftshader_matches_its_baseline() {
+    require_swiftshader();
+    let dir = tempdir("swiftshader-baseline");
+    let json = dir.join("r.json");
+    let baseline = repo_dir("tests/driver-configs/swiftshader.csv");
+    let filter =
+        "^(reflect\\.torus\\.hilo16\\.nearest\\.256|reflect\\.torus\\.hilo8\\.linear\\.256\
+                  |hard\\.grazing\\.division|hard\\.cube-ties\\.per-vertex)$";
+    let out = binary()
+        .args(["--validation", "--device", "SwiftShader", "conform"])
+        .arg(format!("--filter={filter}"))
+        .arg(format!("--baseline={}", baseline.display()))
+        .arg(format!("--out={}", dir.display()))
+        .arg(format!("--json={}", json.display()))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    assert_eq!(results(&dir).len(), 4, "{stdout}");
+    let expected = [
+        ("reflect.torus.hilo16.nearest.256", "Fail", "operand"),
+        ("hard.cube-ties.per-vertex", "Fail", "face"),
+        ("hard.grazing.division", "QualityWarning", ""),
+        ("reflect.torus.hilo8.linear.256", "Pass", ""),
+    ];
+    for (name, status, stage) in expected {
+        assert_eq!(
+            outcome(&json, name),
+            (status.to_string(), stage.to_string()),
+            "{name}: {stdout}"
+        );
+    }
+    // A failing grid case leaves what reproduces it.
+    let worst: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("hard.grazing.division/worst.json")).unwrap(),
+    )
+    .unwrap();
+    assert!(worst["ratio"].as_f64().unwrap() > 1.0, "{worst}");
+    assert_eq!(worst["texel_bytes"].as_array().unwrap().len(), 4, "{worst}");
+}
+
+/// The minimal reproducers of docs/reproducers fail on SwiftShader at the stage its entry names
+/// and pass on lavapipe: what rules out the suite.
+#[test]
+fn the_reproducers_fail_on_swiftshader_and_pass_on_lavapipe() {
+    require_swiftshader();
+    let scenes = [
+        ("swiftshader-snorm16-nearest.toml", "operand"),
+        ("swiftshader-cube-corner.toml", "colour"),
+    ];
+    for (device, expect_fail) in [("SwiftShader", true), ("llvmpipe", false)] {
+        for (file, stage) in scenes {
+            let dir = tempdir(&format!("reproducer-{device}"));
+            let json = dir.join("r.json");
+            let out = binary()
+                .args(["--validation", "--device", device, "conform"])
+                .arg(format!(
+                    "--scene={}",
+                    repo_dir("docs/reproducers").join(file).display()
+                ))
+                .arg(format!("--out={}", dir.display()))
+                .arg(format!("--json={}", json.display()))
+                .output()
+                .unwrap();
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            let (name, status) = results(&dir).pop().unwrap();
+            let got = outcome(&json, &name);
+            if expect_fail {
+                assert_eq!(out.status.code(), Some(1), "{file} on {device}: {stdout}");
+                assert_eq!(got, ("Fail".into(), stage.into()), "{file}: {stdout}");
+            } else {
+                assert_eq!(out.status.code(), Some(0), "{file} on {device}: {stdout}");
+                assert_eq!(status, "Pass", "{file} on {device}: {stdout}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_missing_swiftshader_names_the_fix() {
+    let out = binary()
+        .env("REFLECTBUMP_DRIVERS", "/nonexistent/reflectbump-drivers")
+        .args(["--device", "SwiftShader", "conform", "--no-isolation"])
+        .arg("--filter=^reflect\\.quad\\.rgb8\\.linear\\.256$")
+        .arg(format!(
+            "--out={}",
+            tempdir("swiftshader-missing").display()
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("SwiftShader is not installed") && stderr.contains(".ci/install-deps"),
+        "{stderr}"
+    );
+    let out = binary()
+        .env("REFLECTBUMP_DRIVERS", "/nonexistent/reflectbump-drivers")
+        .args(["--validation-layer", "current", "devices"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains(".ci/install-deps"), "{stderr}");
+}
