@@ -30,6 +30,24 @@ fn outcome(json: &std::path::Path, name: &str) -> (String, String) {
     )
 }
 
+/// `reflectbump --validation --device DEVICE conform ARGS` into `dir`: its output and the path
+/// of its results.json.
+fn conform_on(
+    device: &str,
+    args: &[String],
+    dir: &std::path::Path,
+) -> (std::process::Output, std::path::PathBuf) {
+    let json = dir.join("r.json");
+    let out = binary()
+        .args(["--validation", "--device", device, "conform"])
+        .args(args)
+        .arg(format!("--out={}", dir.display()))
+        .arg(format!("--json={}", json.display()))
+        .output()
+        .unwrap();
+    (out, json)
+}
+
 #[test]
 fn swiftshader_is_listed_and_taken_only_by_name() {
     require_swiftshader();
@@ -51,14 +69,8 @@ fn swiftshader_is_listed_and_taken_only_by_name() {
     );
 
     let dir = tempdir("swiftshader-device");
-    let json = dir.join("r.json");
-    let out = binary()
-        .args(["--validation", "--device", "SwiftShader", "conform"])
-        .arg("--filter=^reflect\\.quad\\.rgb8\\.linear\\.256$")
-        .arg(format!("--out={}", dir.display()))
-        .arg(format!("--json={}", json.display()))
-        .output()
-        .unwrap();
+    let filter = "--filter=^reflect\\.quad\\.rgb8\\.linear\\.256$".to_string();
+    let (out, json) = conform_on("SwiftShader", &[filter], &dir);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}");
     let device = stdout.lines().find(|l| l.starts_with("device:")).unwrap();
@@ -75,19 +87,15 @@ fn swiftshader_is_listed_and_taken_only_by_name() {
 fn swiftshader_matches_its_baseline() {
     require_swiftshader();
     let dir = tempdir("swiftshader-baseline");
-    let json = dir.join("r.json");
     let baseline = repo_dir("tests/driver-configs/swiftshader.csv");
     let filter =
         "^(reflect\\.torus\\.hilo16\\.nearest\\.256|reflect\\.torus\\.hilo8\\.linear\\.256\
                   |hard\\.grazing\\.division|hard\\.cube-ties\\.per-vertex)$";
-    let out = binary()
-        .args(["--validation", "--device", "SwiftShader", "conform"])
-        .arg(format!("--filter={filter}"))
-        .arg(format!("--baseline={}", baseline.display()))
-        .arg(format!("--out={}", dir.display()))
-        .arg(format!("--json={}", json.display()))
-        .output()
-        .unwrap();
+    let args = [
+        format!("--filter={filter}"),
+        format!("--baseline={}", baseline.display()),
+    ];
+    let (out, json) = conform_on("SwiftShader", &args, &dir);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}");
     assert_eq!(results(&dir).len(), 4, "{stdout}");
@@ -125,17 +133,8 @@ fn the_reproducers_fail_on_swiftshader_and_pass_on_lavapipe() {
     for (device, expect_fail) in [("SwiftShader", true), ("llvmpipe", false)] {
         for (file, stage) in scenes {
             let dir = tempdir(&format!("reproducer-{device}"));
-            let json = dir.join("r.json");
-            let out = binary()
-                .args(["--validation", "--device", device, "conform"])
-                .arg(format!(
-                    "--scene={}",
-                    repo_dir("docs/reproducers").join(file).display()
-                ))
-                .arg(format!("--out={}", dir.display()))
-                .arg(format!("--json={}", json.display()))
-                .output()
-                .unwrap();
+            let scene = repo_dir("docs/reproducers").join(file);
+            let (out, json) = conform_on(device, &[format!("--scene={}", scene.display())], &dir);
             let stdout = String::from_utf8_lossy(&out.stdout);
             let (name, status) = results(&dir).pop().unwrap();
             let got = outcome(&json, &name);
