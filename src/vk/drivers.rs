@@ -27,9 +27,10 @@ pub fn drivers_dir() -> Option<PathBuf> {
     if let Some(d) = non_empty(DRIVERS_ENV) {
         return Some(PathBuf::from(d));
     }
+    // `home_dir` reads $HOME, else the user's passwd entry, as `.ci/install-deps` does.
     let data = non_empty("XDG_DATA_HOME")
         .map(PathBuf::from)
-        .or_else(|| non_empty("HOME").map(|h| PathBuf::from(h).join(".local/share")))?;
+        .or_else(|| std::env::home_dir().map(|h| h.join(".local/share")))?;
     Some(data.join("reflectbump/drivers"))
 }
 
