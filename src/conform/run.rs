@@ -165,10 +165,14 @@ fn run_scene_case(
         )
     } else {
         stage_verdict(&report).unwrap_or_else(|| {
+            let lod = lod_probe_verdict(&report, (&prepared, &model), probes);
+            if let Some(fail) = lod.clone().filter(|l| l.0 == Status::Fail) {
+                return fail;
+            }
+            // A QualityWarning on λ stands only where the colours pass.
             let colours = colour_verdict(&prepared, &model, &frame, &strict);
-            match lod_probe_verdict(&report, (&prepared, &model), probes) {
-                // A QualityWarning on λ stands only where the colours pass.
-                Some(lod) if lod.0 == Status::Fail || colours.0 == Status::Pass => lod,
+            match lod {
+                Some(lod) if colours.0 == Status::Pass => lod,
                 Some(lod) if colours.0 == Status::QualityWarning => {
                     (colours.0, colours.1, format!("{}; {}", colours.2, lod.2))
                 }

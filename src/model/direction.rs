@@ -85,8 +85,8 @@ fn iv_at3(v: &Ivs3, i: usize) -> Iv3 {
 }
 
 /// The texel known (NEAREST at a texel centre) up to its conversion (`converted_texel`), rows
-/// and eye constant attributes (4 ULP of
-/// interpolation), so their boxes are made once for a whole grid.
+/// and eye constant attributes (4 ULP of interpolation), so their boxes are made once for a
+/// whole grid.
 pub struct DirectionCheck {
     format: NormalFormat,
     /// The texel's conversion slack (`Conversion::slack`).
@@ -123,7 +123,7 @@ impl DirectionCheck {
         let t = [0, 1, 2].map(|k| converted_texel(texel[k], self.slack));
         let n_iv = decode_box(self.format, t);
         let dots = self.rows_iv.map(|r| dot(r, n_iv, FP32));
-        let truth = self.truth(stages::decode_normal::<f64>(self.format, texel));
+        let truth = self.truth_at(texel);
         let bound = angle_bound(reflect_box(bound_form, dots, self.e_iv), truth);
         (angle(gpu, truth), bound)
     }

@@ -289,9 +289,7 @@ impl DrawnGrid {
                 a
             })
     }
-}
 
-impl DrawnGrid {
     /// The pixel at index `i`, described for its reproducer.
     fn worst_pixel(
         &self,
