@@ -69,20 +69,20 @@ fn quick_bench_writes_a_complete_report() {
             assert!(v["angle_max"].is_null(), "{name} has an error");
         } else {
             positive(&v["angle_max"], &format!("{name}.angle_max"));
-            assert!(v["angle_mean"].as_f64().unwrap().is_finite());
+            let (p99, mean) = (f(&v["angle_p99"]), f(&v["angle_mean"]));
+            assert!(mean <= p99 && p99 <= f(&v["angle_max"]), "{name}: {v}");
         }
     }
-    for (name, k) in json["scale_exponents"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| (p[0].clone(), p[1].clone()))
-    {
-        // A fit over --quick's small frames on a shared machine: its value is a measurement
-        // (CI once saw -0.06 for a variant whose time barely grows there), so only its being
-        // a number is asserted.
-        let k = k.as_f64().unwrap_or(f64::NAN);
-        assert!(k.is_finite(), "exponent of {name} = {k}");
+    error_bounds(variants);
+    scale_exponents(&json);
+    let get = |name: &str| variants.iter().find(|v| v["name"] == name).unwrap();
+    // The paper's point, as the bench measures it: the reflective program follows the bumps,
+    // the approximations do not (measured p99: 1.6e-3 rad against 1.1 to 2.1 rad).
+    for approx in ["per-vertex", "embm.constant", "embm.per-vertex-2x2"] {
+        assert!(
+            f(&get(approx)["angle_p99"]) > 100.0 * f(&get("reflect")["angle_p99"]),
+            "{approx} is not less accurate than reflect"
+        );
     }
     for key in [
         "one_thread_mpix_per_s",
@@ -98,8 +98,8 @@ fn quick_bench_writes_a_complete_report() {
     for p in sweep {
         positive(&p["gpu_ms"], "vertex_sweep.gpu_ms");
         positive(&p["vertices"], "vertex_sweep.vertices");
-        assert!(p["cpu_setup_ms"].as_f64().unwrap() >= 0.0, "{p}");
     }
+    host_setup_costs(sweep);
     for setup in ["cpu", "gpu"] {
         assert_eq!(sweep.iter().filter(|p| p["setup"] == setup).count(), 4);
     }
@@ -110,6 +110,74 @@ fn quick_bench_writes_a_complete_report() {
     }
     let csv = std::fs::read_to_string(dir.join("frames.csv")).unwrap();
     assert!(csv.lines().count() > variants.len() * 2);
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// The reflective variants' errors against the exact bumpy reflection (angle) and against
+/// their own f64 model (colour), on --quick's 256 x 256 torus on lavapipe. Measured there:
+/// angle p99 1.6e-3 to 1.9e-3 rad for HILO16 (every formulation, cube size and filter),
+/// 9.9e-3 HILO8, 8.9e-3 RGBA16F, 2.2e-2 RGB8; mean colour error 0.04 to 1.19 steps, 6.0 for
+/// RGB8. The bounds are those figures with a margin of about 2.5x for another llvmpipe
+/// configuration; a bench whose truth is wrong errs by about 1 rad.
+fn error_bounds(variants: &[serde_json::Value]) {
+    for v in variants
+        .iter()
+        .filter(|v| v["name"].as_str().unwrap().starts_with("reflect"))
+    {
+        let name = v["name"].as_str().unwrap();
+        let (angle, colour) = match name {
+            "reflect.rgb8" => (0.05, 15.0),
+            "reflect.hilo8" | "reflect.rgba16f" => (0.025, 3.0),
+            _ => (5e-3, 3.0),
+        };
+        let (p99, mean) = (f(&v["angle_p99"]), f(&v["colour_mean"]));
+        assert!(p99 <= angle, "{name}: angle p99 {p99} rad > {angle}");
+        assert!(mean <= colour, "{name}: mean colour error {mean} > {colour}");
+    }
+}
+
+/// Each exponent is the least-squares slope of log time on log pixels over the points the
+/// report lists; --quick's two sizes sit in the frame's fixed cost, so beyond that only a
+/// range is asserted: time neither falls as fast as 1/pixels nor grows faster than pixels^2
+/// (measured -0.21 to 0.71).
+fn scale_exponents(json: &serde_json::Value) {
+    let points = json["scale"].as_array().unwrap();
+    for e in json["scale_exponents"].as_array().unwrap() {
+        let (name, k) = (e[0].as_str().unwrap(), f(&e[1]));
+        let fit: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| p["variant"] == name)
+            .map(|p| (f(&p["pixels"]).ln(), f(&p["gpu_ms"]).ln()))
+            .collect();
+        assert!(fit.len() >= 2, "{name}: {} sizes", fit.len());
+        let slope = reflectbump::bench::fit_slope(&fit);
+        assert!((k - slope).abs() < 1e-9, "{name}: exponent {k}, fit {slope}");
+        assert!(k > -1.0 && k < 2.0, "exponent of {name} = {k}");
+    }
+}
+
+/// The host's set-up cost grows with the mesh on the CPU set-up (measured 10x to 12x for 15x
+/// the vertices) and is near nothing with the GPU set-up (measured 25x to 600x less).
+fn host_setup_costs(sweep: &[serde_json::Value]) {
+    let host = |mesh: &str, setup: &str| -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = sweep
+            .iter()
+            .filter(|p| p["mesh"] == mesh && p["setup"] == setup)
+            .map(|p| (f(&p["vertices"]), f(&p["cpu_setup_ms"])))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        v
+    };
+    for mesh in ["torus", "patch"] {
+        let (cpu, gpu) = (host(mesh, "cpu"), host(mesh, "gpu"));
+        assert!(cpu.windows(2).all(|w| w[1].1 > w[0].1), "{mesh}: {cpu:?}");
+        for (c, g) in cpu.iter().zip(&gpu) {
+            assert!(g.1 < c.1, "{mesh}: GPU set-up host cost {g:?} >= CPU {c:?}");
+        }
+    }
 }
 
 #[test]

@@ -32,30 +32,54 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// Everything but the 2^24-value sweeps, which filter nothing and take most of a run's time.
-const NO_SWEEPS: &str = "--filter=^(reflect|per-vertex|offset|offset-scale|dot-texture-2d|hard)\\.";
+/// The stage a case must fail at when LINEAR samples like NEAREST (no-linear.csv's comment):
+/// the decoded stage-0 texel (`operand`), except where stage 0 reads no varying texture. The
+/// per-vertex cases and example.vertices-projective have none, and fail at the filtered
+/// `colour`; mip-mapped ones with none (per-vertex, flat bumps: every texel alike, so LINEAR
+/// and NEAREST read the same operand) fail at the cube's level of detail, `lookup`.
+fn no_linear_stage(name: &str) -> &'static str {
+    let no_stage0 = name.starts_with("per-vertex.") || name.ends_with(".flat-bumps");
+    let mipmapped = name.contains("mipmap");
+    match name {
+        // Mip-mapped by construction: a per-vertex sphere and a flat-bump sphere.
+        "hard.lod.face-edge" | "hard.lod.grazing" => "lookup",
+        _ if no_stage0 && mipmapped => "lookup",
+        "example.vertices-projective" => "colour",
+        _ if no_stage0 => "colour",
+        _ => "operand",
+    }
+}
 
 #[test]
-fn a_driver_that_filters_wrongly_gets_every_case_reported_and_each_fail_names_its_stage() {
+fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() {
     let dir = tempdir("no-linear");
-    let args = ["--size=32x32", NO_SWEEPS];
+    let baseline = common::repo_dir("tests/driver-configs/no-linear.csv");
+    let expected = reflectbump::conform::read_baseline(&baseline).unwrap();
+    // The baseline's own size (the default): at 32 x 32 some per-vertex cases come out
+    // QualityWarning instead (measured), so a smaller run could not be held to it.
     let out = run(binary()
         .args(["--validation", "conform"])
-        .args(args)
+        .arg(format!("--baseline={}", baseline.display()))
         .arg(format!("--out={}", dir.display()))
         .arg(format!("--json={}", dir.join("r.json").display()))
         .env("LP_PERF", "no_linear"));
-    assert_eq!(out.status.code(), Some(1), "a wrong driver is a regression");
-    let want = listed(&args);
+    assert_eq!(out.status.code(), Some(0), "the run differs from its baseline");
+    let want = listed(&[]);
     let got = results(&dir);
     assert_eq!(got.len(), want.len(), "every listed case is reported");
-    let fails = got.iter().filter(|(_, s)| s == "Fail").count();
-    assert!(fails >= 10, "no_linear must fail the LINEAR cases: {got:?}");
+    let failed: std::collections::BTreeSet<&str> = got
+        .iter()
+        .filter(|(_, s)| s != "Pass")
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let baselined: std::collections::BTreeSet<&str> = expected.keys().map(String::as_str).collect();
+    assert_eq!(failed, baselined, "the cases that fail are the baseline's");
+    assert!(expected.values().all(|s| *s == reflectbump::conform::Status::Fail));
     for case in json(&dir.join("r.json"))["cases"].as_array().unwrap() {
+        let name = case["name"].as_str().unwrap();
         if case["status"] == "Fail" {
-            assert_ne!(case["failing_stage"], "", "{case}");
+            assert_eq!(case["failing_stage"], no_linear_stage(name), "{case}");
         }
-        assert!(case["status"] != "Crash", "{case}");
     }
 }
 

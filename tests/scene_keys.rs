@@ -75,7 +75,7 @@ fn keys(textures: &Path) -> Vec<(&'static str, String, &'static str, &'static [&
         ("[sampling] stage0 address and filter", "[sampling.stage0]\naddress = \"mirrored-repeat\"\nfilter = \"nearest\"".into(), "torus", BUMPY),
         ("[sampling] env filter", "env_scale = 2.5\n[sampling]\nenv = { address = \"repeat\", filter = \"nearest\" }".into(), "sphere", ENV_2D),
         ("[sampling] cube filter", "filter = \"nearest\"\n[sampling.cube]\nfilter = \"linear\"".into(), "sphere", CUBE),
-        ("[mesh] vertices", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 1.0], [2.0, 0.0, 0.3, 1.0], [0.0, 2.0, 0.9, 1.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", ALL),
+        ("[mesh] kind = \"vertices\"", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 1.0], [2.0, 0.0, 0.3, 1.0], [0.0, 2.0, 0.9, 1.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", ALL),
         ("[mesh] vertices projective", "positions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.3, 0.5], [3.0, 0.0, 0.3, 1.5], [0.0, 1.0, 0.9, 2.0]]\ntexcoord1 = [[1.0, 0.0, 0.1, 0.2], [0.9, 0.1, 0.0, -0.2], [1.0, 0.0, 0.0, 0.3]]\ntexcoord2 = [[0.0, 1.0, 0.0, 0.1], [0.1, 0.9, 0.0, 0.1], [0.0, 1.0, 0.1, -0.3]]\ntexcoord3 = [[0.0, 0.0, 1.0, 1.0], [0.1, 0.0, 1.0, 1.2], [0.0, 0.1, 1.0, 0.9]]".into(), "vertices", BUMPY),
         ("projective_offset", "projective_offset = true\n[mesh]\nkind = \"vertices\"\npositions = [[-0.9, -0.8, 0.5, 1.0], [0.9, -0.9, 0.4, 1.5], [0.0, 0.9, 0.6, 0.8]]\ntexcoord0 = [[0.0, 0.0, 0.0, 1.0], [2.0, 0.0, 0.0, 1.0], [0.0, 2.0, 0.0, 1.0]]\ntexcoord1 = [[0.2, 0.3, 0.0, 0.5], [1.5, 0.2, 0.0, 2.0], [0.4, 1.2, 0.0, 1.5]]".into(), "vertices", OFFSET),
         ("[[expect]]", "[[expect]]\nat = [0, 0, 2, 2]\nrgba = [64, 64, 64, 255]".into(), "sphere", ALL),
@@ -179,6 +179,7 @@ fn every_documented_key_renders_with_every_technique_it_applies_to() {
                 .map(move |&technique| (key, scene_text(&snippet, mesh, technique), technique))
         })
         .collect();
+    let statuses = std::sync::Mutex::new(Vec::new());
     common::for_each_on_contexts(&renders, |ctx, (key, text, technique)| {
         let scene = Scene::from_toml(text, &dir)
             .unwrap_or_else(|e| panic!("{key} with {technique}: {e:#}\n{text}"));
@@ -187,15 +188,48 @@ fn every_documented_key_renders_with_every_technique_it_applies_to() {
             kind: CaseKind::Scene(Box::new(scene)),
         };
         let r = conform::run_case(ctx, &case, Some(&dir.join("out")), "reflectbump");
-        assert!(
-            r.status == conform::Status::Pass || r.status == conform::Status::QualityWarning,
-            "{key} with {technique}: {} {}\n{text}",
-            r.status.name(),
-            r.detail
-        );
+        statuses
+            .lock()
+            .unwrap()
+            .push((*key, *technique, r.status, r.detail));
     });
-    let ran = renders.len();
-    assert!(ran >= 70, "{ran} renders");
+    let statuses = statuses.into_inner().unwrap();
+    assert_eq!(statuses.len(), renders.len(), "every render reports");
+    // Pass at the device's precision, not QualityWarning at the spec's minimum 4 bits: every
+    // render does on lavapipe (measured), and a key whose model widened to the minimum would
+    // hide its mistakes inside that slack.
+    for (key, technique, status, detail) in &statuses {
+        assert_eq!(*status, conform::Status::Pass, "{key} with {technique}: {detail}");
+    }
+}
+
+/// Every key in docs/scene-files.md's table is set by some render of `keys`.
+#[test]
+fn every_key_of_the_documented_table_is_tried() {
+    let doc = std::fs::read_to_string(common::repo_dir("docs/scene-files.md")).unwrap();
+    let table = doc
+        .lines()
+        .skip_while(|l| !l.starts_with("| key |"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'));
+    let tried: Vec<(String, String)> = keys(Path::new("."))
+        .into_iter()
+        .map(|(label, snippet, ..)| (label.to_string(), snippet))
+        .collect();
+    let mut documented = 0;
+    for row in table {
+        let cell = row.split('|').nth(1).unwrap();
+        for key in cell.split('`').skip(1).step_by(2) {
+            documented += 1;
+            // `technique` is every render's first line; a table's key is its name in brackets.
+            let found = key == "technique"
+                || tried
+                    .iter()
+                    .any(|(label, snippet)| label.contains(key) || snippet.contains(key));
+            assert!(found, "documented key {key:?} is set by no render");
+        }
+    }
+    assert!(documented >= 30, "{documented} documented keys read");
 }
 
 /// The bug the issue found: a user's 2D map with the offset techniques no longer needs (or

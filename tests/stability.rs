@@ -104,25 +104,42 @@ fn sweeps_stay_within_their_bounds() {
     assert_eq!(ctx.message_count(), 0);
 }
 
+/// The status each hard case must have on a device: Pass, except that an fp16 formulation is
+/// NotSupported, and only there, where the device lacks shaderFloat16. `is_success()` would
+/// also take QualityWarning and Flake, and an fp16 case wrongly NotSupported.
+fn hard_case_status(name: &str, shader_float16: bool) -> Status {
+    match name.ends_with(".fp16") && !shader_float16 {
+        true => Status::NotSupported,
+        false => Status::Pass,
+    }
+}
+
 #[test]
 fn every_hard_case_passes_in_every_formulation() {
-    let ctx = context();
-    for case in conform::case_tree(64, 64)
+    let hard: Vec<_> = conform::case_tree(64, 64)
         .into_iter()
         .filter(|c| c.name.starts_with("hard."))
-    {
-        let r = conform::run_case(&ctx, &case, None, "reflectbump conform");
+        .collect();
+    let fp16 = hard.iter().filter(|c| c.name.ends_with(".fp16")).count();
+    // 14 synthetic and mesh cases in four formulations, of which one is fp16.
+    assert_eq!(fp16, Hard::ALL.len(), "the fp16 hard cases");
+    let ctx = context();
+    for case in &hard {
+        let r = conform::run_case(&ctx, case, None, "reflectbump conform");
         println!("{}: {:?} {}", case.name, r.status, r.detail);
-        assert!(
-            r.status.is_success(),
-            "{}: {:?} {}",
-            case.name,
-            r.status,
-            r.detail
-        );
+        let want = hard_case_status(&case.name, ctx.info.shader_float16);
+        assert_eq!(r.status, want, "{}: {}", case.name, r.detail);
         assert_eq!(r.non_finite, 0, "{}", case.name);
     }
     assert_eq!(ctx.message_count(), 0);
+    // Without the feature, exactly the fp16 cases turn NotSupported (they draw nothing, so
+    // this costs no rendering).
+    let without = common::context_without(&["shaderFloat16"]);
+    for case in hard.iter().filter(|c| c.name.ends_with(".fp16")) {
+        let r = conform::run_case(&without, case, None, "reflectbump conform");
+        assert_eq!(r.status, hard_case_status(&case.name, false), "{}", case.name);
+    }
+    assert_eq!(without.message_count(), 0);
 }
 
 #[test]

@@ -14,8 +14,8 @@ use crate::Prepared;
 
 /// The near-singular modelview case, on the CPU: M = R diag(1, 1, 1/c) R' for condition numbers
 /// c up to 1e6, M^-T in f32 (glam) against f64, and the largest angle this moves R by over a set
-/// of normals and eyes. Returns (condition number, max angle in radians, first-order bound
-/// c * 2^-24 * 8) per c.
+/// of normals and eyes. Returns (condition number, max angle in radians, the largest of the
+/// per-normal first-order bounds of `reflection_bound`) per c.
 pub fn near_singular_modelview() -> Vec<(f64, f64, f64)> {
     let rot = DMat3::from_axis_angle(glam::DVec3::new(0.3, 1.0, 0.2).normalize(), 0.7);
     let normals: Vec<glam::DVec3> = (0..64)
@@ -35,8 +35,9 @@ pub fn near_singular_modelview() -> Vec<(f64, f64, f64)> {
                 rot * DMat3::from_diagonal(glam::DVec3::new(1.0, 1.0, 1.0 / c)) * rot.transpose();
             let exact = m.inverse().transpose();
             let single = m.as_mat3().inverse().transpose().as_dmat3();
-            let mut worst: f64 = 0.0;
+            let (mut worst, mut bound): (f64, f64) = (0.0, 0.0);
             for n in &normals {
+                bound = bound.max(reflection_bound(m, *n));
                 for e in &eyes {
                     let r = |t: DMat3| {
                         let np = t * *n;
@@ -45,9 +46,51 @@ pub fn near_singular_modelview() -> Vec<(f64, f64, f64)> {
                     worst = worst.max(r(exact).angle_between(r(single)));
                 }
             }
-            (c, worst, c * f64::from(f32::EPSILON) * 8.0)
+            (c, worst, bound)
         })
         .collect()
+}
+
+/// The first-order bound on the angle between R from M^-T computed in f32 and R from the exact
+/// M^-T, for normal `n` (docs/error-bounds.md section 5). With u = 2^-24 and T = M^-T:
+/// - rounding M to f32 (|dM| <= u |M| per entry) moves T n by -T dM' (T n) to first order,
+///   whose part across T n is at most |P T| |dM| |T n| (P projects across T n);
+/// - glam's inverse is cofactors (2x2 determinants ad - bc, each off by at most
+///   2u (|ad| + |bc|)) scaled by 1/det and rounded once more (u |T| per entry); an error in
+///   det scales every entry alike and so turns no direction;
+/// - turning n' by an angle t turns R = 2 (n.e) n - e by at most 2t (|dR| <= 2 |e| t, |R| = |e|).
+///
+/// So the angle is at most 2 (|P T| u |M| + |E| |n| / |T n|), E the entrywise cofactor and
+/// scaling error, to first order; the higher orders of (M + dM)^-1's series add at most a
+/// factor 1 / (1 - q), q = |T| u |M| (0.1 at c = 1e6). Frobenius norms throughout.
+fn reflection_bound(m: DMat3, n: glam::DVec3) -> f64 {
+    let u = 2f64.powi(-24);
+    let t = m.inverse().transpose();
+    let tn = t * n;
+    let across = DMat3::IDENTITY - outer(tn / tn.length(), tn / tn.length());
+    let frobenius = |a: DMat3| a.to_cols_array().iter().map(|x| x * x).sum::<f64>().sqrt();
+    let rounding_m = frobenius(across * t) * u * frobenius(m);
+    // Entry (i, j) of T is cofactor (j, i) of M over det; `cols` indexes M's entries.
+    let cols = m.to_cols_array_2d();
+    let at = |r: usize, c: usize| cols[c][r];
+    let inv_det = 1.0 / m.determinant().abs();
+    let mut error_n = glam::DVec3::ZERO;
+    for i in 0..3 {
+        for j in 0..3 {
+            // Cofactor (i, j) of M (T = cof(M), as M^-T is cof(M) / det).
+            let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
+            let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
+            let terms = (at(r0, c0) * at(r1, c1)).abs() + (at(r0, c1) * at(r1, c0)).abs();
+            let entry = 2.0 * u * terms * inv_det + u * t.col(j)[i].abs();
+            error_n[i] += entry * n[j].abs();
+        }
+    }
+    let q = frobenius(t) * u * frobenius(m);
+    2.0 * (rounding_m + error_n.length() / tn.length()) / (1.0 - q)
+}
+
+fn outer(a: glam::DVec3, b: glam::DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
 /// Directions on cube edges and corners, and with -0.0 components, looked up by the per-vertex

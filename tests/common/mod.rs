@@ -5,12 +5,17 @@ use reflectbump::vk::{Context, ContextOptions};
 /// A context with the validation layer on. A missing loader, layer or device fails the test:
 /// in CI a missing Vulkan device is a failure, never a silent skip.
 pub fn context() -> Context {
+    context_without(&[])
+}
+
+/// `context()` with device features turned off, as `--disable-feature` does.
+pub fn context_without(features: &[&str]) -> Context {
     Context::new(&ContextOptions {
         validation: true,
         device: None,
         verbose: false,
         window_extensions: Vec::new(),
-        disabled_features: Vec::new(),
+        disabled_features: features.iter().map(|f| f.to_string()).collect(),
     })
     .unwrap_or_else(|e| panic!("a Vulkan device with the validation layer is required: {e:#}"))
 }
