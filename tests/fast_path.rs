@@ -39,23 +39,29 @@ fn worst_allowed(scene: &Scene) -> u8 {
     }
 }
 
+/// The fast path's image against the mirror's: at most `worst_allowed` steps on any channel,
+/// and one step on at most 1% of the pixels. f32 against f64 sampling moves a channel across a
+/// rounding boundary on few pixels (measured: at most 22 of 9216, 0.24%, on the torus); 1%
+/// leaves room, and a wrong fast path differs on most pixels.
+fn agreement(scene: &Scene, fast: &[u8], mirror: &[u8]) -> Result<(), String> {
+    let (off, worst) = differences(fast, mirror);
+    let pixels = (scene.width * scene.height) as usize;
+    if worst > worst_allowed(scene) {
+        return Err(format!("a channel differs by {worst} steps"));
+    }
+    if off * 100 > pixels {
+        return Err(format!("{off} of {pixels} pixels differ by one step"));
+    }
+    Ok(())
+}
+
 fn check(scene: &Scene, what: &str) {
     let prepared = reflectbump::Prepared::new(scene).expect("a built-in scene prepares");
     let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));
     let mirror = model.mirror_image();
-    let (off, worst) = differences(&model.reference, &mirror);
-    let pixels = (scene.width * scene.height) as usize;
-    assert!(
-        worst <= worst_allowed(scene),
-        "{what}: a channel differs by {worst} steps"
-    );
-    // f32 against f64 sampling moves a channel across a rounding boundary on few pixels
-    // (measured: at most 22 of 9216, 0.24%, on the torus); 1% leaves room, and a wrong fast
-    // path differs on most pixels.
-    assert!(
-        off * 100 <= pixels,
-        "{what}: {off} of {pixels} pixels differ by one step"
-    );
+    if let Err(e) = agreement(scene, &model.reference, &mirror) {
+        panic!("{what}: {e}");
+    }
 }
 
 fn scene(kind: SceneKind, technique: Technique, format: NormalFormat) -> Option<Scene> {
@@ -65,15 +71,29 @@ fn scene(kind: SceneKind, technique: Technique, format: NormalFormat) -> Option<
 #[test]
 fn every_scene_technique_and_format_agrees_with_the_mirror() {
     let formats = [NormalFormat::Rgba16f].into_iter().chain(NormalFormat::ALL);
+    let (mut checked, mut refused) = (0, 0);
     for format in formats {
         for &kind in &SceneKind::BUILT_IN {
             for &technique in Technique::NAMED {
-                if let Some(s) = scene(kind, technique, format) {
-                    check(&s, &format!("{kind:?} {technique:?} {format:?}"));
+                let what = format!("{kind:?} {technique:?} {format:?}");
+                match Scene::new(kind, technique, format, 96, 96) {
+                    Ok(s) => {
+                        check(&s, &what);
+                        checked += 1;
+                    }
+                    // The only combinations refused: a technique the scene does not take (the
+                    // patch takes per-vertex and reflect), in every format.
+                    Err(e) => {
+                        assert!(!kind.techniques().contains(&technique), "{what}: {e:#}");
+                        refused += 1;
+                    }
                 }
             }
         }
     }
+    // Four formats (RGBA16F and the three of NormalFormat::ALL), four scenes, five
+    // techniques; three of them refused on the patch.
+    assert_eq!((checked, refused), (4 * 4 * 5 - 4 * 3, 4 * 3));
 }
 
 #[test]
@@ -110,11 +130,17 @@ fn the_agreement_check_fails_on_a_wrong_image() {
     let s = scene(SceneKind::Torus, Technique::Reflect, NormalFormat::Hilo16).unwrap();
     let prepared = reflectbump::Prepared::new(&s).unwrap();
     let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));
-    // One step off on every channel passes the worst-channel bound but not the count.
+    let mirror = model.mirror_image();
+    assert_eq!(agreement(&s, &model.reference, &mirror), Ok(()));
+    // One step off on every channel passes the worst-channel bound but not the count; half
+    // the range on one channel fails the worst-channel bound.
     let shifted: Vec<u8> = model.reference.iter().map(|c| c ^ 1).collect();
-    let (off, worst) = differences(&model.reference, &shifted);
-    assert_eq!(worst, 1);
-    assert!(off * 100 > (s.width * s.height) as usize);
+    let err = agreement(&s, &model.reference, &shifted).unwrap_err();
+    assert!(err.contains("pixels differ by one step"), "{err}");
+    let mut spot = model.reference.clone();
+    spot[0] = model.reference[0].wrapping_add(128);
+    let err = agreement(&s, &model.reference, &spot).unwrap_err();
+    assert!(err.contains("differs by"), "{err}");
 }
 
 #[test]
@@ -127,9 +153,7 @@ fn the_lane_kernel_gives_the_per_fragment_kernels_bits() {
     ] {
         for &form in ReflectForm::NAMED {
             for &kind in &SceneKind::BUILT_IN {
-                let Some(mut s) = scene(kind, Technique::Reflect, format) else {
-                    continue;
-                };
+                let mut s = scene(kind, Technique::Reflect, format).unwrap();
                 s.reflect_form = form;
                 let prepared = reflectbump::Prepared::new(&s).unwrap();
                 let model = reflectbump::model_frame_with(&prepared, Precision::for_device(8, 8));

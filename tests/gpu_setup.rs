@@ -102,6 +102,7 @@ fn every_gpu_setup_case_passes_with_its_vertex_stage() {
 
 #[test]
 fn without_vertex_stores_the_vertex_stage_is_not_supported() {
+    let dir = common::tempdir("no-vertex-stores");
     let out = common::binary()
         .args([
             "--validation",
@@ -111,17 +112,25 @@ fn without_vertex_stores_the_vertex_stage_is_not_supported() {
             "--no-isolation",
             r"--filter=^reflect\.quad\.rgb8\.linear\.32(\.gpu-setup)?$",
         ])
+        .arg(format!("--out={}", dir.display()))
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        text.contains("NotSupported") && text.contains("reflect.quad.rgb8.linear.32.gpu-setup"),
-        "{text}"
-    );
-    assert!(
-        text.contains("Pass "),
-        "the CPU set-up case still runs: {text}"
-    );
+    // NotSupported is no failure: the run exits 0.
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    let got = common::results(&dir);
+    let want = [
+        ("reflect.quad.rgb8.linear.32", "Pass"),
+        ("reflect.quad.rgb8.linear.32.gpu-setup", "NotSupported"),
+    ];
+    let got: Vec<(&str, &str)> = got.iter().map(|(n, s)| (n.as_str(), s.as_str())).collect();
+    assert_eq!(got, want, "{text}");
+    // The case's own line names the missing feature.
+    let line = text
+        .lines()
+        .find(|l| l.split_whitespace().nth(1) == Some(want[1].0))
+        .unwrap_or_else(|| panic!("no line for the GPU set-up case: {text}"));
+    assert!(line.contains("vertexPipelineStoresAndAtomics"), "{line}");
 }
 
 #[test]

@@ -28,27 +28,43 @@ fn the_test_compiler_reproduces_the_embedded_spirv() {
         stage: None,
         quick_filter: "",
     };
-    let dir = tempdir("identity");
-    let written = plant::compile(&identity, &dir);
-    assert!(
-        written.contains(&"reflect.frag.probes".to_string()),
-        "{written:?}"
-    );
-    let embedded = [
-        ("reflect.frag", reflectbump::vk::shaders::REFLECT_FRAG),
-        (
-            "reflect.frag.probes",
-            reflectbump::vk::shaders::REFLECT_PROBES_FRAG,
-        ),
-        ("offset.frag", reflectbump::vk::shaders::OFFSET_FRAG),
-    ];
-    for (module, bytes) in embedded {
-        let compiled = std::fs::read(dir.join(format!("{module}.spv"))).unwrap();
+    let compiled = plant::compile_all(&identity);
+    let names: Vec<&str> = compiled.iter().map(|(m, _)| m.as_str()).collect();
+    assert!(names.contains(&"reflect.frag.probes"), "{names:?}");
+    assert!(names.contains(&"offset.frag"), "{names:?}");
+    for (module, bytes) in &compiled {
+        let Some(embedded) = plant::embedded(module) else {
+            continue;
+        };
         assert!(
-            compiled == bytes,
+            bytes.as_slice() == embedded,
             "{module}: the test's shaderc build differs from build.rs's"
         );
     }
+    // So a variant that compiles to the embedded bytes is refused, not run as a "rewrite".
+    let refused = std::panic::catch_unwind(|| plant::compile(&identity, &tempdir("identity")));
+    assert!(refused.is_err(), "an edit that changes no module was accepted");
+}
+
+/// The cases a quick filter names: its `$|^` alternatives, each a name with groups `(a|b)`
+/// and optional groups `(...)?` (the forms tests/plant uses), expanded.
+fn expected_cases(filter: &str) -> Vec<(String, usize)> {
+    filter
+        .split("$|^")
+        .map(|alt| {
+            let mut count = 1;
+            let mut rest = alt;
+            while let Some(open) = rest.find('(') {
+                let close = open + rest[open..].find(')').expect("a closed group");
+                let options = rest[open..close].matches('|').count() + 1;
+                let optional = rest[close + 1..].starts_with('?');
+                count *= options + usize::from(optional);
+                rest = &rest[close + 1..];
+            }
+            let alt = alt.trim_start_matches('^').trim_end_matches('$');
+            (format!("^{alt}$"), count)
+        })
+        .collect()
 }
 
 fn run_variant(v: &plant::Variant) {
@@ -61,7 +77,16 @@ fn run_variant(v: &plant::Variant) {
         &dir.join("out"),
         &["--size=64x64", &format!("--filter={}", v.quick_filter)],
     );
-    assert!(!cases.is_empty(), "{}: no case ran", v.name);
+    // Every alternative of the filter ran as many cases as it names: a renamed case is lost
+    // loudly, not silently.
+    let mut named = 0;
+    for (alt, count) in expected_cases(v.quick_filter) {
+        let re = regex::Regex::new(&alt).unwrap();
+        let ran = cases.keys().filter(|n| re.is_match(n)).count();
+        assert_eq!(ran, count, "{}: {alt} ran {ran} cases: {cases:?}", v.name);
+        named += count;
+    }
+    assert_eq!(cases.len(), named, "{}: {cases:?}", v.name);
     match v.stage {
         Some(stage) => {
             assert_eq!(
@@ -140,6 +165,7 @@ fn a_planted_bugs_failure_reduces_to_a_minimal_scene() {
         let scene_arg = format!("--scene={}", minimal.display());
         let (code, again) = plant::conform(exe(), &spirv, &dir.join("again"), &[&scene_arg]);
         assert_eq!(code, Some(1), "{name}: the minimal scene passes the bug");
+        assert_eq!(again.len(), 1, "{name}: one scene, one case: {again:?}");
         assert!(
             again.values().all(|o| o.stage == stage),
             "{name}: {again:?}"
@@ -186,6 +212,7 @@ fn a_vertex_programs_failure_reduces_to_the_coarsest_mesh() {
     let scene_arg = format!("--scene={}", minimal.display());
     let (code, again) = plant::conform(exe(), &spirv, &dir.join("again"), &[&scene_arg]);
     assert_eq!(code, Some(1), "the minimal scene passes the bug: {again:?}");
+    assert_eq!(again.len(), 1, "one scene, one case: {again:?}");
     assert!(again.values().all(|o| o.stage == "vertex"), "{again:?}");
     let status = std::process::Command::new(exe())
         .args(["--validation", "conform", &scene_arg])

@@ -48,15 +48,22 @@ impl Xvfb {
             ])
             .spawn()
             .expect("Xvfb is required for the viewer tests: apt-get install xvfb");
-        // Wait for the server's socket.
+        // Wait for the server's socket: Xvfb makes it in well under a second here; 20 s covers
+        // a machine loaded by the rest of the suite, and a server that never comes up is said
+        // so here, not left to a viewer's "cannot open display" later.
         let socket = PathBuf::from(format!("/tmp/.X11-unix/X{}", &display[1..]));
-        for _ in 0..100 {
-            if socket.exists() {
-                break;
+        let mut server = Self { child, display };
+        let start = std::time::Instant::now();
+        while !socket.exists() {
+            if let Ok(Some(status)) = server.child.try_wait() {
+                panic!("Xvfb {} exited ({status}) before it opened its socket", server.display);
+            }
+            if start.elapsed() > std::time::Duration::from_secs(20) {
+                panic!("Xvfb {}: no socket {} after 20 s", server.display, socket.display());
             }
             std::thread::sleep(std::time::Duration::from_millis(50));
         }
-        Self { child, display }
+        server
     }
 }
 
@@ -125,14 +132,17 @@ fn scripted_viewer_matches_the_headless_renders() {
     // and both frame slots took the new vertices (one upload each at least).
     assert_eq!(after["rebuilds"], before["rebuilds"], "{stdout}");
     assert!(after["uploads"] >= before["uploads"] + 2.0, "{stdout}");
-    // Every frame is counted, and none is counted as overlapping more often than drawn.
+    // Every frame is counted: at least one per screenshot and per turn (measured 12). On
+    // lavapipe an X11 present copies the finished image before it returns, so no frame is
+    // still in flight when the next begins and the overlap counter must read 0 (measured 0
+    // of 12); a counter that counted every frame, or the wrong fence, reads more.
     let last = stats_line(stdout.lines().last().unwrap_or(""));
-    assert!(
-        last["frames"] >= 5.0 && last["overlapped"] <= last["frames"],
-        "{stdout}"
-    );
+    assert!(last["frames"] >= 8.0, "{stdout}");
 
     let ctx = common::context();
+    if ctx.info.name.contains("llvmpipe") {
+        assert_eq!(last["overlapped"], 0.0, "{stdout}");
+    }
     let headless = |scene: &Scene| {
         let p = reflectbump::Prepared::new(scene).unwrap();
         (reflectbump::render(&ctx, &p).unwrap(), p)
@@ -191,8 +201,27 @@ fn scripted_viewer_matches_the_headless_renders() {
         ..turned.clone()
     });
     assert!(c == frame.rgba, "c differs from the headless render");
-    // d: the lookup probe as false colour differs from the colour image.
-    assert!(png_rgba(&shot("d.png")).2 != c);
+    // d: the lookup probe (s', t') blitted to the window: each channel clamped to [0, 1] and
+    // converted to UNORM8 (Vulkan "Conversion from Floating-Point to Normalized Fixed-Point",
+    // round to nearest; one step for the blit's own rounding).
+    let p = reflectbump::Prepared::new(&Scene {
+        width: 300,
+        height: 200,
+        ..turned.clone()
+    })
+    .unwrap();
+    let probed = reflectbump::render_with_probes(&ctx, &p).unwrap();
+    let lookup = probed.probe(reflectbump::render::Probe::Lookup).unwrap();
+    let d = png_rgba(&shot("d.png")).2;
+    assert!(d != c, "the probe view shows the colours");
+    let mut worst = 0;
+    for (px, v) in d.chunks_exact(4).zip(lookup) {
+        for k in 0..3 {
+            let want = (v[k].clamp(0.0, 1.0) * 255.0).round() as i32;
+            worst = worst.max((i32::from(px[k]) - want).abs());
+        }
+    }
+    assert!(worst <= 1, "the probe view is {worst} steps from the lookup probe");
     assert_eq!(ctx.message_count(), 0);
 }
 

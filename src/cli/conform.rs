@@ -206,6 +206,7 @@ pub fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
         None => Default::default(),
     };
 
+    print_overrides()?;
     let (results, device) = if args.no_isolation {
         run_in_process(cli, args, &selected)?
     } else {
@@ -270,6 +271,26 @@ fn print(r: &CaseResult) {
     let _ = std::io::stdout().flush();
 }
 
+/// Which modules `REFLECTBUMP_SPIRV_DIR` replaces; a misnamed file stops the run (exit 3).
+fn print_overrides() -> Result<()> {
+    if let Some(o) = reflectbump::vk::shaders::overridden_modules()? {
+        println!(
+            "shaders: {} modules replaced from {}={}: {}",
+            o.replaced.len(),
+            reflectbump::vk::shaders::SPIRV_DIR_VAR,
+            o.dir.display(),
+            o.replaced.join(", ")
+        );
+        if !o.identical.is_empty() {
+            println!(
+                "shaders: identical to the embedded module, so replacing nothing: {}",
+                o.identical.join(", ")
+            );
+        }
+    }
+    Ok(())
+}
+
 fn run_in_process(
     cli: &Cli,
     args: &ConformArgs,
@@ -296,15 +317,6 @@ fn run_in_workers(
     println!("device: {} ({})", info.name, info.driver_info);
     for (key, value) in &args.envs {
         println!("env: {key}={value}");
-    }
-    if let Some((dir, names)) = reflectbump::vk::shaders::overridden_modules() {
-        println!(
-            "shaders: {} modules from {}={}: {}",
-            names.len(),
-            reflectbump::vk::shaders::SPIRV_DIR_VAR,
-            dir.display(),
-            names.join(", ")
-        );
     }
     let exe = std::env::current_exe().context("locate the reflectbump executable")?;
     // The limit is per case, and a repeated case runs `repeat` times before it reports.

@@ -46,6 +46,10 @@ pub fn write_json(
         },
         "cases": results,
     });
+    let mut doc = doc;
+    if let Some(o) = crate::vk::shaders::overridden_modules()? {
+        doc["shaders"] = serde_json::to_value(o)?;
+    }
     write_file(path, serde_json::to_string_pretty(&doc)?.as_bytes())
 }
 

@@ -103,22 +103,74 @@ pub fn specialised_instruction_count(
 /// driver team checks its own rewrite of a program against the model.
 pub const SPIRV_DIR_VAR: &str = "REFLECTBUMP_SPIRV_DIR";
 
-/// The modules `REFLECTBUMP_SPIRV_DIR` replaces, with the folder, so a run can say so.
-pub fn overridden_modules() -> Option<(std::path::PathBuf, Vec<String>)> {
-    let dir = std::path::PathBuf::from(std::env::var_os(SPIRV_DIR_VAR)?);
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .map(|entries| {
-            entries
-                .filter_map(|e| e.ok())
-                .filter_map(|e| {
-                    let name = e.file_name().to_string_lossy().into_owned();
-                    name.strip_suffix(".spv").map(str::to_string)
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    names.sort();
-    Some((dir, names))
+/// Every embedded module by the name build.rs gives it (and `REFLECTBUMP_SPIRV_DIR` uses).
+pub const MODULES: &[(&str, &[u8])] = &[
+    ("texture_shader.vert", TEXTURE_SHADER_VERT),
+    ("setup.vert", SETUP_VERT),
+    ("setup.vert.probes", SETUP_PROBES_VERT),
+    ("reflect.frag", REFLECT_FRAG),
+    ("reflect_fp16.frag", REFLECT_FP16_FRAG),
+    ("per_vertex.frag", PER_VERTEX_FRAG),
+    ("offset.frag", OFFSET_FRAG),
+    ("dot_texture_2d.frag", DOT_TEXTURE_2D_FRAG),
+    ("floor_fill.frag", FLOOR_FILL_FRAG),
+    ("floor_fetch.frag", FLOOR_FETCH_FRAG),
+    ("floor_inputs.frag", FLOOR_INPUTS_FRAG),
+    ("reflect.frag.probes", REFLECT_PROBES_FRAG),
+    ("reflect_fp16.frag.probes", REFLECT_FP16_PROBES_FRAG),
+    ("per_vertex.frag.probes", PER_VERTEX_PROBES_FRAG),
+    ("offset.frag.probes", OFFSET_PROBES_FRAG),
+    ("dot_texture_2d.frag.probes", DOT_TEXTURE_2D_PROBES_FRAG),
+];
+
+/// What a `REFLECTBUMP_SPIRV_DIR` folder replaces.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Overrides {
+    pub dir: std::path::PathBuf,
+    /// The modules whose bytes differ from the embedded ones: the programs a run changes.
+    pub replaced: Vec<String>,
+    /// Files that are byte for byte the embedded module: they change nothing.
+    pub identical: Vec<String>,
+}
+
+/// The modules `REFLECTBUMP_SPIRV_DIR` replaces, so a run can say which programs it changed.
+/// A `.spv` file that names no module is an error: a misnamed file would otherwise be ignored
+/// and the run would test the embedded program while claiming to test the replacement.
+pub fn overridden_modules() -> Result<Option<Overrides>> {
+    let Some(dir) = std::env::var_os(SPIRV_DIR_VAR).map(std::path::PathBuf::from) else {
+        return Ok(None);
+    };
+    let entries = std::fs::read_dir(&dir)
+        .with_context(|| format!("{SPIRV_DIR_VAR}: cannot read the folder {}", dir.display()))?;
+    let mut out = Overrides {
+        dir: dir.clone(),
+        replaced: Vec::new(),
+        identical: Vec::new(),
+    };
+    for entry in entries {
+        let path = entry?.path();
+        let file = path.file_name().unwrap_or_default().to_string_lossy();
+        let Some(name) = file.strip_suffix(".spv") else {
+            continue;
+        };
+        let Some((_, embedded)) = MODULES.iter().find(|(m, _)| *m == name) else {
+            let known: Vec<&str> = MODULES.iter().map(|(m, _)| *m).collect();
+            anyhow::bail!(
+                "{SPIRV_DIR_VAR}: {} names no shader module; rename it to one of {}.spv",
+                path.display(),
+                known.join(".spv, ")
+            );
+        };
+        let bytes = std::fs::read(&path)
+            .with_context(|| format!("{SPIRV_DIR_VAR}: cannot read {}", path.display()))?;
+        match bytes == *embedded {
+            true => out.identical.push(name.to_string()),
+            false => out.replaced.push(name.to_string()),
+        }
+    }
+    out.replaced.sort();
+    out.identical.sort();
+    Ok(Some(out))
 }
 
 /// The replacement for module `name`, if `REFLECTBUMP_SPIRV_DIR` holds one.

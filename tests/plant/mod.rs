@@ -396,8 +396,8 @@ fn includes(text: &str, out: &mut BTreeSet<String>) {
 }
 
 /// Compiles, as build.rs does, every program that reads the variant's file (plain and probe
-/// variants), with the edit applied, into `dir`; returns the module names written.
-pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
+/// variants), with the edit applied: (module name, SPIR-V) for each.
+pub fn compile_all(v: &Variant) -> Vec<(String, Vec<u8>)> {
     let original = std::fs::read_to_string(glsl_dir().join(v.file)).unwrap();
     assert_eq!(
         original.matches(v.from).count(),
@@ -415,7 +415,6 @@ pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
             std::fs::read_to_string(glsl_dir().join(name)).unwrap()
         }
     };
-    std::fs::create_dir_all(dir).unwrap();
     let compiler = shaderc::Compiler::new().expect("shaderc");
     let mut written = Vec::new();
     let mut programs: Vec<String> = std::fs::read_dir(glsl_dir())
@@ -464,8 +463,7 @@ pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
                 .compile_into_spirv(&text, kind, &program, "main", Some(&options))
                 .unwrap_or_else(|e| panic!("{}: {program}: {e}", v.name));
             let module = format!("{program}{}", if probes { ".probes" } else { "" });
-            std::fs::write(dir.join(format!("{module}.spv")), spv.as_binary_u8()).unwrap();
-            written.push(module);
+            written.push((module, spv.as_binary_u8().to_vec()));
         }
     }
     assert!(
@@ -473,6 +471,36 @@ pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
         "{}: no program reads {}",
         v.name,
         v.file
+    );
+    written
+}
+
+/// The embedded module of that name; `None` for a probe build build.rs does not embed (the
+/// floor passes have no probes), which no run loads.
+pub fn embedded(module: &str) -> Option<&'static [u8]> {
+    reflectbump::vk::shaders::MODULES
+        .iter()
+        .find(|(m, _)| *m == module)
+        .map(|(_, bytes)| *bytes)
+}
+
+/// Writes into `dir` the variant's modules whose SPIR-V differs from the embedded module (a
+/// program that includes the edited file without using the edited line compiles to the same
+/// bytes, and replacing it would change nothing); returns their names. At least one must
+/// differ: an edit the compiler erases would make "the rewrite passes" prove nothing.
+pub fn compile(v: &Variant, dir: &Path) -> Vec<String> {
+    std::fs::create_dir_all(dir).unwrap();
+    let mut written = Vec::new();
+    for (module, spv) in compile_all(v) {
+        if embedded(&module).is_some_and(|e| e != spv.as_slice()) {
+            std::fs::write(dir.join(format!("{module}.spv")), &spv).unwrap();
+            written.push(module);
+        }
+    }
+    assert!(
+        !written.is_empty(),
+        "{}: every module compiles to the embedded bytes",
+        v.name
     );
     written
 }
@@ -485,7 +513,8 @@ pub struct Outcome {
 }
 
 /// Runs `reflectbump --validation conform` (isolated workers, the default) with the
-/// variant's SPIR-V; returns the exit code and every case's outcome.
+/// variant's SPIR-V; returns the exit code and every case's outcome, and checks that the run
+/// says it replaced exactly the modules in `spirv`.
 pub fn conform(
     exe: &Path,
     spirv: &Path,
@@ -504,6 +533,21 @@ pub fn conform(
         .expect("run reflectbump");
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).expect("results.json")).unwrap();
+    let mut files: Vec<String> = std::fs::read_dir(spirv)
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".spv").map(str::to_string)
+        })
+        .collect();
+    files.sort();
+    let replaced: Vec<String> = doc["shaders"]["replaced"]
+        .as_array()
+        .unwrap_or_else(|| panic!("the run names no replaced module: {}", doc["shaders"]))
+        .iter()
+        .map(|m| m.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(replaced, files, "the modules the run replaced");
     let cases = doc["cases"]
         .as_array()
         .unwrap()
