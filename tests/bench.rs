@@ -135,7 +135,10 @@ fn error_bounds(variants: &[serde_json::Value]) {
         };
         let (p99, mean) = (f(&v["angle_p99"]), f(&v["colour_mean"]));
         assert!(p99 <= angle, "{name}: angle p99 {p99} rad > {angle}");
-        assert!(mean <= colour, "{name}: mean colour error {mean} > {colour}");
+        assert!(
+            mean <= colour,
+            "{name}: mean colour error {mean} > {colour}"
+        );
     }
 }
 
@@ -154,7 +157,10 @@ fn scale_exponents(json: &serde_json::Value) {
             .collect();
         assert!(fit.len() >= 2, "{name}: {} sizes", fit.len());
         let slope = reflectbump::bench::fit_slope(&fit);
-        assert!((k - slope).abs() < 1e-9, "{name}: exponent {k}, fit {slope}");
+        assert!(
+            (k - slope).abs() < 1e-9,
+            "{name}: exponent {k}, fit {slope}"
+        );
         assert!(k > -1.0 && k < 2.0, "exponent of {name} = {k}");
     }
 }

@@ -70,18 +70,21 @@ fn a_failure_at_any_step_of_the_set_up_leaves_nothing_alive() {
     let reached: usize = MEMORY_STEPS
         .par_iter()
         .map(|step| {
-            let mut reached = 0;
-            for k in 1.. {
+            // A render makes 3 textures, 5 targets, a depth image and their views, and the
+            // buffers with their staging: a few dozen of each kind at most. A step still
+            // failing at its 64th occurrence is an injection that never lets go.
+            const MOST: usize = 64;
+            for k in 1..=MOST {
                 let spec = format!("{step}#{k}");
                 let (code, stderr) = render_failing_at(&spec);
                 if code == Some(0) {
                     assert!(k > 1, "{step}: never reached");
-                    break;
+                    // Occurrences 1 .. k-1 failed cleanly.
+                    return k - 1;
                 }
                 assert_clean_failure(&spec, code, &stderr);
-                reached += 1;
             }
-            reached
+            panic!("{step}: still failing at its occurrence {MOST}")
         })
         .sum();
     // 3 textures + 5 targets + depth images and views, buffers with staging.

@@ -63,7 +63,11 @@ fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() 
         .arg(format!("--out={}", dir.display()))
         .arg(format!("--json={}", dir.join("r.json").display()))
         .env("LP_PERF", "no_linear"));
-    assert_eq!(out.status.code(), Some(0), "the run differs from its baseline");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "the run differs from its baseline"
+    );
     let want = listed(&[]);
     let got = results(&dir);
     assert_eq!(got.len(), want.len(), "every listed case is reported");
@@ -74,7 +78,9 @@ fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() 
         .collect();
     let baselined: std::collections::BTreeSet<&str> = expected.keys().map(String::as_str).collect();
     assert_eq!(failed, baselined, "the cases that fail are the baseline's");
-    assert!(expected.values().all(|s| *s == reflectbump::conform::Status::Fail));
+    assert!(expected
+        .values()
+        .all(|s| *s == reflectbump::conform::Status::Fail));
     for case in json(&dir.join("r.json"))["cases"].as_array().unwrap() {
         let name = case["name"].as_str().unwrap();
         if case["status"] == "Fail" {

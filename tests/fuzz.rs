@@ -93,6 +93,31 @@ proptest! {
     }
 }
 
+/// Mutated scenes the parser accepts, prepared (meshes, set-up, textures): what `render` and
+/// `conform` do next with a user's file, which must refuse or succeed, never panic. Fewer
+/// cases than the parser's: a preparation builds textures of up to 4096^2 texels
+/// (REFLECTBUMP_FUZZ_PREPARE_CASES, default 2000: about 2.5 s here).
+fn prepare_cases() -> u32 {
+    std::env::var("REFLECTBUMP_FUZZ_PREPARE_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: prepare_cases(), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn fuzz_prepared_scenes_never_panic(pick in 0usize..64, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..4)) {
+        let texts = &*EXAMPLE_TEXTS;
+        let base = texts[pick % texts.len()].as_bytes();
+        let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
+        if let Ok(scene) = Scene::from_toml(&text, &common::repo_dir("examples")) {
+            let _ = reflectbump::Prepared::new(&scene);
+        }
+    }
+}
+
 /// Inputs that once broke the parser or are easy to get wrong: each must give an error.
 #[test]
 fn fuzz_regression_corpus() {

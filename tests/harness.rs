@@ -264,11 +264,13 @@ fn an_injected_crash_and_hang_cost_only_their_cases() {
                 "64x64",
                 "--filter",
                 "^reflect\\.quad\\.hilo16\\.(linear|nearest)\\.",
-                // The hang costs the whole timeout; a run of these three cases without the
-                // fault, worker start with validation included, took 0.26-0.43 s here with a
-                // second conform run beside it (measured), so 2 s is a margin of 4x.
+                // The hang costs the whole timeout, which is per case and includes a worker's
+                // start with validation. These three cases took 0.26-0.43 s each here with a
+                // second conform run beside it (measured); the suite runs the planted-bug
+                // tests beside this one, a worker per core, which can slow a case several
+                // times over, so 10 s (25x the measured) keeps a passing case from a Timeout.
                 "--timeout",
-                "2",
+                "10",
             ])
             .arg(format!("--out={}", out.display()))
             .env(conform::FAULT_VAR, &fault)

@@ -123,7 +123,9 @@ fn mip_mapped_cases_pass_and_brilinear_fails_at_the_lookup() {
         .iter()
         .filter(|c| c["status"] == "Fail")
         .collect();
-    assert!(failing.len() >= 2, "{doc}");
+    // All three: each blends the cube's levels, which brilinear gets wrong (measured: 4 to 10
+    // pixels each, also with LP_NUM_THREADS=1 and GALLIVM_PERF=nopt).
+    assert_eq!(failing.len(), 3, "{doc}");
     for c in failing {
         assert_eq!(c["failing_stage"], "lookup", "{c}");
         assert!(c["detail"].as_str().unwrap().contains("(LOD)"), "{c}");

@@ -43,7 +43,10 @@ fn the_test_compiler_reproduces_the_embedded_spirv() {
     }
     // So a variant that compiles to the embedded bytes is refused, not run as a "rewrite".
     let refused = std::panic::catch_unwind(|| plant::compile(&identity, &tempdir("identity")));
-    assert!(refused.is_err(), "an edit that changes no module was accepted");
+    assert!(
+        refused.is_err(),
+        "an edit that changes no module was accepted"
+    );
 }
 
 /// The cases a quick filter names: its `$|^` alternatives, each a name with groups `(a|b)`

@@ -199,7 +199,11 @@ fn every_documented_key_renders_with_every_technique_it_applies_to() {
     // render does on lavapipe (measured), and a key whose model widened to the minimum would
     // hide its mistakes inside that slack.
     for (key, technique, status, detail) in &statuses {
-        assert_eq!(*status, conform::Status::Pass, "{key} with {technique}: {detail}");
+        assert_eq!(
+            *status,
+            conform::Status::Pass,
+            "{key} with {technique}: {detail}"
+        );
     }
 }
 

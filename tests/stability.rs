@@ -137,7 +137,12 @@ fn every_hard_case_passes_in_every_formulation() {
     let without = common::context_without(&["shaderFloat16"]);
     for case in hard.iter().filter(|c| c.name.ends_with(".fp16")) {
         let r = conform::run_case(&without, case, None, "reflectbump conform");
-        assert_eq!(r.status, hard_case_status(&case.name, false), "{}", case.name);
+        assert_eq!(
+            r.status,
+            hard_case_status(&case.name, false),
+            "{}",
+            case.name
+        );
     }
     assert_eq!(without.message_count(), 0);
 }
@@ -212,9 +217,15 @@ fn cube_ties_pick_an_allowed_face() {
         println!("{:?}: chose {:?} of {:?}", t.direction, t.chosen, t.allowed);
         assert!(t.accepted, "{t:?}");
     }
-    // lavapipe breaks ties z > y > x, as Vulkan recommends.
+    // lavapipe breaks ties z > y > x, as Vulkan recommends; another device may break them
+    // otherwise within the allowed faces, which is all the spec asks.
     if ctx.info.name.contains("llvmpipe") {
         assert!(ties[3].chosen.contains(&4), "{:?}", ties[3]);
+    } else {
+        eprintln!(
+            "cube ties: {} is not llvmpipe; its tie order is not checked",
+            ctx.info.name
+        );
     }
 }
 

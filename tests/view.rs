@@ -56,10 +56,17 @@ impl Xvfb {
         let start = std::time::Instant::now();
         while !socket.exists() {
             if let Ok(Some(status)) = server.child.try_wait() {
-                panic!("Xvfb {} exited ({status}) before it opened its socket", server.display);
+                panic!(
+                    "Xvfb {} exited ({status}) before it opened its socket",
+                    server.display
+                );
             }
             if start.elapsed() > std::time::Duration::from_secs(20) {
-                panic!("Xvfb {}: no socket {} after 20 s", server.display, socket.display());
+                panic!(
+                    "Xvfb {}: no socket {} after 20 s",
+                    server.display,
+                    socket.display()
+                );
             }
             std::thread::sleep(std::time::Duration::from_millis(50));
         }
@@ -221,7 +228,10 @@ fn scripted_viewer_matches_the_headless_renders() {
             worst = worst.max((i32::from(px[k]) - want).abs());
         }
     }
-    assert!(worst <= 1, "the probe view is {worst} steps from the lookup probe");
+    assert!(
+        worst <= 1,
+        "the probe view is {worst} steps from the lookup probe"
+    );
     assert_eq!(ctx.message_count(), 0);
 }
 

@@ -289,14 +289,18 @@ mod tests {
         for i in 0..3 {
             let numeric = (a[i] - b[i]) / (2.0 * h);
             let mid = 0.5 * (g[i].lo + g[i].hi);
+            // The central difference's truncation h^2/6 |R'''| (about 2e-10 with |R'''| ~ 10
+            // here) and its rounding 2^-52 |R| / h (about 2e-11): measured 6e-12 at most.
             assert!(
-                (mid - numeric).abs() < 1e-5,
+                (mid - numeric).abs() < 1e-9,
                 "component {i}: {mid} vs {numeric}"
             );
-            // fp32's bound on some twenty operations on values of order 1.
+            // fp32's bound on the chain rule's twenty-odd operations, each rounding by
+            // u = 2^-24 on terms of order 2 (|n| |e| |dn|): an interval about 2 x 20 x 2 u =
+            // 4.8e-6 wide; measured 1.1e-6 at most.
             let width = g[i].hi - g[i].lo;
             assert!(
-                width < 1e-4,
+                width < 5e-6,
                 "a point's gradient is nearly a point: {width}"
             );
         }
