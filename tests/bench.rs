@@ -69,8 +69,13 @@ fn quick_bench_writes_a_complete_report() {
             assert!(v["angle_max"].is_null(), "{name} has an error");
         } else {
             positive(&v["angle_max"], &format!("{name}.angle_max"));
-            let (p99, mean) = (f(&v["angle_p99"]), f(&v["angle_mean"]));
-            assert!(mean <= p99 && p99 <= f(&v["angle_max"]), "{name}: {v}");
+            // A heavy tail can put the mean above the 99th percentile (NEAREST's few
+            // face-crossing pixels do); neither exceeds the maximum.
+            let max = f(&v["angle_max"]);
+            assert!(
+                f(&v["angle_p99"]) <= max && f(&v["angle_mean"]) <= max,
+                "{name}: {v}"
+            );
         }
     }
     error_bounds(variants);

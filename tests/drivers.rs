@@ -56,9 +56,13 @@ fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() 
     let baseline = common::repo_dir("tests/driver-configs/no-linear.csv");
     let expected = reflectbump::conform::read_baseline(&baseline).unwrap();
     // The baseline's own size (the default): at 32 x 32 some per-vertex cases come out
-    // QualityWarning instead (measured), so a smaller run could not be held to it.
+    // QualityWarning instead (measured), so a smaller run could not be held to it. Everything
+    // but the sweeps, which read texel centres with NEAREST (the baseline lists none of them)
+    // and take most of a run's time.
+    let everything_but_sweeps =
+        "--filter=^(reflect|per-vertex|offset|offset-scale|dot-texture-2d|hard|example|peer)\\.";
     let out = run(binary()
-        .args(["--validation", "conform"])
+        .args(["--validation", "conform", everything_but_sweeps])
         .arg(format!("--baseline={}", baseline.display()))
         .arg(format!("--out={}", dir.display()))
         .arg(format!("--json={}", dir.join("r.json").display()))
@@ -68,7 +72,7 @@ fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() 
         Some(0),
         "the run differs from its baseline"
     );
-    let want = listed(&[]);
+    let want = listed(&[everything_but_sweeps]);
     let got = results(&dir);
     assert_eq!(got.len(), want.len(), "every listed case is reported");
     let failed: std::collections::BTreeSet<&str> = got
