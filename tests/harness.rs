@@ -410,3 +410,34 @@ fn parallel_workers_give_the_verdicts_of_one() {
         assert_eq!(status, want, "{name}");
     }
 }
+
+/// A result line carries the worst probed stage's ratio and each LOD probe's figures: what a
+/// reader of stdout or a CI log goes by when no JSON is kept.
+#[test]
+fn a_result_line_reports_the_worst_stage_and_the_lod_figures() {
+    use reflectbump::model::bounds::StageStat;
+    use reflectbump::model::lod_probe::LodStat;
+    let mut r =
+        CaseResult::without_figures("reflect.quad.hilo16.linear.32", Status::Pass, String::new());
+    assert!(r.line().contains("stage_ratio 0.000"), "{}", r.line());
+    r.stages = [0.25, 0.75, 0.5]
+        .map(|max_ratio| StageStat {
+            max_ratio,
+            ..Default::default()
+        })
+        .to_vec();
+    r.lod = vec![LodStat {
+        lookup: "cube".into(),
+        outside: 3,
+        max_error: 0.125,
+        p99_error: 0.05,
+        ..Default::default()
+    }];
+    assert_eq!(r.worst_stage_ratio(), 0.75);
+    let line = r.line();
+    assert!(line.contains("stage_ratio 0.750"), "{line}");
+    assert!(
+        line.contains(" lod cube err 0.125/0.050 outside 3"),
+        "{line}"
+    );
+}

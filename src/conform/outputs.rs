@@ -31,7 +31,7 @@ pub fn write_json(
     device: &crate::vk::DeviceInfo,
     results: &[CaseResult],
 ) -> Result<()> {
-    let doc = serde_json::json!({
+    let mut doc = serde_json::json!({
         "device": {
             "name": device.name,
             "driver_info": device.driver_info,
@@ -46,7 +46,7 @@ pub fn write_json(
         },
         "cases": results,
     });
-    let mut doc = doc;
+    // A run with replaced shader modules says which, so its verdicts name the programs judged.
     if let Some(o) = crate::vk::shaders::overridden_modules()? {
         doc["shaders"] = serde_json::to_value(o)?;
     }
