@@ -348,3 +348,36 @@ fn the_lane_wise_direction_check_gives_the_scalar_bits() {
     }
     assert_eq!(compared, 4 * configs.len() * 4 * 32 * LANES);
 }
+
+/// A texel's conversion slack: none in the Pass bound (only fp32's rounding of the exact
+/// value), and in the relaxed retry the spec's 2^-16 relative plus one step of the format, no
+/// more: a wider retry would turn Fails into QualityWarnings.
+#[test]
+fn texel_conversion_slack_is_the_spec_and_one_step() {
+    use reflectbump::model::bounds::{converted_texel, TEXEL_CONVERSION_RELATIVE};
+    let fp32_ulp = f64::from(f32::EPSILON) / 2.0;
+    for format in NormalFormat::ALL {
+        let step = format.texel_format().step();
+        assert_eq!(Conversion::Strict.slack(format), (0.0, 0.0));
+        assert_eq!(
+            Conversion::Relaxed.slack(format),
+            (TEXEL_CONVERSION_RELATIVE, step)
+        );
+        for c in [0.5, -0.75, 1.0] {
+            let strict = converted_texel(c, Conversion::Strict.slack(format));
+            assert!(strict.lo <= c && c <= strict.hi);
+            // One fp32 rounding of |c| <= 1 each way, plus the smallest normal.
+            assert!(strict.hi - strict.lo <= 4.0 * fp32_ulp, "{strict:?}");
+            let relaxed = converted_texel(c, Conversion::Relaxed.slack(format));
+            let reach = TEXEL_CONVERSION_RELATIVE * c.abs() + step;
+            assert!(
+                relaxed.lo <= c - reach && relaxed.hi >= c + reach,
+                "{relaxed:?}"
+            );
+            assert!(
+                relaxed.hi - relaxed.lo <= 2.0 * reach + 4.0 * fp32_ulp,
+                "{relaxed:?}"
+            );
+        }
+    }
+}

@@ -241,11 +241,20 @@ fn comparator_fails_on_a_known_bad_image() {
     close[0] += 1;
     let c = compare(&close, &reference, w, h, OUTPUT_ROUNDING, |_, _| vec![]);
     assert!(c.passed() && c.candidate_accepted == 0);
+    // The figures: the largest step, and the mean step over all 64 pixels.
+    assert_eq!((c.max_error, c.mean_error), (1, 1.0 / 64.0));
     // Two steps off at one pixel, no candidate: that pixel fails.
     let mut bad = reference.clone();
     bad[4 * 9 + 1] += 2;
     let c = compare(&bad, &reference, w, h, OUTPUT_ROUNDING, |_, _| vec![]);
     assert_eq!((c.failed, c.first_failure), (1, Some((1, 1))));
+    assert!(!c.passed(), "a failing pixel fails the image");
+    // Failures in two row bands (the comparator's parallel work units are two rows): the
+    // first is the earlier in row order, whichever band finishes first.
+    let mut two = bad.clone();
+    two[4 * (6 * 8 + 5) + 2] += 2;
+    let c = compare(&two, &reference, w, h, OUTPUT_ROUNDING, |_, _| vec![]);
+    assert_eq!((c.failed, c.first_failure), (2, Some((1, 1))));
     assert_eq!(&c.mask[4 * 9..4 * 9 + 4], &[255, 0, 0, 255]);
     // A candidate range that contains the pixel accepts it; one that does not, does not.
     let around = |v: f64| Expect::Range {
@@ -264,7 +273,15 @@ fn comparator_fails_on_a_known_bad_image() {
     let c = compare(&bad, &reference, w, h, OUTPUT_ROUNDING, |_, _| {
         vec![around(0.0)]
     });
-    assert_eq!(c.failed, 1);
+    assert!(c.failed == 1 && !c.passed());
+    // Where anything is allowed (an exact cube corner), the pixel is accepted and counted as
+    // such: the `corner` figure of a result line.
+    let c = compare(&bad, &reference, w, h, OUTPUT_ROUNDING, |_, _| {
+        vec![Expect::Any]
+    });
+    assert!(c.passed());
+    assert_eq!((c.candidate_accepted, c.any_accepted), (1, 1));
+    assert_eq!((c.max_error, c.mean_error), (2, 2.0 / 64.0));
 }
 
 #[test]
