@@ -75,15 +75,19 @@ fn mutate(base: &[u8], edits: &[(usize, u8, u8)]) -> Vec<u8> {
     v
 }
 
+/// Seed `pick` (modulo the seeds) with `edits` applied, as text.
+fn mutated_seed(pick: usize, edits: &[(usize, u8, u8)]) -> String {
+    let texts = &*EXAMPLE_TEXTS;
+    let base = texts[pick % texts.len()].as_bytes();
+    String::from_utf8_lossy(&mutate(base, edits)).into_owned()
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn fuzz_scene_files_never_panic(pick in 0usize..64, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..6)) {
-        let texts = &*EXAMPLE_TEXTS;
-        let base = texts[pick % texts.len()].as_bytes();
-        let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
-        let _ = Scene::from_toml(&text, Path::new("."));
+        let _ = Scene::from_toml(&mutated_seed(pick, &edits), Path::new("."));
     }
 
     #[test]
@@ -109,10 +113,7 @@ proptest! {
 
     #[test]
     fn fuzz_prepared_scenes_never_panic(pick in 0usize..64, edits in proptest::collection::vec((any::<usize>(), any::<u8>(), any::<u8>()), 0..4)) {
-        let texts = &*EXAMPLE_TEXTS;
-        let base = texts[pick % texts.len()].as_bytes();
-        let text = String::from_utf8_lossy(&mutate(base, &edits)).into_owned();
-        if let Ok(scene) = Scene::from_toml(&text, &common::repo_dir("examples")) {
+        if let Ok(scene) = Scene::from_toml(&mutated_seed(pick, &edits), &common::repo_dir("examples")) {
             let _ = reflectbump::Prepared::new(&scene);
         }
     }

@@ -363,9 +363,14 @@ fn texel_conversion_slack_is_the_spec_and_one_step() {
             Conversion::Relaxed.slack(format),
             (TEXEL_CONVERSION_RELATIVE, step)
         );
-        for c in [0.5, -0.75, 1.0] {
+        // 200/255 and -1/3 lie between fp32 values: the device's fp32 texel is one of them.
+        for c in [0.5, -0.75, 1.0, 200.0 / 255.0, -1.0 / 3.0] {
             let strict = converted_texel(c, Conversion::Strict.slack(format));
-            assert!(strict.lo <= c && c <= strict.hi);
+            let fp32 = f64::from(c as f32);
+            assert!(
+                strict.lo <= c.min(fp32) && c.max(fp32) <= strict.hi,
+                "{c}: {strict:?}"
+            );
             // One fp32 rounding of |c| <= 1 each way, plus the smallest normal.
             assert!(strict.hi - strict.lo <= 4.0 * fp32_ulp, "{strict:?}");
             let relaxed = converted_texel(c, Conversion::Relaxed.slack(format));
