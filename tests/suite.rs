@@ -11,6 +11,7 @@ mod plant;
 
 mod bench;
 mod cleanup;
+mod comparator;
 mod drivers;
 mod fast_path;
 mod fuzz;
