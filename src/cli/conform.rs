@@ -10,6 +10,7 @@ use std::time::Duration;
 use anyhow::{bail, Context as _, Result};
 
 use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
+use reflectbump::vk::shaders::Overrides;
 use reflectbump::vk::{Context, DeviceInfo};
 
 use super::parse;
@@ -206,13 +207,13 @@ pub fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
         None => Default::default(),
     };
 
-    print_overrides()?;
+    let shaders = print_overrides()?;
     let (results, device) = if args.no_isolation {
         run_in_process(cli, args, &selected)?
     } else {
         run_in_workers(cli, args, &selected)?
     };
-    write_reports(args, &device, &results)?;
+    write_reports(args, &device, &results, shaders.as_ref())?;
     if args.reduce {
         reduce_failures(cli, args, &selected, &results)?;
     }
@@ -271,9 +272,11 @@ fn print(r: &CaseResult) {
     let _ = std::io::stdout().flush();
 }
 
-/// Which modules `REFLECTBUMP_SPIRV_DIR` replaces; a misnamed file stops the run (exit 3).
-fn print_overrides() -> Result<()> {
-    if let Some(o) = reflectbump::vk::shaders::overridden_modules()? {
+/// Which modules `REFLECTBUMP_SPIRV_DIR` replaces, read once for the run and its JSON; a
+/// misnamed file stops the run (exit 3).
+fn print_overrides() -> Result<Option<Overrides>> {
+    let overrides = reflectbump::vk::shaders::overridden_modules()?;
+    if let Some(o) = &overrides {
         println!(
             "shaders: {} modules replaced from {}={}: {}",
             o.replaced.len(),
@@ -288,7 +291,7 @@ fn print_overrides() -> Result<()> {
             );
         }
     }
-    Ok(())
+    Ok(overrides)
 }
 
 fn run_in_process(
@@ -365,10 +368,15 @@ fn run_in_parallel(
 }
 
 /// results.csv and failures.csv, the JSON and JUnit files asked for, and the summary line.
-fn write_reports(args: &ConformArgs, device: &DeviceInfo, results: &[CaseResult]) -> Result<()> {
+fn write_reports(
+    args: &ConformArgs,
+    device: &DeviceInfo,
+    results: &[CaseResult],
+    shaders: Option<&Overrides>,
+) -> Result<()> {
     conform::write_csvs(&args.out, results)?;
     if let Some(path) = &args.json {
-        conform::write_json(path, device, results)?;
+        conform::write_json(path, device, results, shaders)?;
     }
     if let Some(path) = &args.junit {
         conform::write_junit(path, results)?;

@@ -25,11 +25,12 @@ pub fn write_csvs(dir: &Path, results: &[CaseResult]) -> Result<()> {
     std::fs::write(dir.join("failures.csv"), failures).context("write failures.csv")
 }
 
-/// The JSON report: the device and every case's figures.
+/// The JSON report: the device, every case's figures, and the shader modules the run replaced.
 pub fn write_json(
     path: &Path,
     device: &crate::vk::DeviceInfo,
     results: &[CaseResult],
+    shaders: Option<&crate::vk::shaders::Overrides>,
 ) -> Result<()> {
     let mut doc = serde_json::json!({
         "device": {
@@ -47,7 +48,7 @@ pub fn write_json(
         "cases": results,
     });
     // A run with replaced shader modules says which, so its verdicts name the programs judged.
-    if let Some(o) = crate::vk::shaders::overridden_modules()? {
+    if let Some(o) = shaders {
         doc["shaders"] = serde_json::to_value(o)?;
     }
     write_file(path, serde_json::to_string_pretty(&doc)?.as_bytes())

@@ -37,7 +37,7 @@ pub fn near_singular_modelview() -> Vec<(f64, f64, f64)> {
             let single = m.as_mat3().inverse().transpose().as_dmat3();
             let (mut worst, mut bound): (f64, f64) = (0.0, 0.0);
             for n in &normals {
-                bound = bound.max(reflection_bound(m, *n));
+                bound = bound.max(reflection_bound(m, exact, *n));
                 for e in &eyes {
                     let r = |t: DMat3| {
                         let np = t * *n;
@@ -63,11 +63,11 @@ pub fn near_singular_modelview() -> Vec<(f64, f64, f64)> {
 /// So the angle is at most 2 (|P T| u |M| + |E| |n| / |T n|), E the entrywise cofactor and
 /// scaling error, to first order; the higher orders of (M + dM)^-1's series add at most a
 /// factor 1 / (1 - q), q = |T| u |M| (0.1 at c = 1e6). Frobenius norms throughout.
-fn reflection_bound(m: DMat3, n: glam::DVec3) -> f64 {
+fn reflection_bound(m: DMat3, t: DMat3, n: glam::DVec3) -> f64 {
     let u = 2f64.powi(-24);
-    let t = m.inverse().transpose();
     let tn = t * n;
-    let across = DMat3::IDENTITY - outer(tn / tn.length(), tn / tn.length());
+    let unit = tn / tn.length();
+    let across = DMat3::IDENTITY - outer(unit, unit);
     let frobenius = |a: DMat3| a.to_cols_array().iter().map(|x| x * x).sum::<f64>().sqrt();
     let rounding_m = frobenius(across * t) * u * frobenius(m);
     // Entry (i, j) of T is cofactor (j, i) of M over det; `cols` indexes M's entries.
