@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 fn main() {
+    record_commit();
     let glsl = Path::new("glsl");
     let include_dir = glsl.join("include");
     let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
@@ -83,5 +84,33 @@ fn main() {
     }
     if !failures.is_empty() {
         panic!("GLSL compilation failed:\n{}", failures.join("\n"));
+    }
+}
+
+/// The git commit the binary is built from, as `REFLECTBUMP_COMMIT` (run.json records it):
+/// `unknown` outside a git checkout. Re-run when HEAD moves (a checkout or a commit).
+fn record_commit() {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    let commit = git(&["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    println!("cargo:rustc-env=REFLECTBUMP_COMMIT={commit}");
+    if let Some(dir) = git(&["rev-parse", "--absolute-git-dir"]) {
+        let dir = Path::new(&dir);
+        println!("cargo:rerun-if-changed={}", dir.join("HEAD").display());
+        // A missing file would re-run this script (and the GLSL compiles) on every build: the
+        // branch's ref file where it exists, else the packed refs.
+        let branch = git(&["symbolic-ref", "-q", "HEAD"]).map(|r| dir.join(r));
+        let refs = branch
+            .filter(|p| p.exists())
+            .or_else(|| Some(dir.join("packed-refs")).filter(|p| p.exists()));
+        if let Some(path) = refs {
+            println!("cargo:rerun-if-changed={}", path.display());
+        }
     }
 }

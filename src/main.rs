@@ -59,6 +59,9 @@ enum Command {
     /// Measure every technique and variant: GPU time against the floors, error against the
     /// exact reflection, time against resolution; writes a table, JSON, CSV and a plot.
     Bench(cli::bench::BenchArgs),
+    /// Write the results page of a `conform --out` folder again, or compare two (OLD NEW):
+    /// what broke, was fixed, flaked or moved, as a page; exit 1 when NEW regressed.
+    Report(cli::report::ReportArgs),
 }
 
 /// The context every subcommand draws with, as the global options ask for it.
@@ -84,6 +87,7 @@ fn run(cli: &Cli) -> Result<u8> {
         Command::Conform(args) => cli::conform::conform_command(cli, args),
         Command::View(args) => cli::view::run(cli, args),
         Command::Bench(args) => cli::bench::run(cli, args),
+        Command::Report(args) => cli::report::report_command(args),
     }
 }
 

@@ -48,12 +48,30 @@ pub fn write_probes(dir: &Path, frame: &crate::render::Frame) -> Result<Vec<std:
     let mut written = Vec::new();
     for (name, probe) in crate::model::bounds::STAGES.iter().zip(probes) {
         let data: Vec<f32> = probe.iter().flatten().copied().collect();
+        let shown = false_colour(&data);
         let img = image::Rgba32FImage::from_raw(frame.width, frame.height, data)
             .context("probe size does not match the frame")?;
         let path = dir.join(format!("{name}.exr"));
         img.save(&path)
             .with_context(|| format!("write {}", path.display()))?;
         written.push(path);
+        let png = dir.join(format!("{name}-false-colour.png"));
+        write_png(&png, frame.width, frame.height, &shown)?;
     }
     Ok(written)
+}
+
+/// A probe's values as an image a browser shows (index.html): each of x, y, z mapped from
+/// [-1, 1] to [0, 255] (directions, normals and coordinates in texels' range land inside it),
+/// a NaN or Inf magenta, alpha opaque.
+fn false_colour(data: &[f32]) -> Vec<u8> {
+    data.chunks_exact(4)
+        .flat_map(|p| {
+            if p[..3].iter().any(|v| !v.is_finite()) {
+                return [255, 0, 255, 255];
+            }
+            let c = |v: f32| ((v.clamp(-1.0, 1.0) * 0.5 + 0.5) * 255.0).round() as u8;
+            [c(p[0]), c(p[1]), c(p[2]), 255]
+        })
+        .collect()
 }

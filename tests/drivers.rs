@@ -84,7 +84,11 @@ fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() 
     assert_eq!(failed, baselined, "the cases that fail are the baseline's");
     assert!(expected
         .values()
-        .all(|s| *s == reflectbump::conform::Status::Fail));
+        .all(|s| *s == reflectbump::conform::RunnerStatus::Fail));
+    // Against the baseline, results.csv says so in deqp-runner's word.
+    assert!(got
+        .iter()
+        .all(|(n, s)| s == if baselined.contains(n.as_str()) { "ExpectedFail" } else { "Pass" }));
     for case in json(&dir.join("r.json"))["cases"].as_array().unwrap() {
         let name = case["name"].as_str().unwrap();
         if case["status"] == "Fail" {
@@ -206,7 +210,8 @@ fn a_device_without_shader_float16_reports_not_supported() {
     assert_eq!(out.status.code(), Some(0), "a skip does not fail the run");
     let got = results(&dir);
     assert!(got.len() >= 8, "{got:?}");
-    assert!(got.iter().all(|(_, s)| s == "NotSupported"), "{got:?}");
+    // deqp-runner's word for the CTS's NotSupported.
+    assert!(got.iter().all(|(_, s)| s == "Skip"), "{got:?}");
     let bad = run(binary()
         .args([
             "--disable-feature=wideLines",
@@ -262,7 +267,7 @@ fn driver_settings_reach_the_driver_from_env_and_from_a_matrix_file() {
     );
     assert_eq!(
         results(&out_dir.join("broken")),
-        vec![(case.into(), "Fail".into())]
+        vec![(case.into(), "ExpectedFail".into())]
     );
     let table = std::fs::read_to_string(out_dir.join("matrix.md")).unwrap();
     assert!(

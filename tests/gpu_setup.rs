@@ -84,7 +84,11 @@ fn the_cpu_setup_and_the_vertex_program_agree() {
 #[test]
 fn every_gpu_setup_case_passes_with_its_vertex_stage() {
     let ctx = common::context();
-    let cases = conform::select(conform::case_tree(64, 64), Some(r"\.gpu-setup$"), None).unwrap();
+    let selection = conform::Selection {
+        filter: Some(r"\.gpu-setup$".into()),
+        ..Default::default()
+    };
+    let cases = selection.listed(conform::case_tree(64, 64)).unwrap();
     assert_eq!(cases.len(), 17);
     for case in &cases {
         let r = conform::run_case(&ctx, case, None, "reflectbump");
@@ -121,7 +125,7 @@ fn without_vertex_stores_the_vertex_stage_is_not_supported() {
     let got = common::results(&dir);
     let want = [
         ("reflect.quad.rgb8.linear.32", "Pass"),
-        ("reflect.quad.rgb8.linear.32.gpu-setup", "NotSupported"),
+        ("reflect.quad.rgb8.linear.32.gpu-setup", "Skip"),
     ];
     let got: Vec<(&str, &str)> = got.iter().map(|(n, s)| (n.as_str(), s.as_str())).collect();
     assert_eq!(got, want, "{text}");

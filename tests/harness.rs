@@ -1,95 +1,16 @@
-//! The conformance harness: case names, selection, baselines, scene files, bad input, fuzzing,
-//! process isolation with injected faults, determinism and leaks.
+//! The conformance harness: scene files, bad input, process isolation with injected faults,
+//! determinism and leaks (names, selection and baselines: tests/deqp.rs).
 
 use crate::common;
 use common::{binary, context, results as read_results, tempdir};
 
 use std::path::{Path, PathBuf};
 
-use reflectbump::conform::{self, CaseResult, RunVerdict, Status};
+use reflectbump::conform::{self, Status};
 use reflectbump::scene::Scene;
 
 fn examples() -> PathBuf {
     common::repo_dir("examples")
-}
-
-#[test]
-fn case_names_are_unique_and_map_to_gtest_and_back() {
-    let cases = conform::case_tree(256, 256);
-    let mut names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
-    names.sort();
-    names.dedup();
-    assert_eq!(names.len(), cases.len());
-    assert!(names.contains(&"reflect.torus.hilo16.linear.256"));
-    assert!(names.contains(&"offset.quad.dsdt8.linear.256"));
-    for c in &cases {
-        let g = conform::gtest_name(&c.name);
-        // gtest-runner takes any line with a dot as a suite line: one dot, the separator.
-        assert_eq!(g.matches('.').count(), 1, "{g}");
-        assert_eq!(conform::dotted_name(&g), c.name);
-    }
-}
-
-#[test]
-fn shards_cover_every_case_exactly_once() {
-    let all: Vec<String> = conform::case_tree(64, 64)
-        .into_iter()
-        .map(|c| c.name)
-        .collect();
-    for n in [1, 2, 3, 7] {
-        let mut seen: Vec<String> = Vec::new();
-        for k in 1..=n {
-            let part = conform::select(conform::case_tree(64, 64), None, Some((k, n))).unwrap();
-            seen.extend(part.into_iter().map(|c| c.name));
-        }
-        let mut sorted = seen.clone();
-        sorted.sort();
-        let mut expected = all.clone();
-        expected.sort();
-        assert_eq!(sorted, expected, "{n} shards");
-    }
-    assert!(conform::parse_shard("0/3").is_err() && conform::parse_shard("4/3").is_err());
-    assert_eq!(conform::parse_shard("2/3"), Ok((2, 3)));
-    let filtered =
-        conform::select(conform::case_tree(64, 64), Some("^reflect\\.quad"), None).unwrap();
-    assert!(!filtered.is_empty() && filtered.iter().all(|c| c.name.starts_with("reflect.quad")));
-    assert!(conform::select(conform::case_tree(64, 64), Some("("), None).is_err());
-}
-
-fn result(name: &str, status: Status) -> CaseResult {
-    CaseResult::without_figures(name, status, String::new())
-}
-
-#[test]
-fn baselines_turn_expected_failures_into_success() {
-    let dir = tempdir("baseline");
-    let path = dir.join("failures.csv");
-    std::fs::write(&path, "# known\na.b,Fail\nc.d,Crash\n").unwrap();
-    let baseline = conform::read_baseline(&path).unwrap();
-    let run = |a, c, e| vec![result("a.b", a), result("c.d", c), result("e.f", e)];
-    assert_eq!(
-        conform::verdict(&run(Status::Fail, Status::Crash, Status::Pass), &baseline),
-        RunVerdict::Good
-    );
-    assert_eq!(
-        conform::verdict(&run(Status::Fail, Status::Crash, Status::Fail), &baseline),
-        RunVerdict::Regression
-    );
-    // A different failure than expected is a regression too.
-    assert_eq!(
-        conform::verdict(
-            &run(Status::Timeout, Status::Crash, Status::Pass),
-            &baseline
-        ),
-        RunVerdict::Regression
-    );
-    assert_eq!(
-        conform::verdict(&run(Status::Pass, Status::Crash, Status::Pass), &baseline),
-        RunVerdict::UnexpectedImprovement
-    );
-    std::fs::write(&path, "a.b,Broken\n").unwrap();
-    let e = conform::read_baseline(&path).unwrap_err().to_string();
-    assert!(e.contains("unknown status") && e.contains(":1:"), "{e}");
 }
 
 #[test]

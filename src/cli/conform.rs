@@ -1,20 +1,19 @@
-//! `reflectbump conform`: select the cases, run them (isolated in worker processes by
-//! default, repeated with `--repeat`, under each driver configuration of `--matrix`), report
-//! them and map the run to an exit code. Also the two faces the harness shows other tools: the
-//! gtest interface for deqp-runner's gtest-runner, and the worker a parent spawns.
+//! `reflectbump conform`: select the cases (src/cli/select.rs), run them (src/cli/execute.rs:
+//! isolated in worker processes by default, repeated with `--repeat`; under each driver
+//! configuration of `--matrix`, src/cli/matrix.rs), report them and map the run to an exit
+//! code. The gtest face and the worker are in src/cli/faces.rs.
 
-use std::io::Write as _;
 use std::path::PathBuf;
-use std::time::Duration;
 
 use anyhow::{bail, Context as _, Result};
 
-use reflectbump::conform::{self, Case, CaseResult, RunVerdict, Status};
+use reflectbump::conform::{self, Case, CaseResult, Expectations, RunVerdict, Status};
 use reflectbump::vk::shaders::Overrides;
-use reflectbump::vk::{Context, DeviceInfo};
 
+use super::execute::{rerun_command, run_in_process, run_in_workers};
+use super::faces;
 use super::parse;
-use crate::{context, context_options, Cli};
+use crate::{context, Cli};
 
 #[derive(clap::Args)]
 pub struct ConformArgs {
@@ -26,33 +25,37 @@ pub struct ConformArgs {
     pub(super) scenes: Vec<PathBuf>,
     /// Print the case names and exit.
     #[arg(long)]
-    list: bool,
-    /// Only the cases whose name matches this regex.
-    #[arg(long, value_name = "REGEX")]
-    pub(super) filter: Option<String>,
-    /// Run the K-th of N interleaved parts of the selection (1-based).
-    #[arg(long, value_name = "K/N", value_parser = conform::parse_shard)]
-    pub(super) shard: Option<(usize, usize)>,
-    /// Results, failures.csv/results.csv and the artefacts of failing cases.
+    pub(super) list: bool,
+    #[command(flatten)]
+    pub(super) select: super::select::SelectArgs,
+    /// The run's folder: results.csv and failures.csv (deqp-runner's), run.json,
+    /// results.json, index.html, and a folder per case that does not pass (log.txt, images,
+    /// probes, scene).
     #[arg(long, default_value = "out/conform")]
     pub(super) out: PathBuf,
+    /// Also write the report as JSON here: the device and every case's figures.
     #[arg(long, value_name = "FILE")]
-    json: Option<PathBuf>,
+    pub(super) json: Option<PathBuf>,
+    /// Also write the results as JUnit XML here, for CI systems that read it.
     #[arg(long, value_name = "FILE")]
-    junit: Option<PathBuf>,
-    /// Expected failures (failures.csv format, `test,status`): they do not fail the run.
+    pub(super) junit: Option<PathBuf>,
+    /// Expected results in deqp-runner's `test,Status` form (a failures.csv of an earlier run,
+    /// of this runner or gtest-runner): a case failing as listed does not fail the run.
     #[arg(long, value_name = "FILE")]
-    baseline: Option<PathBuf>,
+    pub(super) baseline: Option<PathBuf>,
+    /// Write OUT/<case>/log.txt for every case, not only for those that do not pass.
+    #[arg(long)]
+    pub(super) log_all: bool,
     /// Seconds a case may run before it is reported as Timeout.
     #[arg(long, default_value_t = 120.0)]
     pub(super) timeout: f64,
     /// Run the cases in this process (a crash then ends the run).
     #[arg(long)]
-    no_isolation: bool,
+    pub(super) no_isolation: bool,
     /// Worker processes running cases side by side (default: one per CPU, as deqp-runner);
     /// each takes the next case as it finishes, and the reports keep the case order.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
-    jobs: Option<u32>,
+    pub(super) jobs: Option<u32>,
     /// Run each case N times and compare images, verdicts and figures bit for bit: a case
     /// that changes is a Flake, its differing images saved under OUT/<case>/flake/.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
@@ -60,28 +63,28 @@ pub struct ConformArgs {
     /// Set an environment variable for the driver, in this process before the Vulkan loader
     /// starts and in every worker (repeatable), e.g. --env LP_NATIVE_VECTOR_WIDTH=128.
     #[arg(long = "env", value_name = "KEY=VALUE", value_parser = parse_env)]
-    envs: Vec<(String, String)>,
+    pub(super) envs: Vec<(String, String)>,
     /// Run the whole selection under each driver configuration of this TOML file (name,
     /// environment, baseline), each into OUT/<name>/, and write OUT/matrix.md.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["no_isolation", "envs", "baseline"])]
-    matrix: Option<PathBuf>,
+    pub(super) matrix: Option<PathBuf>,
     /// Shrink each failing scene case to the smallest scene that still fails at the same
     /// stage (explicit vertices, the fewest triangles, a few pixels, smaller textures) and
     /// write it as OUT/<case>/minimal.toml.
     #[arg(long, conflicts_with = "matrix")]
-    reduce: bool,
+    pub(super) reduce: bool,
     /// gtest interface for deqp-runner's gtest-runner: list the cases.
     #[arg(long = "gtest_list_tests")]
-    gtest_list_tests: bool,
+    pub(super) gtest_list_tests: bool,
     /// gtest interface: run these cases (`Suite.test:Suite.test`), printing gtest's lines.
     #[arg(long = "gtest_filter", value_name = "PATTERNS")]
-    gtest_filter: Option<String>,
+    pub(super) gtest_filter: Option<String>,
     /// Internal: run the cases named on stdin (or by --case) and print one result line each
     /// (the isolated child).
     #[arg(long, hide = true)]
-    worker: bool,
+    pub(super) worker: bool,
     #[arg(long = "case", hide = true)]
-    cases: Vec<String>,
+    pub(super) cases: Vec<String>,
 }
 
 fn cases(args: &ConformArgs) -> Result<Vec<Case>> {
@@ -112,7 +115,7 @@ pub(super) fn child_args(cli: &Cli, args: &ConformArgs, out_dir: &std::path::Pat
 
 /// The global options as a child or a re-run needs them: validation, its layer, the device and
 /// the features left off.
-fn global_args(cli: &Cli) -> Vec<String> {
+pub(super) fn global_args(cli: &Cli) -> Vec<String> {
     let mut out = Vec::new();
     if cli.validation {
         out.push("--validation".into());
@@ -129,17 +132,6 @@ fn global_args(cli: &Cli) -> Vec<String> {
     out
 }
 
-/// The command that re-runs a case, for its artefacts.
-fn rerun_command(cli: &Cli) -> String {
-    let mut cmd = String::from("reflectbump");
-    for a in global_args(cli) {
-        cmd.push(' ');
-        cmd.push_str(&a);
-    }
-    cmd.push_str(" conform --no-isolation");
-    cmd
-}
-
 fn parse_env(s: &str) -> Result<(String, String), String> {
     match s.split_once('=') {
         Some((k, v)) if !k.is_empty() && !k.contains(char::is_whitespace) => {
@@ -148,25 +140,6 @@ fn parse_env(s: &str) -> Result<(String, String), String> {
         _ => Err(format!(
             "--env {s:?} is not KEY=VALUE, e.g. --env LP_NATIVE_VECTOR_WIDTH=128"
         )),
-    }
-}
-
-/// gtest's list format: a `Suite.` line, then its tests indented.
-fn gtest_list(all: &[Case]) {
-    let mut suites: std::collections::BTreeMap<String, Vec<String>> = Default::default();
-    for c in all {
-        let g = conform::gtest_name(&c.name);
-        let (suite, test) = g.split_once('.').unwrap_or((&g, ""));
-        suites
-            .entry(suite.to_string())
-            .or_default()
-            .push(test.to_string());
-    }
-    for (suite, tests) in suites {
-        println!("{suite}.");
-        for t in tests {
-            println!("  {t}");
-        }
     }
 }
 
@@ -180,17 +153,19 @@ pub fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
         return super::matrix::run(cli, args, file);
     }
     let all = cases(args)?;
-    if args.gtest_list_tests {
-        gtest_list(&all);
-        return Ok(0);
-    }
     if let Some(patterns) = &args.gtest_filter {
-        return gtest_run(cli, args, all, patterns);
+        return faces::gtest_run(cli, args, all, patterns);
     }
     if args.worker {
-        return worker(cli, args, all);
+        return faces::worker(cli, args, all);
     }
-    let selected = conform::select(all, args.filter.as_deref(), args.shard)?;
+    let selection = args.select.selection();
+    let listed = selection.listed(all)?;
+    if args.gtest_list_tests {
+        faces::gtest_list(&listed);
+        return Ok(0);
+    }
+    let selected = selection.select(listed)?;
     if args.list {
         for c in &selected {
             println!("{}", c.name);
@@ -198,26 +173,56 @@ pub fn conform_command(cli: &Cli, args: &ConformArgs) -> Result<u8> {
         return Ok(0);
     }
     if selected.is_empty() {
-        bail!(
-            "no case matches the --filter / --shard selection (see `reflectbump conform --list`)"
-        );
+        bail!("no case matches the selection options (see `reflectbump conform --list`)");
     }
-    let baseline = match &args.baseline {
-        Some(p) => conform::read_baseline(p)?,
-        None => Default::default(),
-    };
+    run_selected(cli, args, &selected)
+}
 
-    let shaders = print_overrides()?;
-    let (results, device) = if args.no_isolation {
-        run_in_process(cli, args, &selected)?
-    } else {
-        run_in_workers(cli, args, &selected)?
+/// Runs the selection (its `--skips` cases reported Skip, not run), writes every report and
+/// maps the verdict against the baseline and flakes to the exit code.
+fn run_selected(cli: &Cli, args: &ConformArgs, selected: &[Case]) -> Result<u8> {
+    let expected = Expectations {
+        baseline: match &args.baseline {
+            Some(p) => conform::read_baseline(p)?,
+            None => Default::default(),
+        },
+        flakes: conform::read_patterns(&args.select.flakes, "--flakes")?,
     };
-    write_reports(args, &device, &results, shaders.as_ref())?;
+    let skips = conform::read_patterns(&args.select.skips, "--skips")?;
+    let skipped = |c: &Case| skips.as_ref().is_some_and(|s| s.is_match(&c.name));
+    let to_run: Vec<Case> = selected.iter().filter(|c| !skipped(c)).cloned().collect();
+
+    let clock = super::reports::Clock::start();
+    let shaders = print_overrides()?;
+    let (ran, device) = if args.no_isolation {
+        run_in_process(cli, args, &to_run)?
+    } else {
+        run_in_workers(cli, args, &to_run)?
+    };
+    let mut ran = ran.into_iter();
+    let results: Vec<CaseResult> = selected
+        .iter()
+        .map(|c| match skipped(c) {
+            true => CaseResult::without_figures(
+                &c.name,
+                Status::NotSupported,
+                "not run: matches a --skips pattern".into(),
+            ),
+            false => ran.next().expect("a result for every case run"),
+        })
+        .collect();
     if args.reduce {
-        reduce_failures(cli, args, &selected, &results)?;
+        reduce_failures(cli, args, selected, &results)?;
     }
-    Ok(match conform::verdict(&results, &baseline) {
+    let run = super::reports::Run {
+        device: &device,
+        results: &results,
+        expected: &expected,
+        shaders: shaders.as_ref(),
+        clock,
+    };
+    super::reports::write_reports(cli, args, &run)?;
+    Ok(match conform::verdict(&results, &expected) {
         RunVerdict::Good => 0,
         RunVerdict::Regression => 1,
         RunVerdict::UnexpectedImprovement => 2,
@@ -267,11 +272,6 @@ fn reduce_failures(
     Ok(())
 }
 
-fn print(r: &CaseResult) {
-    println!("{}", r.line());
-    let _ = std::io::stdout().flush();
-}
-
 /// Which modules `REFLECTBUMP_SPIRV_DIR` replaces, read once for the run and its JSON; a
 /// misnamed file stops the run (exit 3).
 fn print_overrides() -> Result<Option<Overrides>> {
@@ -292,204 +292,4 @@ fn print_overrides() -> Result<Option<Overrides>> {
         }
     }
     Ok(overrides)
-}
-
-fn run_in_process(
-    cli: &Cli,
-    args: &ConformArgs,
-    selected: &[Case],
-) -> Result<(Vec<CaseResult>, DeviceInfo)> {
-    let ctx = context(cli, true)?;
-    let rerun = rerun_command(cli);
-    let mut results = Vec::new();
-    for case in selected {
-        let r = run_with_messages(&ctx, case, &args.out, &rerun, args.repeat);
-        print(&r);
-        results.push(r);
-    }
-    Ok((results, ctx.info.clone()))
-}
-
-fn run_in_workers(
-    cli: &Cli,
-    args: &ConformArgs,
-    selected: &[Case],
-) -> Result<(Vec<CaseResult>, DeviceInfo)> {
-    // The parent names the device in the reports; only the workers draw.
-    let info = reflectbump::vk::device::describe_device(&context_options(cli, true))?;
-    println!("device: {} ({})", info.name, info.driver_info);
-    for (key, value) in &args.envs {
-        println!("env: {key}={value}");
-    }
-    let exe = std::env::current_exe().context("locate the reflectbump executable")?;
-    // The limit is per case, and a repeated case runs `repeat` times before it reports.
-    let timeout = Duration::from_secs_f64(args.timeout.max(0.001) * f64::from(args.repeat));
-    let jobs = args.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |n| n as usize,
-    );
-    let child = child_args(cli, args, &args.out);
-    let results = run_in_parallel(&exe, &child, selected, timeout, jobs)?;
-    Ok((results, info))
-}
-
-/// `jobs` threads, each feeding the next case of the run to its own worker process as that
-/// one finishes (the sweeps do not queue behind each other); results come back in case order,
-/// whatever order they finish in.
-fn run_in_parallel(
-    exe: &std::path::Path,
-    child: &[String],
-    selected: &[Case],
-    timeout: Duration,
-    jobs: usize,
-) -> Result<Vec<CaseResult>> {
-    let queue = conform::CaseQueue::new(selected);
-    let done = std::sync::Mutex::new(Vec::new());
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..jobs.min(selected.len()))
-            .map(|_| {
-                scope.spawn(|| {
-                    conform::run_isolated(exe, child, &queue, timeout, |i, r| {
-                        let mut all = done.lock().unwrap_or_else(|e| e.into_inner());
-                        print(&r);
-                        all.push((i, r));
-                    })
-                })
-            })
-            .collect();
-        workers.into_iter().try_for_each(|w| {
-            w.join()
-                .unwrap_or_else(|_| anyhow::bail!("a worker thread panicked"))
-        })
-    })?;
-    let mut all = done.into_inner().unwrap_or_else(|e| e.into_inner());
-    all.sort_by_key(|(i, _)| *i);
-    Ok(all.into_iter().map(|(_, r)| r).collect())
-}
-
-/// results.csv and failures.csv, the JSON and JUnit files asked for, and the summary line.
-fn write_reports(
-    args: &ConformArgs,
-    device: &DeviceInfo,
-    results: &[CaseResult],
-    shaders: Option<&Overrides>,
-) -> Result<()> {
-    conform::write_csvs(&args.out, results)?;
-    if let Some(path) = &args.json {
-        conform::write_json(path, device, results, shaders)?;
-    }
-    if let Some(path) = &args.junit {
-        conform::write_junit(path, results)?;
-    }
-    let mut counts: std::collections::BTreeMap<Status, usize> = Default::default();
-    for r in results {
-        *counts.entry(r.status).or_default() += 1;
-    }
-    let summary: Vec<String> = counts
-        .iter()
-        .map(|(s, n)| format!("{} {n}", s.name()))
-        .collect();
-    println!(
-        "{} cases: {}; results in {}",
-        results.len(),
-        summary.join(", "),
-        args.out.display()
-    );
-    Ok(())
-}
-
-/// Runs a case and turns validation messages raised during it into a failure of that case.
-fn run_with_messages(
-    ctx: &Context,
-    case: &Case,
-    out: &std::path::Path,
-    rerun: &str,
-    repeat: u32,
-) -> CaseResult {
-    let before = ctx.message_count();
-    let mut r = conform::run_repeated(ctx, case, Some(out), rerun, repeat as usize);
-    let messages = ctx.message_count() - before;
-    if messages > 0 && r.status.is_success() {
-        r.status = Status::Fail;
-        r.detail = format!("{messages} validation messages (printed on stderr)");
-    }
-    r
-}
-
-fn find<'a>(all: &'a [Case], name: &str) -> Result<&'a Case> {
-    all.iter()
-        .find(|c| c.name == name)
-        .with_context(|| format!("no case named {name:?} (see `reflectbump conform --list`)"))
-}
-
-/// The isolated child: runs the cases named on stdin, one a line (or by `--case`), until its
-/// input ends, printing one result line each.
-fn worker(cli: &Cli, args: &ConformArgs, all: Vec<Case>) -> Result<u8> {
-    use std::io::BufRead as _;
-    let ctx = context(cli, false)?;
-    let rerun = rerun_command(cli);
-    let names: Box<dyn Iterator<Item = String>> = if args.cases.is_empty() {
-        Box::new(std::io::stdin().lock().lines().map_while(Result::ok))
-    } else {
-        Box::new(args.cases.clone().into_iter())
-    };
-    for name in names {
-        let name = name.as_str();
-        let r = run_with_messages(&ctx, find(&all, name)?, &args.out, &rerun, args.repeat);
-        let json = if conform::garbles(name) {
-            "{\"name\": garbled by the injected fault".to_string()
-        } else {
-            serde_json::to_string(&r)?
-        };
-        let line = format!("{}{json}\n", conform::RESULT_PREFIX);
-        // A parent that has gone (killed, or done with us) closes the pipe: stop quietly.
-        let mut out = std::io::stdout().lock();
-        if out
-            .write_all(line.as_bytes())
-            .and_then(|()| out.flush())
-            .is_err()
-        {
-            return Ok(1);
-        }
-    }
-    let live = ctx.live_allocations();
-    if live > 0 {
-        eprintln!("gpu-allocator: {live} allocations still live at the end of the run");
-        return Ok(1);
-    }
-    Ok(0)
-}
-
-fn gtest_run(cli: &Cli, args: &ConformArgs, all: Vec<Case>, patterns: &str) -> Result<u8> {
-    let wanted: Vec<String> = patterns
-        .split(':')
-        .filter(|p| !p.is_empty())
-        .map(conform::dotted_name)
-        .collect();
-    let selected: Vec<&Case> = wanted
-        .iter()
-        .map(|n| find(&all, n))
-        .collect::<Result<_>>()?;
-    let ctx = context(cli, false)?;
-    let rerun = rerun_command(cli);
-    let mut any_failed = false;
-    for case in selected {
-        let g = conform::gtest_name(&case.name);
-        println!("[ RUN      ] {g}");
-        let _ = std::io::stdout().flush();
-        let r = run_with_messages(&ctx, case, &args.out, &rerun, args.repeat);
-        let ms = (r.duration_s * 1000.0).round();
-        match r.status {
-            Status::Pass | Status::QualityWarning => println!("[       OK ] {g} ({ms} ms)"),
-            Status::NotSupported => println!("[  SKIPPED ] {g} ({ms} ms)"),
-            _ => {
-                any_failed = true;
-                // gtest-runner reads the first `[ ... ]` line after RUN as the status.
-                println!("{}: {}", r.status.name(), r.detail.replace(['[', ']'], "|"));
-                println!("[  FAILED  ] {g} ({ms} ms)");
-            }
-        }
-        let _ = std::io::stdout().flush();
-    }
-    Ok(u8::from(any_failed))
 }

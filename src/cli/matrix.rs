@@ -100,12 +100,7 @@ fn command(cli: &Cli, args: &ConformArgs, config: &Config, out: &Path) -> Result
     cmd.args(super::conform::child_args(cli, args, out))
         .arg(format!("--json={}", out.join("results.json").display()))
         .arg(format!("--timeout={}", args.timeout));
-    if let Some(f) = &args.filter {
-        cmd.arg(format!("--filter={f}"));
-    }
-    if let Some((k, n)) = args.shard {
-        cmd.arg(format!("--shard={k}/{n}"));
-    }
+    cmd.args(args.select.child_args());
     if let Some(b) = &config.baseline {
         cmd.arg(format!("--baseline={}", b.display()));
     }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 
 use crate::model::{Filter, MipMode, TextureFilter};
 use crate::program::{LodMode, ReflectForm, Technique};
@@ -364,39 +364,6 @@ fn gpu_setup_cases(width: u32, height: u32) -> Vec<Case> {
         }
     }
     cases
-}
-
-/// Cases whose name matches `filter` (a regex), then the `shard` = (k, n) part: every n-th case
-/// starting at the k-th (1-based), so n shards cover every case exactly once.
-pub fn select(
-    cases: Vec<Case>,
-    filter: Option<&str>,
-    shard: Option<(usize, usize)>,
-) -> Result<Vec<Case>> {
-    let re = match filter {
-        Some(f) => Some(
-            regex::Regex::new(f).with_context(|| format!("--filter {f:?} is not a valid regex"))?,
-        ),
-        None => None,
-    };
-    let matching = cases
-        .into_iter()
-        .filter(|c| re.as_ref().is_none_or(|re| re.is_match(&c.name)));
-    Ok(match shard {
-        Some((k, n)) => matching.skip(k - 1).step_by(n).collect(),
-        None => matching.collect(),
-    })
-}
-
-/// Parses `K/N` with 1 <= K <= N.
-pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
-    let bad = || format!("--shard {s:?} is not K/N with 1 <= K <= N, e.g. 2/4");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (k.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);
-    if k == 0 || n == 0 || k > n {
-        return Err(bad());
-    }
-    Ok((k, n))
 }
 
 /// A scene file as a case, named like the built-in case it would be.

@@ -4,22 +4,26 @@ use std::path::Path;
 
 use anyhow::{Context as _, Result};
 
-use super::{CaseResult, Status};
+use super::{CaseResult, Expectations, RunnerStatus, Status};
 
-/// results.csv (every case: `test,status,duration_s`) and failures.csv (non-successes:
-/// `test,status`, usable as a baseline), sorted by name, as deqp-runner writes them.
-pub fn write_csvs(dir: &Path, results: &[CaseResult]) -> Result<()> {
+/// results.csv (every case: `test,status,duration_s`) and failures.csv (`test,status`, the
+/// cases that fail the run or are improvements, and flakes, usable as a baseline), sorted by
+/// name, in deqp-runner's words against `expected` and without a header, as deqp-runner
+/// writes them (its `from_csv` would read a header as a case).
+pub fn write_csvs(dir: &Path, results: &[CaseResult], expected: &Expectations) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
-    let mut sorted: Vec<&CaseResult> = results.iter().collect();
-    sorted.sort_by(|a, b| a.name.cmp(&b.name));
+    let mut sorted: Vec<(&CaseResult, RunnerStatus)> =
+        results.iter().map(|r| (r, expected.status_of(r))).collect();
+    sorted.sort_by(|a, b| a.0.name.cmp(&b.0.name));
     let all: String = sorted
         .iter()
-        .map(|r| format!("{},{},{:.3}\n", r.name, r.status.name(), r.duration_s))
+        .map(|(r, s)| format!("{},{},{:.3}\n", r.name, s.name(), r.duration_s))
         .collect();
+    // A flake is listed although it does not fail the run, so that it is never hidden.
     let failures: String = sorted
         .iter()
-        .filter(|r| r.status.is_listed_failure())
-        .map(|r| format!("{},{}\n", r.name, r.status.name()))
+        .filter(|(_, s)| !s.is_success() || *s == RunnerStatus::Flake)
+        .map(|(r, s)| format!("{},{}\n", r.name, s.name()))
         .collect();
     std::fs::write(dir.join("results.csv"), all).context("write results.csv")?;
     std::fs::write(dir.join("failures.csv"), failures).context("write failures.csv")

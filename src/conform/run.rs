@@ -194,6 +194,9 @@ fn run_scene_case(
             report::write_failure_artefacts(&dir, &frame, &model.reference, &strict)?;
             write_artefacts(&dir, &frame, &probed, scene, rerun)?;
             write_vertex_csv(&dir, &prepared, &probed)?;
+            if let Some(at) = first_failure.or_else(|| strict.deepest_failure()) {
+                super::pixel::write_pixel(&dir, &model, &frame.rgba, at)?;
+            }
         }
     }
     // The images go to `--repeat`'s comparison; the artefacts above were their last other use.

@@ -40,12 +40,6 @@ impl Status {
             Status::Pass | Status::QualityWarning | Status::NotSupported | Status::Flake
         )
     }
-
-    /// Whether failures.csv lists the case: every non-success, and flakes, so that a flake is
-    /// never hidden and a baseline can name it.
-    pub fn is_listed_failure(self) -> bool {
-        !self.is_success() || self == Status::Flake
-    }
 }
 
 /// One case's verdict and figures.

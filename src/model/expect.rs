@@ -6,7 +6,7 @@ use super::interval::Iv;
 use super::MipMode;
 
 /// A colour range a conformant implementation may produce at a pixel, or anything.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub enum Expect {
     Range {
         lo: [f64; 4],

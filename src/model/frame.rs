@@ -178,8 +178,9 @@ impl<'a> ModelFrame<'a> {
         }
     }
 
-    /// The interpolated texture coordinates of the fragment kept at (x, y), if any.
-    fn nominal_coordinates(&self, x: u32, y: u32) -> Option<[[f64; 4]; 4]> {
+    /// The interpolated texture coordinates (s, t, r, q of stages 0-3) of the fragment kept
+    /// at (x, y), if any: the stage program's inputs there.
+    pub fn nominal_coordinates(&self, x: u32, y: u32) -> Option<[[f64; 4]; 4]> {
         let f = self.raster.at(x, y).nominal?;
         Some(interpolate(
             self.vertices,

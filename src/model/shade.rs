@@ -128,7 +128,7 @@ pub fn levels_of<'t, T>(one: &'t T, chain: &'t [T]) -> &'t [T] {
 
 /// Every intermediate value of a program at one fragment; the fields a technique does not
 /// compute stay zero.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct StageValues {
     /// The filtered stage-0 texel.
     pub texel: [f64; 4],

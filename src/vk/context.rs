@@ -131,7 +131,10 @@ impl Context {
             partial.debug = Some((loader, messenger));
         }
 
-        let (physical_device, queue_family, info) = choose_device(&instance, options)?;
+        let (physical_device, queue_family, mut info) = choose_device(&instance, options)?;
+        if options.validation {
+            info.validation_layer = Some(require_validation_layer(&entry)?);
+        }
 
         let device = partial
             .device
@@ -270,19 +273,22 @@ impl Drop for Context {
     }
 }
 
-/// The layer `--validation` loads is installed, or the error names its package.
-pub(super) fn require_validation_layer(entry: &ash::Entry) -> Result<()> {
+/// The layer `--validation` loads, as the loader finds it, or the error that names its package.
+pub(super) fn require_validation_layer(entry: &ash::Entry) -> Result<super::device::LayerInfo> {
     // SAFETY: a query of live handles; ash sizes the output.
     let layers = unsafe { entry.enumerate_instance_layer_properties() }
         .context("vkEnumerateInstanceLayerProperties")?;
-    let found = layers
+    let text = |s: Result<&std::ffi::CStr, _>| s.map(|c| c.to_string_lossy().into_owned());
+    layers
         .iter()
-        .any(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER));
-    if found {
-        Ok(())
-    } else {
-        Err(SetupError::NoValidationLayer.into())
-    }
+        .find(|l| l.layer_name_as_c_str().is_ok_and(|n| n == VALIDATION_LAYER))
+        .map(|l| super::device::LayerInfo {
+            name: text(l.layer_name_as_c_str()).unwrap_or_default(),
+            spec_version: super::device::version_string(l.spec_version),
+            implementation_version: l.implementation_version,
+            description: text(l.description_as_c_str()).unwrap_or_default(),
+        })
+        .ok_or_else(|| SetupError::NoValidationLayer.into())
 }
 
 /// The instance, with the validation layer, synchronization validation and a messenger for

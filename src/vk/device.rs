@@ -57,6 +57,23 @@ pub struct DeviceInfo {
     /// vertexPipelineStoresAndAtomics is supported and enabled (the `vertex` probe of the GPU
     /// set-up writes its outputs to a storage buffer from the vertex stage).
     pub vertex_stores: bool,
+    /// PCI vendor and device IDs, and the driver's own version number (its encoding is the
+    /// vendor's; run.json records it raw), for a result handed to someone else.
+    pub vendor_id: u32,
+    pub device_id: u32,
+    pub driver_version: u32,
+    /// The validation layer the instance loaded, where `--validation` asked for it.
+    pub validation_layer: Option<LayerInfo>,
+}
+
+/// A Vulkan layer as the loader reports it (vkEnumerateInstanceLayerProperties).
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct LayerInfo {
+    pub name: String,
+    /// The Vulkan header version it was built against, as `1.3.240`.
+    pub spec_version: String,
+    pub implementation_version: u32,
+    pub description: String,
 }
 
 fn device_type_name(t: vk::PhysicalDeviceType) -> &'static str {
@@ -277,10 +294,13 @@ fn on_bare_instance<T>(f: impl FnOnce(&ash::Entry, &ash::Instance) -> Result<T>)
 /// --no-inherit`, a run of one case), most of it the loader opening every installed driver.
 pub fn describe_device(options: &ContextOptions) -> Result<DeviceInfo> {
     on_bare_instance(|entry, instance| {
-        if options.validation {
-            require_validation_layer(entry)?;
-        }
-        Ok(choose_device(instance, options)?.2)
+        let layer = match options.validation {
+            true => Some(require_validation_layer(entry)?),
+            false => None,
+        };
+        let mut info = choose_device(instance, options)?.2;
+        info.validation_layer = layer;
+        Ok(info)
     })
 }
 
@@ -393,5 +413,19 @@ fn device_info(instance: &ash::Instance, pd: vk::PhysicalDevice, queue_family: u
             unsafe { instance.get_physical_device_features2(pd, &mut f2) };
             f12.shader_float16 == vk::TRUE
         },
+        vendor_id: props.vendor_id,
+        device_id: props.device_id,
+        driver_version: props.driver_version,
+        validation_layer: None,
     }
+}
+
+/// `1.3.240` for a packed Vulkan version number.
+pub fn version_string(v: u32) -> String {
+    format!(
+        "{}.{}.{}",
+        vk::api_version_major(v),
+        vk::api_version_minor(v),
+        vk::api_version_patch(v)
+    )
 }
