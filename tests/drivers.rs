@@ -86,9 +86,12 @@ fn a_driver_that_filters_wrongly_fails_exactly_its_baseline_each_at_its_stage() 
         .values()
         .all(|s| *s == reflectbump::conform::RunnerStatus::Fail));
     // Against the baseline, results.csv says so in deqp-runner's word.
-    assert!(got
-        .iter()
-        .all(|(n, s)| s == if baselined.contains(n.as_str()) { "ExpectedFail" } else { "Pass" }));
+    assert!(got.iter().all(|(n, s)| s
+        == if baselined.contains(n.as_str()) {
+            "ExpectedFail"
+        } else {
+            "Pass"
+        }));
     for case in json(&dir.join("r.json"))["cases"].as_array().unwrap() {
         let name = case["name"].as_str().unwrap();
         if case["status"] == "Fail" {

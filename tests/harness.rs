@@ -6,7 +6,7 @@ use common::{binary, context, results as read_results, tempdir};
 
 use std::path::{Path, PathBuf};
 
-use reflectbump::conform::{self, Status};
+use reflectbump::conform::{self, CaseResult, Status};
 use reflectbump::scene::Scene;
 
 fn examples() -> PathBuf {

@@ -14,7 +14,10 @@ use crate::{context, Cli};
 /// `--gtest_list_tests`: the listed cases (caselist, `--filter`, `--exclude`) in gtest's
 /// format, their names whole (src/conform/gtest.rs says how).
 pub(super) fn gtest_list(listed: &[Case]) {
-    print!("{}", conform::gtest_list(listed.iter().map(|c| c.name.as_str())));
+    print!(
+        "{}",
+        conform::gtest_list(listed.iter().map(|c| c.name.as_str()))
+    );
 }
 
 pub(super) fn find<'a>(all: &'a [Case], name: &str) -> Result<&'a Case> {

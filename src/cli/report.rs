@@ -55,7 +55,13 @@ fn compare(old: &Path, new: &Path, out: Option<&Path>) -> Result<u8> {
         old.display(),
         new.display()
     );
-    let page = comparison_page(&changes, &new_records, (old, new), (&old_info, &new_info), &out);
+    let page = comparison_page(
+        &changes,
+        &new_records,
+        (old, new),
+        (&old_info, &new_info),
+        &out,
+    );
     conform::write_page(&out, &page)?;
     println!("page: {}", out.join("index.html").display());
     Ok(u8::from(regressions > 0))
@@ -87,8 +93,14 @@ fn comparison_page<'a>(
         old.display(),
         new.display()
     )];
-    about.push(format!("older: {}", conform::about_run(old_info)[1..3].join("; ")));
-    about.push(format!("newer: {}", conform::about_run(new_info)[1..3].join("; ")));
+    about.push(format!(
+        "older: {}",
+        conform::about_run(old_info)[1..3].join("; ")
+    ));
+    about.push(format!(
+        "newer: {}",
+        conform::about_run(new_info)[1..3].join("; ")
+    ));
     Page {
         title: format!("reflectbump report: {} -> {}", old.display(), new.display()),
         about,

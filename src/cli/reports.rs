@@ -90,7 +90,11 @@ fn print_summary(results: &[CaseResult], info: &RunInfo, out: &std::path::Path) 
         .iter()
         .map(|(s, n)| format!("{} {n}", s.name()))
         .collect();
-    let words: Vec<String> = info.counts.iter().map(|(w, n)| format!("{w} {n}")).collect();
+    let words: Vec<String> = info
+        .counts
+        .iter()
+        .map(|(w, n)| format!("{w} {n}"))
+        .collect();
     println!(
         "{} cases: {}; results.csv: {}; results in {} (index.html)",
         results.len(),

@@ -67,10 +67,7 @@ impl RunnerStatus {
     /// deqp-runner's success set: these do not fail a run.
     pub fn is_success(self) -> bool {
         use RunnerStatus::*;
-        matches!(
-            self,
-            Pass | Skip | Warn | Flake | KnownFlake | ExpectedFail
-        )
+        matches!(self, Pass | Skip | Warn | Flake | KnownFlake | ExpectedFail)
     }
 
     /// Whether the status is the run's failure, not an improvement it reports.

@@ -85,7 +85,9 @@ pub fn compare_runs(old: &[CaseRecord], new: &[CaseRecord]) -> Vec<Change> {
                 what: format!("was {}, not in the newer run", o.result.status.name()),
             }),
     );
-    changes.sort_by(|a, b| (!a.kind.is_regression(), a.kind, &a.name).cmp(&(!b.kind.is_regression(), b.kind, &b.name)));
+    changes.sort_by(|a, b| {
+        (!a.kind.is_regression(), a.kind, &a.name).cmp(&(!b.kind.is_regression(), b.kind, &b.name))
+    });
     changes
 }
 
@@ -103,7 +105,8 @@ fn change(old: &CaseRecord, new: &CaseRecord) -> Option<Change> {
         ChangeKind::NewFailure
     } else if !o.status.is_success() && n.status.is_success() {
         ChangeKind::Fixed
-    } else if !n.status.is_success() && (o.status != n.status || o.failing_stage != n.failing_stage) {
+    } else if !n.status.is_success() && (o.status != n.status || o.failing_stage != n.failing_stage)
+    {
         ChangeKind::FailureChanged
     } else if o.status != n.status {
         ChangeKind::StatusChanged

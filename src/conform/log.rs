@@ -13,8 +13,7 @@ use super::run_info::{CaseRecord, RunInfo};
 pub fn write_case_log(dir: &Path, record: &CaseRecord, info: &RunInfo, rerun: &str) -> Result<()> {
     let r = &record.result;
     let case_dir = dir.join(&r.name);
-    std::fs::create_dir_all(&case_dir)
-        .with_context(|| format!("create {}", case_dir.display()))?;
+    std::fs::create_dir_all(&case_dir).with_context(|| format!("create {}", case_dir.display()))?;
     let text = case_log(&case_dir, record, info, rerun);
     let path = case_dir.join("log.txt");
     std::fs::write(&path, text).with_context(|| format!("write {}", path.display()))
@@ -30,7 +29,11 @@ fn case_log(case_dir: &Path, record: &CaseRecord, info: &RunInfo, rerun: &str) -
         r.status.name(),
         record.runner_status
     );
-    let stage = if r.failing_stage.is_empty() { "-" } else { &r.failing_stage };
+    let stage = if r.failing_stage.is_empty() {
+        "-"
+    } else {
+        &r.failing_stage
+    };
     let _ = writeln!(s, "failing stage: {stage}");
     let _ = writeln!(s, "detail: {}", r.detail);
     let command = std::fs::read_to_string(case_dir.join("command.txt"))
@@ -38,7 +41,11 @@ fn case_log(case_dir: &Path, record: &CaseRecord, info: &RunInfo, rerun: &str) -
     let _ = write!(s, "re-run: {command}");
     let _ = writeln!(s, "\n== device");
     let d = &info.device;
-    let _ = writeln!(s, "{} ({}), Vulkan {}", d.name, d.driver_info, d.api_version);
+    let _ = writeln!(
+        s,
+        "{} ({}), Vulkan {}",
+        d.name, d.driver_info, d.api_version
+    );
     let _ = writeln!(
         s,
         "vendor {} device {} driverVersion {}; subPixelPrecisionBits {} subTexelPrecisionBits {} mipmapPrecisionBits {}",
@@ -55,7 +62,11 @@ fn case_log(case_dir: &Path, record: &CaseRecord, info: &RunInfo, rerun: &str) -
         }
         None => s.push_str("validation layer: off\n"),
     }
-    let _ = writeln!(s, "tool: {} {} ({})", info.tool.name, info.tool.version, info.tool.commit);
+    let _ = writeln!(
+        s,
+        "tool: {} {} ({})",
+        info.tool.name, info.tool.version, info.tool.commit
+    );
     figures(&mut s, r);
     files(&mut s, case_dir);
     s
@@ -76,7 +87,9 @@ fn figures(s: &mut String, r: &super::CaseResult) {
         let _ = writeln!(s, "\n== probed stages (observed / allowed; > 1 fails)");
     }
     for st in &r.stages {
-        let at = st.worst_pixel.map_or("-".to_string(), |(x, y)| format!("({x}, {y})"));
+        let at = st
+            .worst_pixel
+            .map_or("-".to_string(), |(x, y)| format!("({x}, {y})"));
         let _ = writeln!(
             s,
             "{:8} checked {} unbounded {} max_observed {:.3e} max_ratio {:.3} worst {} non_finite {}",
@@ -87,7 +100,9 @@ fn figures(s: &mut String, r: &super::CaseResult) {
         let _ = writeln!(s, "\n== LOD probes (GPU λ against the spec's interval)");
     }
     for l in &r.lod {
-        let at = l.worst_pixel.map_or("-".to_string(), |(x, y)| format!("({x}, {y})"));
+        let at = l
+            .worst_pixel
+            .map_or("-".to_string(), |(x, y)| format!("({x}, {y})"));
         let _ = writeln!(
             s,
             "{:6} checked {} outside {} max_excess {:.4} level error max {:.4} p99 {:.4} worst {}",
@@ -112,7 +127,12 @@ fn files(s: &mut String, case_dir: &Path) {
     if names.is_empty() {
         return;
     }
-    let _ = writeln!(s, "\n== files in {}\n{}", case_dir.display(), names.join("  "));
+    let _ = writeln!(
+        s,
+        "\n== files in {}\n{}",
+        case_dir.display(),
+        names.join("  ")
+    );
     for quoted in ["pixel.json", "worst.json", "scene.toml", "minimal.toml"] {
         if let Ok(text) = std::fs::read_to_string(case_dir.join(quoted)) {
             let _ = writeln!(s, "\n== {quoted}\n{}", one_line_per_key(&text));

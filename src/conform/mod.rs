@@ -30,24 +30,23 @@ pub use baseline::{
     read_baseline, verdict, Baseline, Expectations, Outcome, RunVerdict, RunnerStatus,
 };
 pub use cases::{
-    case_from_file, case_name, case_tree, scene_cases, Case, CaseKind,
-    ASYMMETRIC_MATRIX_DEGREES,
+    case_from_file, case_name, case_tree, scene_cases, Case, CaseKind, ASYMMETRIC_MATRIX_DEGREES,
 };
 pub use diff::{compare_runs, Change, ChangeKind};
 pub use fault::{garbles, FAULT_VAR};
 pub use gtest::gtest_list;
-pub use log::write_case_log;
-pub use run_info::{
-    count_words, driver_environment, read_run_files, records, write_run_files, CaseRecord,
-    DeviceRecord, RunInfo, Tool,
-};
 pub use isolate::{run_isolated, CaseQueue, RESULT_PREFIX};
-pub use page::{about_run, run_rows, write_page, Page, Row};
+pub use log::write_case_log;
 pub use outputs::{write_csvs, write_json, write_junit};
+pub use page::{about_run, run_rows, write_page, Page, Row};
 pub use peer::{peer_cases, FILES as PEER_FILES};
 pub use reduce::{as_explicit, reduce, Reduced};
 pub use repeat::run_repeated;
 pub use run::{run_case, run_once, write_vertex_csv, Images};
+pub use run_info::{
+    count_words, driver_environment, read_run_files, records, write_run_files, CaseRecord,
+    DeviceRecord, RunInfo, Tool,
+};
 pub use select::{parse_shard, read_patterns, Selection};
 pub use status::{CaseResult, Status};
 pub use verdict::{COLOUR_STAGE, SPEC_MINIMUM_PRECISION_BITS};

@@ -43,13 +43,26 @@ pub struct Page<'a> {
 /// What the run's run.json says of it, as the page's header lines.
 pub fn about_run(info: &RunInfo) -> Vec<String> {
     let d = &info.device;
-    let layer = info.validation_layer.as_ref().map_or("off".to_string(), |l| {
-        format!("{} {} ({})", l.name, l.spec_version, l.implementation_version)
-    });
-    let counts: Vec<String> = info.counts.iter().map(|(w, n)| format!("{w} {n}")).collect();
+    let layer = info
+        .validation_layer
+        .as_ref()
+        .map_or("off".to_string(), |l| {
+            format!(
+                "{} {} ({})",
+                l.name, l.spec_version, l.implementation_version
+            )
+        });
+    let counts: Vec<String> = info
+        .counts
+        .iter()
+        .map(|(w, n)| format!("{w} {n}"))
+        .collect();
     vec![
         format!("{} cases: {}", info.cases, counts.join(", ")),
-        format!("device: {} ({}), Vulkan {}", d.name, d.driver_info, d.api_version),
+        format!(
+            "device: {} ({}), Vulkan {}",
+            d.name, d.driver_info, d.api_version
+        ),
         format!("validation layer: {layer}"),
         format!(
             "tool: {} {} ({}); wall time {:.1} s",
@@ -122,7 +135,11 @@ fn render(dir: &Path, page: &Page) -> String {
 
 /// The status and technique selectors, from the words and techniques on the page.
 fn filters(s: &mut String, page: &Page) {
-    let mut words: Vec<&str> = page.rows.iter().map(|r| r.record.runner_status.as_str()).collect();
+    let mut words: Vec<&str> = page
+        .rows
+        .iter()
+        .map(|r| r.record.runner_status.as_str())
+        .collect();
     words.sort();
     words.dedup();
     let mut techniques: Vec<&str> = page.rows.iter().map(|r| technique(r.record)).collect();
@@ -156,10 +173,10 @@ fn case_row(s: &mut String, dir: &Path, row: &Row) {
         Some(c) => format!("{c}; {}", r.detail),
         None => r.detail.clone(),
     };
-    let _ = write!(
+    let _ = writeln!(
         s,
         "<tr class=\"case {class}\" data-status=\"{}\" data-technique=\"{}\"><td>{}</td>\
-         <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+         <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
         esc(word),
         esc(technique(row.record)),
         esc(&r.name),
@@ -191,10 +208,10 @@ fn case_row(s: &mut String, dir: &Path, row: &Row) {
     if files.is_empty() && links.is_empty() {
         return;
     }
-    let _ = write!(
+    let _ = writeln!(
         s,
         "<tr class=\"files\" data-for=\"{}\"><td colspan=\"7\"><div class=\"images\">{files}</div>\
-         <p>{}</p></td></tr>\n",
+         <p>{}</p></td></tr>",
         esc(&r.name),
         links.join(" ")
     );

@@ -120,8 +120,8 @@ fn from_caselists(all: Vec<Case>, files: &[PathBuf]) -> Result<Vec<Case>> {
 }
 
 fn read_lines(path: &Path) -> Result<Vec<String>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     Ok(text.lines().map(str::to_string).collect())
 }
 
@@ -153,7 +153,9 @@ fn patterns(lines: &[String]) -> Result<regex::RegexSet> {
     for line in &lines {
         let last = line.rsplit(',').next().unwrap_or_default();
         if line.contains(',') && super::RunnerStatus::parse(last).is_ok() {
-            bail!("pattern {line:?} ends in a status: is this a baseline? (--baseline takes those)");
+            bail!(
+                "pattern {line:?} ends in a status: is this a baseline? (--baseline takes those)"
+            );
         }
     }
     regex::RegexSet::new(&lines).context("a pattern is not a valid regex")
