@@ -9,6 +9,7 @@ use reflectbump::conform::{self, Case, Status};
 
 use super::conform::ConformArgs;
 use super::execute::{rerun_command, run_with_messages};
+use super::reports::{run_info, Clock};
 use crate::{context, Cli};
 
 /// `--gtest_list_tests`: the listed cases (caselist, `--filter`, `--exclude`) in gtest's
@@ -26,7 +27,8 @@ pub(super) fn find<'a>(all: &'a [Case], name: &str) -> Result<&'a Case> {
         .with_context(|| format!("no case named {name:?} (see `reflectbump conform --list`)"))
 }
 
-/// `--gtest_filter=A:B`: runs the named cases in this process, printing gtest's lines.
+/// `--gtest_filter=A:B`: runs the named cases in this process, printing gtest's lines; a
+/// case that does not pass leaves its log.txt in `--out` as in a native run.
 pub(super) fn gtest_run(
     cli: &Cli,
     args: &ConformArgs,
@@ -40,12 +42,19 @@ pub(super) fn gtest_run(
         .collect::<Result<_>>()?;
     let ctx = context(cli, false)?;
     let rerun = rerun_command(cli);
+    let clock = Clock::start();
     let mut any_failed = false;
     for case in selected {
         let name = &case.name;
         println!("[ RUN      ] {name}");
         let _ = std::io::stdout().flush();
         let r = run_with_messages(&ctx, case, &args.out, &rerun, args.repeat);
+        if r.status != Status::Pass {
+            // gtest-runner keeps the console; the case's own log goes beside its artefacts.
+            let records = conform::records(std::slice::from_ref(&r), &Default::default());
+            let info = run_info(&ctx.info, &records, None, &clock)?;
+            conform::write_case_log(&args.out, &records[0], &info, &rerun)?;
+        }
         let ms = (r.duration_s * 1000.0).round();
         match r.status {
             Status::Pass | Status::QualityWarning => println!("[       OK ] {name} ({ms} ms)"),

@@ -51,18 +51,7 @@ pub(super) fn write_reports(cli: &Cli, args: &ConformArgs, run: &Run) -> Result<
         conform::write_junit(path, run.results)?;
     }
     let records = conform::records(run.results, run.expected);
-    let info = RunInfo {
-        tool: conform::Tool::this(),
-        device: conform::DeviceRecord::of(run.device),
-        validation_layer: run.device.validation_layer.clone(),
-        command_line: std::env::args().collect(),
-        environment: conform::driver_environment(),
-        cases: run.results.len(),
-        counts: conform::count_words(&records),
-        started_unix_s: run.clock.unix_s,
-        wall_s: run.clock.started.elapsed().as_secs_f64(),
-        shaders: run.shaders.map(serde_json::to_value).transpose()?,
-    };
+    let info = run_info(run.device, &records, run.shaders, &run.clock)?;
     conform::write_run_files(out, &info, &records)?;
     let rerun = rerun_command(cli);
     for record in &records {
@@ -78,6 +67,27 @@ pub(super) fn write_reports(cli: &Cli, args: &ConformArgs, run: &Run) -> Result<
     conform::write_page(out, &page)?;
     print_summary(run.results, &info, out);
     Ok(())
+}
+
+/// What produced the run, for run.json and each log.txt.
+pub(super) fn run_info(
+    device: &DeviceInfo,
+    records: &[conform::CaseRecord],
+    shaders: Option<&Overrides>,
+    clock: &Clock,
+) -> Result<RunInfo> {
+    Ok(RunInfo {
+        tool: conform::Tool::this(),
+        device: conform::DeviceRecord::of(device),
+        validation_layer: device.validation_layer.clone(),
+        command_line: std::env::args().collect(),
+        environment: conform::driver_environment(),
+        cases: records.len(),
+        counts: conform::count_words(records),
+        started_unix_s: clock.unix_s,
+        wall_s: clock.started.elapsed().as_secs_f64(),
+        shaders: shaders.map(serde_json::to_value).transpose()?,
+    })
 }
 
 /// The CTS words' counts and results.csv's.
