@@ -382,3 +382,44 @@ fn a_native_baseline_passes_unchanged_through_gtest_runner() {
         .count();
     assert_eq!(expected_fails, failing.len());
 }
+
+#[test]
+fn bad_selection_files_name_the_problem() {
+    let dir = tempdir("deqp-bad");
+    let list = dir.join("list.txt");
+    std::fs::write(&list, "reflect.quad.rgb8.linear.32\nno.such.case\n").unwrap();
+    let bad_regex = dir.join("skips.txt");
+    std::fs::write(&bad_regex, "(\n").unwrap();
+    let missing = dir.join("missing.txt");
+    for (args, says) in [
+        (
+            vec![format!("--caselist={}", list.display())],
+            "list.txt:2: no case named \"no.such.case\"",
+        ),
+        (
+            vec![format!("--caselist={}", missing.display())],
+            "cannot read",
+        ),
+        (vec![format!("--skips={}", bad_regex.display())], "--skips"),
+        (vec!["--include-tests=(".into()], "--include-tests"),
+        (vec!["--fraction=0".into()], "--fraction"),
+        (
+            vec![format!("--baseline={}", list.display())],
+            "expected `test,status`",
+        ),
+    ] {
+        let out = binary()
+            .args([
+                "conform",
+                "--size=32x32",
+                "--filter=^reflect\\.quad\\.rgb8\\.linear\\.32$",
+            ])
+            .args(&args)
+            .arg(format!("--out={}", dir.join("out").display()))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
