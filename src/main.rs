@@ -32,9 +32,10 @@ pub(crate) struct Cli {
     )]
     pub(crate) validation_layer: Option<String>,
     /// Device index or name substring (see `reflectbump devices`); `--device SwiftShader`
-    /// takes the second driver `bash .ci/install-deps` installs.
+    /// takes the second driver `bash .ci/install-deps` installs. `bench` takes it twice to
+    /// time two devices side by side.
     #[arg(long, global = true)]
-    pub(crate) device: Option<String>,
+    pub(crate) device: Vec<String>,
     /// Leave an optional device feature off even where the device has it (shaderFloat16,
     /// pipelineStatisticsQuery; repeatable): the cases that need it report NotSupported.
     #[arg(long = "disable-feature", value_name = "NAME", global = true)]
@@ -72,7 +73,7 @@ pub(crate) fn context(cli: &Cli, verbose: bool) -> Result<Context> {
 pub(crate) fn context_options(cli: &Cli, verbose: bool) -> ContextOptions {
     ContextOptions {
         validation: cli.validation,
-        device: cli.device.clone(),
+        device: cli.device.first().cloned(),
         verbose,
         window_extensions: Vec::new(),
         disabled_features: cli.disabled_features.clone(),
@@ -80,6 +81,12 @@ pub(crate) fn context_options(cli: &Cli, verbose: bool) -> ContextOptions {
 }
 
 fn run(cli: &Cli) -> Result<u8> {
+    if cli.device.len() > 1 && !matches!(cli.command, Command::Bench(_)) {
+        anyhow::bail!(
+            "--device is given {} times; only `bench` takes two devices (--device A --device B)",
+            cli.device.len()
+        );
+    }
     match &cli.command {
         Command::Devices => cli::devices::run(),
         Command::Render(args) => cli::render::run(cli, args),

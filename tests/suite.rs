@@ -10,6 +10,7 @@ mod common;
 mod plant;
 
 mod bench;
+mod bench_compare;
 mod cleanup;
 mod comparator;
 mod deqp;

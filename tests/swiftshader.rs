@@ -6,7 +6,7 @@ use crate::common::{binary, repo_dir, results, tempdir};
 
 /// Fails the test, naming the fix, where SwiftShader is not installed: the README's test
 /// command installs it, so its absence is a broken set-up, not a reason to skip.
-fn require_swiftshader() {
+pub fn require_swiftshader() {
     assert!(
         reflectbump::vk::drivers::swiftshader_manifest().is_some(),
         "SwiftShader is not installed; {}",

@@ -4,12 +4,16 @@
 
 use serde::Serialize;
 
+mod compare;
 mod errors;
+mod pair;
 mod run;
 mod table;
 mod variants;
 mod vertices;
 
+pub use compare::{paired_ratio, unpaired_ratio, Ratio, Verdict};
+pub use pair::{compare_with_saved, run_pair, PairReport, PairRow};
 pub use run::run;
 pub use table::{table_row, TABLE_COLUMNS};
 pub use variants::{variants, Key, Variant};
@@ -60,7 +64,8 @@ impl BenchOptions {
         Self {
             width: 256,
             height: 256,
-            frames: 3,
+            // Enough rounds for a median's bootstrap interval to mean something (compare.rs).
+            frames: 7,
             warmup: 1,
             sweep_sizes: vec![128, 256],
             sweep_frames: 2,
@@ -120,6 +125,11 @@ pub struct VariantResult {
     /// Median GPU time over the median of the floor passes.
     pub ratio_to_fill: f64,
     pub ratio_to_fetch: f64,
+    /// The 95 % interval of `ratio_to_fetch`, the variant's and the floor's frames of each
+    /// round resampled together (compare.rs).
+    pub ratio_to_fetch_interval: compare::Ratio,
+    /// Every timed frame's GPU time, in round order: what `bench --compare` reads back.
+    pub gpu_frames_ms: Vec<f64>,
     /// What the variant buys, measured on the frame it times; none for the floors and the
     /// cost passes, which are not correct programs.
     #[serde(flatten)]

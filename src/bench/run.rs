@@ -23,19 +23,7 @@ pub fn run(
     o: &BenchOptions,
     mut progress: impl FnMut(&str, u64, u64),
 ) -> Result<Report> {
-    let vs: Vec<Variant> = variants(o)
-        .into_iter()
-        .map(|mut v| {
-            v.scene.setup = o.setup;
-            v
-        })
-        .filter(|v| v.scene.reflect_form != ReflectForm::Fp16 || ctx.info.shader_float16)
-        .filter(|v| {
-            let always = matches!(v.key, Key::FloorFill | Key::FloorFetch | Key::Reflect);
-            let name = v.key.name();
-            always || o.only.is_empty() || o.only.iter().any(|p| name.contains(p.as_str()))
-        })
-        .collect();
+    let vs = selected_variants(o, ctx.info.shader_float16);
     let prepared: Vec<Prepared> = vs
         .iter()
         .map(|v| Prepared::new(&v.scene))
@@ -54,10 +42,17 @@ pub fn run(
             .map_or(f64::NAN, |i| results[i].gpu_ms.median)
     };
     let (fill, fetch) = (floor(Key::FloorFill), floor(Key::FloorFetch));
+    // The floor's frames of the same rounds: its ratio's interval pairs them (compare.rs).
+    let fetch_frames: Vec<f64> = vs
+        .iter()
+        .position(|v| v.key == Key::FloorFetch)
+        .map(|i| results[i].gpu_frames_ms.clone())
+        .unwrap_or_default();
     let mut truths = Truths::default();
     for ((r, v), p) in results.iter_mut().zip(&vs).zip(&prepared) {
         r.ratio_to_fill = r.gpu_ms.median / fill;
         r.ratio_to_fetch = r.gpu_ms.median / fetch;
+        r.ratio_to_fetch_interval = super::compare::paired_ratio(&fetch_frames, &r.gpu_frames_ms);
         let size = crate::fragment_instructions(ctx, p, v.pass)?;
         (r.spirv_instructions, r.spirv_specialised) = (size.spirv, size.specialised);
         r.errors = errors(ctx, v, (o.width, o.height), &mut truths)?;
@@ -86,6 +81,24 @@ pub fn run(
         vertex_bound: vertices::vertex_bounds(&vertex_sweep),
         vertex_sweep,
     })
+}
+
+/// The variants `o` asks for, with its set-up; the fp16 ones only where `fp16` (the device
+/// has shaderFloat16).
+pub(super) fn selected_variants(o: &BenchOptions, fp16: bool) -> Vec<Variant> {
+    variants(o)
+        .into_iter()
+        .map(|mut v| {
+            v.scene.setup = o.setup;
+            v
+        })
+        .filter(|v| v.scene.reflect_form != ReflectForm::Fp16 || fp16)
+        .filter(|v| {
+            let always = matches!(v.key, Key::FloorFill | Key::FloorFetch | Key::Reflect);
+            let name = v.key.name();
+            always || o.only.is_empty() || o.only.iter().any(|p| name.contains(p.as_str()))
+        })
+        .collect()
 }
 
 /// Times every variant's frames, interleaved A B C ... A B C ... so that drift hits every
@@ -134,6 +147,7 @@ fn time_variants(
         let cpu: Vec<f64> = r.frames.iter().map(|f| f.1).collect();
         r.gpu_ms = stats(&gpu);
         r.cpu_ms = stats(&cpu);
+        r.gpu_frames_ms = gpu;
         r.mpix_per_s = pixels / (r.gpu_ms.median * 1e3);
     }
     Ok(results)
@@ -264,6 +278,9 @@ fn cpu_model(
     let rounds = rounds?;
     let median = |k: usize| stats(&rounds.iter().map(|r| r[k]).collect::<Vec<_>>()).median;
     let (device_rate, all, one) = (median(0), median(1), median(2));
+    let column = |k: usize| rounds.iter().map(|r| r[k]).collect::<Vec<f64>>();
+    // The rounds pair a device frame with the model's: the interval resamples them together.
+    let interval = super::compare::paired_ratio(&column(0), &column(1));
     Ok(serde_json::json!({
         "frame": format!("{}x{}", o.width, o.height),
         "covered_pixels": covered,
@@ -274,6 +291,7 @@ fn cpu_model(
         "all_threads_mpix_per_s": all,
         "device_mpix_per_s": device_rate,
         "all_threads_over_device": all / device_rate,
+        "all_threads_over_device_interval": [interval.lo, interval.hi],
         "all_threads_over_device_per_round": rounds.iter().map(|r| r[1] / r[0]).collect::<Vec<_>>(),
     }))
 }

@@ -9,7 +9,7 @@ use super::{Errors, Report, VariantResult};
 
 /// The table's columns, header and width, in the order `table_row` fills them: one list, so a
 /// header cannot sit over another column's value.
-pub const TABLE_COLUMNS: [(&str, usize); 15] = [
+pub const TABLE_COLUMNS: [(&str, usize); 16] = [
     ("variant", 25),
     ("median_ms", 9),
     ("p5", 8),
@@ -21,6 +21,7 @@ pub const TABLE_COLUMNS: [(&str, usize); 15] = [
     ("spec", 5),
     ("/fill", 7),
     ("/fetch", 7),
+    ("/fetch_95%", 13),
     ("angle_max", 10),
     ("angle_p99", 10),
     ("c_max", 6),
@@ -49,6 +50,10 @@ pub fn table_row(r: &VariantResult) -> Vec<String> {
             .map_or_else(|| "-".into(), |n| n.to_string()),
         format!("{:.3}", r.ratio_to_fill),
         format!("{:.3}", r.ratio_to_fetch),
+        format!(
+            "{:.3}-{:.3}",
+            r.ratio_to_fetch_interval.lo, r.ratio_to_fetch_interval.hi
+        ),
         error(r, |e| format!("{:.3e}", e.angle_max)),
         error(r, |e| format!("{:.3e}", e.angle_p99)),
         error(r, |e| e.colour_max.to_string()),

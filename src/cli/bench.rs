@@ -35,7 +35,20 @@ pub struct BenchArgs {
     /// Skip the vertex sweep (set-up cost against vertex count).
     #[arg(long)]
     no_vertex_sweep: bool,
+    /// Re-time the variants here and compare each with this saved bench.json (frames of two
+    /// runs): exit 1 when any variant is `slower` beyond --threshold.
+    #[arg(long, value_name = "OLD/bench.json")]
+    compare: Option<PathBuf>,
+    /// How far from 1 a ratio's 95 % interval must lie for `slower` or `faster` (a fraction;
+    /// default: this VM's run-to-run noise floor for --compare, docs/bench.md, and 0 for two
+    /// devices timed in the same rounds).
+    #[arg(long, value_name = "FRACTION")]
+    threshold: Option<f64>,
 }
+
+/// The run-to-run drift of a variant's median on the 2-core VM the suite is developed on,
+/// quick bench against quick bench of the same binary (docs/bench.md, "Comparing runs").
+const ACROSS_RUNS_NOISE: f64 = 0.25;
 
 fn options(a: &BenchArgs) -> Result<BenchOptions> {
     let mut o = if a.quick {
@@ -66,6 +79,20 @@ fn options(a: &BenchArgs) -> Result<BenchOptions> {
 
 pub fn run(cli: &Cli, a: &BenchArgs) -> Result<u8> {
     let o = options(a)?;
+    if let Some(t) = a.threshold {
+        if !(0.0..10.0).contains(&t) {
+            bail!("--threshold {t} is not a fraction in [0, 10), e.g. 0.05 for 5 %");
+        }
+    }
+    if cli.device.len() > 2 {
+        bail!(
+            "bench compares two devices at most; --device is given {} times",
+            cli.device.len()
+        );
+    }
+    if cli.device.len() == 2 {
+        return run_two_devices(cli, a, &o);
+    }
     let ctx = context(cli, true)?;
     reflectbump::check_size(o.width, o.height, &ctx.info)?;
     let bar = indicatif::ProgressBar::new(1);
@@ -85,5 +112,43 @@ pub fn run(cli: &Cli, a: &BenchArgs) -> Result<u8> {
         "report -> {} (table.txt, bench.json, frames.csv, speed-vs-error.png/.svg)",
         a.out.display()
     );
-    Ok(u8::from(ctx.message_count() > 0))
+    let mut slower = false;
+    if let Some(old) = &a.compare {
+        let threshold = a.threshold.unwrap_or(ACROSS_RUNS_NOISE);
+        let pair = reflectbump::bench::compare_with_saved(&report, old, threshold)?;
+        print!("\n{}", pair.table());
+        pair.write(&a.out, "compare")?;
+        slower = pair.any_slower();
+    }
+    Ok(u8::from(ctx.message_count() > 0 || slower))
+}
+
+/// `--device A --device B`: both devices timed in one run, frames interleaved.
+fn run_two_devices(cli: &Cli, a: &BenchArgs, o: &BenchOptions) -> Result<u8> {
+    let open = |name: &str| {
+        let mut options = crate::context_options(cli, false);
+        options.device = Some(name.to_string());
+        reflectbump::vk::Context::new(&options)
+    };
+    let (ca, cb) = (open(&cli.device[0])?, open(&cli.device[1])?);
+    for ctx in [&ca, &cb] {
+        reflectbump::check_size(o.width, o.height, &ctx.info)?;
+    }
+    let bar = indicatif::ProgressBar::new(1);
+    let pair = reflectbump::bench::run_pair(
+        &ca,
+        &cb,
+        o,
+        a.threshold.unwrap_or(0.0),
+        |what, done, total| {
+            bar.set_length(total);
+            bar.set_position(done);
+            bar.set_message(what.to_string());
+        },
+    )?;
+    bar.finish_and_clear();
+    print!("{}", pair.table());
+    pair.write(&a.out, "devices")?;
+    println!("report -> {} (devices.txt, devices.json)", a.out.display());
+    Ok(u8::from(ca.message_count() + cb.message_count() > 0))
 }

@@ -123,7 +123,7 @@ pub(super) fn global_args(cli: &Cli) -> Vec<String> {
     if let Some(l) = &cli.validation_layer {
         out.push(format!("--validation-layer={l}"));
     }
-    if let Some(d) = &cli.device {
+    for d in &cli.device {
         out.push(format!("--device={d}"));
     }
     for f in &cli.disabled_features {

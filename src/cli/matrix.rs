@@ -84,7 +84,7 @@ fn load(file: &Path) -> Result<Vec<Config>> {
 /// The child command for one configuration: the same selection, its own folder and baseline.
 fn command(cli: &Cli, args: &ConformArgs, config: &Config, out: &Path) -> Result<Command> {
     ensure!(
-        config.device.is_none() || cli.device.is_none(),
+        config.device.is_none() || cli.device.is_empty(),
         "configuration {:?} names its own device; leave --device off with --matrix",
         config.name
     );

@@ -56,7 +56,7 @@ pub fn run(cli: &Cli, a: &ViewArgs) -> Result<u8> {
         present_mode: a.present_mode.vk(),
         script,
         validation: cli.validation,
-        device: cli.device.clone(),
+        device: cli.device.first().cloned(),
     })?;
     if messages > 0 {
         eprintln!("{messages} validation messages");
