@@ -23,6 +23,10 @@ pub struct PairRow {
     /// B / A.
     pub ratio: Ratio,
     pub verdict: Verdict,
+    /// Each side's time over its own floor.fetch in the same rounds (the cost decomposition
+    /// side by side: where one side's extra time goes).
+    pub a_over_fetch: Ratio,
+    pub b_over_fetch: Ratio,
     pub a_frames_ms: Vec<f64>,
     pub b_frames_ms: Vec<f64>,
 }
@@ -51,6 +55,8 @@ fn row(variant: String, a: Vec<f64>, b: Vec<f64>, paired: bool, threshold: f64) 
         b_median_ms: stats(&b).median,
         ratio,
         verdict: Verdict::of(ratio, threshold),
+        a_over_fetch: Ratio::default(),
+        b_over_fetch: Ratio::default(),
         a_frames_ms: a,
         b_frames_ms: b,
     }
@@ -102,6 +108,7 @@ pub fn run_pair(
         .zip(frames)
         .map(|(v, (fa, fb))| row(v.key.name(), fa, fb, true, threshold))
         .collect();
+    let rows = with_floor_ratios(rows);
     Ok(PairReport {
         a: a.info.name.clone(),
         b: b.info.name.clone(),
@@ -152,6 +159,7 @@ pub fn compare_with_saved(new: &Report, old_path: &Path, threshold: f64) -> Resu
          none: re-run it with this one)",
         old_path.display()
     );
+    let rows = with_floor_ratios(rows);
     let new_device = new.device["name"].as_str().unwrap_or_default().to_string();
     Ok(PairReport {
         a: format!("{} ({old_device})", old_path.display()),
@@ -161,6 +169,18 @@ pub fn compare_with_saved(new: &Report, old_path: &Path, threshold: f64) -> Resu
         threshold,
         rows,
     })
+}
+
+/// Fills each row's ratio to its side's floor.fetch, paired round by round.
+fn with_floor_ratios(mut rows: Vec<PairRow>) -> Vec<PairRow> {
+    let Some(floor) = rows.iter().find(|r| r.variant == "floor.fetch").cloned() else {
+        return rows;
+    };
+    for r in &mut rows {
+        r.a_over_fetch = paired_ratio(&floor.a_frames_ms, &r.a_frames_ms);
+        r.b_over_fetch = paired_ratio(&floor.b_frames_ms, &r.b_frames_ms);
+    }
+    rows
 }
 
 impl PairReport {
@@ -177,23 +197,31 @@ impl PairReport {
             (false, false) => "ACROSS MACHINES: another device recorded A; the ratio compares two machines, not two builds\n".to_string(),
         };
         s += &format!(
-            "{:26} {:>10} {:>10} {:>24} verdict (threshold {:.0} %)\n",
+            "{:26} {:>10} {:>10} {:>24} {:>8} {:>23} {:>23}\n",
             "variant",
             "A_ms",
             "B_ms",
             "B/A [95 % interval]",
-            self.threshold * 100.0
+            "verdict",
+            "A/floor.fetch",
+            "B/floor.fetch"
         );
         for r in &self.rows {
             s += &format!(
-                "{:26} {:10.3} {:10.3} {:>24} {}\n",
+                "{:26} {:10.3} {:10.3} {:>24} {:>8} {:>23} {:>23}\n",
                 r.variant,
                 r.a_median_ms,
                 r.b_median_ms,
                 r.ratio.to_string(),
-                r.verdict.word()
+                r.verdict.word(),
+                r.a_over_fetch.to_string(),
+                r.b_over_fetch.to_string()
             );
         }
+        s += &format!(
+            "verdict: slower or faster where the whole interval lies beyond {:.0} % of 1\n",
+            self.threshold * 100.0
+        );
         s
     }
 

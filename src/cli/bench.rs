@@ -48,7 +48,7 @@ pub struct BenchArgs {
 
 /// The run-to-run drift of a variant's median on the 2-core VM the suite is developed on,
 /// quick bench against quick bench of the same binary (docs/bench.md, "Comparing runs").
-const ACROSS_RUNS_NOISE: f64 = 0.25;
+const ACROSS_RUNS_NOISE: f64 = 0.21;
 
 fn options(a: &BenchArgs) -> Result<BenchOptions> {
     let mut o = if a.quick {
