@@ -135,7 +135,7 @@ fn compare_finds_a_planted_slowdown_and_exits_1() {
     let saved = format!("--compare={}", old.join("bench.json").display());
     // No assertion on the same binary's verdicts here: the suite's other tests load the CPU
     // while this one times, and timing belongs to the bench. examples/bench_noise.rs measures
-    // it on a quiet machine (docs/bench.md, "Comparing runs").
+    // it on a quiet machine (docs/bench.md, "Comparing: two devices, two runs").
     let spirv = dir.join("spirv");
     plant::compile(&SLOWDOWN, &spirv);
     let (code, text) = bench(&dir.join("slow"), &[&saved], Some(&spirv));

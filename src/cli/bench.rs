@@ -47,7 +47,7 @@ pub struct BenchArgs {
 }
 
 /// The run-to-run drift of a variant's median on the 2-core VM the suite is developed on,
-/// quick bench against quick bench of the same binary (docs/bench.md, "Comparing runs").
+/// quick bench against quick bench of the same binary (docs/bench.md, "Comparing: two devices, two runs").
 const ACROSS_RUNS_NOISE: f64 = 0.21;
 
 fn options(a: &BenchArgs) -> Result<BenchOptions> {
