@@ -80,10 +80,22 @@ where
         .iter()
         .filter_map(|r| Some((r.ratio_to_fetch, r.errors?.angle_max.max(1e-9))))
         .collect();
-    let x_max = points.iter().map(|p| p.0).fold(1.0, f64::max) * 1.1;
-    let x_min = points
+    // Each ratio's 95 % interval, as a horizontal error bar (finite ends only).
+    let bars: Vec<(f64, f64)> = shown
         .iter()
-        .map(|p| p.0)
+        .zip(&points)
+        .map(|(r, p)| {
+            let i = r.ratio_to_fetch_interval;
+            match i.lo.is_finite() && i.hi.is_finite() {
+                true => (i.lo, i.hi),
+                false => (p.0, p.0),
+            }
+        })
+        .collect();
+    let x_max = bars.iter().map(|b| b.1).fold(1.0, f64::max) * 1.1;
+    let x_min = bars
+        .iter()
+        .map(|b| b.0)
         .fold(f64::INFINITY, f64::min)
         .min(1.0)
         * 0.9;
@@ -95,7 +107,7 @@ where
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc("GPU time / two-fetch floor (median)")
+        .x_desc("GPU time / two-fetch floor (median, 95 % interval)")
         .y_desc("max angle to the exact reflection (rad)")
         .label_style(("sans-serif", 14))
         .draw()
@@ -111,6 +123,15 @@ where
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
     for (i, (r, p)) in shown.iter().zip(&points).enumerate() {
         let colour = if front.contains(&i) { RED } else { BLUE };
+        let (lo, hi) = bars[i];
+        let tick = |x: f64| PathElement::new(vec![(x, p.1 / 1.08), (x, p.1 * 1.08)], colour);
+        chart
+            .draw_series([
+                PathElement::new(vec![(lo, p.1), (hi, p.1)], colour),
+                tick(lo),
+                tick(hi),
+            ])
+            .map_err(err)?;
         chart
             .draw_series(std::iter::once(Circle::new(*p, 5, colour.filled())))
             .map_err(err)?;

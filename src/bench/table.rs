@@ -94,12 +94,20 @@ impl Report {
     /// turns vertex-bound.
     fn vertex_table(&self) -> String {
         let mut s = String::from(
-            "\nset-up against vertex count\nmesh   setup segments  vertices triangles   gpu_ms  host_setup_ms\n",
+            "\nset-up against vertex count\nmesh   setup segments  vertices triangles   gpu_ms  host_setup_ms  gpu/cpu set-up [95 %]\n",
         );
         for p in &self.vertex_sweep {
+            let ratio = p.over_cpu_setup.map_or("-".to_string(), |r| r.to_string());
             s += &format!(
-                "{:6} {:5} {:8} {:9} {:9} {:8.3} {:14.3}\n",
-                p.mesh, p.setup, p.segments, p.vertices, p.triangles, p.gpu_ms, p.cpu_setup_ms
+                "{:6} {:5} {:8} {:9} {:9} {:8.3} {:14.3}  {}\n",
+                p.mesh,
+                p.setup,
+                p.segments,
+                p.vertices,
+                p.triangles,
+                p.gpu_ms,
+                p.cpu_setup_ms,
+                ratio
             );
         }
         for b in &self.vertex_bound {

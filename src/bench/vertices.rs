@@ -30,6 +30,10 @@ pub struct VertexPoint {
     /// The host's share of a frame whose object moved: the CPU set-up itself (one thread),
     /// or, for the GPU set-up, its uniform block.
     pub cpu_setup_ms: f64,
+    /// For the GPU set-up: its GPU time over the CPU set-up's at the same size, with the 95 %
+    /// interval of the two set-ups' frames of each round resampled together (compare.rs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub over_cpu_setup: Option<super::compare::Ratio>,
 }
 
 /// Where a series turns vertex-bound: the first size whose GPU time is at least twice the
@@ -99,6 +103,7 @@ pub fn vertex_sweep(
                 prepared.iter().map(|p| (p, None)).collect();
             // The two set-ups' frames in turn, so that drift hits both alike.
             let times = sweep_times(ctx, o, &draws)?;
+            let over_cpu = super::compare::paired_ratio(&times[0], &times[1]);
             for (p, times) in prepared.iter().zip(times) {
                 let s = &p.scene;
                 points.push(VertexPoint {
@@ -109,6 +114,7 @@ pub fn vertex_sweep(
                     triangles: (p.mesh.indices.len() / 3) as u64,
                     gpu_ms: stats(&times).median,
                     cpu_setup_ms: host_setup_ms(s, &p.mesh),
+                    over_cpu_setup: (s.setup == Setup::Gpu).then_some(over_cpu),
                 });
                 tick(&format!("vertices {} {n} {}", kind.name(), s.setup.name()));
             }
