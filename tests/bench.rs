@@ -80,6 +80,7 @@ fn quick_bench_writes_a_complete_report() {
     }
     error_bounds(variants);
     scale_exponents(&json);
+    reflect_profile(&json);
     let get = |name: &str| variants.iter().find(|v| v["name"] == name).unwrap();
     // The paper's point, as the bench measures it: the reflective program follows the bumps,
     // the approximations do not (measured p99: 1.6e-3 rad against 1.1 to 2.1 rad).
@@ -199,4 +200,19 @@ fn pareto_front_keeps_the_undominated_points() {
     assert!(
         (reflectbump::bench::fit_slope(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]) - 2.0).abs() < 1e-12
     );
+}
+
+/// reflect's profile has the floors' two parts, the three cost passes' and the rest, and they
+/// add up to its time over floor.fetch (the rest is defined as what they leave).
+fn reflect_profile(json: &serde_json::Value) {
+    let profiles = json["profiles"].as_array().unwrap();
+    let reflect = profiles.iter().find(|p| p["variant"] == "reflect").unwrap();
+    let parts = reflect["parts"].as_array().unwrap();
+    assert_eq!(parts.len(), 6, "{reflect}");
+    let sum: f64 = parts.iter().map(|p| f(&p["share"]["ratio"])).sum();
+    let total = f(&reflect["total"]["ratio"]);
+    assert!((sum - total).abs() < 1e-9 * total, "{sum} against {total}");
+    for p in parts {
+        assert!(f(&p["share"]["lo"]) <= f(&p["share"]["hi"]), "{p}");
+    }
 }

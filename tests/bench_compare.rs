@@ -194,3 +194,42 @@ fn two_devices_run_interleaved_with_intervals() {
     assert_eq!(conform.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&conform.stderr).contains("only `bench`"));
 }
+
+#[test]
+fn a_profile_splits_a_technique_into_its_passes_and_the_rest() {
+    // Frames of known medians: the parts are exact, and they sum to the total.
+    let mut rng = fastrand::Rng::with_seed(3);
+    let passes = [
+        ("floor.fill", 10.0),
+        ("floor.fetch", 20.0),
+        ("cost.inputs", 21.0),
+        ("cost.no-decode", 23.0),
+        ("cost.no-guard", 22.0),
+        ("reflect", 24.0),
+        ("per-vertex", 12.0),
+    ];
+    let drift: Vec<f64> = (0..15).map(|_| 1.0 + 0.2 * rng.f64()).collect();
+    let frames: Vec<(String, Vec<f64>)> = passes
+        .iter()
+        .map(|(n, ms)| (n.to_string(), drift.iter().map(|d| ms * d).collect()))
+        .collect();
+    let names: Vec<String> = frames.iter().map(|f| f.0.clone()).collect();
+    let profiles = reflectbump::bench::profiles(&names, |n| {
+        frames.iter().find(|f| f.0 == n).map(|f| f.1.as_slice())
+    });
+    // per-vertex fetches once: the two-fetch floors explain none of it.
+    assert_eq!(profiles.len(), 1);
+    let p = &profiles[0];
+    assert_eq!(p.variant, "reflect");
+    let shares: Vec<f64> = p.parts.iter().map(|x| x.share.ratio).collect();
+    let want = [0.5, 0.5, 0.05, 0.05, 0.1, 0.0];
+    for (got, want) in shares.iter().zip(want) {
+        assert!((got - want).abs() < 1e-12, "{shares:?}");
+    }
+    assert!((shares.iter().sum::<f64>() - p.total.ratio).abs() < 1e-12);
+    assert!((p.total.ratio - 1.2).abs() < 1e-12);
+    // The drift is common to every pass: every interval collapses onto its value.
+    for x in &p.parts {
+        assert!(x.share.hi - x.share.lo < 1e-9, "{x:?}");
+    }
+}

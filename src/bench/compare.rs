@@ -64,20 +64,25 @@ fn median(v: &[f64]) -> f64 {
 
 /// median(b) / median(a) over rounds timed together (`a[i]` and `b[i]` from round i).
 pub fn paired_ratio(a: &[f64], b: &[f64]) -> Ratio {
-    let n = a.len().min(b.len());
-    let ratio = median(&b[..n]) / median(&a[..n]);
+    paired_interval(&[a, b], |m| m[1] / m[0])
+}
+
+/// `f` of the series' medians, with its interval, for series timed in the same rounds: each
+/// resample draws rounds and takes every series' frame of those rounds.
+pub fn paired_interval(series: &[&[f64]], f: impl Fn(&[f64]) -> f64) -> Ratio {
+    let n = series.iter().map(|s| s.len()).min().unwrap_or(0);
+    let medians = |pick: &dyn Fn(&[f64]) -> Vec<f64>| -> Vec<f64> {
+        series.iter().map(|s| median(&pick(s))).collect()
+    };
+    let value = f(&medians(&|s| s[..n].to_vec()));
     let mut rng = fastrand::Rng::with_seed(SEED);
-    let (mut ra, mut rb) = (vec![0.0; n], vec![0.0; n]);
-    let resampled: Vec<f64> = (0..RESAMPLES)
+    let resampled: Vec<f64> = (0..if n == 0 { 0 } else { RESAMPLES })
         .map(|_| {
-            for k in 0..n {
-                let i = rng.usize(..n);
-                (ra[k], rb[k]) = (a[i], b[i]);
-            }
-            median(&rb) / median(&ra)
+            let rounds: Vec<usize> = (0..n).map(|_| rng.usize(..n)).collect();
+            f(&medians(&|s| rounds.iter().map(|&i| s[i]).collect()))
         })
         .collect();
-    with_percentiles(ratio, resampled)
+    with_percentiles(value, resampled)
 }
 
 /// median(b) / median(a) for samples from two runs, each resampled on its own.

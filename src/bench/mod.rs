@@ -7,13 +7,15 @@ use serde::Serialize;
 mod compare;
 mod errors;
 mod pair;
+mod profile;
 mod run;
 mod table;
 mod variants;
 mod vertices;
 
-pub use compare::{paired_ratio, unpaired_ratio, Ratio, Verdict};
+pub use compare::{paired_interval, paired_ratio, unpaired_ratio, Ratio, Verdict};
 pub use pair::{compare_with_saved, run_pair, PairReport, PairRow};
+pub use profile::{profiles, Part, Profile};
 pub use run::run;
 pub use table::{table_row, TABLE_COLUMNS};
 pub use variants::{variants, Key, Variant};
@@ -177,6 +179,8 @@ pub struct Report {
     /// GPU and host time against vertex count, CPU against GPU set-up.
     pub vertex_sweep: Vec<VertexPoint>,
     pub vertex_bound: Vec<VertexBound>,
+    /// Where each technique's time goes, in units of floor.fetch (profile.rs).
+    pub profiles: Vec<Profile>,
 }
 
 /// Least-squares slope of y on x.

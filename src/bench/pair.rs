@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::compare::{paired_ratio, unpaired_ratio, Ratio, Verdict};
 use super::run::selected_variants;
-use super::{stats, BenchOptions, Report};
+use super::{profiles, stats, BenchOptions, Profile, Report};
 use crate::render::Renderer;
 use crate::vk::Context;
 use crate::{renderer, Prepared};
@@ -42,6 +42,9 @@ pub struct PairReport {
     pub same_device: bool,
     pub threshold: f64,
     pub rows: Vec<PairRow>,
+    /// Where each technique's time goes on each side (profile.rs).
+    pub a_profiles: Vec<Profile>,
+    pub b_profiles: Vec<Profile>,
 }
 
 fn row(variant: String, a: Vec<f64>, b: Vec<f64>, paired: bool, threshold: f64) -> PairRow {
@@ -115,6 +118,8 @@ pub fn run_pair(
         interleaved: true,
         same_device: a.info.name == b.info.name,
         threshold,
+        a_profiles: side_profiles(&rows, |r| &r.a_frames_ms),
+        b_profiles: side_profiles(&rows, |r| &r.b_frames_ms),
         rows,
     })
 }
@@ -167,7 +172,19 @@ pub fn compare_with_saved(new: &Report, old_path: &Path, threshold: f64) -> Resu
         b: format!("this run ({new_device})"),
         interleaved: false,
         threshold,
+        a_profiles: side_profiles(&rows, |r| &r.a_frames_ms),
+        b_profiles: side_profiles(&rows, |r| &r.b_frames_ms),
         rows,
+    })
+}
+
+/// One side's profiles, from its frames of each row.
+fn side_profiles(rows: &[PairRow], side: impl Fn(&PairRow) -> &Vec<f64>) -> Vec<Profile> {
+    let names: Vec<String> = rows.iter().map(|r| r.variant.clone()).collect();
+    profiles(&names, |n| {
+        rows.iter()
+            .find(|r| r.variant == n)
+            .map(|r| side(r).as_slice())
     })
 }
 
@@ -222,6 +239,20 @@ impl PairReport {
             "verdict: slower or faster where the whole interval lies beyond {:.0} % of 1\n",
             self.threshold * 100.0
         );
+        for (a, b) in self.a_profiles.iter().zip(&self.b_profiles) {
+            s += &format!(
+                "\nwhere {} goes, in units of each side's floor.fetch: A {} | B {}\n",
+                a.variant, a.total, b.total
+            );
+            for (pa, pb) in a.parts.iter().zip(&b.parts) {
+                s += &format!(
+                    "  {:52} A {:>24} | B {:>24}\n",
+                    pa.part,
+                    pa.share.to_string(),
+                    pb.share.to_string()
+                );
+            }
+        }
         s
     }
 

@@ -74,12 +74,23 @@ pub fn run(
             "setup": o.setup.name(),
             "vertex_frame": format!("{}x{}", o.vertex_frame.0, o.vertex_frame.1),
         }),
-        variants: results,
         scale_exponents: scale_exponents(&scale),
         scale,
         cpu_model,
         vertex_bound: vertices::vertex_bounds(&vertex_sweep),
         vertex_sweep,
+        profiles: profiles_of(&results),
+        variants: results,
+    })
+}
+
+fn profiles_of(results: &[VariantResult]) -> Vec<super::Profile> {
+    let names: Vec<String> = results.iter().map(|r| r.name.clone()).collect();
+    super::profiles(&names, |n| {
+        results
+            .iter()
+            .find(|r| r.name == n)
+            .map(|r| r.gpu_frames_ms.as_slice())
     })
 }
 

@@ -84,6 +84,12 @@ impl Report {
             );
         }
         s += &format!("CPU model: {}\n", self.cpu_model);
+        if !self.profiles.is_empty() {
+            s += "\nwhere the time goes, in units of floor.fetch [95 % interval]\n";
+        }
+        for p in &self.profiles {
+            s += &p.lines();
+        }
         if !self.vertex_sweep.is_empty() {
             s += &self.vertex_table();
         }
