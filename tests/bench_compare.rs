@@ -140,8 +140,8 @@ fn compare_finds_a_planted_slowdown_and_exits_1() {
     plant::compile(&SLOWDOWN, &spirv);
     let (code, text) = bench(&dir.join("slow"), &[&saved], Some(&spirv));
     assert_eq!(code, 1, "{text}");
-    // Every variant that reads the cube map is several times slower (measured 3.2x to 4.1x
-    // with the whole interval above 3, under the suite's load): far beyond any noise.
+    // Every variant that reads the cube map is several times slower (measured 3.2x to 4.1x,
+    // the intervals' lower ends 2.99 and above, under the suite's load): far beyond any noise.
     for v in ["reflect", "reflect.cube64", "reflect.cube256"] {
         assert_eq!(verdict_of(&text, v), "slower", "{v}: {text}");
     }

@@ -107,7 +107,7 @@ fn the_page_of_a_failing_run_renders_in_chromium() {
     assert!(status.success());
     let img = image::open(&shot).unwrap().to_rgb8();
     let colours: BTreeSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
-    // A blank page is one colour; text and the frames give hundreds (measured: thousands).
+    // A blank page is one colour; text and the frames give hundreds (measured: 3633).
     assert!(
         colours.len() > 100,
         "{} colours in the screenshot",

@@ -8,11 +8,10 @@ use anyhow::{Context as _, Result};
 use serde::Serialize;
 
 use super::compare::{paired_ratio, unpaired_ratio, Ratio, Verdict};
-use super::run::selected_variants;
+use super::run::{renderers, selected_variants};
 use super::{profiles, stats, BenchOptions, Profile, Report};
-use crate::render::Renderer;
 use crate::vk::Context;
-use crate::{renderer, Prepared};
+use crate::Prepared;
 
 /// One variant, A against B.
 #[derive(Clone, Debug, Serialize)]
@@ -80,13 +79,16 @@ pub fn run_pair(
         .iter()
         .map(|v| Prepared::new(&v.scene))
         .collect::<Result<_>>()?;
-    let make = |ctx: &Context| -> Result<Vec<Renderer>> {
-        vs.iter()
-            .zip(&prepared)
-            .map(|(v, p)| renderer(ctx, p, v.pass))
-            .collect()
+    let draws: Vec<(&Prepared, Option<crate::render::Pass>)> =
+        vs.iter().zip(&prepared).map(|(v, p)| (p, v.pass)).collect();
+    let ra = renderers(a, &draws)?;
+    let rb = match renderers(b, &draws) {
+        Ok(rb) => rb,
+        Err(e) => {
+            ra.into_iter().for_each(|r| r.destroy(a));
+            return Err(e);
+        }
     };
-    let (ra, rb) = (make(a)?, make(b)?);
     let mut frames = vec![(Vec::new(), Vec::new()); vs.len()];
     let total = ((o.warmup + o.frames) * vs.len()) as u64;
     let timed = (|| {

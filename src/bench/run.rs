@@ -122,11 +122,9 @@ fn time_variants(
     prepared: &[Prepared],
     tick: &mut impl FnMut(&str),
 ) -> Result<Vec<VariantResult>> {
-    let renderers: Vec<Renderer> = vs
-        .iter()
-        .zip(prepared)
-        .map(|(v, p)| renderer(ctx, p, v.pass))
-        .collect::<Result<_>>()?;
+    let draws: Vec<(&Prepared, Option<crate::render::Pass>)> =
+        vs.iter().zip(prepared).map(|(v, p)| (p, v.pass)).collect();
+    let renderers = renderers(ctx, &draws)?;
     let mut results: Vec<VariantResult> = vs
         .iter()
         .map(|v| VariantResult {
@@ -196,17 +194,7 @@ pub(super) fn sweep_times(
     o: &BenchOptions,
     draws: &[(&Prepared, Option<crate::render::Pass>)],
 ) -> Result<Vec<Vec<f64>>> {
-    let mut renderers = Vec::new();
-    for &(p, pass) in draws {
-        match renderer(ctx, p, pass) {
-            Ok(r) => renderers.push(r),
-            Err(e) => {
-                // A renderer has no Drop: the ones made go back before the error does.
-                renderers.into_iter().for_each(|r| r.destroy(ctx));
-                return Err(e);
-            }
-        }
-    }
+    let renderers = renderers(ctx, draws)?;
     let mut times = vec![Vec::new(); draws.len()];
     let run = (|| {
         for round in 0..o.warmup + o.sweep_frames {
@@ -223,6 +211,25 @@ pub(super) fn sweep_times(
         r.destroy(ctx);
     }
     run.map(|()| times)
+}
+
+/// A renderer per draw, or none: a renderer has no Drop, so where one cannot be made the ones
+/// made before it go back before the error does. The caller destroys them after its frames.
+pub(super) fn renderers(
+    ctx: &Context,
+    draws: &[(&Prepared, Option<crate::render::Pass>)],
+) -> Result<Vec<Renderer>> {
+    let mut made = Vec::new();
+    for &(p, pass) in draws {
+        match renderer(ctx, p, pass) {
+            Ok(r) => made.push(r),
+            Err(e) => {
+                made.into_iter().for_each(|r| r.destroy(ctx));
+                return Err(e);
+            }
+        }
+    }
+    Ok(made)
 }
 
 /// The fitted k of time ~ pixels^k per swept variant, over all sizes and over the sizes of
@@ -309,13 +316,11 @@ fn cpu_model(
 
 fn device_json(ctx: &Context) -> serde_json::Value {
     let i = &ctx.info;
-    let v = i.api_version;
     serde_json::json!({
         "name": i.name,
         "driver_info": i.driver_info,
         "device_type": format!("{:?}", i.device_type),
-        "api_version": format!("{}.{}.{}", ash::vk::api_version_major(v),
-            ash::vk::api_version_minor(v), ash::vk::api_version_patch(v)),
+        "api_version": crate::vk::device::version_string(i.api_version),
         "timestamp_period_ns": i.timestamp_period_ns,
         "timestamp_valid_bits": i.timestamp_valid_bits,
     })

@@ -46,8 +46,9 @@ pub struct BenchArgs {
     threshold: Option<f64>,
 }
 
-/// The run-to-run drift of a variant's median on the 2-core VM the suite is developed on,
-/// quick bench against quick bench of the same binary (docs/bench.md, "Comparing: two devices, two runs").
+/// The run-to-run drift of a variant's median on the 2-core VM the suite is developed on: the
+/// 95th percentile of the threshold 20 quick runs of one binary needed against a saved one
+/// (examples/bench_noise.rs; docs/bench.md, "Comparing: two devices, two runs").
 const ACROSS_RUNS_NOISE: f64 = 0.21;
 
 fn options(a: &BenchArgs) -> Result<BenchOptions> {

@@ -29,7 +29,7 @@ pub struct ConformArgs {
     #[command(flatten)]
     pub(super) select: super::select::SelectArgs,
     /// The run's folder: results.csv and failures.csv (deqp-runner's), run.json,
-    /// results.json, index.html, and a folder per case that does not pass (log.txt, images,
+    /// cases.json, index.html, and a folder per case that does not pass (log.txt, images,
     /// probes, scene).
     #[arg(long, default_value = "out/conform")]
     pub(super) out: PathBuf,

@@ -12,11 +12,9 @@ pub fn run() -> Result<u8> {
         println!("{verdict}");
         if let Some(i) = info {
             println!(
-                "    Vulkan {}.{}.{}, driver {:?}, timestampPeriod {} ns, {} valid bits, \
+                "    Vulkan {}, driver {:?}, timestampPeriod {} ns, {} valid bits, \
                  subPixelPrecisionBits {}, subTexelPrecisionBits {}",
-                ash::vk::api_version_major(i.api_version),
-                ash::vk::api_version_minor(i.api_version),
-                ash::vk::api_version_patch(i.api_version),
+                reflectbump::vk::device::version_string(i.api_version),
                 i.driver_info,
                 i.timestamp_period_ns,
                 i.timestamp_valid_bits,

@@ -40,12 +40,7 @@ pub fn write_json(
         "device": {
             "name": device.name,
             "driver_info": device.driver_info,
-            "api_version": format!(
-                "{}.{}.{}",
-                ash::vk::api_version_major(device.api_version),
-                ash::vk::api_version_minor(device.api_version),
-                ash::vk::api_version_patch(device.api_version)
-            ),
+            "api_version": crate::vk::device::version_string(device.api_version),
             "sub_pixel_precision_bits": device.sub_pixel_precision_bits,
             "sub_texel_precision_bits": device.sub_texel_precision_bits,
         },

@@ -83,7 +83,7 @@ pub fn run_rows(records: &[CaseRecord]) -> Vec<Row<'_>> {
             change: None,
         })
         .collect();
-    rows.sort_by_key(|r| (rank(r.record), r.record.result.name.clone()));
+    rows.sort_by_cached_key(|r| (rank(r.record), r.record.result.name.clone()));
     rows
 }
 
