@@ -1,6 +1,7 @@
-//! True reflective bump mapping in one file of raw ash, top to bottom: instance, device, the
-//! normal map and cube upload, the pipeline, one draw, the read-back, a PNG. No reflectbump
-//! library code: read this first, then docs/walkthrough.md for how the library grows it.
+//! True reflective bump mapping in one file of raw ash, top to bottom: validation, instance,
+//! device, the normal map and cube upload, the pipeline, one draw, the read-back, a PNG. No
+//! reflectbump library code: read this first, then docs/walkthrough.md for how the library
+//! grows each step.
 //!
 //!     cargo run --release --example hello_reflect -- [INPUT_DIR] [OUT.png]
 //!
@@ -12,8 +13,12 @@
 //! The program is NV_texture_shader's "basic shader configuration": stage 0 TEXTURE_2D fetches
 //! the normal map, stages 1 and 2 DOT_PRODUCT and stage 3 DOT_PRODUCT_REFLECT_CUBE_MAP take the
 //! three texel-matrix rows (s, t, r) and the eye vector (q1, q2, q3) from the vertices.
+//!
+//! Step 1 turns on the Khronos validation layer with synchronization validation and a debug
+//! messenger; the program exits 1 if the layer reported anything.
 
-use std::ffi::CStr;
+use std::ffi::{c_void, CStr};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use ash::vk;
 // Short names for the three halves of every barrier scope: stage, access, layout.
@@ -22,8 +27,20 @@ use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
 const WIDTH_DEFAULT: u32 = 256;
 const COLOUR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
 const SAMPLER: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
-/// Floats per vertex: clip position, then (s, t, r, q) of the four stages.
-const VERTEX_FLOATS: usize = 20;
+const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// One vertex as the vertex shader reads it, five vec4 attributes at locations 0 to 4.
+/// `#[repr(C)]` and `Pod` because its bytes are the vertex buffer.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+struct Vertex {
+    /// Clip-space position.
+    position: [f32; 4],
+    /// Stage 0: the normal map's (s, t), then 0 and 1.
+    normal_st: [f32; 4],
+    /// Stages 1 to 3: a texel-matrix row in (s, t, r), a component of the eye vector E in q.
+    rows: [[f32; 4]; 3],
+}
 
 const VERTEX_GLSL: &str = r#"#version 450
 layout(location = 0) in vec4 position;
@@ -62,7 +79,7 @@ void main() {
 struct Scene {
     width: u32,
     height: u32,
-    vertices: Vec<f32>,
+    vertices: Vec<Vertex>,
     indices: Vec<u32>,
     normal_size: (u32, u32),
     normal: Vec<u8>,
@@ -70,19 +87,28 @@ struct Scene {
     cube: Vec<u8>,
 }
 
-/// A quad over the whole screen in object space = eye space = cube space, the eye at z = +2:
-/// rows of the texel matrix are the identity (a tangent frame equal to the axes), E = eye - p.
+/// A quad over the whole screen, the eye at z = +2. Vulkan's clip y points down the screen, so
+/// the point at clip (x, y) is p = (x, -y, 0) in the cube's y-up space, and the quad's tangent
+/// frame there is T = +x, B = -y (t grows down the screen), N = +z: those are the texel-matrix
+/// rows. E = eye - p.
 fn own_scene() -> Scene {
     let (w, h) = (WIDTH_DEFAULT, WIDTH_DEFAULT);
     let corners = [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
-    let mut vertices = Vec::new();
-    for (x, y) in corners {
-        let (s, t) = ((x + 1.0) / 2.0, (1.0 - y) / 2.0);
-        let e = [-x, y, 2.0]; // from the point (x, -y, 0) on the quad to the eye (0, 0, 2)
-        vertices.extend_from_slice(&[x, y, 0.5, 1.0, s, t, 0.0, 1.0]);
-        vertices.extend_from_slice(&[1.0, 0.0, 0.0, e[0], 0.0, -1.0, 0.0, e[1]]);
-        vertices.extend_from_slice(&[0.0, 0.0, 1.0, e[2]]);
-    }
+    let vertices = corners
+        .map(|(x, y)| {
+            let (s, t) = ((x + 1.0) / 2.0, (1.0 - y) / 2.0);
+            let e = [-x, y, 2.0];
+            Vertex {
+                position: [x, y, 0.5, 1.0],
+                normal_st: [s, t, 0.0, 1.0],
+                rows: [
+                    [1.0, 0.0, 0.0, e[0]],
+                    [0.0, -1.0, 0.0, e[1]],
+                    [0.0, 0.0, 1.0, e[2]],
+                ],
+            }
+        })
+        .to_vec();
     let n = 64u32;
     let mut normal = Vec::new();
     for y in 0..n {
@@ -135,10 +161,7 @@ fn read_scene(dir: &std::path::Path) -> std::io::Result<Scene> {
     Ok(Scene {
         width: m[0],
         height: m[1],
-        vertices: words("vertices.bin")?
-            .into_iter()
-            .map(f32::from_le_bytes)
-            .collect(),
+        vertices: bytemuck::pod_collect_to_vec(&std::fs::read(dir.join("vertices.bin"))?),
         indices: words("indices.bin")?
             .into_iter()
             .map(u32::from_le_bytes)
@@ -182,6 +205,20 @@ fn memory_type(
         .expect("a memory type with the needed properties")
 }
 
+/// A buffer in host-visible memory, mapped for as long as it lives.
+struct HostBuffer {
+    buffer: vk::Buffer,
+    memory: vk::DeviceMemory,
+    ptr: *mut u8,
+}
+
+/// An image in device-local memory with a view of all its layers.
+struct DeviceImage {
+    image: vk::Image,
+    memory: vk::DeviceMemory,
+    view: vk::ImageView,
+}
+
 /// Everything later steps need from the device.
 struct Gpu {
     device: ash::Device,
@@ -191,11 +228,7 @@ struct Gpu {
 impl Gpu {
     /// A buffer in host-visible, coherent memory ("Memory Allocation"): the CPU writes or
     /// reads it through a persistent map, and HOST_COHERENT needs no flush or invalidate.
-    unsafe fn buffer(
-        &self,
-        size: u64,
-        usage: vk::BufferUsageFlags,
-    ) -> (vk::Buffer, vk::DeviceMemory, *mut u8) {
+    unsafe fn buffer(&self, size: u64, usage: vk::BufferUsageFlags) -> HostBuffer {
         let d = &self.device;
         let buffer = d
             .create_buffer(
@@ -213,18 +246,20 @@ impl Gpu {
         let ptr = d
             .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
             .unwrap();
-        (buffer, memory, ptr.cast())
+        HostBuffer {
+            buffer,
+            memory,
+            ptr: ptr.cast(),
+        }
     }
 
     /// A host-visible buffer holding a copy of `bytes`.
-    unsafe fn buffer_with(
-        &self,
-        bytes: &[u8],
-        usage: vk::BufferUsageFlags,
-    ) -> (vk::Buffer, vk::DeviceMemory) {
-        let (buffer, memory, ptr) = self.buffer(bytes.len() as u64, usage);
-        std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr, bytes.len());
-        (buffer, memory)
+    unsafe fn buffer_with(&self, bytes: &[u8], usage: vk::BufferUsageFlags) -> HostBuffer {
+        let buffer = self.buffer(bytes.len() as u64, usage);
+        // SAFETY (of the copy): the mapping is at least `bytes.len()` long (the buffer's size)
+        // and the GPU has not been given the buffer yet.
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), buffer.ptr, bytes.len());
+        buffer
     }
 
     /// A 2D image (or a cube: 6 layers, CUBE_COMPATIBLE) in device-local memory, and a view.
@@ -234,7 +269,7 @@ impl Gpu {
         size: (u32, u32),
         cube: bool,
         usage: vk::ImageUsageFlags,
-    ) -> (vk::Image, vk::DeviceMemory, vk::ImageView) {
+    ) -> DeviceImage {
         let d = &self.device;
         let layers = if cube { 6 } else { 1 };
         let info = vk::ImageCreateInfo::default()
@@ -273,11 +308,11 @@ impl Gpu {
             .view_type(view_type)
             .format(format)
             .subresource_range(range);
-        (
+        DeviceImage {
             image,
             memory,
-            d.create_image_view(&view_info, None).unwrap(),
-        )
+            view: d.create_image_view(&view_info, None).unwrap(),
+        }
     }
 }
 
@@ -323,6 +358,39 @@ fn barrier(
         .subresource_range(colour_range(layers))
 }
 
+// The barrier scopes the steps use: (stage, access, layout) before or after a transition.
+const UNUSED: (S, A, L) = (S::NONE, A::NONE, L::UNDEFINED);
+const COPY_DST: (S, A, L) = (S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL);
+const COPY_SRC: (S, A, L) = (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL);
+const SAMPLED: (S, A, L) = (
+    S::FRAGMENT_SHADER,
+    A::SHADER_SAMPLED_READ,
+    L::SHADER_READ_ONLY_OPTIMAL,
+);
+const ATTACHMENT: (S, A, L) = (
+    S::COLOR_ATTACHMENT_OUTPUT,
+    A::COLOR_ATTACHMENT_WRITE,
+    L::COLOR_ATTACHMENT_OPTIMAL,
+);
+
+/// The validation layer's messages so far; `main` turns any into exit status 1.
+static MESSAGES: AtomicUsize = AtomicUsize::new(0);
+
+/// The debug messenger's callback: counts and prints every message.
+unsafe extern "system" fn on_message(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _kind: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    _user: *mut c_void,
+) -> vk::Bool32 {
+    MESSAGES.fetch_add(1, Ordering::SeqCst);
+    // SAFETY: the layer passes callback data that is valid for the duration of the call.
+    let message = unsafe { (*data).message_as_c_str() }.unwrap_or(c"(no message)");
+    eprintln!("validation {severity:?}: {}", message.to_string_lossy());
+    // VK_FALSE: the call that caused the message goes on (the layer's required answer).
+    vk::FALSE
+}
+
 fn main() {
     let mut args = std::env::args().skip(1);
     let first = args.next();
@@ -334,10 +402,10 @@ fn main() {
         other => (own_scene(), other.map(str::to_string)),
     };
     let out = out.unwrap_or_else(|| "out/hello_reflect.png".into());
-    // SAFETY: every Vulkan call below gets valid create infos that outlive it, objects of the
-    // device they were made on, and command buffers recorded before they are submitted; the
-    // one submission is waited for before anything is read or destroyed.
-    let rgba = unsafe { draw(&scene) };
+    // SAFETY: `run` makes every object it uses from the instance and device it creates,
+    // passes create infos that outlive each call, waits for its one submission before reading
+    // or destroying anything, and destroys each object once, children before parents.
+    let rgba = unsafe { run(&scene) };
     if let Some(dir) = std::path::Path::new(&out)
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -352,24 +420,108 @@ fn main() {
         image::ExtendedColorType::Rgba8,
     )
     .expect("write the PNG");
-    println!("{out}");
+    let messages = MESSAGES.load(Ordering::SeqCst);
+    println!("{out}\n{messages} validation messages");
+    if messages > 0 {
+        std::process::exit(1);
+    }
 }
 
-/// The whole Vulkan part; returns the frame as RGBA8.
-unsafe fn draw(scene: &Scene) -> Vec<u8> {
-    // 1. Instance ("Initialization"): the loader is found at run time, so the same binary runs
-    //    on lavapipe and on any installed driver. Vulkan 1.3 for dynamic rendering and sync2.
+/// The thirteen steps in order; returns the frame as RGBA8.
+unsafe fn run(scene: &Scene) -> Vec<u8> {
     let entry = ash::Entry::load().expect("a Vulkan loader (apt-get install libvulkan1)");
-    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
-    let instance = entry
-        .create_instance(
-            &vk::InstanceCreateInfo::default().application_info(&app),
-            None,
-        )
-        .unwrap();
+    let (instance, debug) = create_instance(&entry);
+    let (pd, family) = pick_physical_device(&instance);
+    let (device, queue) = create_device(&instance, pd, family);
+    let gpu = Gpu {
+        memory: instance.get_physical_device_memory_properties(pd),
+        device: device.clone(),
+    };
+    let res = create_resources(&gpu, scene);
+    let samplers = create_samplers(&device);
+    let descriptors = create_descriptors(&device, &res, &samplers);
+    let (pipeline_layout, pipeline) = create_pipeline(&device, descriptors.layout);
+    let (cmd_pool, cmd) = begin_commands(&device, family);
+    record_upload(&device, cmd, &res, scene);
+    record_draw(
+        &device,
+        cmd,
+        &res,
+        &descriptors,
+        (pipeline_layout, pipeline),
+        scene,
+    );
+    record_read_back(&device, cmd, &res, scene);
+    let rgba = submit_and_wait(&device, queue, cmd, &res);
+    device.destroy_command_pool(cmd_pool, None);
+    device.destroy_pipeline(pipeline, None);
+    device.destroy_pipeline_layout(pipeline_layout, None);
+    destroy(&device, res, samplers, descriptors);
+    device.destroy_device(None);
+    debug.0.destroy_debug_utils_messenger(debug.1, None);
+    instance.destroy_instance(None);
+    rgba
+}
 
-    // 2. Physical device and queue family ("Devices and Queues"): the first device with a
-    //    graphics queue; a graphics queue also does transfers.
+/// The messenger's settings: warnings and errors of every kind go to `on_message`.
+fn messenger_info() -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+    vk::DebugUtilsMessengerCreateInfoEXT::default()
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
+        .message_type(
+            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+        )
+        .pfn_user_callback(Some(on_message))
+}
+
+/// Step 1. Instance with validation ("Initialization", "Debugging"): the Khronos layer with
+/// synchronization validation, which finds missing barriers, and a debug messenger. The same
+/// messenger chained into the create info also hears vkCreateInstance and vkDestroyInstance.
+/// Vulkan 1.3 for dynamic rendering and synchronization2.
+unsafe fn create_instance(
+    entry: &ash::Entry,
+) -> (
+    ash::Instance,
+    (ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT),
+) {
+    let layers = entry.enumerate_instance_layer_properties().unwrap();
+    let has_layer = layers
+        .iter()
+        .any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
+    assert!(
+        has_layer,
+        "VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)"
+    );
+    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+    let layer_names = [VALIDATION_LAYER.as_ptr()];
+    let extensions = [
+        ash::ext::debug_utils::NAME.as_ptr(),
+        ash::ext::validation_features::NAME.as_ptr(),
+    ];
+    let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+    let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
+    let mut instance_messages = messenger_info();
+    let info = vk::InstanceCreateInfo::default()
+        .application_info(&app)
+        .enabled_layer_names(&layer_names)
+        .enabled_extension_names(&extensions)
+        .push_next(&mut features)
+        .push_next(&mut instance_messages);
+    let instance = entry.create_instance(&info, None).unwrap();
+    let debug_utils = ash::ext::debug_utils::Instance::new(entry, &instance);
+    let messenger = debug_utils
+        .create_debug_utils_messenger(&messenger_info(), None)
+        .unwrap();
+    (instance, (debug_utils, messenger))
+}
+
+/// Step 2. Physical device and queue family ("Devices and Queues"): the first device with a
+/// graphics queue; a graphics queue also does transfers.
+unsafe fn pick_physical_device(instance: &ash::Instance) -> (vk::PhysicalDevice, u32) {
     let (pd, family) = instance
         .enumerate_physical_devices()
         .unwrap()
@@ -382,11 +534,18 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
             Some((pd, f as u32))
         })
         .expect("a device with a graphics queue");
-    let name = instance.get_physical_device_properties(pd);
-    println!("device: {:?}", CStr::from_ptr(name.device_name.as_ptr()));
+    let props = instance.get_physical_device_properties(pd);
+    println!("device: {:?}", props.device_name_as_c_str().unwrap_or(c"?"));
+    (pd, family)
+}
 
-    // 3. Logical device ("Devices"): only the 1.3 features used, dynamic rendering (no render
-    //    pass objects) and synchronization2 (barriers with stage and access in one place).
+/// Step 3. Logical device ("Devices"): only the 1.3 features used, dynamic rendering (no
+/// render pass objects) and synchronization2 (stage and access in one barrier).
+unsafe fn create_device(
+    instance: &ash::Instance,
+    pd: vk::PhysicalDevice,
+    family: u32,
+) -> (ash::Device, vk::Queue) {
     let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
         .dynamic_rendering(true)
         .synchronization2(true);
@@ -399,37 +558,57 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         .push_next(&mut features13);
     let device = instance.create_device(pd, &info, None).unwrap();
     let queue = device.get_device_queue(family, 0);
-    let gpu = Gpu {
-        memory: instance.get_physical_device_memory_properties(pd),
-        device: device.clone(),
-    };
+    (device, queue)
+}
 
-    // 4. Resources ("Resource Creation"): the two stage textures, the colour target, a staging
-    //    buffer holding the texels, the vertex and index buffers and the read-back buffer.
+/// What step 4 makes.
+struct Resources {
+    normal: DeviceImage,
+    cube: DeviceImage,
+    target: DeviceImage,
+    /// The normal map's texels, then the cube's six faces.
+    staging: HostBuffer,
+    vertices: HostBuffer,
+    indices: HostBuffer,
+    readback: HostBuffer,
+    /// The read-back buffer's size: the frame as RGBA8.
+    frame_bytes: u64,
+}
+
+/// Step 4. Resources ("Resource Creation"): the two stage textures, the colour target, a
+/// staging buffer holding the texels, the vertex and index buffers and the read-back buffer.
+unsafe fn create_resources(gpu: &Gpu, scene: &Scene) -> Resources {
     let sampled = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-    let (normal_img, normal_mem, normal_view) =
-        gpu.image(COLOUR_FORMAT, scene.normal_size, false, sampled);
-    let cube_size = (scene.cube_size, scene.cube_size);
-    let (cube_img, cube_mem, cube_view) = gpu.image(COLOUR_FORMAT, cube_size, true, sampled);
     let target_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-    let (target, target_mem, target_view) = gpu.image(
-        COLOUR_FORMAT,
-        (scene.width, scene.height),
-        false,
-        target_usage,
-    );
+    let cube_size = (scene.cube_size, scene.cube_size);
     let texels = [scene.normal.as_slice(), scene.cube.as_slice()].concat();
-    let (staging, staging_mem) = gpu.buffer_with(&texels, vk::BufferUsageFlags::TRANSFER_SRC);
-    let vertex_bytes = bytemuck::cast_slice(&scene.vertices);
-    let (vbuf, vmem) = gpu.buffer_with(vertex_bytes, vk::BufferUsageFlags::VERTEX_BUFFER);
-    let index_bytes = bytemuck::cast_slice(&scene.indices);
-    let (ibuf, imem) = gpu.buffer_with(index_bytes, vk::BufferUsageFlags::INDEX_BUFFER);
     let frame_bytes = u64::from(scene.width * scene.height * 4);
-    let (readback, readback_mem, readback_ptr) =
-        gpu.buffer(frame_bytes, vk::BufferUsageFlags::TRANSFER_DST);
+    Resources {
+        normal: gpu.image(COLOUR_FORMAT, scene.normal_size, false, sampled),
+        cube: gpu.image(COLOUR_FORMAT, cube_size, true, sampled),
+        target: gpu.image(
+            COLOUR_FORMAT,
+            (scene.width, scene.height),
+            false,
+            target_usage,
+        ),
+        staging: gpu.buffer_with(&texels, vk::BufferUsageFlags::TRANSFER_SRC),
+        vertices: gpu.buffer_with(
+            bytemuck::cast_slice(&scene.vertices),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+        ),
+        indices: gpu.buffer_with(
+            bytemuck::cast_slice(&scene.indices),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+        ),
+        readback: gpu.buffer(frame_bytes, vk::BufferUsageFlags::TRANSFER_DST),
+        frame_bytes,
+    }
+}
 
-    // 5. Samplers ("Samplers"): LINEAR, one mip level. The normal map repeats; the cube
-    //    ignores its address mode (cube lookups are seamless), CLAMP_TO_EDGE as the library.
+/// Step 5. Samplers ("Samplers"): LINEAR, one mip level. The normal map repeats; the cube
+/// ignores its address mode (cube lookups are seamless), CLAMP_TO_EDGE as the library.
+unsafe fn create_samplers(device: &ash::Device) -> [vk::Sampler; 2] {
     let sampler = |mode| {
         let info = vk::SamplerCreateInfo::default()
             .mag_filter(vk::Filter::LINEAR)
@@ -441,70 +620,74 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
             .max_lod(0.0);
         device.create_sampler(&info, None).unwrap()
     };
-    let samplers = [
+    [
         sampler(vk::SamplerAddressMode::REPEAT),
         sampler(vk::SamplerAddressMode::CLAMP_TO_EDGE),
-    ];
+    ]
+}
 
-    // 6. Descriptors ("Resource Descriptors"): binding 0 the normal map, 1 the cube, both
-    //    combined image samplers read by the fragment stage; one pool, one set.
-    let bindings: Vec<_> = (0..2)
-        .map(|b| {
-            vk::DescriptorSetLayoutBinding::default()
-                .binding(b)
-                .descriptor_type(SAMPLER)
-                .descriptor_count(1)
-                .stage_flags(vk::ShaderStageFlags::FRAGMENT)
-        })
-        .collect();
-    let set_layout = device
-        .create_descriptor_set_layout(
-            &vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings),
-            None,
-        )
+/// What step 6 makes.
+struct Descriptors {
+    layout: vk::DescriptorSetLayout,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+}
+
+/// Step 6. Descriptors ("Resource Descriptors"): binding 0 the normal map, 1 the cube, both
+/// combined image samplers read by the fragment stage; one pool, one set.
+unsafe fn create_descriptors(
+    device: &ash::Device,
+    res: &Resources,
+    samplers: &[vk::Sampler; 2],
+) -> Descriptors {
+    let bindings = [0, 1].map(|b| {
+        vk::DescriptorSetLayoutBinding::default()
+            .binding(b)
+            .descriptor_type(SAMPLER)
+            .descriptor_count(1)
+            .stage_flags(vk::ShaderStageFlags::FRAGMENT)
+    });
+    let layout_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+    let layout = device
+        .create_descriptor_set_layout(&layout_info, None)
         .unwrap();
     let sizes = [vk::DescriptorPoolSize::default()
         .ty(SAMPLER)
         .descriptor_count(2)];
-    let pool = device
-        .create_descriptor_pool(
-            &vk::DescriptorPoolCreateInfo::default()
-                .max_sets(1)
-                .pool_sizes(&sizes),
-            None,
-        )
-        .unwrap();
-    let layouts = [set_layout];
-    let set = device
-        .allocate_descriptor_sets(
-            &vk::DescriptorSetAllocateInfo::default()
-                .descriptor_pool(pool)
-                .set_layouts(&layouts),
-        )
-        .unwrap()[0];
-    let image_infos =
-        [(normal_view, samplers[0]), (cube_view, samplers[1])].map(|(view, sampler)| {
-            [vk::DescriptorImageInfo::default()
-                .sampler(sampler)
-                .image_view(view)
-                .image_layout(L::SHADER_READ_ONLY_OPTIMAL)]
-        });
-    let writes: Vec<_> = image_infos
-        .iter()
-        .enumerate()
-        .map(|(b, info)| {
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(b as u32)
-                .descriptor_type(SAMPLER)
-                .image_info(info)
-        })
-        .collect();
+    let pool_info = vk::DescriptorPoolCreateInfo::default()
+        .max_sets(1)
+        .pool_sizes(&sizes);
+    let pool = device.create_descriptor_pool(&pool_info, None).unwrap();
+    let layouts = [layout];
+    let alloc = vk::DescriptorSetAllocateInfo::default()
+        .descriptor_pool(pool)
+        .set_layouts(&layouts);
+    let set = device.allocate_descriptor_sets(&alloc).unwrap()[0];
+    let views = [res.normal.view, res.cube.view];
+    let image_infos = [0, 1].map(|b| {
+        [vk::DescriptorImageInfo::default()
+            .sampler(samplers[b])
+            .image_view(views[b])
+            .image_layout(L::SHADER_READ_ONLY_OPTIMAL)]
+    });
+    let writes = [0, 1].map(|b| {
+        vk::WriteDescriptorSet::default()
+            .dst_set(set)
+            .dst_binding(b as u32)
+            .descriptor_type(SAMPLER)
+            .image_info(&image_infos[b])
+    });
     device.update_descriptor_sets(&writes, &[]);
+    Descriptors { layout, pool, set }
+}
 
-    // 7. Pipeline ("Graphics Pipelines"): the two programs, 80-byte vertices with five vec4
-    //    attributes, triangle lists, dynamic viewport and scissor, no depth (one quad), and
-    //    dynamic rendering into one RGBA8 attachment ("Dynamic Rendering").
+/// Step 7. Pipeline ("Graphics Pipelines"): the two programs, `Vertex`'s five vec4
+/// attributes, triangle lists, dynamic viewport and scissor, no depth (one quad), and dynamic
+/// rendering into one RGBA8 attachment ("Dynamic Rendering").
+unsafe fn create_pipeline(
+    device: &ash::Device,
+    set_layout: vk::DescriptorSetLayout,
+) -> (vk::PipelineLayout, vk::Pipeline) {
     let module = |source, kind, name| {
         let code = spirv(source, kind, name);
         let info = vk::ShaderModuleCreateInfo::default().code(&code);
@@ -513,25 +696,23 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
     let vert = module(VERTEX_GLSL, shaderc::ShaderKind::Vertex, "hello.vert");
     let frag = module(FRAGMENT_GLSL, shaderc::ShaderKind::Fragment, "hello.frag");
     let stages = [
+        (vk::ShaderStageFlags::VERTEX, vert),
+        (vk::ShaderStageFlags::FRAGMENT, frag),
+    ]
+    .map(|(stage, module)| {
         vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::VERTEX)
-            .module(vert)
-            .name(c"main"),
-        vk::PipelineShaderStageCreateInfo::default()
-            .stage(vk::ShaderStageFlags::FRAGMENT)
-            .module(frag)
-            .name(c"main"),
-    ];
-    let vbinding =
-        [vk::VertexInputBindingDescription::default().stride((VERTEX_FLOATS * 4) as u32)];
-    let attributes: Vec<_> = (0..5)
-        .map(|l| {
-            vk::VertexInputAttributeDescription::default()
-                .location(l)
-                .format(vk::Format::R32G32B32A32_SFLOAT)
-                .offset(16 * l)
-        })
-        .collect();
+            .stage(stage)
+            .module(module)
+            .name(c"main")
+    });
+    let stride = std::mem::size_of::<Vertex>() as u32;
+    let vbinding = [vk::VertexInputBindingDescription::default().stride(stride)];
+    let attributes = [0, 1, 2, 3, 4].map(|l| {
+        vk::VertexInputAttributeDescription::default()
+            .location(l)
+            .format(vk::Format::R32G32B32A32_SFLOAT)
+            .offset(16 * l)
+    });
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(&vbinding)
         .vertex_attribute_descriptions(&attributes);
@@ -553,12 +734,9 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
     let formats = [COLOUR_FORMAT];
     let mut rendering =
         vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&formats);
-    let pipeline_layout = device
-        .create_pipeline_layout(
-            &vk::PipelineLayoutCreateInfo::default().set_layouts(&layouts),
-            None,
-        )
-        .unwrap();
+    let set_layouts = [set_layout];
+    let layout_info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+    let layout = device.create_pipeline_layout(&layout_info, None).unwrap();
     let info = vk::GraphicsPipelineCreateInfo::default()
         .stages(&stages)
         .vertex_input_state(&vertex_input)
@@ -568,82 +746,98 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         .multisample_state(&multisample)
         .color_blend_state(&blend)
         .dynamic_state(&dynamic)
-        .layout(pipeline_layout)
+        .layout(layout)
         .push_next(&mut rendering);
     let pipeline = device
         .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
         .map_err(|(_, e)| e)
         .unwrap()[0];
+    // A pipeline keeps what it needs of its modules ("Shader Modules").
     device.destroy_shader_module(vert, None);
     device.destroy_shader_module(frag, None);
+    (layout, pipeline)
+}
 
-    // 8. One command buffer for everything ("Command Buffers").
-    let cmd_pool = device
-        .create_command_pool(
-            &vk::CommandPoolCreateInfo::default().queue_family_index(family),
-            None,
-        )
-        .unwrap();
+/// Step 8. One command buffer for everything ("Command Buffers"), recording from here on.
+unsafe fn begin_commands(
+    device: &ash::Device,
+    family: u32,
+) -> (vk::CommandPool, vk::CommandBuffer) {
+    let pool_info = vk::CommandPoolCreateInfo::default().queue_family_index(family);
+    let pool = device.create_command_pool(&pool_info, None).unwrap();
     let alloc = vk::CommandBufferAllocateInfo::default()
-        .command_pool(cmd_pool)
+        .command_pool(pool)
         .command_buffer_count(1);
     let cmd = device.allocate_command_buffers(&alloc).unwrap()[0];
     device
         .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
         .unwrap();
-    let none = (S::NONE, A::NONE, L::UNDEFINED);
-    let copy_dst = (S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL);
-    let sampled_read = (
-        S::FRAGMENT_SHADER,
-        A::SHADER_SAMPLED_READ,
-        L::SHADER_READ_ONLY_OPTIMAL,
-    );
-    let attachment = (
-        S::COLOR_ATTACHMENT_OUTPUT,
-        A::COLOR_ATTACHMENT_WRITE,
-        L::COLOR_ATTACHMENT_OPTIMAL,
-    );
-    let copy_src = (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL);
-    let pipeline_barrier = |images: &[vk::ImageMemoryBarrier2]| {
-        device.cmd_pipeline_barrier2(
-            cmd,
-            &vk::DependencyInfo::default().image_memory_barriers(images),
-        );
-    };
+    (pool, cmd)
+}
 
-    // 9. Upload ("Copy Commands"): old contents discarded (UNDEFINED), copy, then copy writes
-    //    before fragment-shader reads. The cube's six layers are +X -X +Y -Y +Z -Z.
-    pipeline_barrier(&[
-        barrier(normal_img, 1, none, copy_dst),
-        barrier(cube_img, 6, none, copy_dst),
-    ]);
-    let normal_bytes = scene.normal.len() as u64;
-    device.cmd_copy_buffer_to_image(
+/// Records image barriers ("Image Memory Barriers").
+unsafe fn image_barriers(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    images: &[vk::ImageMemoryBarrier2],
+) {
+    let dependency = vk::DependencyInfo::default().image_memory_barriers(images);
+    device.cmd_pipeline_barrier2(cmd, &dependency);
+}
+
+/// Step 9. Upload ("Copy Commands"): old contents discarded (UNDEFINED), copy, then copy
+/// writes before fragment-shader reads. The cube's six layers are +X -X +Y -Y +Z -Z.
+unsafe fn record_upload(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    res: &Resources,
+    scene: &Scene,
+) {
+    let (normal, cube) = (res.normal.image, res.cube.image);
+    image_barriers(
+        device,
         cmd,
-        staging,
-        normal_img,
-        L::TRANSFER_DST_OPTIMAL,
-        &[region(0, 0, scene.normal_size)],
+        &[
+            barrier(normal, 1, UNUSED, COPY_DST),
+            barrier(cube, 6, UNUSED, COPY_DST),
+        ],
     );
+    let to_normal = [region(0, 0, scene.normal_size)];
+    let dst = L::TRANSFER_DST_OPTIMAL;
+    device.cmd_copy_buffer_to_image(cmd, res.staging.buffer, normal, dst, &to_normal);
+    let normal_bytes = scene.normal.len() as u64;
     let face_bytes = u64::from(scene.cube_size * scene.cube_size * 4);
-    let faces: Vec<_> = (0..6)
-        .map(|f| region(normal_bytes + u64::from(f) * face_bytes, f, cube_size))
-        .collect();
-    device.cmd_copy_buffer_to_image(cmd, staging, cube_img, L::TRANSFER_DST_OPTIMAL, &faces);
-    pipeline_barrier(&[
-        barrier(normal_img, 1, copy_dst, sampled_read),
-        barrier(cube_img, 6, copy_dst, sampled_read),
-        barrier(target, 1, none, attachment),
-    ]);
+    let cube_size = (scene.cube_size, scene.cube_size);
+    let faces =
+        [0, 1, 2, 3, 4, 5].map(|f| region(normal_bytes + u64::from(f) * face_bytes, f, cube_size));
+    device.cmd_copy_buffer_to_image(cmd, res.staging.buffer, cube, dst, &faces);
+    image_barriers(
+        device,
+        cmd,
+        &[
+            barrier(normal, 1, COPY_DST, SAMPLED),
+            barrier(cube, 6, COPY_DST, SAMPLED),
+            barrier(res.target.image, 1, UNUSED, ATTACHMENT),
+        ],
+    );
+}
 
-    // 10. The draw ("Drawing Commands"): clear to the library's grey, then the mesh.
+/// Step 10. The draw ("Drawing Commands"): clear to the library's grey, then the mesh.
+unsafe fn record_draw(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    res: &Resources,
+    descriptors: &Descriptors,
+    (layout, pipeline): (vk::PipelineLayout, vk::Pipeline),
+    scene: &Scene,
+) {
     let clear = vk::ClearValue {
         color: vk::ClearColorValue {
             float32: [0.25, 0.25, 0.25, 1.0],
         },
     };
     let colour = [vk::RenderingAttachmentInfo::default()
-        .image_view(target_view)
+        .image_view(res.target.view)
         .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
         .load_op(vk::AttachmentLoadOp::CLEAR)
         .store_op(vk::AttachmentStoreOp::STORE)
@@ -656,15 +850,13 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         offset: vk::Offset2D::default(),
         extent,
     };
-    device.cmd_begin_rendering(
-        cmd,
-        &vk::RenderingInfo::default()
-            .render_area(area)
-            .layer_count(1)
-            .color_attachments(&colour),
-    );
+    let rendering = vk::RenderingInfo::default()
+        .render_area(area)
+        .layer_count(1)
+        .color_attachments(&colour);
+    device.cmd_begin_rendering(cmd, &rendering);
     device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
-    let vp = vk::Viewport {
+    let viewport = vk::Viewport {
         x: 0.0,
         y: 0.0,
         width: scene.width as f32,
@@ -672,26 +864,29 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    device.cmd_set_viewport(cmd, 0, &[vp]);
+    device.cmd_set_viewport(cmd, 0, &[viewport]);
     device.cmd_set_scissor(cmd, 0, &[area]);
-    device.cmd_bind_descriptor_sets(
-        cmd,
-        vk::PipelineBindPoint::GRAPHICS,
-        pipeline_layout,
-        0,
-        &[set],
-        &[],
-    );
-    device.cmd_bind_vertex_buffers(cmd, 0, &[vbuf], &[0]);
-    device.cmd_bind_index_buffer(cmd, ibuf, 0, vk::IndexType::UINT32);
+    let graphics = vk::PipelineBindPoint::GRAPHICS;
+    device.cmd_bind_descriptor_sets(cmd, graphics, layout, 0, &[descriptors.set], &[]);
+    device.cmd_bind_vertex_buffers(cmd, 0, &[res.vertices.buffer], &[0]);
+    device.cmd_bind_index_buffer(cmd, res.indices.buffer, 0, vk::IndexType::UINT32);
     device.cmd_draw_indexed(cmd, scene.indices.len() as u32, 1, 0, 0, 0);
     device.cmd_end_rendering(cmd);
+}
 
-    // 11. Read-back: attachment writes before the copy, the copy before host reads
-    //     ("Host Write Ordering Guarantees" and the HOST access scope).
-    pipeline_barrier(&[barrier(target, 1, attachment, copy_src)]);
-    let whole = region(0, 0, (scene.width, scene.height));
-    device.cmd_copy_image_to_buffer(cmd, target, L::TRANSFER_SRC_OPTIMAL, readback, &[whole]);
+/// Step 11. Read-back: attachment writes before the copy, the copy before host reads
+/// ("Host Write Ordering Guarantees" and the HOST access scope); recording ends.
+unsafe fn record_read_back(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    res: &Resources,
+    scene: &Scene,
+) {
+    let target = res.target.image;
+    image_barriers(device, cmd, &[barrier(target, 1, ATTACHMENT, COPY_SRC)]);
+    let whole = [region(0, 0, (scene.width, scene.height))];
+    let src = L::TRANSFER_SRC_OPTIMAL;
+    device.cmd_copy_image_to_buffer(cmd, target, src, res.readback.buffer, &whole);
     let to_host = [vk::MemoryBarrier2::default()
         .src_stage_mask(S::COPY)
         .src_access_mask(A::TRANSFER_WRITE)
@@ -702,52 +897,49 @@ unsafe fn draw(scene: &Scene) -> Vec<u8> {
         &vk::DependencyInfo::default().memory_barriers(&to_host),
     );
     device.end_command_buffer(cmd).unwrap();
+}
 
-    // 12. Submit and wait ("Queue Submission", "Fences"): nothing is read or destroyed before
-    //     the fence says the GPU is done.
+/// Step 12. Submit and wait ("Queue Submission", "Fences"): nothing is read or destroyed
+/// before the fence says the GPU is done; then the frame is copied out of the mapping.
+unsafe fn submit_and_wait(
+    device: &ash::Device,
+    queue: vk::Queue,
+    cmd: vk::CommandBuffer,
+    res: &Resources,
+) -> Vec<u8> {
     let fence = device
         .create_fence(&vk::FenceCreateInfo::default(), None)
         .unwrap();
     let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
-    device
-        .queue_submit2(
-            queue,
-            &[vk::SubmitInfo2::default().command_buffer_infos(&cmds)],
-            fence,
-        )
-        .unwrap();
+    let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
+    device.queue_submit2(queue, &submit, fence).unwrap();
     device.wait_for_fences(&[fence], true, u64::MAX).unwrap();
-    let rgba = std::slice::from_raw_parts(readback_ptr, frame_bytes as usize).to_vec();
-
-    // 13. Tear down in reverse creation order ("Object Lifetime").
     device.destroy_fence(fence, None);
-    device.destroy_command_pool(cmd_pool, None);
-    device.destroy_pipeline(pipeline, None);
-    device.destroy_pipeline_layout(pipeline_layout, None);
-    device.destroy_descriptor_pool(pool, None);
-    device.destroy_descriptor_set_layout(set_layout, None);
+    // The mapping holds the whole frame (the buffer's size), and the fence has made the copy's
+    // writes visible to the host (step 11's barrier, HOST_COHERENT memory).
+    std::slice::from_raw_parts(res.readback.ptr, res.frame_bytes as usize).to_vec()
+}
+
+/// Step 13. Tear down in reverse creation order ("Object Lifetime"): what was made from the
+/// device here; `run` destroys the pipeline, the command pool, the device and the instance.
+unsafe fn destroy(
+    device: &ash::Device,
+    res: Resources,
+    samplers: [vk::Sampler; 2],
+    d: Descriptors,
+) {
+    device.destroy_descriptor_pool(d.pool, None);
+    device.destroy_descriptor_set_layout(d.layout, None);
     for s in samplers {
         device.destroy_sampler(s, None);
     }
-    for (b, m) in [
-        (readback, readback_mem),
-        (ibuf, imem),
-        (vbuf, vmem),
-        (staging, staging_mem),
-    ] {
-        device.destroy_buffer(b, None);
-        device.free_memory(m, None);
+    for b in [res.readback, res.indices, res.vertices, res.staging] {
+        device.destroy_buffer(b.buffer, None);
+        device.free_memory(b.memory, None);
     }
-    for (i, m, v) in [
-        (target, target_mem, target_view),
-        (cube_img, cube_mem, cube_view),
-        (normal_img, normal_mem, normal_view),
-    ] {
-        device.destroy_image_view(v, None);
-        device.destroy_image(i, None);
-        device.free_memory(m, None);
+    for i in [res.target, res.cube, res.normal] {
+        device.destroy_image_view(i.view, None);
+        device.destroy_image(i.image, None);
+        device.free_memory(i.memory, None);
     }
-    device.destroy_device(None);
-    instance.destroy_instance(None);
-    rgba
 }

@@ -1,7 +1,7 @@
 #version 450
 // The per-vertex set-up on the GPU (`setup = "gpu"`), as the paper's demos ran it in an
 // NV_vertex_program: from object-space position and frame, and the draw's matrices, each
-// technique's texture coordinates. src/model/vertex.rs holds the same program in interval
+// technique's texture coordinates. The model's vertex.rs holds the same program in interval
 // arithmetic, and src/scene/setup.rs the CPU set-up it replaces.
 #include "bindings.glsl"
 

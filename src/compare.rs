@@ -5,7 +5,7 @@
 
 use rayon::prelude::*;
 
-use crate::model::Expect;
+use model::Expect;
 
 /// The colour tolerance, in 8-bit steps, around the reference or around a candidate range.
 #[derive(Clone, Copy, Debug)]
@@ -17,7 +17,7 @@ pub struct Tolerance {
 /// Float -> UNORM8 may give either of the two nearest codes (Vulkan "Conversion from
 /// Floating-Point to Normalized Fixed-Point": "should" round to nearest, not "must").
 pub const OUTPUT_ROUNDING: Tolerance = Tolerance {
-    lsb: 1,
+    lsb: model::OUTPUT_ROUNDING_STEPS,
     reason: "float->UNORM8 output conversion may round either way (Vulkan fundamentals, \
              Conversion from Floating-Point to Normalized Fixed-Point)",
 };

@@ -9,11 +9,11 @@ use anyhow::Result;
 use font8x8::UnicodeFonts;
 use glam::DVec3;
 
-use crate::program::{LodMode, Technique};
 use crate::scene::{BumpScale, Scene, SceneKind};
-use crate::texture::NormalFormat;
 use crate::vk::Context;
 use crate::{model_frame, render, report, Prepared};
+use model::program::{LodMode, Technique};
+use model::texture::NormalFormat;
 
 /// An RGBA8 canvas that tiles and labels are drawn into.
 pub struct Canvas {

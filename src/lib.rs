@@ -7,36 +7,30 @@
 //! function that runs a case through all of them, for `conform`, the tests and the gallery
 //! alike, is [`conform::run_case`].
 
-mod names;
-
 pub mod bench;
 pub mod compare;
 pub mod conform;
 pub mod gallery;
-pub mod json_float;
-pub mod model;
-pub mod plot;
-pub mod program;
 pub mod render;
 pub mod report;
 pub mod scene;
 pub mod stability;
-pub mod texture;
 pub mod view;
 pub mod vk;
 
 use anyhow::{ensure, Result};
 
 use compare::{Comparison, OUTPUT_ROUNDING};
+use model::program::{self, Stage, Technique};
 use model::sample::Wrap;
+use model::texture::mip::{Chains, MipRule};
+use model::texture::{CubeMap, NormalFormat, Texture2d};
 use model::{levels_of, Geometry, Levels, ModelFrame, Params, Precision, Textures};
-use program::{Stage, Technique};
+use model::{ObjectVertex, SetupBlock, Vertex};
 use render::{
     Bound, TextureRef, BINDING_ENV_2D, BINDING_ENV_CUBE, BINDING_MAG, BINDING_STAGE0_TEXTURE,
 };
-use scene::{Mesh, ObjectVertex, Scene, Setup, SetupBlock, Vertex};
-use texture::mip::{Chains, MipRule};
-use texture::{CubeMap, NormalFormat, Texture2d};
+use scene::{Mesh, Scene, Setup};
 use vk::memory::Address;
 
 /// The clear colour, a neutral grey that no cube face uses.
@@ -153,7 +147,7 @@ impl Prepared {
     /// stay out, and the stage's own failure is the verdict.
     pub fn judge_vertices(
         &mut self,
-        probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
+        probe: &[[[f32; 4]; model::VERTEX_PROBE_VECS]],
     ) -> Option<model::bounds::StageStat> {
         let stage = self.check_vertices(probe)?;
         if stage.non_finite == 0 && stage.max_ratio <= 1.0 {
@@ -171,7 +165,7 @@ impl Prepared {
     /// The vertex stage of the GPU set-up: the shader's outputs against their bounds.
     pub fn check_vertices(
         &self,
-        probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
+        probe: &[[[f32; 4]; model::VERTEX_PROBE_VECS]],
     ) -> Option<model::bounds::StageStat> {
         Some(model::vertex::vertex_stage(&self.vertex_measures(probe)?))
     }
@@ -179,7 +173,7 @@ impl Prepared {
     /// Each vertex's outputs against their bounds (GPU set-up only).
     pub fn vertex_measures(
         &self,
-        probe: &[[[f32; 4]; render::VERTEX_PROBE_VECS]],
+        probe: &[[[f32; 4]; model::VERTEX_PROBE_VECS]],
     ) -> Option<Vec<model::vertex::VertexMeasure>> {
         let block = self.setup_block.as_ref()?;
         Some(model::vertex::vertex_measures(
@@ -312,7 +306,7 @@ pub fn fragment_instructions(
 }
 
 /// How stage 0's levels are made: an RGB8 normal map's decoded normals averaged and made unit
-/// again; everything else, HILO's (hi, lo) included, averaged as stored (src/texture/mip.rs).
+/// again; everything else, HILO's (hi, lo) included, averaged as stored (`model::texture::mip`).
 fn stage0_rule(scene: &Scene) -> MipRule {
     if scene.technique == Technique::Reflect && scene.normal_format == NormalFormat::Rgb8 {
         MipRule::UnitNormal

@@ -37,7 +37,8 @@ pub(crate) struct Cli {
     #[arg(long, global = true)]
     pub(crate) device: Vec<String>,
     /// Leave an optional device feature off even where the device has it (shaderFloat16,
-    /// pipelineStatisticsQuery; repeatable): the cases that need it report NotSupported.
+    /// pipelineStatisticsQuery, vertexPipelineStoresAndAtomics; repeatable): the cases that
+    /// need it report NotSupported.
     #[arg(long = "disable-feature", value_name = "NAME", global = true)]
     pub(crate) disabled_features: Vec<String>,
     #[command(subcommand)]

@@ -46,7 +46,7 @@ pub fn write_probes(dir: &Path, frame: &crate::render::Frame) -> Result<Vec<std:
         .context("the frame was drawn without probes")?;
     std::fs::create_dir_all(dir).with_context(|| format!("create {}", dir.display()))?;
     let mut written = Vec::new();
-    for (name, probe) in crate::model::bounds::STAGES.iter().zip(probes) {
+    for (name, probe) in model::bounds::STAGES.iter().zip(probes) {
         let data: Vec<f32> = probe.iter().flatten().copied().collect();
         let shown = false_colour(&data);
         let img = image::Rgba32FImage::from_raw(frame.width, frame.height, data)

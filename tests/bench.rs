@@ -194,7 +194,7 @@ fn host_setup_costs(sweep: &[serde_json::Value]) {
 
 #[test]
 fn pareto_front_keeps_the_undominated_points() {
-    use reflectbump::plot::pareto_front;
+    use reflectbump::bench::plot::pareto_front;
     let pts = [(1.0, 1.0), (2.0, 0.5), (1.5, 2.0), (3.0, 0.1), (2.5, 0.6)];
     assert_eq!(pareto_front(&pts), vec![0, 1, 3]);
     assert!(

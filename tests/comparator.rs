@@ -3,8 +3,8 @@
 //! (docs/conformance.md, "Mutation testing of the verdict's modules") or guards a figure a
 //! report prints.
 
+use model::Expect;
 use reflectbump::compare::{compare, OUTPUT_ROUNDING};
-use reflectbump::model::Expect;
 
 #[test]
 fn comparator_fails_on_a_known_bad_image() {

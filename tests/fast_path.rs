@@ -1,15 +1,15 @@
-//! The reference image's fast path (src/model/fast) against `shade::<f32>`, the mirror that keeps
-//! every stage value: every built-in scene, technique and normal format, each formulation, both
-//! filters and every addressing mode.
+//! The reference image's fast path (the model's `fast`) against `shade::<f32>`, the mirror that
+//! keeps every stage value: every built-in scene, technique and normal format, each
+//! formulation, both filters and every addressing mode.
 //!
 //! The two differ by design in one place: the mirror samples in f64, the fast path in f32 as
 //! the GPU does. A filtered value then moves by a few f32 ULPs, so an 8-bit channel may round
 //! the other way where it lies within that of a half step: one step, on few pixels.
 
-use reflectbump::model::{Filter, Precision};
-use reflectbump::program::{ReflectForm, Technique};
+use model::program::{ReflectForm, Technique};
+use model::texture::{Address, NormalFormat};
+use model::{Filter, Precision};
 use reflectbump::scene::{Scene, SceneKind};
-use reflectbump::texture::{Address, NormalFormat};
 
 /// Pixels whose largest channel difference is 1, and whether any is more.
 fn differences(a: &[u8], b: &[u8]) -> (usize, u8) {

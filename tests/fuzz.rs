@@ -8,8 +8,8 @@ use std::path::Path;
 use std::sync::LazyLock;
 
 use proptest::prelude::*;
+use reflectbump::scene::pngs::decode_png_rgba8;
 use reflectbump::scene::Scene;
-use reflectbump::texture::decode_png_rgba8;
 
 /// Mutations of the shipped scene files and of a valid PNG: nothing may panic. The case count
 /// comes from REFLECTBUMP_FUZZ_CASES (default 20000; the note records a 1,000,000 run).

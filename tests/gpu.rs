@@ -5,10 +5,10 @@
 use crate::common;
 use common::context;
 
+use model::program::Technique;
+use model::texture::NormalFormat;
 use reflectbump::conform::{self, Case, CaseKind, Status};
-use reflectbump::program::Technique;
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
-use reflectbump::texture::NormalFormat;
 use reflectbump::vk::Context;
 use reflectbump::{check, model_frame, render, Prepared};
 
@@ -46,9 +46,7 @@ fn passes(technique: Technique) {
         .into_iter()
         .filter(|c| {
             c.scene().is_some_and(|s| {
-                s.technique == technique
-                    && s.filter == reflectbump::model::TextureFilter::Linear
-                    && !s.mipmaps
+                s.technique == technique && s.filter == model::TextureFilter::Linear && !s.mipmaps
             })
         })
         .collect();

@@ -4,10 +4,10 @@
 
 use crate::common;
 
+use model::program::Technique;
+use model::texture::NormalFormat;
 use reflectbump::conform::{self, Status};
-use reflectbump::program::Technique;
 use reflectbump::scene::{NormalTransform, Scene, SceneKind, Setup};
-use reflectbump::texture::NormalFormat;
 use reflectbump::Prepared;
 
 fn gpu_scene(kind: SceneKind, technique: Technique) -> Scene {

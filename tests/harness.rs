@@ -25,9 +25,9 @@ fn every_built_in_case_round_trips_through_a_scene_file() {
 
 #[test]
 fn shipped_examples_load_and_the_built_in_ones_match_their_presets() {
-    use reflectbump::program::Technique;
+    use model::program::Technique;
+    use model::texture::NormalFormat;
     use reflectbump::scene::SceneKind;
-    use reflectbump::texture::NormalFormat;
     let load = |name: &str| Scene::load(&examples().join(name)).unwrap();
     let preset = |k, t, f| Scene::new(k, t, f, 256, 256).unwrap().to_toml().unwrap();
     assert_eq!(
@@ -136,7 +136,7 @@ fn non_square_cube_faces_are_refused() {
     for face in ["px", "nx", "py", "ny", "pz", "nz"] {
         img.save(dir.join(format!("f_{face}.png"))).unwrap();
     }
-    let e = reflectbump::texture::CubeMap::from_pngs(&format!("{}/f_{{face}}.png", dir.display()))
+    let e = reflectbump::scene::pngs::cube_map(&format!("{}/f_{{face}}.png", dir.display()))
         .unwrap_err();
     assert!(e.to_string().contains("not square"), "{e}");
 }
@@ -146,7 +146,7 @@ fn two_runs_give_bit_identical_images() {
     let ctx = context();
     let scene = Scene::preset(
         reflectbump::scene::SceneKind::Torus,
-        reflectbump::texture::NormalFormat::Rgb8,
+        model::texture::NormalFormat::Rgb8,
         192,
         192,
     );
@@ -336,8 +336,8 @@ fn parallel_workers_give_the_verdicts_of_one() {
 /// reader of stdout or a CI log goes by when no JSON is kept.
 #[test]
 fn a_result_line_reports_the_worst_stage_and_the_lod_figures() {
-    use reflectbump::model::bounds::StageStat;
-    use reflectbump::model::lod_probe::LodStat;
+    use model::bounds::StageStat;
+    use model::lod_probe::LodStat;
     let mut r =
         CaseResult::without_figures("reflect.quad.hilo16.linear.32", Status::Pass, String::new());
     assert!(r.line().contains("stage_ratio 0.000"), "{}", r.line());

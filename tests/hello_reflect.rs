@@ -1,14 +1,15 @@
 //! examples/hello_reflect.rs, the one-file raw-ash version, draws the library's picture: the
-//! test writes the library's `quad` scene as raw inputs, runs the example on them, and
-//! compares its PNG with the library's render of the same scene.
+//! test writes the library's `quad` scene as raw inputs, runs the example on them under its own
+//! validation layer (any message fails it), and compares its PNG with the library's render of
+//! the same scene.
 
 use crate::common;
 
 use std::path::PathBuf;
 
-use reflectbump::program::Technique;
+use model::program::Technique;
+use model::texture::{NormalFormat, TexelFormat};
 use reflectbump::scene::{Scene, SceneKind};
-use reflectbump::texture::{NormalFormat, TexelFormat};
 
 fn example() -> PathBuf {
     // Tests run from target/<profile>/deps; cargo test builds the examples beside them.
@@ -57,12 +58,20 @@ fn the_one_file_example_draws_the_librarys_picture() {
     std::fs::write(dir.join("cube.rgba"), cube.faces.concat()).unwrap();
 
     let png = dir.join("hello.png");
-    let status = std::process::Command::new(example())
+    // The example turns on the validation layer with synchronization validation itself and
+    // exits 1 on any message; its last line says how many it heard.
+    let run = std::process::Command::new(example())
         .arg(&*dir)
         .arg(&png)
-        .status()
+        .output()
         .unwrap();
-    assert!(status.success());
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        stdout.lines().any(|l| l == "0 validation messages"),
+        "the example reports its validation: {stdout}"
+    );
     let theirs = image::open(&png).unwrap().to_rgba8().into_raw();
 
     let ctx = common::context();

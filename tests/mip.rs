@@ -1,9 +1,9 @@
-//! Mip chains on the CPU (src/texture/mip.rs): level sizes, the box average, and each rule on
+//! Mip chains on the CPU (`model::texture::mip`): level sizes, the box average, and each rule on
 //! inputs whose levels are known by hand.
 
 use glam::DVec3;
-use reflectbump::texture::mip::{cube_chain, level_count, mip_chain, MipRule};
-use reflectbump::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
+use model::texture::mip::{cube_chain, level_count, mip_chain, MipRule};
+use model::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
 
 fn texture(width: u32, height: u32, format: TexelFormat, texels: &[[f64; 4]]) -> Texture2d {
     let mut bytes = Vec::new();

@@ -6,9 +6,9 @@
 use crate::common;
 use common::{binary, results, tempdir};
 
-use reflectbump::model::interval::Iv;
-use reflectbump::model::lod::{lambda, levels};
-use reflectbump::model::{Expect, MipMode};
+use model::interval::Iv;
+use model::lod::{lambda, levels};
+use model::{Expect, MipMode};
 
 /// A small deterministic generator (xorshift), so the property runs the same every time.
 fn numbers(seed: u64) -> impl FnMut() -> f64 {
@@ -140,7 +140,7 @@ fn the_lod_probe_holds_the_gpus_lambda_and_rejects_one_level_more() {
     let ctx = common::context();
     let mut scene = Scene::preset(
         SceneKind::Torus,
-        reflectbump::texture::NormalFormat::Hilo16,
+        model::texture::NormalFormat::Hilo16,
         64,
         64,
     );

@@ -77,19 +77,14 @@ fn every_documented_key_renders_with_every_technique_it_applies_to() {
 #[test]
 fn every_key_of_the_documented_table_is_tried() {
     let doc = std::fs::read_to_string(common::repo_dir("docs/scene-files.md")).unwrap();
-    let table = doc
-        .lines()
-        .skip_while(|l| !l.starts_with("| key |"))
-        .skip(2)
-        .take_while(|l| l.starts_with('|'));
+    let table = common::table_rows(&doc, "| key |");
     let tried: Vec<(String, String)> = keys(Path::new("."))
         .into_iter()
         .map(|(label, snippet, ..)| (label.to_string(), snippet))
         .collect();
     let mut documented = 0;
     for row in table {
-        let cell = row.split('|').nth(1).unwrap();
-        for key in cell.split('`').skip(1).step_by(2) {
+        for key in common::first_cell(row).split('`').skip(1).step_by(2) {
             documented += 1;
             // `technique` is every render's first line; a table's key is its name in brackets.
             let found = key == "technique"
@@ -100,6 +95,56 @@ fn every_key_of_the_documented_table_is_tried() {
         }
     }
     assert!(documented >= 30, "{documented} documented keys read");
+}
+
+/// Every key a scene file can hold is in docs/scene-files.md's table: the complete scene of
+/// every built-in kind and technique, as `to_toml` writes it (every key, defaults included),
+/// names only documented keys, a table's own keys anywhere in the table's text.
+#[test]
+fn every_key_a_scene_file_takes_is_documented() {
+    use model::program::Technique;
+    use reflectbump::scene::SceneKind;
+    let doc = std::fs::read_to_string(common::repo_dir("docs/scene-files.md")).unwrap();
+    let rows = common::table_rows(&doc, "| key |");
+    let first_cells: String = rows.iter().map(|r| common::first_cell(r)).collect();
+    let table_text = rows.concat();
+    let mut checked = 0;
+    for kind in SceneKind::NAMED {
+        for technique in Technique::NAMED {
+            let Ok(scene) = Scene::new(
+                *kind,
+                *technique,
+                model::texture::NormalFormat::Rgb8,
+                64,
+                64,
+            ) else {
+                continue;
+            };
+            let written: toml::Table = toml::from_str(&scene.to_toml().unwrap()).unwrap();
+            for (key, value) in &written {
+                checked += 1;
+                match value.as_table() {
+                    None => assert!(
+                        first_cells.contains(&format!("`{key}`")),
+                        "scene key {key:?} is not in docs/scene-files.md's table"
+                    ),
+                    Some(inner) => {
+                        assert!(
+                            first_cells.contains(&format!("`[{key}")),
+                            "scene table [{key}] is not in docs/scene-files.md's table"
+                        );
+                        for inner_key in inner.keys() {
+                            assert!(
+                                table_text.contains(&format!("`{inner_key}")),
+                                "scene key {key}.{inner_key} is not in docs/scene-files.md's table"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked > 100, "{checked} keys checked");
 }
 
 /// The bug the issue found: a user's 2D map with the offset techniques no longer needs (or

@@ -3,13 +3,13 @@
 use crate::common;
 use common::context;
 
+use model::interval::{self, Iv, FP16, FP32};
+use model::program::{ReflectForm, Technique};
+use model::texture::NormalFormat;
 use proptest::prelude::*;
 use reflectbump::conform::{self, CaseKind, Status};
-use reflectbump::model::interval::{self, Iv, FP16, FP32};
-use reflectbump::program::{ReflectForm, Technique};
 use reflectbump::scene::{NormalTransform, Scene, SceneKind};
 use reflectbump::stability::{self, Conversion, Hard};
-use reflectbump::texture::NormalFormat;
 use reflectbump::{model_frame, render, render_with_probes, Prepared};
 
 #[test]
@@ -262,8 +262,8 @@ proptest! {
 /// random texels and the encodings' ends, with the GPU's R anywhere, zero and not finite.
 #[test]
 fn the_lane_wise_direction_check_gives_the_scalar_bits() {
-    use reflectbump::model::direction::{DirectionCheck, LANES};
-    use reflectbump::model::stages;
+    use model::direction::{DirectionCheck, LANES};
+    use model::stages;
     let mut rng = fastrand::Rng::with_seed(7);
     let skewed = [[1.1, -0.3, 0.2], [0.4, 0.7, -0.5], [-0.2, 0.6, 1.3]];
     let eye = [0.2, 0.3, 1.0];
@@ -354,7 +354,7 @@ fn the_lane_wise_direction_check_gives_the_scalar_bits() {
 /// more: a wider retry would turn Fails into QualityWarnings.
 #[test]
 fn texel_conversion_slack_is_the_spec_and_one_step() {
-    use reflectbump::model::bounds::{converted_texel, TEXEL_CONVERSION_RELATIVE};
+    use model::bounds::{converted_texel, TEXEL_CONVERSION_RELATIVE};
     let fp32_ulp = f64::from(f32::EPSILON) / 2.0;
     for format in NormalFormat::ALL {
         let step = format.texel_format().step();

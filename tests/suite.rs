@@ -14,6 +14,7 @@ mod bench_compare;
 mod cleanup;
 mod comparator;
 mod deqp;
+mod docs;
 mod drivers;
 mod fast_path;
 mod fuzz;

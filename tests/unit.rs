@@ -1,11 +1,13 @@
 //! CPU-only tests of the model's parts (the comparator's are in tests/comparator.rs).
 
 use glam::DVec3;
-use reflectbump::model::raster::{interpolate, Raster};
-use reflectbump::model::sample::{candidate_faces, face_coords, select_face};
-use reflectbump::model::{decode_normal, reflect_cube_dir};
-use reflectbump::scene::{Scene, SceneKind, Vertex};
-use reflectbump::texture::{face_direction, CubeMap, HeightField, NormalFormat};
+use model::raster::{interpolate, Raster};
+use model::sample::candidate_faces;
+use model::texture::{face_coords, select_face};
+use model::texture::{face_direction, CubeMap, HeightField, NormalFormat};
+use model::Vertex;
+use model::{decode_normal, reflect_cube_dir};
+use reflectbump::scene::{Scene, SceneKind};
 
 #[test]
 fn rgb8_normals_round_trip_within_half_a_step() {
@@ -83,7 +85,7 @@ fn cube_ties_prefer_z_then_y_and_candidates_cover_them() {
 
 #[test]
 fn seamless_cube_footprint_crosses_to_the_neighbour_face() {
-    use reflectbump::model::sample::{cube_linear, Axis};
+    use model::sample::{cube_linear, Axis};
     // A cube whose every texel encodes its own face and position.
     let size = 8u32;
     let faces = std::array::from_fn(|f| {
@@ -278,7 +280,7 @@ fn bindings_match_glsl() {
         ("SETUP_PER_VERTEX", SETUP_PER_VERTEX),
         ("SETUP_OFFSET", SETUP_OFFSET),
         ("SETUP_DOT_TEXTURE_2D", SETUP_DOT_TEXTURE_2D),
-        ("VERTEX_PROBE_VECS", VERTEX_PROBE_VECS as i32),
+        ("VERTEX_PROBE_VECS", model::VERTEX_PROBE_VECS as i32),
     ] {
         assert_eq!(define(name), i64::from(value), "{name}");
     }
@@ -292,7 +294,7 @@ fn unknown_scene_lists_the_scenes() {
 
 #[test]
 fn offset_matrix_is_column_major() {
-    use reflectbump::model::stages::offset_coords;
+    use model::stages::offset_coords;
     // A = [a1 a3; a2 a4] from (a1, a2, a3, a4) = (1, 2, 3, 4) (NV_texture_shader 3.8.13.1.8).
     let a = [1.0, 2.0, 3.0, 4.0];
     assert_eq!(
@@ -306,7 +308,7 @@ fn offset_matrix_is_column_major() {
     // The paper's O = [cos -sin; sin cos] at 90 degrees sends ds to +t.
     let scene = Scene::new(
         SceneKind::Quad,
-        reflectbump::program::Technique::Offset,
+        model::program::Technique::Offset,
         NormalFormat::Rgb8,
         8,
         8,
@@ -320,7 +322,7 @@ fn offset_matrix_is_column_major() {
 
 #[test]
 fn offset_scale_clamps_to_unit_range() {
-    use reflectbump::model::stages::offset_scale;
+    use model::stages::offset_scale;
     assert_eq!(offset_scale::<f64>(0.5, 1.0, 0.25), 0.75);
     assert_eq!(offset_scale::<f64>(1.0, 2.0, 0.5), 1.0);
     assert_eq!(offset_scale::<f64>(0.0, 1.0, -0.5), 0.0);
@@ -328,7 +330,7 @@ fn offset_scale_clamps_to_unit_range() {
 
 #[test]
 fn dsdt_maps_hold_the_slopes() {
-    use reflectbump::texture::{dsdt_map, dsdt_one_map};
+    use model::texture::{dsdt_map, dsdt_one_map};
     let normals = vec![
         DVec3::new(0.3, -0.4, 0.866).normalize(),
         DVec3::new(0.9, 0.0, 0.1).normalize(),
@@ -346,7 +348,7 @@ fn dsdt_maps_hold_the_slopes() {
 
 #[test]
 fn sphere_map_centre_sees_straight_back() {
-    use reflectbump::texture::sphere_map;
+    use model::texture::sphere_map;
     // At the centre the normal faces the eye, so the mirror reflects +z: the +Z face's centre.
     let cube = CubeMap::procedural(16);
     let env = sphere_map(&cube, 64);
@@ -362,7 +364,7 @@ fn sphere_map_centre_sees_straight_back() {
 
 #[test]
 fn a_technique_that_does_not_apply_names_the_valid_ones() {
-    use reflectbump::program::Technique;
+    use model::program::Technique;
     let e = Scene::new(
         SceneKind::Patch,
         Technique::Offset,
@@ -392,24 +394,22 @@ fn bezier_patch_is_evaluated_with_an_orthonormal_frame() {
     assert!((flat.vertices[0].normal - DVec3::Z).length() < 1e-12);
 }
 
-/// Each enumerated option has one name table: `name`, `parse`, clap's possible values and the
-/// serde string (scene files, JSON) all read it, and a wrong name lists the right ones.
+/// Each enumerated option has one name table: `name`, `parse`, `Named` (what the CLI's parser
+/// lists) and the serde string (scene files, JSON) all read it, and a wrong name lists the
+/// right ones.
 #[test]
 fn every_option_has_one_name_table() {
-    use clap::ValueEnum;
+    use model::Named;
     fn check<T>(values: &[T], what: &str)
     where
-        T: ValueEnum + serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
-        T: Copy + std::fmt::Display,
+        T: Named + serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+        T: std::fmt::Display,
     {
+        assert_eq!(T::NAMED, values, "{what}: Named and the table differ");
         for &v in values {
             let name = v.to_string();
-            let possible = v.to_possible_value().expect("every value is offered");
-            assert_eq!(
-                possible.get_name(),
-                name,
-                "{what}: clap and the table differ"
-            );
+            assert_eq!(Named::name(v), name, "{what}: Named and Display differ");
+            assert_eq!(<T as Named>::parse(&name).unwrap(), v, "{what}");
             let json = serde_json::to_string(&v).unwrap();
             assert_eq!(
                 json,
@@ -424,11 +424,11 @@ fn every_option_has_one_name_table() {
         let first = values[0].to_string();
         assert!(e.contains(what) && e.contains(&first), "{e}");
     }
+    use model::program::{ReflectForm, Technique};
+    use model::texture::NormalFormat;
+    use model::Filter;
     use reflectbump::conform::Status;
-    use reflectbump::model::Filter;
-    use reflectbump::program::{ReflectForm, Technique};
     use reflectbump::scene::{BumpScale, NormalTransform, SceneKind};
-    use reflectbump::texture::NormalFormat;
     use reflectbump::vk::swapchain::PresentMode;
     check(Technique::NAMED, "technique");
     check(ReflectForm::NAMED, "formulation");

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 
+use model::texture::NormalFormat;
 use reflectbump::scene::{Scene, SceneKind};
-use reflectbump::texture::NormalFormat;
 
 use crate::common;
 
@@ -158,7 +158,7 @@ fn scripted_viewer_matches_the_headless_renders() {
     // The viewer draws built-in scenes mip-mapped.
     let mut scene = Scene::new(
         SceneKind::Torus,
-        reflectbump::program::Technique::Reflect,
+        model::program::Technique::Reflect,
         NormalFormat::Hilo16,
         256,
         256,
@@ -193,7 +193,7 @@ fn scripted_viewer_matches_the_headless_renders() {
         "the dragged frame differs from the headless render of the turned scene"
     );
     // b: the same turn, switched to the offset technique.
-    turned.technique = reflectbump::program::Technique::Offset;
+    turned.technique = model::program::Technique::Offset;
     let (frame, _) = headless(&turned);
     assert!(
         png_rgba(&shot("b.png")).2 == frame.rgba,
@@ -261,7 +261,7 @@ fn the_viewer_drags_a_gpu_setup_scene() {
     let ctx = common::context();
     let mut scene = Scene::new(
         SceneKind::Patch,
-        reflectbump::program::Technique::Reflect,
+        model::program::Technique::Reflect,
         NormalFormat::Hilo16,
         128,
         128,

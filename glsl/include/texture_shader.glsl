@@ -1,5 +1,5 @@
 // Decode and stage functions of NV_texture_shader, in the order of operations that the CPU
-// model (src/model/stages.rs) mirrors.
+// model (its stages.rs) mirrors.
 #ifndef TEXTURE_SHADER_GLSL
 #define TEXTURE_SHADER_GLSL
 
@@ -35,7 +35,7 @@ vec3 reflect_division_free(vec3 n, vec3 e) {
 
 // lod = "gradients": the chain rule of the division form R = k N - E, k = 2 (N.E)/(N.N), for
 // changes dN of N and dE of E: dR = dk N + k dN - dE with
-// dk = 2 (dN.E + N.dE - k N.dN) / (N.N). src/model/gradients.rs evaluates the same sum.
+// dk = 2 (dN.E + N.dE - k N.dN) / (N.N). The model's gradients.rs evaluates the same sum.
 vec3 reflect_gradient(vec3 n, vec3 e, vec3 dn, vec3 de) {
     float nn = dot(n, n);
     float k = 2.0 * dot(n, e) / nn;

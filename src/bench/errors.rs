@@ -6,12 +6,12 @@ use anyhow::{Context as _, Result};
 use rayon::prelude::*;
 
 use super::{Errors, Variant};
-use crate::program::{ReflectForm, Technique};
 use crate::render::Probe;
 use crate::scene::Scene;
-use crate::texture::NormalFormat;
 use crate::vk::Context;
 use crate::{model_frame, render_with_probes, Prepared};
+use model::program::{ReflectForm, Technique};
+use model::texture::NormalFormat;
 
 /// The direction a 2D lookup of the sphere map shows: n = (2s - 1, 2t - 1, z), r = 2 n n.z - z.
 fn sphere_map_direction(st: [f64; 2]) -> [f64; 3] {

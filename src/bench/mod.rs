@@ -7,6 +7,7 @@ use serde::Serialize;
 mod compare;
 mod errors;
 mod pair;
+pub mod plot;
 mod profile;
 mod run;
 mod table;

@@ -8,11 +8,11 @@ use super::{
     fit_slope, stats, variants, vertices, BenchOptions, Key, Report, ScalePoint, Variant,
     VariantResult,
 };
-use crate::program::ReflectForm;
 use crate::render::Renderer;
 use crate::scene::Scene;
 use crate::vk::Context;
 use crate::{model_frame, renderer, Prepared};
+use model::program::ReflectForm;
 
 /// The variants the resolution sweep times at every size.
 const SWEPT: [Key; 3] = [Key::FloorFetch, Key::EmbmConstant, Key::Reflect];

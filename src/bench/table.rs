@@ -144,7 +144,7 @@ impl Report {
             }
         }
         std::fs::write(dir.join("frames.csv"), csv).context("write frames.csv")?;
-        crate::plot::speed_vs_error(
+        super::plot::speed_vs_error(
             self,
             &dir.join("speed-vs-error.png"),
             &dir.join("speed-vs-error.svg"),
@@ -152,7 +152,7 @@ impl Report {
         if self.vertex_sweep.is_empty() {
             return Ok(());
         }
-        crate::plot::setup_vs_vertices(
+        super::plot::setup_vs_vertices(
             self,
             &dir.join("setup-vs-vertices.png"),
             &dir.join("setup-vs-vertices.svg"),

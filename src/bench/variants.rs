@@ -3,11 +3,11 @@
 //! and NEAREST against LINEAR.
 
 use super::BenchOptions;
-use crate::model::{Filter, MipMode, TextureFilter};
-use crate::program::{LodMode, ReflectForm, Technique};
 use crate::render::Pass;
 use crate::scene::{Scene, SceneKind};
-use crate::texture::NormalFormat;
+use model::program::{LodMode, ReflectForm, Technique};
+use model::texture::NormalFormat;
+use model::{Filter, MipMode, TextureFilter};
 
 /// A variant's name, as a type: the run finds its floors and main variants by key, and the
 /// reports print `name()`.

@@ -9,12 +9,12 @@ use serde::Serialize;
 
 use super::run::sweep_times;
 use super::{stats, BenchOptions};
-use crate::program::Technique;
 use crate::render::Pass;
 use crate::scene::{Mesh, MeshSpec, Scene, SceneKind, Setup};
-use crate::texture::NormalFormat;
 use crate::vk::Context;
 use crate::Prepared;
+use model::program::Technique;
+use model::texture::NormalFormat;
 
 /// One mesh size drawn with one set-up.
 #[derive(Clone, Debug, Serialize)]

@@ -11,6 +11,8 @@ use crate::{context, Cli};
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
+    /// The run's folder: table.txt, bench.json (every frame and figure), frames.csv, the plots;
+    /// devices.txt and devices.json for two devices, compare.txt and compare.json for --compare.
     #[arg(long, default_value = "out/bench")]
     out: PathBuf,
     /// A smoke run of a few seconds (256x256, few frames).
@@ -30,7 +32,7 @@ pub struct BenchArgs {
     #[arg(long)]
     no_sweep: bool,
     /// Where the timed variants run their per-vertex set-up (the vertex sweep runs both).
-    #[arg(long, default_value = "cpu", value_enum)]
+    #[arg(long, default_value = "cpu", value_parser = parse::named::<Setup>())]
     setup: Setup,
     /// Skip the vertex sweep (set-up cost against vertex count).
     #[arg(long)]

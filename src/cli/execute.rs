@@ -20,6 +20,18 @@ pub(super) fn rerun_command(cli: &Cli) -> String {
         cmd.push_str(&a);
     }
     cmd.push_str(" conform --no-isolation");
+    // The driver settings this run had (`--env` or the shell's), so the re-run meets the same
+    // driver: a case that failed under LP_PERF=no_linear passes without it.
+    for (key, value) in reflectbump::conform::driver_environment() {
+        if key == "REFLECTBUMP_DRIVERS" {
+            continue;
+        }
+        // Quoted for the shell where a value holds a space (a path, a list of settings).
+        match value.contains(' ') && !value.contains('\'') {
+            true => cmd.push_str(&format!(" --env '{key}={value}'")),
+            false => cmd.push_str(&format!(" --env {key}={value}")),
+        }
+    }
     cmd
 }
 

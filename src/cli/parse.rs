@@ -1,5 +1,5 @@
-//! clap value parsers for the values that are not an enum: the enumerated options are clap
-//! `ValueEnum`s through their one name table (src/names.rs).
+//! clap value parsers: sizes, and the enumerated options through their one name table
+//! (`model::named!`).
 
 pub fn size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("size {s:?} is not WxH with positive integers, e.g. 512x512");
@@ -10,4 +10,12 @@ pub fn size(s: &str) -> Result<(u32, u32), String> {
         return Err(format!("size {s:?}: width and height must be at least 1"));
     }
     Ok((w, h))
+}
+
+/// The parser of an enumerated option: its values listed in `--help` and in the error of a
+/// wrong one, from the option's one name table (`model::named!`).
+pub fn named<T: model::Named>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(T::NAMED.iter().map(|v| v.name()))
+        .try_map(|name| T::parse(&name))
 }

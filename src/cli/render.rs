@@ -4,10 +4,10 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use reflectbump::model::TextureFilter;
-use reflectbump::program::{LodMode, ReflectForm, Technique};
+use model::program::{LodMode, ReflectForm, Technique};
+use model::texture::NormalFormat;
+use model::TextureFilter;
 use reflectbump::scene::{Scene, SceneKind, Setup};
-use reflectbump::texture::NormalFormat;
 
 use super::parse;
 use crate::{context, Cli};
@@ -15,25 +15,25 @@ use crate::{context, Cli};
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// A built-in scene.
-    #[arg(required_unless_present = "scene_file", value_enum)]
+    #[arg(required_unless_present = "scene_file", value_parser = parse::named::<SceneKind>())]
     scene: Option<SceneKind>,
     /// A scene file (TOML) instead of a built-in scene.
     #[arg(long = "scene", value_name = "FILE", conflicts_with = "scene")]
     scene_file: Option<PathBuf>,
     /// The technique (its texture-shader program).
-    #[arg(long, default_value = "reflect", value_enum)]
+    #[arg(long, default_value = "reflect", value_parser = parse::named::<Technique>())]
     technique: Technique,
-    #[arg(long, default_value = "rgb8", value_enum)]
+    #[arg(long, default_value = "rgb8", value_parser = parse::named::<NormalFormat>())]
     format: NormalFormat,
     /// Texture filtering: within a level, and between levels where the textures have mips.
-    #[arg(long, visible_alias = "filter", default_value = "linear", value_enum)]
+    #[arg(long, visible_alias = "filter", default_value = "linear", value_parser = parse::named::<TextureFilter>())]
     sampling: TextureFilter,
     /// Every stage texture with its mip chain, sampled with implicit LOD: on for a built-in
     /// scene unless `--mipmaps false`; a scene file's own `mipmaps` key unless given.
     #[arg(long, value_name = "BOOL")]
     mipmaps: Option<bool>,
     /// How the dependent lookups take their LOD (overrides a scene file's `lod`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = parse::named::<LodMode>())]
     lod: Option<LodMode>,
     /// Image size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
@@ -44,10 +44,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DIR")]
     probes: Option<PathBuf>,
     /// The reflect stage's formulation.
-    #[arg(long, default_value = "division", value_enum)]
+    #[arg(long, default_value = "division", value_parser = parse::named::<ReflectForm>())]
     form: ReflectForm,
     /// Where the per-vertex set-up runs (overrides a scene file's `setup`).
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = parse::named::<Setup>())]
     setup: Option<Setup>,
 }
 

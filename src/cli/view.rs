@@ -1,10 +1,10 @@
 //! `reflectbump view`: a scene in a window.
 
 use anyhow::Result;
-use reflectbump::program::{LodMode, Technique};
+use model::program::{LodMode, Technique};
+use model::texture::NormalFormat;
 use reflectbump::scene::Setup;
 use reflectbump::scene::{Scene, SceneKind};
-use reflectbump::texture::NormalFormat;
 use reflectbump::vk::swapchain::PresentMode;
 
 use super::parse;
@@ -13,24 +13,24 @@ use crate::Cli;
 #[derive(clap::Args)]
 pub struct ViewArgs {
     /// A built-in scene.
-    #[arg(default_value = "torus", value_enum)]
+    #[arg(default_value = "torus", value_parser = parse::named::<SceneKind>())]
     scene: SceneKind,
-    #[arg(long, default_value = "reflect", value_enum)]
+    #[arg(long, default_value = "reflect", value_parser = parse::named::<Technique>())]
     technique: Technique,
-    #[arg(long, default_value = "hilo16", value_enum)]
+    #[arg(long, default_value = "hilo16", value_parser = parse::named::<NormalFormat>())]
     format: NormalFormat,
     /// Window size, WxH.
     #[arg(long, default_value = "512x512", value_parser = parse::size)]
     size: (u32, u32),
     /// The present mode (fifo is the one every surface has).
-    #[arg(long, default_value = "fifo", value_enum)]
+    #[arg(long, default_value = "fifo", value_parser = parse::named::<PresentMode>())]
     present_mode: PresentMode,
     /// Commands run one per frame, e.g. "rotate 30; technique offset; screenshot a.png; quit".
     #[arg(long)]
     script: Option<String>,
     /// Where the per-vertex set-up runs: with gpu, a drag rewrites only the slot's uniform
     /// block region.
-    #[arg(long, default_value = "cpu", value_enum)]
+    #[arg(long, default_value = "cpu", value_parser = parse::named::<Setup>())]
     setup: Setup,
     /// Every stage texture with its mip chain, sampled with implicit LOD (`--mipmaps false`
     /// shows the single-level aliasing).
@@ -38,7 +38,7 @@ pub struct ViewArgs {
     mipmaps: bool,
     /// How the dependent lookups take their LOD: `implicit` (texture) or `gradients`
     /// (textureGrad with the chain rule's derivatives).
-    #[arg(long, default_value = "implicit", value_enum)]
+    #[arg(long, default_value = "implicit", value_parser = parse::named::<LodMode>())]
     lod: LodMode,
 }
 

@@ -5,11 +5,11 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use crate::model::{Filter, MipMode, TextureFilter};
-use crate::program::{LodMode, ReflectForm, Technique};
 use crate::scene::{BumpScale, Scene, Setup};
 use crate::stability::{Hard, Sweep};
-use crate::texture::NormalFormat;
+use model::program::{LodMode, ReflectForm, Technique};
+use model::texture::NormalFormat;
+use model::{Filter, MipMode, TextureFilter};
 
 /// What a case runs.
 #[derive(Clone, Debug)]

@@ -26,7 +26,7 @@ pub enum ChangeKind {
     FiguresMoved,
 }
 
-crate::names::named!(ChangeKind, "change", "changes", {
+model::named!(ChangeKind, "change", "changes", {
     NewFailure => "NewFailure",
     FailureChanged => "FailureChanged",
     Missing => "Missing",

@@ -63,7 +63,7 @@ pub(super) fn inject_fault(name: &str) -> Fault {
 /// The injected non-finite figures: the first stage's ratio infinite, the mean NaN.
 pub(super) fn make_non_finite(r: &mut CaseResult) {
     if r.stages.is_empty() {
-        r.stages.push(crate::model::bounds::StageStat {
+        r.stages.push(model::bounds::StageStat {
             stage: "lookup".into(),
             ..Default::default()
         });

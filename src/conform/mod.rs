@@ -49,4 +49,4 @@ pub use run_info::{
 };
 pub use select::{parse_shard, read_patterns, Selection};
 pub use status::{CaseResult, Status};
-pub use verdict::{COLOUR_STAGE, SPEC_MINIMUM_PRECISION_BITS};
+pub use verdict::{COLOUR_STAGE, FAILING_STAGES, SPEC_MINIMUM_PRECISION_BITS};

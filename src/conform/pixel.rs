@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context as _, Result};
 use serde::Serialize;
 
-use crate::model::{Expect, ModelFrame, StageValues};
+use model::{Expect, ModelFrame, StageValues};
 
 #[derive(Serialize)]
 struct PixelRecord {

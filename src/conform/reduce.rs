@@ -49,7 +49,7 @@ pub fn reduce(ctx: &Context, case: &Case, failed: &CaseResult) -> Result<Option<
         stage: failed.failing_stage.clone(),
         runs: 0,
     };
-    if r.stage == crate::model::vertex::VERTEX_STAGE {
+    if r.stage == model::vertex::VERTEX_STAGE {
         // The GPU set-up's own failure needs its mesh and set-up, not explicit vertices.
         let best = r.coarsest_mesh(scene.into_owned());
         let best = r.smaller_textures(best);

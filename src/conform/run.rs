@@ -12,12 +12,12 @@ use super::verdict::{
 };
 use super::{synthetic, Case, CaseKind, CaseResult, Status};
 use crate::compare::Comparison;
-use crate::model::bounds::ProbeReport;
-use crate::model::Precision;
 use crate::render::Frame;
 use crate::vk::context::SetupError;
 use crate::vk::Context;
 use crate::{model_frame_with, render, report, Prepared};
+use model::bounds::ProbeReport;
+use model::Precision;
 
 /// The images a scene case drew, for `--repeat` to compare bit for bit.
 #[derive(Clone, PartialEq, Eq)]
@@ -335,6 +335,6 @@ pub fn write_vertex_csv(dir: &Path, prepared: &Prepared, probed: &Frame) -> Resu
         return Ok(());
     };
     let path = dir.join("vertex.csv");
-    std::fs::write(&path, crate::model::vertex::vertex_csv(&measures))
+    std::fs::write(&path, model::vertex::vertex_csv(&measures))
         .with_context(|| format!("write {}", path.display()))
 }

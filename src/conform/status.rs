@@ -21,7 +21,7 @@ pub enum Status {
     Flake,
 }
 
-crate::names::named!(Status, "status", "statuses", {
+model::named!(Status, "status", "statuses", {
     Pass => "Pass",
     QualityWarning => "QualityWarning",
     NotSupported => "NotSupported",
@@ -49,24 +49,24 @@ pub struct CaseResult {
     pub status: Status,
     pub detail: String,
     pub max_error: u8,
-    #[serde(with = "crate::json_float")]
+    #[serde(with = "model::json_float")]
     pub mean_error: f64,
     pub failed_pixels: usize,
     pub candidate_accepted: usize,
     pub corner_pixels: usize,
-    #[serde(with = "crate::json_float")]
+    #[serde(with = "model::json_float")]
     pub gpu_ms: f64,
-    #[serde(with = "crate::json_float")]
+    #[serde(with = "model::json_float")]
     pub duration_s: f64,
     /// The probe check, stage by stage (observed / allowed per stage).
     #[serde(default)]
-    pub stages: Vec<crate::model::bounds::StageStat>,
+    pub stages: Vec<model::bounds::StageStat>,
     #[serde(default)]
     pub non_finite: usize,
     /// The LOD probes of the mip-mapped implicit-LOD lookups: the GPU's λ against the spec's
     /// interval and the ideal λ.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub lod: Vec<crate::model::lod_probe::LodStat>,
+    pub lod: Vec<model::lod_probe::LodStat>,
     /// The first stage, in program order, that a Fail is charged to: a probed stage
     /// (`operand`, `dots`, `eye`, `lookup`, `face`), or `colour` when every probed stage is in
     /// bounds and the final fetch or combination is not, or `expect` when the model passed and

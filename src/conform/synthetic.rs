@@ -8,9 +8,9 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::{Case, CaseResult, Status};
-use crate::program::ReflectForm;
 use crate::stability::{Conversion, GridStats, Hard, Sweep};
 use crate::vk::Context;
+use model::program::ReflectForm;
 
 fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseResult {
     let passed = stats.non_finite == 0 && stats.max_ratio <= 1.0;
@@ -26,7 +26,7 @@ fn stability_result(case: &Case, stats: &GridStats, detail_extra: &str) -> CaseR
     if !passed {
         r.failing_stage = "lookup".into();
     }
-    r.stages = vec![crate::model::bounds::StageStat {
+    r.stages = vec![model::bounds::StageStat {
         stage: "lookup".into(),
         checked: stats.pixels,
         unbounded: stats.unbounded,

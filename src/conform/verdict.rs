@@ -2,18 +2,33 @@
 //! charged to, the relaxed retry that QualityWarning stands for, and the LOD diagnosis.
 
 use crate::compare::Comparison;
-use crate::model::bounds::ProbeReport;
-use crate::model::{ModelFrame, Precision};
 use crate::render::Frame;
 use crate::{model_frame_with, Prepared};
+use model::bounds::ProbeReport;
+use model::{ModelFrame, Precision};
 
 use super::Status;
 
 /// The stage a failure is charged to when every probed stage is in bounds: the program's last
 /// fetch (the cube or 2D environment texel) and what combines it into the output colour.
 pub const COLOUR_STAGE: &str = "colour";
-/// The dependent lookup, as the probes name it (src/model/bounds.rs `STAGES`).
+/// The dependent lookup, as the probes name it (`model::bounds::STAGES`).
 pub const LOOKUP_STAGE: &str = "lookup";
+
+/// Every stage a `Fail` can name, in program order: the GPU set-up's vertex program, the
+/// probed fragment stages, the LOD diagnosis (reported as `lookup`, "(LOD)" in the detail),
+/// the colour, and a scene file's own expected colours (docs/conformance.md's stage table).
+pub const FAILING_STAGES: [&str; 9] = [
+    model::vertex::VERTEX_STAGE,
+    model::bounds::STAGES[0],
+    model::bounds::STAGES[1],
+    model::bounds::STAGES[2],
+    LOOKUP_STAGE,
+    "lookup (LOD)",
+    model::bounds::STAGES[4],
+    COLOUR_STAGE,
+    super::run::EXPECT_STAGE,
+];
 
 /// The spec's minimum precision limits (subPixelPrecisionBits and subTexelPrecisionBits are at
 /// least 4, Vulkan "Limit Requirements"): the relaxed bound that QualityWarning stands for.

@@ -10,13 +10,14 @@ use super::interface::*;
 use super::parts::Parts;
 use super::program::{fragment_program, uses_push_constants, vertex_program};
 use super::{DrawInput, OffsetState, Renderer, TextureRef};
-use crate::model::{Filter, MipMode};
-use crate::scene::{ObjectVertex, Vertex};
 use crate::vk::inject;
 use crate::vk::memory::{create_sampler, Buffer, Image};
 use crate::vk::shaders;
 use crate::vk::timing::TimestampPair;
 use crate::vk::Context;
+use model::texture::TexelFormat;
+use model::{Filter, MipMode};
+use model::{ObjectVertex, Vertex};
 
 impl Renderer {
     /// Creates every object of a draw, in order: textures, descriptors, the pipeline, the
@@ -47,7 +48,7 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
         let (what, format, side, levels): (_, _, _, Vec<Vec<&[u8]>>) = match bound.texture {
             TextureRef::D2(levels) => (
                 "2D",
-                levels[0].format.vk_format(),
+                vk_format(levels[0].format),
                 (levels[0].width, levels[0].height),
                 levels.iter().map(|t| vec![t.bytes.as_slice()]).collect(),
             ),
@@ -92,6 +93,18 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
     }
 
     Ok(())
+}
+
+/// The Vulkan format that holds a model texture's texels byte for byte.
+fn vk_format(format: TexelFormat) -> vk::Format {
+    match format {
+        TexelFormat::Rgba8Unorm => vk::Format::R8G8B8A8_UNORM,
+        TexelFormat::Rg16Snorm => vk::Format::R16G16_SNORM,
+        TexelFormat::Rg8Snorm => vk::Format::R8G8_SNORM,
+        TexelFormat::R8Unorm => vk::Format::R8_UNORM,
+        TexelFormat::Rgba8Snorm => vk::Format::R8G8B8A8_SNORM,
+        TexelFormat::Rgba16Sfloat => vk::Format::R16G16B16A16_SFLOAT,
+    }
 }
 
 fn create_pipeline_layout(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Result<()> {

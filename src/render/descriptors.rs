@@ -8,10 +8,10 @@ use gpu_allocator::MemoryLocation;
 use super::interface::*;
 use super::parts::Parts;
 use super::{DrawInput, SetupBuffers, SETUP_REGIONS};
-use crate::scene::SetupBlock;
 use crate::vk::inject;
 use crate::vk::memory::Buffer;
 use crate::vk::Context;
+use model::{SetupBlock, VERTEX_PROBE_VECS};
 
 /// The GPU set-up's uniform block, `SETUP_REGIONS` copies each at an offset the device allows
 /// for a dynamic uniform buffer (minUniformBufferOffsetAlignment), and a probe renderer's

@@ -25,7 +25,7 @@ pub const SETUP_REFLECT: i32 = 0;
 pub const SETUP_PER_VERTEX: i32 = 1;
 pub const SETUP_OFFSET: i32 = 2;
 pub const SETUP_DOT_TEXTURE_2D: i32 = 3;
-pub const VERTEX_PROBE_VECS: usize = 5;
+
 pub const REFLECT_FORM_DIVISION: i32 = 0;
 pub const REFLECT_FORM_NORMALIZE: i32 = 1;
 pub const REFLECT_FORM_DIVISION_FREE: i32 = 2;

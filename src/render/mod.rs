@@ -8,13 +8,13 @@
 use anyhow::Result;
 use ash::vk;
 
-use crate::model::TextureFilter;
-use crate::program::{LodMode, Projective, ReflectForm, Technique};
-use crate::scene::{ObjectVertex, SetupBlock, Vertex};
-use crate::texture::{CubeMap, NormalFormat, Texture2d};
 use crate::vk::memory::{Address, Border, Buffer, Image};
 use crate::vk::timing::TimestampPair;
 use crate::vk::Context;
+use model::program::{LodMode, Projective, ReflectForm, Technique};
+use model::texture::{CubeMap, NormalFormat, Texture2d};
+use model::TextureFilter;
+use model::{ObjectVertex, SetupBlock, Vertex, VERTEX_PROBE_VECS};
 
 mod create;
 mod descriptors;
@@ -160,8 +160,9 @@ pub struct FrameTiming {
 }
 
 /// Every Vulkan object a scene's draw needs, created once so frames can be drawn repeatedly
-/// (the benchmark) or once (`draw`). Each object's whole life is in this file: created in
-/// `new`, used in `record`, destroyed in `destroy`.
+/// (the benchmark) or once (`draw`). Created in create.rs (`Renderer::new`, the buffers and
+/// descriptors in descriptors.rs), recorded in record.rs, submitted and read back in
+/// readback.rs, and destroyed, in reverse creation order, by the one list in parts.rs.
 pub struct Renderer {
     width: u32,
     height: u32,

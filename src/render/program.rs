@@ -3,9 +3,9 @@
 
 use super::interface::*;
 use super::{DrawInput, Pass};
-use crate::program::{LodMode, ReflectForm, Technique};
-use crate::texture::NormalFormat;
 use crate::vk::shaders;
+use model::program::{LodMode, ReflectForm, Technique};
+use model::texture::NormalFormat;
 
 /// The size of the fragment program a draw would use, in SPIR-V instructions: as compiled
 /// (every branch of a formulation switch counts) and specialised to the draw's constants.

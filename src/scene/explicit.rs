@@ -6,7 +6,7 @@
 use anyhow::{ensure, Result};
 use serde::{Deserialize, Serialize};
 
-use super::Vertex;
+use model::Vertex;
 
 /// The most vertices a scene file may give (the CPU model rasterises every triangle).
 pub const MAX_VERTICES: usize = 65536;

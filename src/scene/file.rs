@@ -10,8 +10,8 @@ use std::path::Path;
 use anyhow::{bail, ensure, Context as _, Result};
 
 use super::{MeshSpec, Scene, SceneKind};
-use crate::program::Technique;
-use crate::texture::NormalFormat;
+use model::program::Technique;
+use model::texture::NormalFormat;
 
 /// The largest image the program renders: 4096 x 4096. The CPU model keeps per-pixel coverage
 /// lists and the read-back is 4 bytes a pixel; at this size that stays under about 2 GiB.
@@ -147,7 +147,7 @@ impl Scene {
             self.technique.name()
         );
         if let MeshSpec::Vertices(v) = &self.mesh {
-            if self.technique.stages().first() == Some(&crate::program::Stage::Texture2d) {
+            if self.technique.stages().first() == Some(&model::program::Stage::Texture2d) {
                 v.check_divisor(0, "stage 0's TEXTURE_2D fetch (s/q, t/q)")?;
             }
             if self.projective_offset {

@@ -1,9 +1,10 @@
 //! What the GPU set-up (`setup = "gpu"`, glsl/setup.vert) reads: the mesh's object-space
 //! vertices and one uniform block with the draw's matrices, each rounded once to f32. The
 //! vertex program computes from these what `Scene::vertices` computes on the CPU; the model's
-//! interval form of the same program is src/model/vertex.rs.
+//! interval form of the same program is crates/texture-shader-model/src/vertex.rs.
 
 use glam::{DMat3, DMat4};
+use model::{ObjectVertex, SetupBlock};
 
 use super::{Mesh, MeshSpec, Scene, SceneKind};
 
@@ -17,7 +18,7 @@ pub enum Setup {
     Gpu,
 }
 
-crate::names::named!(Setup, "set-up", "set-ups", {
+model::named!(Setup, "set-up", "set-ups", {
     Cpu => "cpu",
     Gpu => "gpu",
 });
@@ -26,35 +27,6 @@ impl Setup {
     pub fn is_cpu(&self) -> bool {
         *self == Setup::Cpu
     }
-}
-
-/// One vertex as glsl/setup.vert reads it, at the same five locations (and the same 80-byte
-/// stride) as `Vertex`: object-space position (w = 1), stage 0's (s, t, 0, 1), tangent,
-/// binormal, normal. On the patch, position is (u, v, 0, 1) and the frame is unused: the
-/// shader evaluates the surface.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct ObjectVertex {
-    pub position: [f32; 4],
-    pub st: [f32; 4],
-    pub tangent: [f32; 4],
-    pub binormal: [f32; 4],
-    pub normal: [f32; 4],
-}
-
-/// glsl/setup.vert's uniform block, byte for byte in std140: matrices column-major, a mat3 as
-/// three vec4 columns.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct SetupBlock {
-    /// x: 0.5 env_scale.
-    pub env: [f32; 4],
-    pub modelview: [[f32; 4]; 4],
-    pub projection: [[f32; 4]; 4],
-    pub normal_matrix: [[f32; 4]; 3],
-    pub to_cube: [[f32; 4]; 3],
-    /// The patch's control point (i, j) at 4 i + j.
-    pub control: [[f32; 4]; 16],
 }
 
 fn mat4_columns(m: DMat4) -> [[f32; 4]; 4] {

@@ -5,7 +5,7 @@ use anyhow::{ensure, Result};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use crate::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
+use model::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
 
 /// The largest side of an inline texture: they are for exact values, not pictures.
 pub const MAX_INLINE: u32 = 256;

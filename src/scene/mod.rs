@@ -8,6 +8,7 @@ pub mod file;
 mod gpu_setup;
 pub mod inline;
 pub mod mesh;
+pub mod pngs;
 mod sampling;
 mod setup;
 mod sources;
@@ -16,23 +17,14 @@ use anyhow::{bail, Result};
 use glam::{DMat3, DMat4, DVec3};
 use serde::{Deserialize, Serialize};
 
-use crate::model::TextureFilter;
-use crate::program::{LodMode, ReflectForm, Technique};
-use crate::texture::NormalFormat;
 pub use expect::{ExpectOutcome, Expectation};
-pub use gpu_setup::{ObjectVertex, Setup, SetupBlock};
+pub use gpu_setup::Setup;
 pub use mesh::Mesh;
+use model::program::{LodMode, ReflectForm, Technique};
+use model::texture::NormalFormat;
+use model::TextureFilter;
 pub use sampling::{CubeSampling, Sampling, StageSampling};
 pub use sources::TextureSources;
-
-/// One vertex as the vertex shader reads it: clip-space position, then the (s, t, r, q) of
-/// texture-shader stages 0..3. `#[repr(C)]` and `Pod` because its bytes are the vertex buffer.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct Vertex {
-    pub clip: [f32; 4],
-    pub tc: [[f32; 4]; 4],
-}
 
 /// Which matrix carries normals into cube-map (eye) space. Only `InverseTranspose` is right
 /// (the paper: "the upper 3x3 of the inverse transpose of the MODELVIEW matrix");
@@ -43,7 +35,7 @@ pub enum NormalTransform {
     Modelview,
 }
 
-crate::names::named!(NormalTransform, "normal transform", "normal transforms", {
+model::named!(NormalTransform, "normal transform", "normal transforms", {
     InverseTranspose => "inverse-transpose",
     Modelview => "modelview",
 });
@@ -63,7 +55,7 @@ pub enum SceneKind {
     Vertices,
 }
 
-crate::names::named!(SceneKind, "scene", "scenes", {
+model::named!(SceneKind, "scene", "scenes", {
     Quad => "quad",
     Sphere => "sphere",
     Torus => "torus",
@@ -210,7 +202,7 @@ pub enum BumpScale {
     Huge,
 }
 
-crate::names::named!(BumpScale, "bump scale", "bump scales", {
+model::named!(BumpScale, "bump scale", "bump scales", {
     Flat => "flat",
     Normal => "normal",
     Large => "large",
@@ -309,7 +301,7 @@ pub struct Scene {
     pub seed: u64,
     /// Within a level and, with `mipmaps`, between levels (`TextureFilter`).
     pub filter: TextureFilter,
-    /// Whether every stage texture carries its mip chain (src/texture/mip.rs) down to 1 x 1,
+    /// Whether every stage texture carries its mip chain (`model::texture::mip`) down to 1 x 1,
     /// sampled with implicit LOD.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub mipmaps: bool,

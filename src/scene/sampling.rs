@@ -6,8 +6,8 @@
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::model::TextureFilter;
-use crate::texture::{Address, Border};
+use model::texture::{Address, Border};
+use model::TextureFilter;
 
 /// One 2D stage texture's sampler state, as the file gave it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

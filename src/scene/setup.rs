@@ -4,8 +4,10 @@
 
 use glam::{DMat3, DMat4};
 
-use super::{Mesh, MeshSpec, NormalTransform, Scene, Vertex};
-use crate::program::Technique;
+use model::Vertex;
+
+use super::{Mesh, MeshSpec, NormalTransform, Scene};
+use model::program::Technique;
 
 impl Scene {
     pub fn modelview(&self) -> DMat4 {

@@ -7,14 +7,15 @@ use anyhow::{Context as _, Result};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use super::{inline, Scene};
-use crate::texture::{self, CubeMap, HeightField, Texture2d};
+use model::texture::{self, CubeMap, HeightField, Texture2d};
+
+use super::{inline, pngs, Scene};
 
 impl Scene {
     /// The height field: the user's PNG, or the procedural one.
     pub fn height_field(&self) -> Result<HeightField> {
         match &self.textures.height_map {
-            Some(path) => HeightField::from_png(path),
+            Some(path) => pngs::height_field(path),
             None => Ok(HeightField::procedural(self.normal_map_size, self.seed)),
         }
     }
@@ -27,7 +28,7 @@ impl Scene {
              textures.dsdt (or dsdt_map)"
         );
         match &self.textures.normal_map {
-            Some(path) => texture::normals_from_png(path),
+            Some(path) => pngs::normals(path),
             None => {
                 let h = self.height_field()?;
                 Ok((h.size, h.normals(self.bump.factor())))
@@ -50,7 +51,7 @@ impl Scene {
             return Ok((dsdt, mag));
         }
         if let Some(path) = &self.textures.dsdt_map {
-            let (dsdt, _, mag) = texture::dsdt_from_png(path)?;
+            let (dsdt, _, mag) = pngs::dsdt(path)?;
             return Ok((dsdt, mag));
         }
         let (size, normals) = self.normals()?;
@@ -66,7 +67,7 @@ impl Scene {
             return Ok(inline.textures().1);
         }
         if let Some(path) = &self.textures.dsdt_map {
-            return Ok(texture::dsdt_from_png(path)?.1);
+            return Ok(pngs::dsdt(path)?.1);
         }
         let (size, normals) = self.normals()?;
         Ok(texture::dsdt_one_map(size, &normals))
@@ -77,7 +78,7 @@ impl Scene {
             return Ok(inline.cube());
         }
         match &self.textures.cube_faces {
-            Some(pattern) => CubeMap::from_pngs(pattern),
+            Some(pattern) => pngs::cube_map(pattern),
             None => Ok(CubeMap::procedural(self.cube_size)),
         }
     }
@@ -88,17 +89,7 @@ impl Scene {
             return Ok(inline.texture());
         }
         match &self.textures.env_map {
-            Some(path) => {
-                let img = texture::load_png_rgba8(path)?;
-                let (width, height) = img.dimensions();
-                let format = texture::TexelFormat::Rgba8Unorm;
-                Ok(Texture2d {
-                    width,
-                    height,
-                    format,
-                    bytes: img.into_raw(),
-                })
-            }
+            Some(path) => pngs::env_map(path),
             None => {
                 let cube = cube.context("internal: the sphere-map bake needs the cube map")?;
                 Ok(texture::sphere_map(cube, self.env_map_size))

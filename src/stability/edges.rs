@@ -5,12 +5,13 @@ use anyhow::Result;
 use glam::DMat3;
 use serde::{Deserialize, Serialize};
 
-use crate::model::Filter;
-use crate::program::Technique;
-use crate::scene::{Mesh, Scene, SceneKind, Vertex};
-use crate::texture::{CubeMap, NormalFormat};
+use crate::scene::{Mesh, Scene, SceneKind};
 use crate::vk::Context;
 use crate::Prepared;
+use model::program::Technique;
+use model::texture::{CubeMap, NormalFormat};
+use model::Filter;
+use model::Vertex;
 
 /// The near-singular modelview case, on the CPU: M = R diag(1, 1, 1/c) R' for condition numbers
 /// c up to 1e6, M^-T in f32 (glam) against f64, and the largest angle this moves R by over a set
@@ -120,7 +121,8 @@ pub struct TieOutcome {
 }
 
 pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
-    use crate::model::sample::{candidate_faces, face_coords};
+    use model::sample::candidate_faces;
+    use model::texture::face_coords;
     let cube = CubeMap::procedural(16);
     let mut out = Vec::new();
     for d in TIE_DIRECTIONS {
@@ -159,20 +161,20 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
         // The faces whose NEAREST texel at this direction (clamped to the face) is the pixel.
         let chosen: Vec<usize> = (0..6)
             .filter(|&f| {
-                let (_, _, ma) = crate::model::sample::face_components(f, r);
+                let (_, _, ma) = model::texture::face_components(f, r);
                 let st = if ma > 0.0 {
                     face_coords(f, r)
                 } else {
                     [0.5, 0.5]
                 };
-                let t = crate::model::sample::cube_nearest(&cube, f, st.map(|c| c.clamp(0.0, 1.0)));
+                let t = model::sample::cube_nearest(&cube, f, st.map(|c| c.clamp(0.0, 1.0)));
                 (0..4).all(|k| (t[k] * 255.0 - f64::from(pixel[k])).abs() <= 1.0)
             })
             .collect();
         let allowed = if zero {
             (0..6).collect()
         } else {
-            candidate_faces(r, crate::model::coordinate_error())
+            candidate_faces(r, model::coordinate_error())
         };
         let accepted = zero || chosen.iter().any(|f| allowed.contains(f));
         out.push(TieOutcome {

@@ -4,9 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::{skewed_rows, texture, Inputs, IDENTITY};
-use crate::program::ReflectForm;
 use crate::scene::{BumpScale, MeshSpec, Scene, SceneKind};
-use crate::texture::{NormalFormat, TexelFormat, Texture2d};
+use model::program::ReflectForm;
+use model::texture::{NormalFormat, TexelFormat, Texture2d};
 
 /// The named hard cases.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -9,14 +9,15 @@ use glam::Mat3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-pub use crate::model::bounds::Conversion;
-use crate::model::direction::{DirectionCheck, LANES};
-use crate::model::Filter;
-use crate::program::{ReflectForm, Technique};
-use crate::scene::{Mesh, Scene, SceneKind, Vertex};
-use crate::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
+use crate::scene::{Mesh, Scene, SceneKind};
 use crate::vk::Context;
 use crate::{render_probe, Prepared};
+pub use model::bounds::Conversion;
+use model::direction::{DirectionCheck, LANES};
+use model::program::{ReflectForm, Technique};
+use model::texture::{CubeMap, NormalFormat, TexelFormat, Texture2d};
+use model::Filter;
+use model::Vertex;
 
 mod edges;
 mod hard;

@@ -4,9 +4,9 @@ use anyhow::Result;
 use serde::{Deserialize, Serialize};
 
 use super::{run_grids, skewed_rows, texture, GridStats, Inputs, IDENTITY, TILE};
-use crate::model::bounds::Conversion;
-use crate::texture::{NormalFormat, TexelFormat};
 use crate::vk::Context;
+use model::bounds::Conversion;
+use model::texture::{NormalFormat, TexelFormat};
 
 /// The sweeps: every RGB8 value (2^24, in 16 tiles, for two texel matrices and eyes), every
 /// HILO8 value (2^16), and 2^24 random HILO16 values including the rim hi^2 + lo^2 > 1.

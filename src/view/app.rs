@@ -11,9 +11,9 @@ use winit::window::WindowId;
 
 use super::gpu::Gpu;
 use super::{Step, ViewOptions};
-use crate::program::ReflectForm;
 use crate::scene::{BumpScale, Scene};
-use crate::texture::NormalFormat;
+use model::program::ReflectForm;
+use model::texture::NormalFormat;
 
 pub(super) struct App {
     pub(super) options: ViewOptions,

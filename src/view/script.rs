@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context as _, Result};
 
-use crate::program::{ReflectForm, Technique};
-use crate::texture::NormalFormat;
+use model::program::{ReflectForm, Technique};
+use model::texture::NormalFormat;
 
 pub const KEY_MAP: &str = "\
 keys: drag = turn the object | T technique | F normal format | R reflect formulation |

@@ -235,12 +235,15 @@ impl Context {
             // SAFETY: the buffer comes from this device's pool and no submission is using it.
             unsafe { device.begin_command_buffer(cmd, &begin) }.context("vkBeginCommandBuffer")?;
             record(cmd);
+            // SAFETY: `cmd` is in the recording state, begun just above.
             unsafe { device.end_command_buffer(cmd) }.context("vkEndCommandBuffer")?;
             let cmds = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmds)];
-            // SAFETY: the fence or device stays alive while waited on.
+            // SAFETY: `cmd` was recorded and ended just above and is not pending elsewhere; the
+            // fence is unsignalled and in no other submission; `&self` is the queue's only user.
             unsafe { device.queue_submit2(self.queue, &submit, fence) }
                 .context("vkQueueSubmit2")?;
+            // SAFETY: the fence belongs to this device and lives until after the wait.
             unsafe { device.wait_for_fences(&[fence], true, u64::MAX) }.context("vkWaitForFences")
         })();
         // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).

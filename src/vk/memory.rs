@@ -60,7 +60,8 @@ impl Buffer {
             .with_context(|| format!("allocate {size} bytes for {name}"));
         let allocation = allocated.inspect_err(|_| destroy_buffer())?;
         let bound =
-            // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
+            // SAFETY: `buffer` was made from this device and is not bound yet; gpu-allocator gave
+            // memory of a type its requirements allow, at an offset aligned as they ask.
             unsafe { device.bind_buffer_memory(buffer, allocation.memory(), allocation.offset()) };
         if let Err(e) = bound {
             free(ctx, allocation);
@@ -183,7 +184,8 @@ impl Image {
             .with_context(|| format!("allocate memory for image {name}"));
         let allocation = allocated.inspect_err(|_| destroy_image())?;
         let bound =
-            // SAFETY: made from this parent; no pending GPU work uses it (submissions are waited for).
+            // SAFETY: `image` was made from this device and is not bound yet; gpu-allocator gave
+            // memory of a type its requirements allow, at an offset aligned as they ask.
             unsafe { device.bind_image_memory(image, allocation.memory(), allocation.offset()) };
         if let Err(e) = bound {
             free(ctx, allocation);
@@ -332,11 +334,11 @@ impl Image {
     }
 }
 
-pub use crate::texture::{Address, Border};
+pub use model::texture::{Address, Border};
 
 /// A sampler for `levels` mip levels: `filter` within a level and `mip` between levels. One
 /// level, or min == mag filter, makes the LOD unable to change what is read except through
-/// the level it picks, which is what the model bounds (src/model/lod.rs).
+/// the level it picks, which is what the model bounds (`model::lod`).
 pub fn create_sampler(
     ctx: &Context,
     filter: vk::Filter,

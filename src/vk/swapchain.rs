@@ -15,7 +15,7 @@ pub enum PresentMode {
     Immediate,
 }
 
-crate::names::named!(PresentMode, "present mode", "present modes", {
+model::named!(PresentMode, "present mode", "present modes", {
     Fifo => "fifo",
     Mailbox => "mailbox",
     Immediate => "immediate",

@@ -124,3 +124,18 @@ pub fn toml_files(rel: &str) -> Vec<std::path::PathBuf> {
     files.sort();
     files
 }
+
+/// The body rows of the markdown table whose header row starts with `header` (the line after
+/// the header is its `|---|` separator): how the doc tests read the docs' tables.
+pub fn table_rows<'a>(text: &'a str, header: &str) -> Vec<&'a str> {
+    text.lines()
+        .skip_while(|l| !l.starts_with(header))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .collect()
+}
+
+/// The first cell of a markdown table row, trimmed.
+pub fn first_cell(row: &str) -> &str {
+    row.split('|').nth(1).unwrap_or("").trim()
+}

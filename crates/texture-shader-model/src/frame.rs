@@ -1,0 +1,276 @@
+//! The model's frame: the reference image (the f32 program, by `fast`), the truth (f64) on
+//! demand, and per pixel what the verifier needs; the precision the device's limits allow.
+
+use rayon::prelude::*;
+
+use super::raster::{interpolate, Fragment, Raster, NONE};
+use super::shade::{shade, Params, SampleChoice, StageValues, Textures};
+use super::stages::Real;
+use super::ModelFrame;
+use crate::inputs::Vertex;
+
+/// What the verifier may vary, all from device limits or the spec's arithmetic.
+#[derive(Clone, Copy, Debug)]
+pub struct Precision {
+    /// subPixelPrecisionBits: where a vertex may land, hence where attributes are evaluated.
+    pub sub_pixel_bits: u32,
+    /// subTexelPrecisionBits: filter weights may snap to this many fractional bits either way.
+    pub sub_texel_bits: u32,
+    /// Relative error of a dependent coordinate from fp32 arithmetic (see `coordinate_error`).
+    pub coordinate_relative_error: f64,
+    /// mipmapPrecisionBits: λ is "computed with mipmapPrecisionBits of accuracy" (Vulkan
+    /// "Scale Factor Operation, LOD Operation and Image Level(s) Selection").
+    pub mipmap_bits: u32,
+    /// Accept every level a lookup's chain has, whatever its quad: the diagnosis that tells a
+    /// wrong LOD from a wrong colour.
+    pub any_lod: bool,
+    /// A cube lookup's implicit λ may be the one the derivative transformation gives at any of
+    /// its quad's directions, not only the pixel's own: the VK-GL-CTS's tolerance (it takes a
+    /// cube lookup's λ over the pixel's neighbours', "implementations do this in practice",
+    /// gluTextureTestUtil.cpp computeTextureLookupDiff), which an implementation that
+    /// differences the projected face coordinates needs (SwiftShader, docs/driver-issues.md).
+    /// The spec's own transformation is at the pixel; the relaxed retry of the LOD probes
+    /// allows this.
+    pub neighbour_cube_lod: bool,
+}
+
+/// The least mipmapPrecisionBits a device may have (Vulkan "Required Limits").
+pub const SPEC_MINIMUM_MIPMAP_BITS: u32 = 4;
+
+impl Precision {
+    /// The limits given, with mipmapPrecisionBits at the spec's minimum until `with_mipmap_bits`.
+    pub fn for_device(sub_pixel_bits: u32, sub_texel_bits: u32) -> Self {
+        Self {
+            sub_pixel_bits,
+            sub_texel_bits,
+            coordinate_relative_error: coordinate_error(),
+            mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
+            any_lod: false,
+            neighbour_cube_lod: false,
+        }
+    }
+
+    /// With a cube lookup's implicit λ taken from any direction of its quad (`neighbour_cube_lod`).
+    pub fn with_neighbour_cube_lod(self) -> Self {
+        Self {
+            neighbour_cube_lod: true,
+            ..self
+        }
+    }
+
+    /// With every level of a chain accepted at every pixel (`any_lod`).
+    pub fn with_any_lod(self) -> Self {
+        Self {
+            any_lod: true,
+            ..self
+        }
+    }
+
+    /// With the device's mipmapPrecisionBits.
+    pub fn with_mipmap_bits(self, mipmap_bits: u32) -> Self {
+        Self {
+            mipmap_bits,
+            ..self
+        }
+    }
+}
+
+/// Relative error budget of a dependent coordinate in fp32. The longest chain, R: the decode
+/// (2 ops), three dot products (5 ops each, any order), the reflect formula (two dots, a
+/// multiply, a 2.5 ULP division, a multiply and a subtract) - about 20 rounding steps of
+/// 2^-24, 2^-19.7, rounded up to 2^-18 to cover the cancellation between k n and e at moderate
+/// conditioning. Within that band the face and the face coordinates are in doubt (Vulkan
+/// "Cube Map Face Selection": ties are implementation-defined).
+pub fn coordinate_error() -> f64 {
+    2f64.powi(-18)
+}
+
+/// A colour in [0, 1] as UNORM8, rounded to nearest.
+pub fn to_unorm8(c: [f64; 4]) -> [u8; 4] {
+    c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8)
+}
+
+/// The geometry a frame is drawn from.
+pub struct Geometry<'a> {
+    /// The vertices the fragment stages read.
+    pub vertices: &'a [Vertex],
+    /// Three vertex indices per triangle.
+    pub indices: &'a [u32],
+    /// The framebuffer width in pixels.
+    pub width: u32,
+    /// The framebuffer height in pixels.
+    pub height: u32,
+    /// Whether back-facing triangles are culled.
+    pub cull_back: bool,
+}
+
+impl<'a> ModelFrame<'a> {
+    /// The frame of `geometry` drawn with the program `params` and `textures`, verified at `precision`; pixels no fragment covers are `clear`.
+    pub fn new(
+        geometry: Geometry<'a>,
+        params: Params,
+        textures: Textures<'a>,
+        precision: Precision,
+        clear: [f64; 4],
+    ) -> Self {
+        let Geometry {
+            vertices,
+            indices,
+            width,
+            height,
+            cull_back,
+        } = geometry;
+        // An edge within two sub-pixel units of a pixel centre may fall either way: the spec
+        // leaves the snapping rule open (round or truncate: up to one unit per vertex), and an
+        // implementation's f32 viewport transform may land on the other side of a rounding
+        // boundary than this model's, which moves a vertex by one more unit.
+        let edge_epsilon = 2.0 * 2f64.powi(-(precision.sub_pixel_bits as i32));
+        let raster = Raster::new(
+            vertices,
+            indices,
+            width,
+            height,
+            precision.sub_pixel_bits,
+            cull_back,
+            edge_epsilon,
+        );
+        let mut frame = Self {
+            width,
+            height,
+            reference: Vec::new(),
+            clear,
+            raster,
+            vertices,
+            params,
+            textures,
+            precision,
+            quads: Default::default(),
+        };
+        // The fast path reads one level; a mip-mapped scene's reference takes each quad's LOD.
+        frame.reference = if frame.textures.levels.any() {
+            frame.mirror_image()
+        } else {
+            frame.fast_image()
+        };
+        frame
+    }
+
+    /// An RGBA8 image of `colour(x, y, fragment)` at every kept fragment, the
+    /// clear colour elsewhere; rows in parallel (rayon), as every pixel is independent.
+    fn image(&self, colour: impl Fn(u32, u32, &Fragment) -> [f64; 4] + Sync) -> Vec<u8> {
+        (0..self.height)
+            .into_par_iter()
+            .flat_map_iter(|y| {
+                let colour = &colour;
+                (0..self.width).flat_map(move |x| {
+                    let c = self
+                        .raster
+                        .at(x, y)
+                        .nominal
+                        .map_or(self.clear, |f| colour(x, y, &f));
+                    to_unorm8(c)
+                })
+            })
+            .collect()
+    }
+
+    /// The program's image in `T` arithmetic: with mip chains each lookup at its quad's level
+    /// (`nominal_lod`), else every lookup on its one level.
+    fn program_image<T: Real>(&self, params: &Params) -> Vec<u8> {
+        let none = SampleChoice::default();
+        if self.textures.levels.any() {
+            self.image(|x, y, f| self.shade_with_lod::<T>(params, f.triangle, x, y).color)
+        } else {
+            self.image(|_, _, f| {
+                let tc = interpolate(self.vertices, &self.raster.triangles[f.triangle], f.bary);
+                shade::<T>(params, &self.textures, &tc, &none).color
+            })
+        }
+    }
+
+    /// The interpolated texture coordinates (s, t, r, q of stages 0-3) of the fragment kept
+    /// at (x, y), if any: the stage program's inputs there.
+    pub fn nominal_coordinates(&self, x: u32, y: u32) -> Option<[[f64; 4]; 4]> {
+        let f = self.raster.at(x, y).nominal?;
+        Some(interpolate(
+            self.vertices,
+            &self.raster.triangles[f.triangle],
+            f.bary,
+        ))
+    }
+
+    /// The precision limits the frame verifies with.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// Whether a fragment is kept at (x, y).
+    pub fn covered(&self, x: u32, y: u32) -> bool {
+        self.raster.at(x, y).nominal.is_some()
+    }
+
+    /// The reference image as `shade::<f32>` makes it, with f64 sampling and every stage value
+    /// kept: what the fast path (`reference`) must agree with, and the reference itself where
+    /// the scene has mip chains.
+    pub fn mirror_image(&self) -> Vec<u8> {
+        self.program_image::<f32>(&self.params)
+    }
+
+    /// The f64 truth's colours, RGBA8 like `reference`: what a variant's colour error is
+    /// measured against (the bench). Made on demand: the verifier never needs it, and it costs
+    /// as much as the reference.
+    pub fn truth_image(&self) -> Vec<u8> {
+        self.program_image::<f64>(&self.params.truth())
+    }
+
+    /// The exact (f64) stage values at (x, y), if a fragment is kept there; with mip chains,
+    /// each lookup at its quad's level.
+    pub fn truth_at(&self, x: u32, y: u32) -> Option<StageValues> {
+        let f = self.raster.at(x, y).nominal?;
+        let truth = self.params.truth();
+        if self.textures.levels.any() {
+            return Some(self.shade_with_lod::<f64>(&truth, f.triangle, x, y));
+        }
+        let tc = self.nominal_coordinates(x, y)?;
+        Some(shade::<f64>(
+            &truth,
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
+    }
+
+    /// The CPU model's own throughput on `threads` threads: one frame of the reference image's
+    /// work (`covered_pixels` shaded), in Mpix/s. The bench interleaves such frames with the
+    /// device's and takes the median of the rounds.
+    pub fn shading_rate(&self, threads: usize) -> f64 {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        // The image is written once before the clock starts, as the device's framebuffer
+        // exists before its frame: first-touch page faults are not shading.
+        let mut image = self.reference.clone();
+        let start = std::time::Instant::now();
+        pool.install(|| self.fast_image_into(&mut image));
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        std::hint::black_box(image);
+        self.covered_pixels() as f64 / seconds / 1e6
+    }
+
+    /// The pixels the reference image shades (a fragment kept).
+    pub fn covered_pixels(&self) -> usize {
+        self.raster.kept.iter().filter(|&&t| t != NONE).count()
+    }
+
+    /// The stage values of the fragment this model keeps at (x, y), if any.
+    pub fn stages_at(&self, x: u32, y: u32) -> Option<StageValues> {
+        let tc = self.nominal_coordinates(x, y)?;
+        Some(shade::<f32>(
+            &self.params,
+            &self.textures,
+            &tc,
+            &SampleChoice::default(),
+        ))
+    }
+}

@@ -1,0 +1,167 @@
+//! The docs define each status, stage and flag once, and these tests hold them to the code: a
+//! status, a stage a Fail can name, or a `conform` / `bench` flag the code has and the docs
+//! lack (or the docs have and the code lacks) fails here, as does a flag without help text.
+
+use crate::common;
+
+use reflectbump::conform::{Status, FAILING_STAGES};
+
+fn doc(path: &str) -> String {
+    std::fs::read_to_string(common::repo_dir(path)).unwrap()
+}
+
+/// The first cells of the markdown table that follows the line `header`, unquoted.
+fn first_cells(text: &str, header: &str) -> Vec<String> {
+    common::table_rows(text, header)
+        .into_iter()
+        .map(|row| common::first_cell(row).trim_matches('`').to_string())
+        .collect()
+}
+
+#[test]
+fn every_status_and_its_success_rule_is_the_codes() {
+    let text = doc("docs/conformance.md");
+    let rows = common::table_rows(&text, "| status |");
+    let documented = first_cells(&text, "| status |");
+    let names: Vec<&str> = Status::NAMED.iter().map(|s| s.name()).collect();
+    assert_eq!(
+        documented, names,
+        "the status table lists the code's statuses in order"
+    );
+    for (row, status) in rows.iter().zip(Status::NAMED) {
+        let success = row.trim_end().trim_end_matches('|').trim().ends_with("yes");
+        assert_eq!(
+            success,
+            status.is_success(),
+            "{status}: the table's success column and Status::is_success differ"
+        );
+    }
+}
+
+#[test]
+fn every_stage_a_fail_can_name_is_documented() {
+    let text = doc("docs/conformance.md");
+    let documented = first_cells(&text, "| stage |");
+    assert_eq!(
+        documented, FAILING_STAGES,
+        "the stage table is the code's list, in order"
+    );
+    let readme = doc("README.md");
+    for stage in FAILING_STAGES {
+        assert!(
+            readme.contains(&format!("`{stage}`")),
+            "README lacks stage {stage:?}"
+        );
+    }
+}
+
+/// The `--flag`s of `reflectbump SUBCOMMAND --help`, each with whether help text follows it.
+fn flags(subcommand: &str) -> Vec<(String, bool)> {
+    let out = common::binary()
+        .args([subcommand, "--help"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = help.lines().collect();
+    let mut found = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let trimmed = line.trim_start();
+        let Some(flag) = trimmed
+            .split([' ', ','])
+            .find(|w| w.starts_with("--") && w.len() > 2)
+        else {
+            continue;
+        };
+        // An option line is indented at most 6 columns; its help text is indented 10.
+        if !trimmed.starts_with('-') || line.len() - trimmed.len() > 6 {
+            continue;
+        }
+        // clap's long help puts the text on the next, more indented line.
+        let described = lines
+            .get(i + 1)
+            .is_some_and(|next| next.starts_with("          ") && !next.trim().is_empty());
+        found.push((flag.to_string(), described));
+    }
+    found
+}
+
+#[test]
+fn every_conform_and_bench_flag_has_help_and_is_documented() {
+    let conform_docs = doc("docs/conformance.md") + &doc("docs/ci.md") + &doc("README.md");
+    let bench_docs = doc("docs/bench.md");
+    for (subcommand, docs) in [("conform", &conform_docs), ("bench", &bench_docs)] {
+        let flags = flags(subcommand);
+        assert!(flags.len() > 8, "{subcommand}: {} flags read", flags.len());
+        for (flag, described) in flags {
+            if flag == "--help" {
+                continue;
+            }
+            assert!(described, "{subcommand} {flag} has no help text");
+            assert!(
+                docs.contains(&format!("`{flag}")),
+                "{subcommand} {flag} is in --help but not in its docs"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_optional_features_are_the_same_everywhere() {
+    let out = common::binary()
+        .args(["conform", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8(out.stdout).unwrap();
+    let conformance = doc("docs/conformance.md");
+    for feature in reflectbump::vk::device::OPTIONAL_FEATURES {
+        assert!(
+            help.contains(feature),
+            "--disable-feature's help lacks {feature}"
+        );
+        assert!(
+            conformance.contains(feature),
+            "docs/conformance.md lacks {feature}"
+        );
+    }
+}
+
+/// docs/walkthrough.md's step table names functions that exist: each of the example's in
+/// examples/hello_reflect.rs, each library one in the file named before it.
+#[test]
+fn the_walkthrough_names_functions_that_exist() {
+    let text = doc("docs/walkthrough.md");
+    let example = doc("examples/hello_reflect.rs");
+    let defines = |source: &str, name: &str| {
+        let name = name.rsplit("::").next().unwrap();
+        source.contains(&format!("fn {name}("))
+            || source.contains(&format!("fn {name}<"))
+            || source.contains(&format!("struct {name}"))
+    };
+    let rows = common::table_rows(&text, "| step |");
+    assert_eq!(rows.len(), 13, "one row per step");
+    let mut checked = 0;
+    for row in rows {
+        let cells: Vec<&str> = row.split('|').collect();
+        for name in cells[2].split('`').skip(1).step_by(2) {
+            assert!(defines(&example, name), "hello_reflect.rs has no {name}");
+            checked += 1;
+        }
+        // "src/a.rs `f`, `g`; src/b.rs `h`": each name in the file before it.
+        for part in cells[3].split(';') {
+            let part = part.trim();
+            let Some(path) = part.split_whitespace().find(|w| w.ends_with(".rs")) else {
+                continue;
+            };
+            let source = doc(path);
+            for name in part.split('`').skip(1).step_by(2) {
+                if name == "Drop" || name.starts_with("Drop for ") {
+                    continue;
+                }
+                assert!(defines(&source, name), "{path} has no {name}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 40, "{checked} names checked");
+}
