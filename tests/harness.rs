@@ -249,9 +249,11 @@ fn failing_cases_leave_artefacts_that_reproduce_them() {
     let scene = Scene::load(&artefacts.join("scene.toml")).unwrap();
     assert_eq!(conform::case_name(&scene), case);
     let command = std::fs::read_to_string(artefacts.join("command.txt")).unwrap();
-    let args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    // Read as the shell reads it: the command quotes what the shell would split.
+    let words = shlex::split(&command).expect("command.txt is one shell command");
+    let args = &words[1..];
     let rerun = binary()
-        .args(&args)
+        .args(args)
         .arg(format!("--out={}", dir.join("rerun").display()))
         .status()
         .unwrap();
@@ -361,4 +363,25 @@ fn a_result_line_reports_the_worst_stage_and_the_lod_figures() {
         line.contains(" lod cube err 0.125/0.050 outside 3"),
         "{line}"
     );
+}
+
+#[test]
+fn rerun_words_reach_the_program_as_they_were() {
+    // What `--env` and the global options may carry: a list of driver settings, a layer path
+    // with a space and a quote; a plain setting stays as a user would type it.
+    let words = [
+        "reflectbump",
+        "--validation-layer=/opt/it's a layer",
+        "conform",
+        "--env",
+        "LP_PERF=no_linear",
+        "--env",
+        "GALLIVM_PERF=nopt,no_aos_sampling and more",
+        "--scene",
+        "out/a b/scene.toml",
+    ];
+    let line: Vec<String> = words.iter().map(|w| conform::shell_word(w)).collect();
+    let line = line.join(" ");
+    assert!(line.contains(" --env LP_PERF=no_linear "), "{line}");
+    assert_eq!(shlex::split(&line).unwrap(), words, "{line}");
 }

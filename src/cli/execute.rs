@@ -14,25 +14,18 @@ use crate::{context, context_options, Cli};
 
 /// The command that re-runs a case, for its artefacts.
 pub(super) fn rerun_command(cli: &Cli) -> String {
-    let mut cmd = String::from("reflectbump");
-    for a in global_args(cli) {
-        cmd.push(' ');
-        cmd.push_str(&a);
-    }
-    cmd.push_str(" conform --no-isolation");
+    let mut words = vec!["reflectbump".to_string()];
+    words.extend(global_args(cli));
+    words.extend(["conform".into(), "--no-isolation".into()]);
     // The driver settings this run had (`--env` or the shell's), so the re-run meets the same
     // driver: a case that failed under LP_PERF=no_linear passes without it.
-    for (key, value) in reflectbump::conform::driver_environment() {
-        if key == "REFLECTBUMP_DRIVERS" {
-            continue;
-        }
-        // Quoted for the shell where a value holds a space (a path, a list of settings).
-        match value.contains(' ') && !value.contains('\'') {
-            true => cmd.push_str(&format!(" --env '{key}={value}'")),
-            false => cmd.push_str(&format!(" --env {key}={value}")),
+    for (key, value) in conform::driver_environment() {
+        if key != "REFLECTBUMP_DRIVERS" {
+            words.extend(["--env".into(), format!("{key}={value}")]);
         }
     }
-    cmd
+    let words: Vec<String> = words.iter().map(|w| conform::shell_word(w)).collect();
+    words.join(" ")
 }
 
 pub(super) fn print(r: &CaseResult) {

@@ -9,6 +9,17 @@ use anyhow::{Context as _, Result};
 
 use super::run_info::{CaseRecord, RunInfo};
 
+/// One word of a command line as a shell must be given it: the part after an option's `=`
+/// (or the whole word) quoted where it holds a space, a quote or another character the shell
+/// reads (shlex); `--env KEY='a b'` is one word to the shell, as `'--env=...'` would be.
+pub fn shell_word(word: &str) -> String {
+    let quote = |w: &str| shlex::try_quote(w).map_or_else(|_| w.to_string(), |q| q.into_owned());
+    match word.split_once('=') {
+        Some((name, value)) => format!("{name}={}", quote(value)),
+        None => quote(word),
+    }
+}
+
 /// Writes `dir/<case>/log.txt` for `record`, reading the artefacts already in that folder.
 pub fn write_case_log(dir: &Path, record: &CaseRecord, info: &RunInfo, rerun: &str) -> Result<()> {
     let r = &record.result;

@@ -36,7 +36,7 @@ pub use diff::{compare_runs, Change, ChangeKind};
 pub use fault::{garbles, FAULT_VAR};
 pub use gtest::gtest_list;
 pub use isolate::{run_isolated, CaseQueue, RESULT_PREFIX};
-pub use log::write_case_log;
+pub use log::{shell_word, write_case_log};
 pub use outputs::{write_csvs, write_json, write_junit};
 pub use page::{about_run, run_rows, write_page, Page, Row};
 pub use peer::{peer_cases, FILES as PEER_FILES};

@@ -320,7 +320,8 @@ fn write_artefacts(
     }
     std::fs::write(dir.join("scene.toml"), scene.to_toml()?)
         .with_context(|| format!("write {}", dir.join("scene.toml").display()))?;
-    let command = format!("{rerun} --scene {}\n", dir.join("scene.toml").display());
+    let scene = dir.join("scene.toml").display().to_string();
+    let command = format!("{rerun} --scene {}\n", super::shell_word(&scene));
     std::fs::write(dir.join("command.txt"), command)
         .with_context(|| format!("write {}", dir.join("command.txt").display()))
 }

@@ -14,6 +14,8 @@ use super::Status;
 pub const COLOUR_STAGE: &str = "colour";
 /// The dependent lookup, as the probes name it (`model::bounds::STAGES`).
 pub const LOOKUP_STAGE: &str = "lookup";
+/// How a Fail's detail names the LOD diagnosis: charged to `lookup`, its λ the fault.
+const LOD_STAGE: &str = "lookup (LOD)";
 
 /// Every stage a `Fail` can name, in program order: the GPU set-up's vertex program, the
 /// probed fragment stages, the LOD diagnosis (reported as `lookup`, "(LOD)" in the detail),
@@ -24,7 +26,7 @@ pub const FAILING_STAGES: [&str; 9] = [
     model::bounds::STAGES[1],
     model::bounds::STAGES[2],
     LOOKUP_STAGE,
-    "lookup (LOD)",
+    LOD_STAGE,
     model::bounds::STAGES[4],
     COLOUR_STAGE,
     super::run::EXPECT_STAGE,
@@ -98,7 +100,7 @@ pub(super) fn lod_probe_verdict(
         (
             Status::Fail,
             LOOKUP_STAGE.to_string(),
-            format!("stage {LOOKUP_STAGE} (LOD): {what}"),
+            format!("stage {LOD_STAGE}: {what}"),
         )
     })
 }
@@ -150,7 +152,7 @@ fn lod_diagnosis(
     let at = strict.first_failure.unwrap_or_default();
     passes_with(prepared, frame, model.precision().with_any_lod()).then(|| {
         format!(
-            "stage {LOOKUP_STAGE} (LOD): {} pixels fail, first at {at:?}, and pass at some \
+            "stage {LOD_STAGE}: {} pixels fail, first at {at:?}, and pass at some \
              other level: the level of detail is outside what the spec allows; every probed \
              stage in bounds",
             strict.failed
