@@ -794,6 +794,8 @@ unsafe fn record_upload(
     scene: &Scene,
 ) {
     let (normal, cube) = (res.normal.image, res.cube.image);
+    // No hazard yet: the images are new, so the copies wait on nothing; UNDEFINED lets the
+    // driver discard whatever the memory held.
     image_barriers(
         device,
         cmd,
@@ -811,6 +813,8 @@ unsafe fn record_upload(
     let faces =
         [0, 1, 2, 3, 4, 5].map(|f| region(normal_bytes + u64::from(f) * face_bytes, f, cube_size));
     device.cmd_copy_buffer_to_image(cmd, res.staging.buffer, cube, dst, &faces);
+    // Read-after-write: the fragment shader samples what the copies wrote. The target has no
+    // earlier use; it only needs the attachment layout before the draw writes it.
     image_barriers(
         device,
         cmd,
@@ -883,10 +887,12 @@ unsafe fn record_read_back(
     scene: &Scene,
 ) {
     let target = res.target.image;
+    // Read-after-write: the copy reads what the draw's colour output wrote.
     image_barriers(device, cmd, &[barrier(target, 1, ATTACHMENT, COPY_SRC)]);
     let whole = [region(0, 0, (scene.width, scene.height))];
     let src = L::TRANSFER_SRC_OPTIMAL;
     device.cmd_copy_image_to_buffer(cmd, target, src, res.readback.buffer, &whole);
+    // Read-after-write again: the host reads what the copy wrote, after the fence.
     let to_host = [vk::MemoryBarrier2::default()
         .src_stage_mask(S::COPY)
         .src_access_mask(A::TRANSFER_WRITE)
