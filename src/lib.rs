@@ -455,9 +455,15 @@ pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
                 mag: &p.chains.mag,
                 env: &p.chains.env,
                 cube: &p.chains.cube,
-                stage0_mip: sampling.stage0_filter(p.scene.filter).mip(),
-                env_mip: sampling.env_filter(p.scene.filter).mip(),
-                cube_mip: sampling.cube_filter(p.scene.filter).mip(),
+                stage0_mip: sampling
+                    .stage0_filter(p.scene.filter)
+                    .mip_on(p.chains.stage0.len()),
+                env_mip: sampling
+                    .env_filter(p.scene.filter)
+                    .mip_on(p.chains.env.len()),
+                cube_mip: sampling
+                    .cube_filter(p.scene.filter)
+                    .mip_on(p.chains.cube.len()),
             },
         },
         precision,

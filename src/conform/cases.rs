@@ -285,6 +285,31 @@ pub fn scene_cases(width: u32, height: u32) -> Vec<Case> {
     }
     cases.extend(gpu_setup_cases(width, height));
     cases.extend(mipmap_cases(width, height));
+    cases.extend(single_level_blend_cases(width, height));
+    cases
+}
+
+/// The reflect scenes NEAREST on one level with VK_SAMPLER_MIPMAP_MODE_LINEAR
+/// (`nearest-mipmap-linear` without chains): the level blend's weighted sum where δ = 0, which
+/// the other one-level cases leave out by the spec's GL-emulation note (mipmapMode NEAREST).
+/// It keeps in view an implementation whose blend loses precision even then (SwiftShader's
+/// 16-bit fixed-point blend, docs/driver-issues.md).
+fn single_level_blend_cases(width: u32, height: u32) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for kind in crate::scene::SceneKind::BUILT_IN {
+        if !kind.techniques().contains(&Technique::Reflect) {
+            continue;
+        }
+        for format in NormalFormat::ALL {
+            let mut scene = Scene::new(kind, Technique::Reflect, format, width, height)
+                .expect("valid by construction");
+            scene.filter = TextureFilter::NearestMipmapLinear;
+            cases.push(Case {
+                name: case_name(&scene),
+                kind: CaseKind::Scene(Box::new(scene)),
+            });
+        }
+    }
     cases
 }
 

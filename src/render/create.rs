@@ -77,7 +77,7 @@ fn create_textures(parts: &mut Parts, ctx: &Context, input: &DrawInput) -> Resul
             Filter::Linear => vk::Filter::LINEAR,
             Filter::Nearest => vk::Filter::NEAREST,
         };
-        let mip = match bound.filter.mip() {
+        let mip = match bound.filter.mip_on(levels.len()) {
             MipMode::Linear => vk::SamplerMipmapMode::LINEAR,
             MipMode::Nearest => vk::SamplerMipmapMode::NEAREST,
         };

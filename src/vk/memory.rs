@@ -358,7 +358,14 @@ pub fn create_sampler(
         Border::OpaqueBlack => vk::BorderColor::FLOAT_OPAQUE_BLACK,
         Border::OpaqueWhite => vk::BorderColor::FLOAT_OPAQUE_WHITE,
     };
-    // maxLod = q, the last level: "Image Level(s) Selection" clamps d' to [0, q] anyway.
+    // maxLod = q, the last level: "Image Level(s) Selection" clamps d' to [0, q] anyway. One
+    // level read with NEAREST between levels is GL's non-mipmapped filter, which the spec's note
+    // in "Samplers" emulates with maxLod 0.25 (minLod 0).
+    let max_lod = if levels <= 1 && mip == vk::SamplerMipmapMode::NEAREST {
+        0.25
+    } else {
+        levels.saturating_sub(1) as f32
+    };
     let info = vk::SamplerCreateInfo::default()
         .mag_filter(filter)
         .min_filter(filter)
@@ -367,7 +374,7 @@ pub fn create_sampler(
         .address_mode_v(mode)
         .address_mode_w(mode)
         .border_color(border)
-        .max_lod(levels.saturating_sub(1) as f32);
+        .max_lod(max_lod);
     // SAFETY: the create info and what it points to outlive the call; the parent is alive.
     unsafe { ctx.device.create_sampler(&info, None) }.context("vkCreateSampler")
 }

@@ -6,6 +6,7 @@
 use super::expect::{mip_outcomes, Expect, LevelRange};
 use super::quad::LevelSpans;
 use super::{interval, sample, Filter, ModelFrame};
+use crate::frame::widen_fetch;
 use crate::texture::{CubeMap, Texture2d};
 
 /// A face, and the ranges of its face coordinates a lookup may reach.
@@ -56,28 +57,39 @@ impl ModelFrame<'_> {
     /// One level's colour range over the (s, t) box.
     fn env_level_range(&self, tex: &Texture2d, s: [f64; 2], t: [f64; 2]) -> ([f64; 4], [f64; 4]) {
         let wrap = self.textures.env_wrap;
-        if self.textures.env_filter == Filter::Linear {
+        let filter = self.textures.env_filter;
+        let slack = self
+            .precision
+            .fetch_slack(tex.format, filter, self.textures.levels.env_mip);
+        if filter == Filter::Linear {
             let bits = self.precision.sub_texel_bits;
             if let Some(r) = sample::texture2d_linear_cell_range(tex, wrap, s, t, bits) {
-                return super::verify::widened(r, tex.format.step());
+                return widen_fetch(r, slack);
             }
         }
-        sample::texture2d_range(tex, wrap, self.textures.env_filter, s, t)
+        widen_fetch(sample::texture2d_range(tex, wrap, filter, s, t), slack)
     }
 
     /// One face's colour range over a box of face coordinates: the bilinear bound when the box
     /// stays in one cell (LINEAR must then blend, so a NEAREST texel outside the blend fails),
     /// else every texel the box touches; and whether it reached a cube corner.
     fn cube_face_range(&self, cube: &CubeMap, (face, s, t): FaceBox) -> ([f64; 4], [f64; 4], bool) {
-        if self.textures.cube_filter == Filter::Linear {
+        let filter = self.textures.cube_filter;
+        let slack = self.precision.fetch_slack(
+            crate::texture::TexelFormat::Rgba8Unorm,
+            filter,
+            self.textures.levels.cube_mip,
+        );
+        if filter == Filter::Linear {
             let bits = self.precision.sub_texel_bits;
             if let Some(r) = sample::cube_linear_cell_range(cube, face, s, t, bits) {
-                // The cube is RGBA8: one step is 1/255.
-                let (lo, hi) = super::verify::widened(r, 1.0 / 255.0);
+                let (lo, hi) = widen_fetch(r, slack);
                 return (lo, hi, false);
             }
         }
-        sample::cube_range(cube, face, s, t, self.textures.cube_filter)
+        let (lo, hi, corner) = sample::cube_range(cube, face, s, t, filter);
+        let (lo, hi) = widen_fetch((lo, hi), slack);
+        (lo, hi, corner)
     }
 
     /// The outcomes of cube fetches reaching `faces`: per level the hull over the faces.

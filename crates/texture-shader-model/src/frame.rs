@@ -32,10 +32,13 @@ pub struct Precision {
     /// The spec's own transformation is at the pixel; the relaxed retry of the LOD probes
     /// allows this.
     pub neighbour_cube_lod: bool,
+    /// Every row of `freedoms` at its relaxed tolerance where it has one (the CTS's): the
+    /// bound a QualityWarning stands for (`relaxed`).
+    pub cts_tolerance: bool,
 }
 
 /// The least mipmapPrecisionBits a device may have (Vulkan "Required Limits").
-pub const SPEC_MINIMUM_MIPMAP_BITS: u32 = 4;
+pub const SPEC_MINIMUM_MIPMAP_BITS: u32 = crate::freedoms::MINIMUM_PRECISION_BITS;
 
 impl Precision {
     /// The limits given, with mipmapPrecisionBits at the spec's minimum until `with_mipmap_bits`.
@@ -47,6 +50,46 @@ impl Precision {
             mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
             any_lod: false,
             neighbour_cube_lod: false,
+            cts_tolerance: false,
+        }
+    }
+
+    /// Every row at the CTS's relaxed tolerance (`freedoms::FREEDOMS`' `relaxed`): the
+    /// sub-pixel, sub-texel and mipmap bits at the spec's minimum 4 (the CTS's retry), a cube
+    /// λ from any direction of its quad, and the texels' conversion and filter arithmetic at
+    /// the CTS's looser thresholds (`fetch_slack`).
+    pub fn relaxed(self) -> Self {
+        let min = crate::freedoms::MINIMUM_PRECISION_BITS;
+        Self {
+            sub_pixel_bits: self.sub_pixel_bits.min(min),
+            sub_texel_bits: self.sub_texel_bits.min(min),
+            mipmap_bits: self.mipmap_bits.min(min),
+            neighbour_cube_lod: true,
+            cts_tolerance: true,
+            ..self
+        }
+    }
+
+    /// How far a fetched texel of `format` may lie from its exact value, (relative,
+    /// absolute), before the fp32 rounding every result may have. A read that blends nothing
+    /// (NEAREST, one level) is a conversion: exact, or within the spec's 1 part in 2^16 and
+    /// the CTS's one step at the relaxed tier. A blend (LINEAR within a level, or a LINEAR
+    /// mipmap, whose weighted sum the spec writes even where δ = 0) has no bound in the spec:
+    /// the CTS's one step of the format, four at the relaxed tier (`freedoms`'
+    /// TexelConversion and FilterArithmetic rows).
+    pub fn fetch_slack(
+        &self,
+        format: crate::texture::TexelFormat,
+        filter: crate::Filter,
+        mip: crate::MipMode,
+    ) -> (f64, f64) {
+        use crate::freedoms::{CONVERSION_RELAXED_STEPS, FILTER_STEPS, SAMPLING_RELATIVE};
+        let blends = filter == crate::Filter::Linear || mip == crate::MipMode::Linear;
+        match (blends, self.cts_tolerance) {
+            (false, false) => (0.0, 0.0),
+            (false, true) => (SAMPLING_RELATIVE, CONVERSION_RELAXED_STEPS * format.step()),
+            (true, false) => (0.0, FILTER_STEPS * format.step()),
+            (true, true) => (0.0, RELAXED_FILTER_STEPS * format.step()),
         }
     }
 
@@ -75,6 +118,24 @@ impl Precision {
     }
 }
 
+/// Steps of the format a blend may be off by at the relaxed tier: the CTS's texture filtering
+/// tests compare a LINEAR result with colour bits minus 2 (vktTextureFilteringTests.cpp), four
+/// steps of the format's own precision.
+pub const RELAXED_FILTER_STEPS: f64 = 4.0;
+
+/// A per-channel range widened by a fetch's slack (`Precision::fetch_slack`) and the fp32
+/// rounding of the result.
+pub fn widen_fetch(
+    (lo, hi): ([f64; 4], [f64; 4]),
+    (relative, absolute): (f64, f64),
+) -> ([f64; 4], [f64; 4]) {
+    let ulp = |v: f64| f64::from(f32::EPSILON) * v.abs() + f64::from(f32::MIN_POSITIVE);
+    (
+        lo.map(|v| v - relative * v.abs() - absolute - ulp(v)),
+        hi.map(|v| v + relative * v.abs() + absolute + ulp(v)),
+    )
+}
+
 /// Relative error budget of a dependent coordinate in fp32. The longest chain, R: the decode
 /// (2 ops), three dot products (5 ops each, any order), the reflect formula (two dots, a
 /// multiply, a 2.5 ULP division, a multiply and a subtract) - about 20 rounding steps of
@@ -82,7 +143,7 @@ impl Precision {
 /// conditioning. Within that band the face and the face coordinates are in doubt (Vulkan
 /// "Cube Map Face Selection": ties are implementation-defined).
 pub fn coordinate_error() -> f64 {
-    2f64.powi(-18)
+    crate::freedoms::COORDINATE_RELATIVE
 }
 
 /// A colour in [0, 1] as UNORM8, rounded to nearest.
@@ -124,7 +185,8 @@ impl<'a> ModelFrame<'a> {
         // leaves the snapping rule open (round or truncate: up to one unit per vertex), and an
         // implementation's f32 viewport transform may land on the other side of a rounding
         // boundary than this model's, which moves a vertex by one more unit.
-        let edge_epsilon = 2.0 * 2f64.powi(-(precision.sub_pixel_bits as i32));
+        let edge_epsilon =
+            crate::freedoms::SNAP_UNITS * 2f64.powi(-(precision.sub_pixel_bits as i32));
         let raster = Raster::new(
             vertices,
             indices,

@@ -63,6 +63,7 @@ mod expect;
 mod fast;
 mod fragment;
 mod frame;
+pub mod freedoms;
 mod gradients;
 pub mod interval;
 pub mod lod;
@@ -166,6 +167,19 @@ impl TextureFilter {
         match self {
             Self::NearestMipmapNearest | Self::LinearMipmapNearest => MipMode::Nearest,
             _ => MipMode::Linear,
+        }
+    }
+
+    /// The sampler's mipmap mode for a texture of `levels` levels. A plain `nearest` or
+    /// `linear` of one level is GL's non-mipmapped filter, which the spec's note in "Samplers"
+    /// emulates with VK_SAMPLER_MIPMAP_MODE_NEAREST (and maxLod 0.25): no level blend; with a
+    /// chain it blends levels as the demos' LINEAR_MIPMAP_LINEAR did. The `-mipmap-` names
+    /// keep their mode on one level too: `nearest-mipmap-linear` of one level is the family
+    /// that keeps a LINEAR level blend where δ = 0 in view.
+    pub fn mip_on(self, levels: usize) -> MipMode {
+        match self {
+            Self::Nearest | Self::Linear if levels <= 1 => MipMode::Nearest,
+            _ => self.mip(),
         }
     }
 }

@@ -94,9 +94,9 @@ impl<'a> ModelFrame<'a> {
 
     /// The per-channel range of stage 0's filtered texel (and of MAG) over every place the
     /// attributes may be evaluated (the bounding box of `tcs`, plus 4 ULP of fp32
-    /// interpolation) and every level in `levels` of its `chain`, widened by one step of the
-    /// texture format: a filtered texel may be rounded to the format's precision (lavapipe's
-    /// 8-bit filter path is; CTS LookupPrecision::colorThreshold).
+    /// interpolation) and every level in `levels` of its `chain`, widened by the fetch's slack
+    /// (`Precision::fetch_slack`: exact for a plain NEAREST read, one step of the format for a
+    /// blend, which lavapipe's 8-bit filter path rounds to; CTS LookupPrecision::colorThreshold).
     ///
     /// Inside one bilinear quad the filtered value is bilinear in the weights, so its extremes
     /// over the box are at the box's corners, with weights snapped down at the low corner and up
@@ -171,13 +171,17 @@ impl<'a> ModelFrame<'a> {
         let cell =
             sample::cell_axes(s, tex.width, bits).zip(sample::cell_axes(t, tex.height, bits));
         let one_quad = cell.is_some();
+        let filter = self.textures.stage0_filter;
         let (lo, hi) = match cell {
-            Some((sa, ta)) if self.textures.stage0_filter == Filter::Linear => {
+            Some((sa, ta)) if filter == Filter::Linear => {
                 sample::texture2d_cell_range(tex, wrap, sa, ta)
             }
-            _ => sample::texture2d_range(tex, wrap, self.textures.stage0_filter, s, t),
+            _ => sample::texture2d_range(tex, wrap, filter, s, t),
         };
-        let (lo, hi) = widened((lo, hi), tex.format.step());
+        let slack = self
+            .precision
+            .fetch_slack(tex.format, filter, self.textures.levels.stage0_mip);
+        let (lo, hi) = crate::frame::widen_fetch((lo, hi), slack);
         (lo, hi, one_quad)
     }
 
@@ -322,10 +326,4 @@ fn corners_of(lo: [f64; 4], hi: [f64; 4], channels: usize) -> Vec<[f64; 4]> {
             texel
         })
         .collect()
-}
-
-/// A filtered range widened by one step of the texel format on each side: the filtered value's
-/// own rounding (the CTS colorThreshold of one format step per fetched texel).
-pub(super) fn widened((lo, hi): ([f64; 4], [f64; 4]), step: f64) -> ([f64; 4], [f64; 4]) {
-    (lo.map(|v| v - step), hi.map(|v| v + step))
 }
