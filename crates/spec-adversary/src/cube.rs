@@ -212,7 +212,7 @@ pub fn fetch_cube(
         }
     }
     let colour = if filter == Filter::Linear || mode == MipMode::Linear {
-        blended(a, exact, 1.0 / 255.0)
+        blended(a, exact, TexelFormat::Rgba8Unorm)
     } else {
         converted(a.ch, TexelFormat::Rgba8Unorm, exact)
     };

@@ -33,7 +33,7 @@ pub use choice::{Chooser, Hits, Pattern, Seed, SeedKind};
 pub use frame::{Adversary, Frame, Geometry};
 pub use program::{Draw, Invocation, Limits};
 
-use model::freedoms::FreedomId as Row;
+use model::freedoms::{FreedomId as Row, INTERPOLATION_ULPS};
 
 impl Adversary {
     /// The program's state for a draw with this implementation's rules.
@@ -63,10 +63,14 @@ impl Adversary {
     ) -> (Invocation, [u8; 4], Hits) {
         let mut ch = Chooser::new(self.seed, stream);
         let mut inv = Invocation {
+            // The interpolation's result: within the table's INTERPOLATION_ULPS of the exact
+            // coordinates.
             tc: coordinates.map(|set| {
                 set.map(|c| {
                     let lean = ch.lean(Row::Interpolation);
-                    arith::directed(c, lean)
+                    let reach =
+                        0.999 * lean * INTERPOLATION_ULPS * f64::from(f32::EPSILON) * c.abs();
+                    arith::directed(c + reach, -lean)
                 })
             }),
             ..Invocation::default()

@@ -139,6 +139,8 @@ impl Draw<'_> {
                 }
                 NormalFormat::Rgba16f => [texel[0], texel[1], texel[2]],
             },
+            // glsl/offset.frag reads `.xy`: the probe's z is the constant 0.
+            Technique::Offset | Technique::OffsetScale => [texel[0], texel[1], 0.0],
             _ => [texel[0], texel[1], texel[2]],
         }
     }

@@ -5,11 +5,11 @@
 
 use model::freedoms::{FreedomId as Row, FILTER_STEPS, MINIMUM_PRECISION_BITS};
 use model::sample::Wrap;
-use model::texture::Texture2d;
+use model::texture::{TexelFormat, Texture2d};
 use model::{Filter, MipMode};
 
 use crate::arith::{directed, Arith};
-use crate::texel::{converted, exact_2d, step};
+use crate::texel::{channels, converted, exact_2d, step};
 
 /// The texel index `i` addresses along an axis of `n` texels, or `None` for the border.
 pub fn wrap_index(wrap: Wrap, i: i64, n: u32) -> Option<u32> {
@@ -78,13 +78,20 @@ pub fn weight_bits(a: &mut Arith, device: u32) -> u32 {
 /// A filtered value as the blend's arithmetic may return it: within one step of the format
 /// of the exact blend (the CTS's per-value budget, the Pass bound), four with the CTS's
 /// relaxed LINEAR threshold.
-pub fn blended(a: &mut Arith, exact: [f64; 4], step: f64) -> [f32; 4] {
+pub fn blended(a: &mut Arith, exact: [f64; 4], format: TexelFormat) -> [f32; 4] {
     let steps = if a.ch.relaxed(Row::FilterArithmetic) {
         4.0
     } else {
         FILTER_STEPS
     };
+    let (stored, step) = (channels(format), step(format));
+    let mut c = 0;
     exact.map(|v| {
+        c += 1;
+        // The unused channels are the constants of "Conversion to RGBA", not filtered.
+        if c > stored {
+            return v as f32;
+        }
         let lean = a.ch.lean(Row::FilterArithmetic);
         // Just inside the reach, so the fp32 rounding back towards v keeps it there.
         directed(v + 0.999 * lean * steps * step, -lean)
@@ -186,7 +193,7 @@ pub fn fetch_2d(
     // LINEAR mipmap, whose weighted sum the spec writes even where δ = 0) is a filtered value.
     let blends = filter == Filter::Linear || mode == MipMode::Linear;
     if blends {
-        blended(a, exact, step(format))
+        blended(a, exact, format)
     } else {
         converted(a.ch, format, exact)
     }

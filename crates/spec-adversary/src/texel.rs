@@ -19,7 +19,8 @@ pub fn step(format: TexelFormat) -> f64 {
     }
 }
 
-fn channels(format: TexelFormat) -> usize {
+/// The channels a format stores; the rest are the constants of "Conversion to RGBA".
+pub fn channels(format: TexelFormat) -> usize {
     match format {
         TexelFormat::Rgba8Unorm | TexelFormat::Rgba8Snorm | TexelFormat::Rgba16Sfloat => 4,
         TexelFormat::Rg16Snorm | TexelFormat::Rg8Snorm => 2,
@@ -73,10 +74,16 @@ pub fn exact_2d(tex: &Texture2d, x: u32, y: u32) -> [f64; 4] {
 /// (CTS seeds, the relaxed tolerance).
 pub fn converted(ch: &mut Chooser, format: TexelFormat, exact: [f64; 4]) -> [f32; 4] {
     let relaxed = ch.relaxed(Row::TexelConversion);
+    let stored = channels(format);
+    let mut c = 0;
     exact.map(|v| {
-        let lean = ch.lean(Row::TexelConversion);
+        c += 1;
         // The unused channels are constants, not conversions.
-        if relaxed && v != 1.0 && v != 0.0 {
+        if c > stored {
+            return v as f32;
+        }
+        let lean = ch.lean(Row::TexelConversion);
+        if relaxed {
             let reach = SAMPLING_RELATIVE * v.abs() + CONVERSION_RELAXED_STEPS * step(format);
             // Inside the reach, so the fp32 rounding cannot carry it out.
             directed(v + 0.999 * lean * reach, -lean)

@@ -28,7 +28,7 @@ pub struct StageBoxes {
     pub lookup: Option<Iv3>,
 }
 
-fn box_of(lo: [f64; 4], hi: [f64; 4]) -> Iv3 {
+pub(super) fn box_of(lo: [f64; 4], hi: [f64; 4]) -> Iv3 {
     [0, 1, 2].map(|k| Iv::new(lo[k], hi[k]))
 }
 
@@ -52,6 +52,8 @@ pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
     } else {
         FP32
     };
+    // The guard's -E is the fp32 E in every formulation (glsl `defined_direction`).
+    let e32 = e;
     let (n, e) = if form == ReflectForm::Fp16 {
         let convert = |v: Iv3| [v[0].convert(f), v[1].convert(f), v[2].convert(f)];
         (convert(n), convert(e))
@@ -80,8 +82,8 @@ pub fn reflect_box(form: ReflectForm, n: Iv3, e: Iv3) -> Iv3 {
         || r.iter().all(|c| c.contains_zero());
     if may_guard {
         let minus = |c: Iv| Iv::new(-c.hi, -c.lo);
-        let minus_e = [minus(e[0]), minus(e[1]), minus(e[2])];
-        let fallback = if e.iter().all(|c| c.contains_zero()) {
+        let minus_e = [minus(e32[0]), minus(e32[1]), minus(e32[2])];
+        let fallback = if e32.iter().all(|c| c.contains_zero()) {
             interval::hull3(minus_e, [Iv::point(0.0), Iv::point(0.0), Iv::point(-1.0)])
         } else {
             minus_e

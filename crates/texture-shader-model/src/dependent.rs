@@ -172,10 +172,17 @@ impl ModelFrame<'_> {
         self.cube_outcomes(&faces, spans)
     }
 
-    /// The outcomes of cube fetches at any of `directions`: every face one of them may select,
-    /// and on each face the range of face coordinates they cover.
-    pub(super) fn cube_outcome(&self, directions: &[[f64; 3]], spans: &LevelSpans) -> Vec<Expect> {
-        let err = self.precision.coordinate_relative_error;
+    /// The outcomes of cube fetches at any of `directions`, or within `curvature` of |R| of
+    /// their hull (`reflect_directions`): every face one of them may select, and on each face
+    /// the range of face coordinates they cover (a relative change ε of R moves them by at
+    /// most √3 ε < 2 ε).
+    pub(super) fn cube_outcome(
+        &self,
+        directions: &[[f64; 3]],
+        spans: &LevelSpans,
+        curvature: f64,
+    ) -> Vec<Expect> {
+        let err = self.precision.coordinate_relative_error + 2.0 * curvature;
         let points = directions.iter().map(|r| r.map(interval::Iv::point));
         let candidates = super::lod::faces_of(points, err);
         let mut faces = Vec::new();

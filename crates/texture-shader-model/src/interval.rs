@@ -231,6 +231,11 @@ pub fn dot(a: Iv3, b: Iv3, f: Format) -> Iv {
         hi: p[0].hi + p[1].hi + p[2].hi,
     };
     let mag = p[0].magnitude() + p[1].magnitude() + p[2].magnitude();
+    // A product or a partial sum past the format's range is infinite in some order, whatever
+    // the whole sum is (fp16's 65504 is near: the fp16 formulation's N'.E meets it).
+    if mag > f.max {
+        return Iv::EVERYTHING;
+    }
     let slack = 3.0 * f.ulp * mag + 3.0 * f.min_normal;
     let out = Iv {
         lo: sum.lo - slack,
@@ -253,6 +258,9 @@ pub fn dot_any(a: &[Iv], b: &[Iv], f: Format) -> Iv {
         (lo, hi, mag) = (lo + p.lo, hi + p.hi, mag + p.magnitude());
     }
     let n = a.len() as f64;
+    if mag > f.max {
+        return Iv::EVERYTHING;
+    }
     let slack = n * f.ulp * mag + n * f.min_normal;
     Iv {
         lo: lo - slack,

@@ -295,8 +295,8 @@ impl<'a> ModelFrame<'a> {
             ..LevelSpans::base()
         };
         if self.params.technique == Technique::Reflect {
-            if let Some(directions) = self.reflect_directions(tcs, &one) {
-                let err = self.precision.coordinate_relative_error;
+            if let Some((directions, curvature)) = self.reflect_directions(tcs, &one) {
+                let err = self.precision.coordinate_relative_error + curvature;
                 let m = directions
                     .iter()
                     .flatten()

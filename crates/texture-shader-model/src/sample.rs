@@ -205,19 +205,31 @@ pub fn texture2d_range(
         ),
         crate::Filter::Nearest => ((r[0] * n).floor() as i64, (r[1] * n).floor() as i64),
     };
-    let (i0, i1) = span(s_range, w);
-    let (j0, j1) = span(t_range, h);
+    let (i0, i1) = wrapped_span(wrap, span(s_range, w), tex.width);
+    let (j0, j1) = wrapped_span(wrap, span(t_range, h), tex.height);
     let mut lo = [f64::INFINITY; 4];
     let mut hi = [f64::NEG_INFINITY; 4];
-    // A range wider than the texture covers all of it.
-    let i1 = i1.min(i0 + i64::from(tex.width));
-    let j1 = j1.min(j0 + i64::from(tex.height));
     for j in j0..=j1 {
         for i in i0..=i1 {
             include(&mut lo, &mut hi, wrap.fetch(tex, i, j), None);
         }
     }
     (lo, hi)
+}
+
+/// An index span cut to the indices that address distinct texels under `wrap`: one period
+/// (n for REPEAT, 2n for MIRRORED_REPEAT) from its start, or the texture and the one index
+/// past each edge (CLAMP_TO_EDGE's edge texel, CLAMP_TO_BORDER's border).
+fn wrapped_span(wrap: Wrap, (i0, i1): (i64, i64), size: u32) -> (i64, i64) {
+    let n = i64::from(size);
+    match wrap {
+        Wrap::Repeat => (i0, i1.min(i0 + n - 1)),
+        Wrap::MirroredRepeat => (i0, i1.min(i0 + 2 * n - 1)),
+        Wrap::ClampToEdge | Wrap::Border(_) => {
+            let (a, b) = (i0.clamp(-1, n), i1.clamp(-1, n));
+            (a, b)
+        }
+    }
 }
 
 /// Grows the per-channel range `lo..hi` to hold `low` (and `high`, or `low` again).

@@ -114,12 +114,18 @@ impl<'a> ModelFrame<'a> {
         (lo, hi)
     }
 
-    /// Stage 0's (s, t) ranges over `tcs`, each end widened by 4 ulp.
+    /// Stage 0's (s, t) ranges over `tcs`, each end widened by the interpolation's ULPs, and
+    /// for a projective stage by the quotient's: s and q each within their interpolation's
+    /// ULPs, then OpFDiv's 2.5 (`freedoms`' Interpolation and Division rows).
     pub(super) fn stage0_st(&self, tcs: &[[[f64; 4]; 4]]) -> ([f64; 2], [f64; 2]) {
-        let ulp = |c: f64| 4.0 * f64::from(f32::EPSILON) * c.abs().max(1.0);
-        // The f32 quotient s/q is within 2.5 ulp (Vulkan's OpFDiv precision) of the exact one,
-        // inside the 4 ulp taken here.
+        use crate::freedoms::{DIVISION_ULPS, INTERPOLATION_ULPS};
         let projective = self.params.projective.stage0;
+        let ulps = if projective {
+            2.0 * INTERPOLATION_ULPS + DIVISION_ULPS
+        } else {
+            INTERPOLATION_ULPS
+        };
+        let ulp = |c: f64| ulps * f64::from(f32::EPSILON) * c.abs().max(1.0);
         let st: Vec<[f64; 2]> = tcs
             .iter()
             .map(|tc| stages::projected::<f64>(tc[0], projective))
@@ -202,7 +208,7 @@ impl<'a> ModelFrame<'a> {
                     .iter()
                     .map(|tc| [tc[0][0], tc[0][1], tc[0][2]])
                     .collect();
-                self.cube_outcome(&directions, spans)
+                self.cube_outcome(&directions, spans, 0.0)
             }
             Technique::Offset | Technique::OffsetScale => self.offset_outcome(tcs, spans),
             Technique::DotTexture2d => self.dot_texture_2d_outcome(tcs, spans),
@@ -226,11 +232,11 @@ impl<'a> ModelFrame<'a> {
     /// jittered coordinate set.
     fn reflect_outcome(&self, tcs: &[[[f64; 4]; 4]], spans: &LevelSpans) -> Vec<Expect> {
         match self.reflect_directions(tcs, spans) {
-            Some(directions) => self.cube_outcome(&directions, spans),
+            Some((directions, curvature)) => self.cube_outcome(&directions, spans, curvature),
             None => {
                 // A box over several quads is too large for its corners to bound R (the map
-                // from texel to R is far from linear there): enclose R by interval
-                // arithmetic instead.
+                // from texel to R is far from linear there), and fp16's R is not within the
+                // corners' fp32 error: enclose R by interval arithmetic instead.
                 let (lo, hi) = self.stage0_box(self.stage0_chain(), spans.stage0.clone(), tcs);
                 let r = self.reflect_lookup_box(tcs, lo, hi);
                 self.cube_outcome_box(r, spans)
@@ -238,19 +244,28 @@ impl<'a> ModelFrame<'a> {
         }
     }
 
-    /// R at every corner of the normal's texel box and every jittered coordinate set; `None`
-    /// where the box spans several bilinear quads.
+    /// R at every corner of the normal's texel box and every jittered coordinate set, and how
+    /// far (relative to |R|) R over the box may lie outside their hull (`curvature`); `None`
+    /// where the box spans several bilinear quads, is not small against its distance from
+    /// the origin, or R is computed in fp16.
     pub(super) fn reflect_directions(
         &self,
         tcs: &[[[f64; 4]; 4]],
         spans: &LevelSpans,
-    ) -> Option<Vec<[f64; 3]>> {
+    ) -> Option<(Vec<[f64; 3]>, f64)> {
         let p = &self.params;
+        // The fp16 formulation's R carries fp16's error, far beyond the fp32 coordinate
+        // error the corners are widened by (`coordinate_error`): its interval enclosure
+        // (`reflect_lookup_box` in FP16) bounds it instead.
+        if p.reflect_form == crate::program::ReflectForm::Fp16 {
+            return None;
+        }
         let (lo, hi, one_quad) =
             self.stage0_box_quads(self.stage0_chain(), spans.stage0.clone(), tcs);
         if !one_quad {
             return None;
         }
+        let curvature = self.curvature(tcs, lo, hi)?;
         let channels = match p.normal_format {
             NormalFormat::Rgb8 | NormalFormat::Rgba16f => 3,
             NormalFormat::Hilo8 | NormalFormat::Hilo16 => 2,
@@ -268,7 +283,64 @@ impl<'a> ModelFrame<'a> {
                 directions.push(stages::reflect_by_form(p.reflect_form, n_prime, e).map(f64::from));
             }
         }
-        Some(directions)
+        Some((directions, curvature))
+    }
+
+    /// How far, relative to |R|, R over the texel box [lo, hi] may lie outside the hull of R
+    /// at its corners: the corners' N' span a parallelepiped (the decode is linear) or a
+    /// bilinear patch (HILO's z) within Δz of one, and R is smooth in N' away from 0.
+    /// - R = 2 (u.E) u - E with u = N'/|N'| has ‖∂R‖ <= 4|E|/|N'| and ‖∂²R‖ <= 16|E|/|N'|^2
+    ///   (‖∂u‖ <= 1/|N'|, ‖∂²u‖ <= 3/|N'|^2), so off a polytope of half-diameter ρ the
+    ///   Taylor remainder at each vertex and inside adds 2 · 8|E| (ρ/|N'|)^2.
+    /// - z = sqrt(1 - x^2 - y^2) has ‖∇²z‖ <= 1/z^3: over a texel box of half-width h the
+    ///   surface lies within h^2/z^3 of the corners' bilinear patch, which moves N' by
+    ///   ‖M‖ h^2/z^3 and R by 4|E|/|N'| times that.
+    /// `None` where the box is not small against its distance from 0 (ρ > |N'|/4, a border
+    /// texel, a vanishing normal, HILO at the rim), where its corners bound nothing.
+    fn curvature(&self, tcs: &[[[f64; 4]; 4]], lo: [f64; 4], hi: [f64; 4]) -> Option<f64> {
+        use super::bounds::{attribute, box_of, decode_box};
+        use super::interval::{dot, FP32};
+        let format = self.params.normal_format;
+        let texel = box_of(lo, hi);
+        let n = decode_box(format, texel);
+        let rows = [1, 2, 3].map(|i| attribute(tcs, i, [0, 1, 2]));
+        let dots = rows.map(|r| dot(r, n, FP32));
+        let rho = 3f64.sqrt() * dots.iter().map(|c| 0.5 * (c.hi - c.lo)).fold(0.0, f64::max);
+        let nearest = dots
+            .iter()
+            .map(|c| {
+                if c.contains_zero() {
+                    0.0
+                } else {
+                    c.lo.abs().min(c.hi.abs())
+                }
+            })
+            .map(|m| m * m)
+            .sum::<f64>()
+            .sqrt();
+        if !(rho <= nearest / CORNER_BOX_SIZE) {
+            return None;
+        }
+        let delta = rho / nearest;
+        let mut extra = 16.0 * delta * delta;
+        if matches!(format, NormalFormat::Hilo8 | NormalFormat::Hilo16) {
+            let z = n[2].lo;
+            if !(z > 0.0) {
+                return None;
+            }
+            let h = (0..2).map(|k| 0.5 * (hi[k] - lo[k])).fold(0.0, f64::max);
+            let m = rows
+                .iter()
+                .map(|r| {
+                    r.iter()
+                        .map(|c| c.lo.abs().max(c.hi.abs()).powi(2))
+                        .sum::<f64>()
+                })
+                .sum::<f64>()
+                .sqrt();
+            extra += 4.0 * m * h * h / (z * z * z) / nearest;
+        }
+        Some(extra)
     }
 
     /// OFFSET_TEXTURE_2D (and _SCALE): the offset coordinates at every DSDT corner, and the
@@ -312,6 +384,10 @@ impl<'a> ModelFrame<'a> {
         self.env_outcomes(&coords, spans, ([1.0; 4], [1.0; 4]))
     }
 }
+
+/// How many times its half-width an operand box must lie from the origin for its corners to
+/// bound R (`reflect_directions`); nearer, the interval enclosure does.
+const CORNER_BOX_SIZE: f64 = 4.0;
 
 /// The corners of the box [lo, hi] in its first `channels` channels.
 fn corners_of(lo: [f64; 4], hi: [f64; 4], channels: usize) -> Vec<[f64; 4]> {
