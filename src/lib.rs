@@ -8,7 +8,8 @@
 //! alike, is [`conform::run_case`].
 
 pub mod bench;
-pub mod compare;
+/// The comparator is the model's, so an image from anywhere gets the same verdict.
+pub use model::compare;
 pub mod conform;
 pub mod gallery;
 pub mod render;
@@ -20,7 +21,7 @@ pub mod vk;
 
 use anyhow::{ensure, Result};
 
-use compare::{Comparison, OUTPUT_ROUNDING};
+use model::compare::Comparison;
 use model::program::{self, Stage, Technique};
 use model::sample::Wrap;
 use model::texture::mip::{Chains, MipRule};
@@ -471,14 +472,7 @@ pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
     )
 }
 
-/// Judges a GPU frame against the model.
+/// Judges a GPU frame's colours against the model.
 pub fn check(model: &ModelFrame, frame: &render::Frame) -> Comparison {
-    compare::compare(
-        &frame.rgba,
-        &model.reference,
-        model.width,
-        model.height,
-        OUTPUT_ROUNDING,
-        |x, y| model.candidates(x, y),
-    )
+    model::verdict::check(model, &frame.rgba)
 }

@@ -7,16 +7,14 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
-use super::verdict::{
-    colour_verdict, lod_probe_verdict, stage_verdict, COLOUR_STAGE, LOOKUP_STAGE,
-};
+use super::verdict::{self, LOOKUP_STAGE};
 use super::{synthetic, Case, CaseKind, CaseResult, Status};
-use crate::compare::Comparison;
 use crate::render::Frame;
 use crate::vk::context::SetupError;
 use crate::vk::Context;
 use crate::{model_frame_with, render, report, Prepared};
 use model::bounds::ProbeReport;
+use model::compare::Comparison;
 use model::Precision;
 
 /// The images a scene case drew, for `--repeat` to compare bit for bit.
@@ -147,39 +145,21 @@ fn run_scene_case(
         ctx.info.sub_texel_precision_bits,
     )
     .with_mipmap_bits(ctx.info.mipmap_precision_bits);
-    let model = model_frame_with(&prepared, device);
-    let strict = crate::check(&model, &frame);
-    let mut report = model.check_probes(probes);
-    if let Some(stage) = vertex_stage {
-        // The vertex stage comes first in program order.
-        report.non_finite += stage.non_finite;
-        report.stages.insert(0, stage);
-    }
     // The probe variant must draw the same colours (unless a fault corrupted the plain frame).
-    let probe_colour_differs = probed.rgba != frame.rgba && !fault.corrupts_frame();
-    let (status, failing_stage, detail) = if probe_colour_differs {
-        (
-            Status::Fail,
-            COLOUR_STAGE.to_string(),
-            "the probe variant draws other colours than the plain program".to_string(),
-        )
-    } else {
-        stage_verdict(&report).unwrap_or_else(|| {
-            let lod = lod_probe_verdict(&report, (&prepared, &model), probes);
-            if let Some(fail) = lod.clone().filter(|l| l.0 == Status::Fail) {
-                return fail;
-            }
-            // A QualityWarning on λ stands only where the colours pass.
-            let colours = colour_verdict(&prepared, &model, &frame, &strict);
-            match lod {
-                Some(lod) if colours.0 == Status::Pass => lod,
-                Some(lod) if colours.0 == Status::QualityWarning => {
-                    (colours.0, colours.1, format!("{}; {}", colours.2, lod.2))
-                }
-                _ => colours,
-            }
-        })
+    let drawn = model::verdict::Drawn {
+        rgba: &frame.rgba,
+        probes,
+        probe_colours_differ: probed.rgba != frame.rgba && !fault.corrupts_frame(),
     };
+    let judged = model::verdict::judge(
+        |precision| model_frame_with(&prepared, precision),
+        device,
+        &drawn,
+        vertex_stage,
+        prepared.scene.mipmaps,
+    );
+    let (strict, report, model) = (judged.comparison, judged.report, judged.model);
+    let (status, failing_stage, detail) = verdict::parts(judged.verdict);
     let expectations: Vec<_> = scene
         .expect
         .iter()

@@ -134,12 +134,23 @@ pub(super) fn ties_case(ctx: &Context, case: &Case) -> Result<CaseResult> {
     let detail = ties
         .iter()
         .map(|t| {
+            if t.direction.iter().all(|c| *c == 0.0) {
+                return format!(
+                    "{:?} -> any colour (no face for the zero vector)",
+                    t.direction
+                );
+            }
             let mut line = format!(
                 "{:?} -> face {:?} of {:?}",
                 t.direction, t.chosen, t.allowed
             );
             if !t.accepted {
-                line.push_str(&format!(" (drew RGBA8 {:?})", t.pixel));
+                let is = if t.texels.is_empty() {
+                    "no corner texel".to_string()
+                } else {
+                    t.texels.join(", ")
+                };
+                line.push_str(&format!(" (drew RGBA8 {:?}: {is})", t.pixel));
             }
             line
         })

@@ -118,6 +118,25 @@ pub struct TieOutcome {
     pub accepted: bool,
     /// The pixel the device drew, RGBA8, to compare by hand with each face's texel there.
     pub pixel: [u8; 4],
+    /// The corner texels of any face that equal the pixel, e.g. "+X (15, 0)": what a pixel of
+    /// no allowed face's NEAREST texel read instead.
+    pub texels: Vec<String>,
+}
+
+/// The corner texels of `cube` (any face) within one step of `pixel`.
+fn corner_texels_like(cube: &CubeMap, pixel: &[u8]) -> Vec<String> {
+    const SIGNED: [&str; 6] = ["+X", "-X", "+Y", "-Y", "+Z", "-Z"];
+    let last = cube.size - 1;
+    let mut out = Vec::new();
+    for (f, name) in SIGNED.iter().enumerate() {
+        for (i, j) in [(0, 0), (last, 0), (0, last), (last, last)] {
+            let t = cube.texel(f, i, j);
+            if (0..4).all(|k| (t[k] * 255.0 - f64::from(pixel[k])).abs() <= 1.0) {
+                out.push(format!("{name} ({i}, {j})"));
+            }
+        }
+    }
+    out
 }
 
 pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
@@ -176,6 +195,9 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
         } else {
             candidate_faces(r, model::coordinate_error())
         };
+        // The spec selects no face for the zero vector ("Cube Map Face Selection" needs a
+        // largest component) and the CTS's verifier accepts any result there
+        // (getPossibleCubeFaces returns none): any colour.
         let accepted = zero || chosen.iter().any(|f| allowed.contains(f));
         out.push(TieOutcome {
             direction: d,
@@ -183,6 +205,7 @@ pub fn cube_ties(ctx: &Context) -> Result<Vec<TieOutcome>> {
             chosen,
             accepted,
             pixel: [pixel[0], pixel[1], pixel[2], pixel[3]],
+            texels: corner_texels_like(&cube, pixel),
         });
     }
     Ok(out)

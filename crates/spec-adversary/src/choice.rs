@@ -142,7 +142,8 @@ pub struct Chooser {
     seed: Seed,
     rng: fastrand::Rng,
     turn: bool,
-    only: Option<FreedomId>,
+    /// The rows whose choices are taken, by `FreedomId` bit; the others stay nominal.
+    rows: u64,
     /// The choices made that moved a value off its nominal one.
     pub hits: Hits,
 }
@@ -158,7 +159,7 @@ impl Chooser {
             seed,
             rng: fastrand::Rng::with_seed(mix(base ^ mix(stream))),
             turn: stream & 1 == 1,
-            only: None,
+            rows: u64::MAX,
             hits: Hits::default(),
         }
     }
@@ -166,8 +167,25 @@ impl Chooser {
     /// The same choices at `row` alone, every other row nominal: the test that each row's
     /// choice moves a result.
     pub fn only(mut self, row: FreedomId) -> Self {
-        self.only = Some(row);
+        self.rows &= 1 << row as u64;
         self
+    }
+
+    /// Every row nominal: an exact-as-fp32-allows implementation (RTE, no fusing, in order).
+    pub fn nominal(mut self) -> Self {
+        self.rows = 0;
+        self
+    }
+
+    /// The rows taken, by `FreedomId` bit.
+    pub fn with_rows(mut self, rows: u64) -> Self {
+        self.rows &= rows;
+        self
+    }
+
+    /// Whether this stream takes `row`'s choices.
+    pub fn enabled_row(&self, row: FreedomId) -> bool {
+        self.enabled(row)
     }
 
     /// The seed.
@@ -176,7 +194,7 @@ impl Chooser {
     }
 
     fn enabled(&self, row: FreedomId) -> bool {
-        self.only.is_none_or(|o| o == row)
+        self.rows & (1 << row as u64) != 0
     }
 
     /// Whether this seed may use `row`'s relaxed tolerance.
@@ -238,8 +256,10 @@ impl Chooser {
 
     /// A choice taken once for a whole draw (a tie rule, coarse or fine derivatives): the same
     /// for every stream of the seed; `salt` tells apart two such choices of one row.
-    pub fn per_draw(seed: Seed, row: FreedomId, salt: u64, n: usize) -> usize {
-        Chooser::new(seed, 0x5eed ^ ((row as u64) << 32) ^ (salt << 48)).pick(row, n)
+    pub fn per_draw(seed: Seed, rows: u64, row: FreedomId, salt: u64, n: usize) -> usize {
+        Chooser::new(seed, 0x5eed ^ ((row as u64) << 32) ^ (salt << 48))
+            .with_rows(rows)
+            .pick(row, n)
     }
 }
 

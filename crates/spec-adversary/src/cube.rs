@@ -25,7 +25,7 @@ impl TieRule {
     pub const RECOMMENDED: TieRule = TieRule { order: [2, 1, 0] };
 
     /// The rule a seed's implementation has.
-    pub fn of(seed: Seed) -> Self {
+    pub fn of(seed: Seed, rows: u64) -> Self {
         const ORDERS: [[usize; 3]; 6] = [
             [2, 1, 0],
             [0, 1, 2],
@@ -35,7 +35,7 @@ impl TieRule {
             [2, 0, 1],
         ];
         TieRule {
-            order: ORDERS[Chooser::per_draw(seed, Row::CubeFace, 0, ORDERS.len())],
+            order: ORDERS[Chooser::per_draw(seed, rows, Row::CubeFace, 0, ORDERS.len())],
         }
     }
 

@@ -71,16 +71,25 @@ pub struct Adversary {
     pub lod: LodRule,
     /// Snapping and edge ownership.
     pub raster: RasterRule,
+    /// The rows whose choices it takes, by `FreedomId` bit; the others stay nominal.
+    pub rows: u64,
 }
 
 impl Adversary {
     /// The implementation a seed describes.
     pub fn new(seed: Seed) -> Self {
+        Self::with_rows(seed, u64::MAX)
+    }
+
+    /// The same taking only the choices of `rows` (by `FreedomId` bit), the rest nominal: a
+    /// test that each row's choice moves a result.
+    pub fn with_rows(seed: Seed, rows: u64) -> Self {
         Self {
             seed,
-            tie: TieRule::of(seed),
-            lod: LodRule::of(seed),
-            raster: RasterRule::of(seed),
+            tie: TieRule::of(seed, rows),
+            lod: LodRule::of(seed, rows),
+            raster: RasterRule::of(seed, rows),
+            rows,
         }
     }
 
@@ -102,7 +111,7 @@ impl Adversary {
         };
         let mut depth = vec![1.0f32; n];
         let triangles = set_up(
-            self.seed,
+            (self.seed, self.rows),
             self.raster,
             geometry.vertices,
             geometry.indices,
@@ -147,6 +156,7 @@ impl Adversary {
             std::array::from_fn(|c| {
                 let (x, y) = (u64::from(x0) + c as u64, u64::from(y0) + r as u64);
                 Chooser::new(self.seed, mix(x ^ (y << 20) ^ ((t as u64) << 40)))
+                    .with_rows(self.rows)
             })
         });
         let mut depths = [[0.0f32; 2]; 2];

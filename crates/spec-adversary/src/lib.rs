@@ -61,7 +61,7 @@ impl Adversary {
         coordinates: [[f64; 4]; 4],
         stream: u64,
     ) -> (Invocation, [u8; 4], Hits) {
-        let mut ch = Chooser::new(self.seed, stream);
+        let mut ch = Chooser::new(self.seed, stream).with_rows(self.rows);
         let mut inv = Invocation {
             // The interpolation's result: within the table's INTERPOLATION_ULPS of the exact
             // coordinates.

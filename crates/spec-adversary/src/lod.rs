@@ -23,10 +23,10 @@ pub struct LodRule {
 
 impl LodRule {
     /// The rule of a seed's implementation.
-    pub fn of(seed: Seed) -> Self {
+    pub fn of(seed: Seed, rows: u64) -> Self {
         Self {
-            fine: Chooser::per_draw(seed, Row::Derivatives, 0, 2) == 0,
-            scale: Chooser::per_draw(seed, Row::ScaleFactor, 0, 4),
+            fine: Chooser::per_draw(seed, rows, Row::Derivatives, 0, 2) == 0,
+            scale: Chooser::per_draw(seed, rows, Row::ScaleFactor, 0, 4),
         }
     }
 }

@@ -24,11 +24,11 @@ pub struct RasterRule {
 
 impl RasterRule {
     /// The rule of a seed's implementation.
-    pub fn of(seed: Seed) -> Self {
+    pub fn of(seed: Seed, rows: u64) -> Self {
         Self {
-            round: Chooser::per_draw(seed, Row::Snapping, 0, 2) == 0,
-            ties: Chooser::per_draw(seed, Row::Snapping, 1, 4),
-            snapped_planes: Chooser::per_draw(seed, Row::Interpolation, 0, 2) == 0,
+            round: Chooser::per_draw(seed, rows, Row::Snapping, 0, 2) == 0,
+            ties: Chooser::per_draw(seed, rows, Row::Snapping, 1, 4),
+            snapped_planes: Chooser::per_draw(seed, rows, Row::Interpolation, 0, 2) == 0,
         }
     }
 
@@ -80,7 +80,7 @@ fn window(a: &mut Arith, clip: [f32; 4], size: (u32, u32)) -> ([f32; 2], f32) {
 /// The triangles of a mesh that survive set-up: every vertex in front (clipping is not
 /// modelled), not degenerate, not back-facing where culled.
 pub fn set_up(
-    seed: Seed,
+    (seed, rows): (Seed, u64),
     rule: RasterRule,
     vertices: &[Vertex],
     indices: &[u32],
@@ -96,7 +96,7 @@ pub fn set_up(
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let mut ch = Chooser::new(seed, 0xface ^ ((i as u64) << 8));
+            let mut ch = Chooser::new(seed, 0xface ^ ((i as u64) << 8)).with_rows(rows);
             window(&mut Arith { ch: &mut ch }, v.clip, size)
         })
         .collect();

@@ -3,7 +3,7 @@
 //! subTexelPrecisionBits either way, the blend within the filter arithmetic's bound, and the
 //! level of a chain chosen from λ.
 
-use model::freedoms::{FreedomId as Row, FILTER_STEPS, MINIMUM_PRECISION_BITS};
+use model::freedoms::{relaxed_filter, FreedomId as Row, FILTER_STEPS, MINIMUM_PRECISION_BITS};
 use model::sample::Wrap;
 use model::texture::{TexelFormat, Texture2d};
 use model::{Filter, MipMode};
@@ -76,15 +76,15 @@ pub fn weight_bits(a: &mut Arith, device: u32) -> u32 {
 }
 
 /// A filtered value as the blend's arithmetic may return it: within one step of the format
-/// of the exact blend (the CTS's per-value budget, the Pass bound), four with the CTS's
-/// relaxed LINEAR threshold.
+/// of the exact blend (the CTS's per-value budget, the Pass bound), or the CTS's retry's
+/// (`freedoms::relaxed_filter`).
 pub fn blended(a: &mut Arith, exact: [f64; 4], format: TexelFormat) -> [f32; 4] {
-    let steps = if a.ch.relaxed(Row::FilterArithmetic) {
-        4.0
+    let (relative, absolute) = if a.ch.relaxed(Row::FilterArithmetic) {
+        relaxed_filter(format)
     } else {
-        FILTER_STEPS
+        (0.0, FILTER_STEPS * step(format))
     };
-    let (stored, step) = (channels(format), step(format));
+    let stored = channels(format);
     let mut c = 0;
     exact.map(|v| {
         c += 1;
@@ -93,8 +93,9 @@ pub fn blended(a: &mut Arith, exact: [f64; 4], format: TexelFormat) -> [f32; 4] 
             return v as f32;
         }
         let lean = a.ch.lean(Row::FilterArithmetic);
+        let reach = relative * v.abs() + absolute;
         // Just inside the reach, so the fp32 rounding back towards v keeps it there.
-        directed(v + 0.999 * lean * steps * step, -lean)
+        directed(v + 0.999 * lean * reach, -lean)
     })
 }
 

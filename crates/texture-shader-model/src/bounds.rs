@@ -364,10 +364,15 @@ impl ModelFrame<'_> {
     fn probe_pixel(&self, part: &mut ProbeReport, probes: &[Vec<[f32; 4]>; 4], x: u32, y: u32) {
         let at = (y * self.width + x) as usize;
         let gpu: [[f64; 4]; 4] = std::array::from_fn(|k| probes[k][at].map(f64::from));
-        if gpu.iter().flatten().any(|v| !v.is_finite()) {
+        // The w of the operand and lookup probes is a λ (textureQueryLod), which may be
+        // -inf where a coordinate does not change over the quad (log2 of ρ = 0): the LOD
+        // probes judge it (`check_lod_probes`), not the stage values.
+        let stage_values = |k: usize| &gpu[k][..3];
+        if (0..4).any(|k| stage_values(k).iter().any(|v| !v.is_finite())) {
             part.non_finite += 1;
-            for (k, probe) in gpu.iter().enumerate() {
-                part.stages[k].non_finite += usize::from(probe.iter().any(|v| !v.is_finite()));
+            for k in 0..4 {
+                part.stages[k].non_finite +=
+                    usize::from(stage_values(k).iter().any(|v| !v.is_finite()));
             }
             return;
         }

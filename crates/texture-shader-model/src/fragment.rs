@@ -10,8 +10,9 @@ use crate::{to_unorm8, Expect, Geometry, ModelFrame, Precision};
 
 /// Float -> UNORM8 may give either of the two nearest codes: the spec says the conversion
 /// "should" round to nearest, not "must" (Vulkan "Conversion from Floating-Point to Normalized
-/// Fixed-Point"), so an allowed range is widened by one step each way.
-pub const OUTPUT_ROUNDING_STEPS: u8 = 1;
+/// Fixed-Point"), so an allowed range is widened by one step each way (`freedoms`'
+/// OutputConversion row).
+pub const OUTPUT_ROUNDING_STEPS: u8 = crate::freedoms::OUTPUT_STEPS;
 
 /// One fragment's inputs.
 #[derive(Clone, Copy)]

@@ -12,8 +12,13 @@ use crate::inputs::Vertex;
 /// What the verifier may vary, all from device limits or the spec's arithmetic.
 #[derive(Clone, Copy, Debug)]
 pub struct Precision {
-    /// subPixelPrecisionBits: where a vertex may land, hence where attributes are evaluated.
+    /// subPixelPrecisionBits as the tolerance reads it: how far an edge may move (two units)
+    /// and where attributes may be evaluated (one unit around the centre).
     pub sub_pixel_bits: u32,
+    /// subPixelPrecisionBits as the device advertises it: the grid this model snaps its own
+    /// vertices to. The relaxed tier widens the tolerance, never the grid (a coarser grid is
+    /// another rasterization, not a superset of the device's).
+    pub snap_bits: u32,
     /// subTexelPrecisionBits: filter weights may snap to this many fractional bits either way.
     pub sub_texel_bits: u32,
     /// Relative error of a dependent coordinate from fp32 arithmetic (see `coordinate_error`).
@@ -32,10 +37,25 @@ pub struct Precision {
     /// The spec's own transformation is at the pixel; the relaxed retry of the LOD probes
     /// allows this.
     pub neighbour_cube_lod: bool,
-    /// Every row of `freedoms` at its relaxed tolerance where it has one (the CTS's): the
-    /// bound a QualityWarning stands for (`relaxed`).
-    pub cts_tolerance: bool,
+    /// The texels' conversion at the CTS's relaxed tolerance (`freedoms`' TexelConversion).
+    pub relaxed_conversion: bool,
+    /// The filter arithmetic at the CTS's relaxed tolerance (`freedoms`' FilterArithmetic).
+    pub relaxed_filter: bool,
 }
+
+/// The rows with a relaxed tolerance that `Precision` can apply, in the order a verdict tries
+/// them one at a time to name the one a QualityWarning needed.
+pub const RELAXABLE: [crate::freedoms::FreedomId; 6] = {
+    use crate::freedoms::FreedomId as Row;
+    [
+        Row::TexelConversion,
+        Row::FilterArithmetic,
+        Row::FilterWeights,
+        Row::Lod,
+        Row::CubeLod,
+        Row::Snapping,
+    ]
+};
 
 /// The least mipmapPrecisionBits a device may have (Vulkan "Required Limits").
 pub const SPEC_MINIMUM_MIPMAP_BITS: u32 = crate::freedoms::MINIMUM_PRECISION_BITS;
@@ -45,28 +65,56 @@ impl Precision {
     pub fn for_device(sub_pixel_bits: u32, sub_texel_bits: u32) -> Self {
         Self {
             sub_pixel_bits,
+            snap_bits: sub_pixel_bits,
             sub_texel_bits,
             coordinate_relative_error: coordinate_error(),
             mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
             any_lod: false,
             neighbour_cube_lod: false,
-            cts_tolerance: false,
+            relaxed_conversion: false,
+            relaxed_filter: false,
         }
     }
 
-    /// Every row at the CTS's relaxed tolerance (`freedoms::FREEDOMS`' `relaxed`): the
-    /// sub-pixel, sub-texel and mipmap bits at the spec's minimum 4 (the CTS's retry), a cube
-    /// λ from any direction of its quad, and the texels' conversion and filter arithmetic at
-    /// the CTS's looser thresholds (`fetch_slack`).
+    /// Every row at the CTS's relaxed tolerance (`freedoms::FREEDOMS`' `relaxed`): the bound a
+    /// QualityWarning stands for.
     pub fn relaxed(self) -> Self {
+        RELAXABLE.iter().fold(self, |p, &row| p.relaxed_row(row))
+    }
+
+    /// One row at the CTS's relaxed tolerance, the others as they are: the sub-pixel,
+    /// sub-texel or mipmap bits at the spec's minimum 4 (the CTS's retry), a cube λ from any
+    /// direction of its quad, or the texels' conversion or filter arithmetic at the CTS's
+    /// looser thresholds (`fetch_slack`). A row without a relaxed tolerance changes nothing.
+    pub fn relaxed_row(self, row: crate::freedoms::FreedomId) -> Self {
+        use crate::freedoms::FreedomId as Row;
         let min = crate::freedoms::MINIMUM_PRECISION_BITS;
-        Self {
-            sub_pixel_bits: self.sub_pixel_bits.min(min),
-            sub_texel_bits: self.sub_texel_bits.min(min),
-            mipmap_bits: self.mipmap_bits.min(min),
-            neighbour_cube_lod: true,
-            cts_tolerance: true,
-            ..self
+        match row {
+            Row::Snapping => Self {
+                sub_pixel_bits: self.sub_pixel_bits.min(min),
+                ..self
+            },
+            Row::FilterWeights => Self {
+                sub_texel_bits: self.sub_texel_bits.min(min),
+                ..self
+            },
+            Row::Lod => Self {
+                mipmap_bits: self.mipmap_bits.min(min),
+                ..self
+            },
+            Row::CubeLod => Self {
+                neighbour_cube_lod: true,
+                ..self
+            },
+            Row::TexelConversion => Self {
+                relaxed_conversion: true,
+                ..self
+            },
+            Row::FilterArithmetic => Self {
+                relaxed_filter: true,
+                ..self
+            },
+            _ => self,
         }
     }
 
@@ -75,21 +123,28 @@ impl Precision {
     /// (NEAREST, one level) is a conversion: exact, or within the spec's 1 part in 2^16 and
     /// the CTS's one step at the relaxed tier. A blend (LINEAR within a level, or a LINEAR
     /// mipmap, whose weighted sum the spec writes even where δ = 0) has no bound in the spec:
-    /// the CTS's one step of the format, four at the relaxed tier (`freedoms`'
-    /// TexelConversion and FilterArithmetic rows).
+    /// the CTS's one step of the format, its retry's `freedoms::relaxed_filter` at the relaxed
+    /// tier (`freedoms`' TexelConversion and FilterArithmetic rows).
     pub fn fetch_slack(
         &self,
         format: crate::texture::TexelFormat,
         filter: crate::Filter,
         mip: crate::MipMode,
     ) -> (f64, f64) {
-        use crate::freedoms::{CONVERSION_RELAXED_STEPS, FILTER_STEPS, SAMPLING_RELATIVE};
+        use crate::freedoms::{
+            relaxed_filter, CONVERSION_RELAXED_STEPS, FILTER_STEPS, SAMPLING_RELATIVE,
+        };
         let blends = filter == crate::Filter::Linear || mip == crate::MipMode::Linear;
-        match (blends, self.cts_tolerance) {
+        let relaxed = if blends {
+            self.relaxed_filter
+        } else {
+            self.relaxed_conversion
+        };
+        match (blends, relaxed) {
             (false, false) => (0.0, 0.0),
             (false, true) => (SAMPLING_RELATIVE, CONVERSION_RELAXED_STEPS * format.step()),
             (true, false) => (0.0, FILTER_STEPS * format.step()),
-            (true, true) => (0.0, RELAXED_FILTER_STEPS * format.step()),
+            (true, true) => relaxed_filter(format),
         }
     }
 
@@ -117,11 +172,6 @@ impl Precision {
         }
     }
 }
-
-/// Steps of the format a blend may be off by at the relaxed tier: the CTS's texture filtering
-/// tests compare a LINEAR result with colour bits minus 2 (vktTextureFilteringTests.cpp), four
-/// steps of the format's own precision.
-pub const RELAXED_FILTER_STEPS: f64 = 4.0;
 
 /// A per-channel range widened by a fetch's slack (`Precision::fetch_slack`) and the fp32
 /// rounding of the result.
@@ -192,7 +242,7 @@ impl<'a> ModelFrame<'a> {
             indices,
             width,
             height,
-            precision.sub_pixel_bits,
+            precision.snap_bits,
             cull_back,
             edge_epsilon,
         );

@@ -160,6 +160,23 @@ pub const SAMPLING_RELATIVE: f64 = 1.0 / 65536.0;
 /// Steps of the texel format a LINEAR result may be rounded by (the CTS's per-value budget).
 pub const FILTER_STEPS: f64 = 1.0;
 
+/// How far a blended texel of `format` may be off at the CTS's relaxed tolerance, (relative,
+/// absolute). vktTextureFilteringExplicitLodTests.cpp `verify` retries SNORM8 and half-float
+/// LINEAR lookups at `getPrecision(format, -2)` (`-3` for half floats): NormalizedFormat(7 - 2)
+/// is four steps of SNORM8, a 10 - 3 bit mantissa 2^-7 relative. UNORM8 gets no retry, so its
+/// Pass bound (one step) is all there is. R16G16_SNORM is not among that test's formats; the
+/// CTS test that samples it, pipeline.image_view, allows computeFixedPointThreshold(min(16, 8)
+/// - 1) = 2^-7.
+pub fn relaxed_filter(format: crate::texture::TexelFormat) -> (f64, f64) {
+    use crate::texture::TexelFormat as F;
+    match format {
+        F::Rgba8Unorm | F::R8Unorm => (0.0, FILTER_STEPS * format.step()),
+        F::Rg8Snorm | F::Rgba8Snorm => (0.0, 4.0 * format.step()),
+        F::Rg16Snorm => (0.0, 1.0 / 128.0),
+        F::Rgba16Sfloat => (1.0 / 128.0, 0.0),
+    }
+}
+
 /// Steps of the texel format a conversion may be off by in the CTS's relaxed tolerance.
 pub const CONVERSION_RELAXED_STEPS: f64 = 1.0;
 
@@ -341,7 +358,7 @@ pub const FREEDOMS: &[Freedom] = &[
             threshold: "one step of the format per filtered value",
         },
         pass: "one step of the format",
-        relaxed: Some("2^-7 (pipeline.image_view, computeFixedPointThreshold(min(bits, 8) - 1), the looser CTS test of a 16-bit SNORM or 8-bit format)"),
+        relaxed: Some("by format, as the CTS retries: SNORM8 four steps and half floats 2^-7 relative (getPrecision(format, -2 or -3), LINEAR only); R16G16_SNORM, absent from that test, 2^-7 (pipeline.image_view's computeFixedPointThreshold(min(bits, 8) - 1)); UNORM8 none (no retry: one step is the bound)"),
     },
     Freedom {
         id: FreedomId::Lod,

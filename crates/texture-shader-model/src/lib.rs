@@ -57,6 +57,7 @@
 #![deny(missing_docs)]
 
 pub mod bounds;
+pub mod compare;
 mod dependent;
 pub mod direction;
 mod expect;
@@ -75,6 +76,7 @@ pub mod sample;
 mod shade;
 mod stage_stats;
 pub mod stages;
+pub mod verdict;
 mod verify;
 pub mod vertex;
 
@@ -91,7 +93,7 @@ pub use serde;
 
 pub use expect::Expect;
 pub use fragment::{fragment, FragmentAnswer, FragmentInputs, OUTPUT_ROUNDING_STEPS};
-pub use frame::{coordinate_error, to_unorm8, Geometry, Precision};
+pub use frame::{coordinate_error, to_unorm8, Geometry, Precision, RELAXABLE};
 pub use inputs::{ObjectVertex, SetupBlock, Vertex, VERTEX_PROBE_VECS};
 pub use names::Named;
 use raster::Raster;

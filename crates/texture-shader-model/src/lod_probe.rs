@@ -47,6 +47,10 @@ type LodSample = (u32, u32, [Option<(f64, Iv, f64)>; 2]);
 
 /// How far `v` lies outside `iv`.
 fn excess(v: f64, iv: Iv) -> f64 {
+    // An infinite λ inside an interval that reaches its infinity is in it (ρ = 0 or ∞).
+    if iv.contains(v) {
+        return 0.0;
+    }
     (iv.lo - v).max(v - iv.hi).max(0.0)
 }
 

@@ -11,7 +11,7 @@ use super::interval::{self, Iv, Iv3};
 use super::lod::{self, Quad};
 use super::raster::{Fragment, ScreenTriangle};
 use super::shade::{levels_of, present};
-use super::ModelFrame;
+use super::{MipMode, ModelFrame};
 use crate::program::{LodMode, Technique};
 use crate::texture::{CubeMap, Texture2d};
 
@@ -225,6 +225,8 @@ impl<'a> ModelFrame<'a> {
                 })
                 .collect();
             let (dx, dy) = lod::quad_derivatives(&st);
+            let k = snap_tilt(tri, self.precision.sub_pixel_bits);
+            let (dx, dy) = (dx.map(|d| tilted(d, k)), dy.map(|d| tilted(d, k)));
             let l = lod::lambda_2d(dx, dy, chain0[0].width, chain0[0].height, bits);
             stage0 = lod::levels(l, chain0.len(), levels.stage0_mip);
             stage0_lambda = l;
@@ -233,7 +235,14 @@ impl<'a> ModelFrame<'a> {
             Technique::Reflect | Technique::PerVertex => levels.cube.len() > 1,
             _ => levels.env.len() > 1,
         };
-        let dependent = reads.then(|| self.dependent_derivatives(&choices, stage0.clone()));
+        let dependent = reads.then(|| {
+            let mut d = self.dependent_derivatives(&choices, stage0.clone());
+            let k = snap_tilt(tri, self.precision.sub_pixel_bits);
+            for q in [&mut d.dx, &mut d.dy] {
+                *q = q.map(|row| row.map(|v| v.map(|c| tilted(c, k))));
+            }
+            d
+        });
         QuadLod {
             stage0,
             stage0_lambda,
@@ -279,6 +288,16 @@ impl<'a> ModelFrame<'a> {
         };
         let (dx, dy) = if self.params.lod == LodMode::Gradients {
             self.chain_rule_derivatives(choices, stage0)
+        } else if self.textures.levels.stage0_mip == MipMode::Nearest
+            && stage0.start() != stage0.end()
+        {
+            // Each pixel of the quad takes its own stage-0 λ (fine derivatives), so where the
+            // span crosses a level boundary a NEAREST mipmap may read one level at one pixel
+            // and the next at its neighbour: the differences of the pixels' hulls over the
+            // levels hold every such mix. (A LINEAR blend is continuous in λ, so its four
+            // pixels' blends stay near one another and the pure levels bound them.)
+            let (dx, dy) = lod::quad_derivatives(std::slice::from_ref(&own));
+            ([[dx; 2]; 2], [[dy; 2]; 2])
         } else {
             let (dx, dy) = lod::quad_derivatives(&per_level);
             ([[dx; 2]; 2], [[dy; 2]; 2])
@@ -334,6 +353,37 @@ impl<'a> ModelFrame<'a> {
 
     fn stage0_levels(&self) -> usize {
         self.textures.levels.stage0.len().max(1)
+    }
+}
+
+/// How much a triangle's attribute gradients may tilt, relative, because its vertices may be
+/// snapped another way ("Rasterization" leaves the rule open: a vertex lies within one
+/// sub-pixel unit ε of its exact position either way). With E the triangle's two shorter
+/// edges as columns, the gradient g of an affine attribute solves Eᵀg = Δf, so to first order
+/// |Δg| <= |g| ‖E⁻¹‖ ‖ΔE‖ with ‖ΔE‖ <= 2√2 ε (each edge moves by 2ε at most) and
+/// ‖E⁻¹‖ = 1/σ_min <= √(|e1|² + |e2|²) / |det E|. A quad's differences take that tilt.
+fn snap_tilt(tri: &ScreenTriangle, sub_pixel_bits: u32) -> f64 {
+    let eps = 2f64.powi(-(sub_pixel_bits as i32));
+    let [a, b, c] = tri.p;
+    let len2 = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).powi(2) + (u[1] - v[1]).powi(2);
+    let mut edges = [len2(a, b), len2(b, c), len2(c, a)];
+    edges.sort_by(f64::total_cmp);
+    let det = tri.area2.abs();
+    if det == 0.0 {
+        return f64::INFINITY;
+    }
+    2.0 * std::f64::consts::SQRT_2 * eps * (edges[0] + edges[1]).sqrt() / det
+}
+
+/// A derivative's interval widened by `k` of its magnitude.
+fn tilted(d: Iv, k: f64) -> Iv {
+    let m = d.lo.abs().max(d.hi.abs());
+    if !m.is_finite() || !k.is_finite() {
+        return Iv::EVERYTHING;
+    }
+    Iv {
+        lo: d.lo - k * m,
+        hi: d.hi + k * m,
     }
 }
 

@@ -5,6 +5,7 @@
 use glam::DVec3;
 use texture_shader_model::program::{Projective, ReflectForm, Technique};
 use texture_shader_model::sample::Wrap;
+use texture_shader_model::texture::mip::{Chains, MipRule};
 use texture_shader_model::texture::{
     dsdt_map, dsdt_one_map, sphere_map, CubeMap, NormalFormat, TexelFormat, Texture2d,
 };
@@ -21,6 +22,8 @@ pub struct Scene {
     pub mips: [MipMode; 3],
     pub wraps: [Wrap; 2],
     pub label: String,
+    /// Every texture's mip chain where the scene is mip-mapped, else empty.
+    pub chains: Chains,
 }
 
 impl Scene {
@@ -38,10 +41,13 @@ impl Scene {
             stage0_wrap: self.wraps[0],
             env_wrap: self.wraps[1],
             levels: Levels {
+                stage0: &self.chains.stage0,
+                mag: &self.chains.mag,
+                env: &self.chains.env,
+                cube: &self.chains.cube,
                 stage0_mip: self.mips[0],
                 env_mip: self.mips[1],
                 cube_mip: self.mips[2],
-                ..Levels::default()
             },
         }
     }
@@ -74,9 +80,22 @@ const WRAPS: [Wrap; 4] = [
     Wrap::Border([0.0, 0.0, 0.0, 1.0]),
 ];
 
-/// A scene of the program `technique` with every other choice from `rng`.
+/// A scene of the program `technique` with every other choice from `rng`, one level a texture.
 pub fn scene(rng: &mut fastrand::Rng, technique: Technique) -> Scene {
-    let size = [4, 8, 16][rng.usize(0..3)];
+    scene_of(rng, technique, false)
+}
+
+/// The same with every texture's mip chain, each lookup blending levels or taking one.
+pub fn mipmapped(rng: &mut fastrand::Rng, technique: Technique) -> Scene {
+    scene_of(rng, technique, true)
+}
+
+fn scene_of(rng: &mut fastrand::Rng, technique: Technique, mipmaps: bool) -> Scene {
+    let size = if mipmaps {
+        [16, 32, 64][rng.usize(0..3)]
+    } else {
+        [4, 8, 16][rng.usize(0..3)]
+    };
     let normals = normals(rng, (size * size) as usize);
     let formats = [
         NormalFormat::Rgb8,
@@ -132,10 +151,21 @@ pub fn scene(rng: &mut fastrand::Rng, technique: Technique) -> Scene {
         offset: rng.bool(),
     };
     let filters = [filter(rng), filter(rng), filter(rng)];
-    let mips = [mip(rng), mip(rng), mip(rng)];
+    let mut mips = [mip(rng), mip(rng), mip(rng)];
+    let chains = if mipmaps {
+        mips = mips.map(|_| [MipMode::Nearest, MipMode::Linear][rng.usize(0..2)]);
+        let rule = if technique == Technique::Reflect && format == NormalFormat::Rgb8 {
+            MipRule::UnitNormal
+        } else {
+            MipRule::Average
+        };
+        Chains::build(Some((&stage0, rule)), Some(&mag), Some(&env), Some(&cube))
+    } else {
+        Chains::default()
+    };
     let wraps = [WRAPS[rng.usize(0..4)], WRAPS[rng.usize(0..4)]];
     let label = format!(
-        "{technique:?} {format:?} {:?} filters {filters:?} mips {mips:?} wraps {wraps:?} size {size}",
+        "{technique:?} {format:?} {:?} filters {filters:?} mips {mips:?} wraps {wraps:?} size {size} mipmaps {mipmaps}",
         program.reflect_form
     );
     Scene {
@@ -148,5 +178,6 @@ pub fn scene(rng: &mut fastrand::Rng, technique: Technique) -> Scene {
         mips,
         wraps,
         label,
+        chains,
     }
 }

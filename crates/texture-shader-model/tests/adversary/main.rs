@@ -8,6 +8,8 @@
 
 mod fixtures;
 mod fragments;
+mod frames;
+mod meshes;
 
 use rayon::prelude::*;
 use spec_adversary::{Adversary, Hits, Limits, Seed, SeedKind};
@@ -180,4 +182,45 @@ fn a_million_adversarial_fragments_never_fail() {
     assert_eq!(tally.fail, 0, "{}", tally.report("fragments"));
     assert_eq!(tally.spec_not_pass, 0, "{}", tally.report("fragments"));
     assert_eq!(FREEDOMS.len(), spec_adversary::choice::ROWS);
+}
+
+/// Over `n` frames of every technique at 32 x 32 (quads, spheres, tori, mip-mapped or not,
+/// implicit or explicit LOD), spec-only seeds all Pass and CTS-tolerance seeds never Fail:
+/// the verdict the suite gives a driver, from the same code.
+#[test]
+fn a_thousand_adversarial_frames_never_fail() {
+    let n = size("ADVERSARY_FRAMES", 1000);
+    let mut rng = fastrand::Rng::with_seed(1000);
+    let programs = frames::programs(&mut rng, 40);
+    let meshes: Vec<meshes::Mesh> = (0..120)
+        .map(|i| {
+            meshes::mesh(
+                &mut rng,
+                programs[i % programs.len()].program.technique,
+                i % 3,
+            )
+        })
+        .collect();
+    let mut seeds = Seed::family(SeedKind::Spec, 9);
+    seeds.extend(Seed::family(SeedKind::Cts, 9));
+    let only: Option<usize> = std::env::var("ADVERSARY_ONLY_FRAME")
+        .ok()
+        .and_then(|v| v.parse().ok());
+    let tally = (0..n)
+        .into_par_iter()
+        .filter(|i| only.is_none_or(|o| o == *i))
+        .fold(frames::FrameTally::default, |mut t, i| {
+            let scene = &programs[i % programs.len()];
+            // A mesh made for the same technique: programs and meshes cycle together.
+            let mesh = &meshes[(i % programs.len())
+                + programs.len() * ((i / programs.len()) % (meshes.len() / programs.len()).max(1))];
+            let seed = seeds[(i / programs.len()) % seeds.len()];
+            frames::one(i, scene, mesh, seed, device(), &mut t);
+            t
+        })
+        .reduce(frames::FrameTally::default, frames::FrameTally::merge);
+    let report = tally.report();
+    write_report("frames", &report);
+    assert_eq!(tally.fail, 0, "{report}");
+    assert_eq!(tally.spec_not_pass, 0, "{report}");
 }

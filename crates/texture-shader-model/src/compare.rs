@@ -5,29 +5,35 @@
 
 use rayon::prelude::*;
 
-use model::Expect;
+use crate::Expect;
 
 /// The colour tolerance, in 8-bit steps, around the reference or around a candidate range.
 #[derive(Clone, Copy, Debug)]
 pub struct Tolerance {
+    /// The steps either way.
     pub lsb: u8,
+    /// Why the steps are allowed.
     pub reason: &'static str,
 }
 
 /// Float -> UNORM8 may give either of the two nearest codes (Vulkan "Conversion from
 /// Floating-Point to Normalized Fixed-Point": "should" round to nearest, not "must").
 pub const OUTPUT_ROUNDING: Tolerance = Tolerance {
-    lsb: model::OUTPUT_ROUNDING_STEPS,
+    lsb: crate::freedoms::OUTPUT_STEPS,
     reason: "float->UNORM8 output conversion may round either way (Vulkan fundamentals, \
              Conversion from Floating-Point to Normalized Fixed-Point)",
 };
 
+/// A comparison's figures and its error mask.
 #[derive(Clone, Debug, Default)]
 pub struct Comparison {
+    /// The image width.
     pub width: u32,
+    /// The image height.
     pub height: u32,
     /// Largest |result - reference| over all channels, in 8-bit steps.
     pub max_error: u8,
+    /// The mean of every pixel's largest channel error, in 8-bit steps.
     pub mean_error: f64,
     /// Pixels that match no allowed outcome.
     pub failed: usize,
@@ -43,6 +49,7 @@ pub struct Comparison {
 }
 
 impl Comparison {
+    /// Whether every pixel matched an allowed outcome.
     pub fn passed(&self) -> bool {
         self.failed == 0
     }
