@@ -117,19 +117,28 @@ fn mip_mapped_cases_pass_and_brilinear_fails_at_the_lookup() {
     assert_eq!(out.status.code(), Some(1));
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(wrong.join("r.json")).unwrap()).unwrap();
-    let failing: Vec<&serde_json::Value> = doc["cases"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|c| c["status"] == "Fail")
-        .collect();
-    // All three: each blends the cube's levels, which brilinear gets wrong (measured: 4 to 10
-    // pixels each, also with LP_NUM_THREADS=1 and GALLIVM_PERF=nopt).
-    assert_eq!(failing.len(), 3, "{doc}");
+    let cases = doc["cases"].as_array().unwrap();
+    let with = |status: &str| -> Vec<&serde_json::Value> {
+        cases.iter().filter(|c| c["status"] == status).collect()
+    };
+    // The per-vertex reflections: each blends the cube's levels, which brilinear gets wrong
+    // (measured: 6 and 8 pixels), beyond the CTS's tolerance too.
+    let failing = with("Fail");
+    assert_eq!(failing.len(), 2, "{doc}");
     for c in failing {
+        assert!(
+            c["name"].as_str().unwrap().starts_with("per-vertex."),
+            "{c}"
+        );
         assert_eq!(c["failing_stage"], "lookup", "{c}");
         assert!(c["detail"].as_str().unwrap().contains("(LOD)"), "{c}");
     }
+    // The flat-bump reflection's 4 wrong pixels lie within the CTS's cube-λ tolerance (the
+    // neighbours' union), so a QualityWarning that names it.
+    let warned = with("QualityWarning");
+    assert_eq!(warned.len(), 1, "{doc}");
+    let detail = warned[0]["detail"].as_str().unwrap();
+    assert!(detail.contains("cube lookup's λ"), "{detail}");
 }
 
 /// The LOD probe's comparator: lavapipe's own λ (textureQueryLod) lies in the spec's interval

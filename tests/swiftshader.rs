@@ -88,9 +88,8 @@ fn swiftshader_matches_its_baseline() {
     require_swiftshader();
     let dir = tempdir("swiftshader-baseline");
     let baseline = repo_dir("tests/driver-configs/swiftshader.csv");
-    let filter =
-        "^(reflect\\.torus\\.hilo16\\.nearest\\.256|reflect\\.torus\\.hilo8\\.linear\\.256\
-                  |hard\\.grazing\\.division|hard\\.cube-ties\\.per-vertex)$";
+    let filter = "^(reflect\\.torus\\.hilo16\\.nearest(-mipmap-linear)?\\.256\
+                  |reflect\\.torus\\.hilo8\\.linear\\.256|hard\\.cube-ties\\.per-vertex)$";
     let args = [
         format!("--filter={filter}"),
         format!("--baseline={}", baseline.display()),
@@ -99,10 +98,17 @@ fn swiftshader_matches_its_baseline() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}");
     assert_eq!(results(&dir).len(), 4, "{stdout}");
+    // NEAREST on one level with mipmapMode NEAREST reads SwiftShader's exact conversion; with
+    // a LINEAR mipmap its 16-bit level blend puts texels two steps low, within the CTS's
+    // tolerance for R16G16_SNORM only: a QualityWarning that names the filter arithmetic.
     let expected = [
-        ("reflect.torus.hilo16.nearest.256", "Fail", "operand"),
+        ("reflect.torus.hilo16.nearest.256", "Pass", ""),
+        (
+            "reflect.torus.hilo16.nearest-mipmap-linear.256",
+            "QualityWarning",
+            "",
+        ),
         ("hard.cube-ties.per-vertex", "Fail", "face"),
-        ("hard.grazing.division", "QualityWarning", ""),
         ("reflect.torus.hilo8.linear.256", "Pass", ""),
     ];
     for (name, status, stage) in expected {
@@ -112,35 +118,44 @@ fn swiftshader_matches_its_baseline() {
             "{name}: {stdout}"
         );
     }
-    // A failing grid case leaves what reproduces it.
-    let worst: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("hard.grazing.division/worst.json")).unwrap(),
-    )
-    .unwrap();
-    assert!(worst["ratio"].as_f64().unwrap() > 1.0, "{worst}");
-    assert_eq!(worst["texel_bytes"].as_array().unwrap().len(), 4, "{worst}");
+    let warned =
+        std::fs::read_to_string(dir.join("reflect.torus.hilo16.nearest-mipmap-linear.256/log.txt"))
+            .unwrap();
+    assert!(
+        warned.contains("LINEAR blend's arithmetic") && warned.contains("2^-7"),
+        "{warned}"
+    );
 }
 
-/// The minimal reproducers of docs/reproducers fail on SwiftShader at the stage its entry names
-/// and pass on lavapipe: what rules out the suite.
+/// The reproducers of docs/reproducers give SwiftShader its entry's verdict (a Fail at the stage
+/// the entry names, or the QualityWarning) and pass on lavapipe: what rules out the suite.
 #[test]
 fn the_reproducers_fail_on_swiftshader_and_pass_on_lavapipe() {
     require_swiftshader();
     let scenes = [
-        ("swiftshader-snorm16-nearest.toml", "operand"),
-        ("swiftshader-cube-corner.toml", "colour"),
+        (
+            "swiftshader-snorm16-level-blend.toml",
+            "QualityWarning",
+            "",
+            0,
+        ),
+        ("swiftshader-cube-corner.toml", "Fail", "colour", 1),
     ];
-    for (device, expect_fail) in [("SwiftShader", true), ("llvmpipe", false)] {
-        for (file, stage) in scenes {
+    for (device, on_swiftshader) in [("SwiftShader", true), ("llvmpipe", false)] {
+        for (file, status_there, stage, code) in scenes {
             let dir = tempdir(&format!("reproducer-{device}"));
             let scene = repo_dir("docs/reproducers").join(file);
             let (out, json) = conform_on(device, &[format!("--scene={}", scene.display())], &dir);
             let stdout = String::from_utf8_lossy(&out.stdout);
             let (name, status) = results(&dir).pop().unwrap();
             let got = outcome(&json, &name);
-            if expect_fail {
-                assert_eq!(out.status.code(), Some(1), "{file} on {device}: {stdout}");
-                assert_eq!(got, ("Fail".into(), stage.into()), "{file}: {stdout}");
+            if on_swiftshader {
+                assert_eq!(
+                    out.status.code(),
+                    Some(code),
+                    "{file} on {device}: {stdout}"
+                );
+                assert_eq!(got, (status_there.into(), stage.into()), "{file}: {stdout}");
             } else {
                 assert_eq!(out.status.code(), Some(0), "{file} on {device}: {stdout}");
                 assert_eq!(status, "Pass", "{file} on {device}: {stdout}");

@@ -266,7 +266,11 @@ pub const VARIANTS: &[Variant] = &[
         from: "vec3 normal_change = vec3(dot(tc1.xyz, dn), dot(tc2.xyz, dn), dot(tc3.xyz, dn));",
         to: "vec3 normal_change = vec3(0.0);",
         stage: Some("lookup"),
-        quick_filter: r"^hard\.lod\.gradients-bumps$|^reflect\.sphere\.hilo16\.linear-mipmap-linear\.64\.lod-gradients$",
+        // At 64 x 64 the sphere's quads are coarse enough that the λ the spec allows there
+        // (vertex snapping tilts each quad's derivatives) holds the missing term; the bumps
+        // case at its own size, and every lod-gradients scene at 256 (the catch matrix),
+        // fail.
+        quick_filter: r"^hard\.lod\.gradients-bumps$",
     },
     Variant {
         name: "offset-gradients-of-stage0",

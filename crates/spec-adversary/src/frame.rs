@@ -93,6 +93,18 @@ impl Adversary {
         }
     }
 
+    /// The draw-wide rules that are not the nominal ones, one hit each.
+    pub fn draw_hits(&self) -> Hits {
+        let mut h = Hits::default();
+        let mut hit = |row: Row, taken: bool| h.0[row as usize] += u64::from(taken);
+        hit(Row::CubeFace, self.tie != TieRule::RECOMMENDED);
+        hit(Row::Derivatives, !self.lod.fine);
+        hit(Row::ScaleFactor, self.lod.scale != 0);
+        hit(Row::Snapping, !self.raster.round || self.raster.ties != 0);
+        hit(Row::Interpolation, !self.raster.snapped_planes);
+        h
+    }
+
     /// Draws `geometry` with `draw`'s program.
     pub fn draw(&self, draw: &Draw, geometry: &Geometry) -> Frame {
         let (w, h) = geometry.size;
@@ -107,7 +119,7 @@ impl Adversary {
                 .collect::<Vec<_>>()
                 .repeat(n),
             probes: std::array::from_fn(|_| vec![[0.0; 4]; n]),
-            hits: Hits::default(),
+            hits: self.draw_hits(),
         };
         let mut depth = vec![1.0f32; n];
         let triangles = set_up(

@@ -187,7 +187,8 @@ pub fn vertex(
 }
 
 /// Every vertex through the set-up: the vertices the fragment stages read, and the vertex
-/// probe (the same values). With the VertexArithmetic row off every operation is nominal.
+/// probe (the same values). `rows` gates the stage as a whole through its VertexArithmetic
+/// bit: on, every arithmetic row takes its choices here; off, every operation is nominal.
 pub fn set_up(
     (seed, rows): (Seed, u64),
     block: &SetupBlock,
@@ -199,8 +200,10 @@ pub fn set_up(
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let mut ch = Chooser::new(seed, 0xbe7e ^ ((i as u64) << 16)).with_rows(rows);
-            if !ch.enabled_row(Row::VertexArithmetic) {
+            // The VertexArithmetic row stands for every arithmetic row in the vertex stage:
+            // on, they take their choices there; off, the stage is nominal.
+            let mut ch = Chooser::new(seed, 0xbe7e ^ ((i as u64) << 16));
+            if rows & (1 << Row::VertexArithmetic as u64) == 0 {
                 ch = ch.nominal();
             }
             let out = vertex(

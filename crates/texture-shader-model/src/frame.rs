@@ -19,6 +19,10 @@ pub struct Precision {
     /// vertices to. The relaxed tier widens the tolerance, never the grid (a coarser grid is
     /// another rasterization, not a superset of the device's).
     pub snap_bits: u32,
+    /// How near an edge, in pixels, a pixel centre may belong to either triangle (or none):
+    /// two sub-pixel units (`freedoms::SNAP_UNITS`), or at the relaxed tier the CTS's 1/16
+    /// (`computeTextureLookupDiff`'s posEps, MIN_SUBPIXEL_BITS 4), whichever is wider.
+    pub coverage_epsilon: f64,
     /// subTexelPrecisionBits: filter weights may snap to this many fractional bits either way.
     pub sub_texel_bits: u32,
     /// Relative error of a dependent coordinate from fp32 arithmetic (see `coordinate_error`).
@@ -41,6 +45,11 @@ pub struct Precision {
     pub relaxed_conversion: bool,
     /// The filter arithmetic at the CTS's relaxed tolerance (`freedoms`' FilterArithmetic).
     pub relaxed_filter: bool,
+    /// Stage 0's fetch at the Pass bound whatever the relaxations: where the operand probe
+    /// showed stage 0 in bounds, a retry of the later checks has no reason to widen it.
+    pub stage0_strict: bool,
+    /// subTexelPrecisionBits as the device advertises it (what `stage0_strict` keeps).
+    pub device_sub_texel_bits: u32,
 }
 
 /// The rows with a relaxed tolerance that `Precision` can apply, in the order a verdict tries
@@ -66,6 +75,7 @@ impl Precision {
         Self {
             sub_pixel_bits,
             snap_bits: sub_pixel_bits,
+            coverage_epsilon: crate::freedoms::SNAP_UNITS * 2f64.powi(-(sub_pixel_bits as i32)),
             sub_texel_bits,
             coordinate_relative_error: coordinate_error(),
             mipmap_bits: SPEC_MINIMUM_MIPMAP_BITS,
@@ -73,6 +83,39 @@ impl Precision {
             neighbour_cube_lod: false,
             relaxed_conversion: false,
             relaxed_filter: false,
+            stage0_strict: false,
+            device_sub_texel_bits: sub_texel_bits,
+        }
+    }
+
+    /// With stage 0's fetch at the Pass bound (`stage0_strict`).
+    pub fn with_stage0_strict(self) -> Self {
+        Self {
+            stage0_strict: true,
+            ..self
+        }
+    }
+
+    /// The sub-texel bits and the slack of stage 0's fetch of `format`: the device's where
+    /// `stage0_strict`, else as every other fetch.
+    pub fn stage0_fetch(
+        &self,
+        format: crate::texture::TexelFormat,
+        filter: crate::Filter,
+        mip: crate::MipMode,
+    ) -> (u32, (f64, f64)) {
+        if self.stage0_strict {
+            let strict = Self {
+                relaxed_conversion: false,
+                relaxed_filter: false,
+                ..*self
+            };
+            (
+                self.device_sub_texel_bits,
+                strict.fetch_slack(format, filter, mip),
+            )
+        } else {
+            (self.sub_texel_bits, self.fetch_slack(format, filter, mip))
         }
     }
 
@@ -90,8 +133,10 @@ impl Precision {
         use crate::freedoms::FreedomId as Row;
         let min = crate::freedoms::MINIMUM_PRECISION_BITS;
         match row {
+            // Which triangle a near-edge pixel belongs to; where attributes are evaluated stays
+            // the device's (the CTS's interpolation verifier keeps its bits).
             Row::Snapping => Self {
-                sub_pixel_bits: self.sub_pixel_bits.min(min),
+                coverage_epsilon: self.coverage_epsilon.max(2f64.powi(-(min as i32))),
                 ..self
             },
             Row::FilterWeights => Self {
@@ -235,8 +280,7 @@ impl<'a> ModelFrame<'a> {
         // leaves the snapping rule open (round or truncate: up to one unit per vertex), and an
         // implementation's f32 viewport transform may land on the other side of a rounding
         // boundary than this model's, which moves a vertex by one more unit.
-        let edge_epsilon =
-            crate::freedoms::SNAP_UNITS * 2f64.powi(-(precision.sub_pixel_bits as i32));
+        let edge_epsilon = precision.coverage_epsilon;
         let raster = Raster::new(
             vertices,
             indices,

@@ -210,7 +210,7 @@ pub const FREEDOMS: &[Freedom] = &[
             threshold: "a pixel within 1/2^4 px of the diagonal may belong to either triangle",
         },
         pass: "an edge may move 2 sub-pixel units at the device's bits: a pixel that close may show either triangle or the clear colour",
-        relaxed: Some("the same at 4 bits (the CTS's MIN_SUBPIXEL_BITS)"),
+        relaxed: Some("a pixel within 1/16 px of an edge may show either triangle (the CTS's posEps, MIN_SUBPIXEL_BITS 4); attributes still at the device's bits"),
     },
     Freedom {
         id: FreedomId::Interpolation,

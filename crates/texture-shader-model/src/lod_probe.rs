@@ -31,6 +31,10 @@ pub struct LodStat {
     pub p99_error: f64,
     /// Where the largest excess is, else where the largest error is.
     pub worst_pixel: Option<(u32, u32)>,
+    /// How far into its interval the farthest GPU λ inside it lies: |λ - ideal λ| over the
+    /// distance from the ideal to the interval's end on that side (the bound's tightness).
+    #[serde(with = "crate::json_float", default)]
+    pub max_reach: f64,
 }
 
 impl LodStat {
@@ -85,6 +89,16 @@ impl ModelFrame<'_> {
                 let s = &mut stats[k];
                 s.checked += 1;
                 let e = excess(gpu, allowed);
+                if e == 0.0 && allowed.lo.is_finite() && allowed.hi.is_finite() {
+                    let side = if gpu >= ideal {
+                        allowed.hi - ideal
+                    } else {
+                        ideal - allowed.lo
+                    };
+                    if side > 0.0 {
+                        s.max_reach = s.max_reach.max((gpu - ideal).abs() / side);
+                    }
+                }
                 if e > 0.0 || gpu.is_nan() {
                     s.outside += 1;
                     if e >= s.max_excess {

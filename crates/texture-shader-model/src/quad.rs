@@ -41,8 +41,9 @@ impl LevelSpans {
     }
 }
 
-/// `jitter_slots`' first two slots: the pixel centre on the snapped and on the exact planes.
-const CENTRE_SLOTS: usize = 2;
+/// `jitter_slots`' slots: the pixel centre and the corners of the one-unit square, each on the
+/// snapped and on the exact planes.
+const SLOTS: usize = 10;
 
 /// How many quads' LOD work a frame keeps: three passes read it (the probe check, the LOD
 /// probes, the candidates of the pixels off the reference), and a mip-mapped case spent half
@@ -193,10 +194,11 @@ impl<'a> ModelFrame<'a> {
         let slots = lod::quad_of(x0, y0)
             .map(|row| row.map(|(qx, qy)| self.jitter_slots(tri, triangle, qx, qy)));
         // The choices every pixel of the quad has a value for (a helper may sit where w = 0):
-        // the centre on the snapped and on the exact planes. The four corner offsets move all
-        // four pixels by the same u = 2^-subPixelPrecisionBits, which changes a derivative by
-        // u times its own change across a pixel: second order, and left out.
-        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..CENTRE_SLOTS)
+        // the centre and the four corners of the one-unit square, on the snapped and on the
+        // exact planes, each the same at the four pixels. Another snapping rule moves the
+        // planes by up to a unit (which texel a NEAREST lookup at a quad pixel reads may
+        // change with it), and tilts them (`snap_tilt`, applied to the differences).
+        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..SLOTS)
             .filter_map(|k| {
                 let [[a, b], [c, d]] = slots.each(|p| p[k]);
                 Some([[a?, b?], [c?, d?]])

@@ -25,6 +25,13 @@ pub struct ScreenTriangle {
     pub inv_w: [f64; 3],
     /// Twice the signed area in the canonical orientation (always > 0 after set-up).
     pub area2: f64,
+    /// The sign of the framebuffer area (front or back facing) may differ on another
+    /// implementation, whose vertices snap another way: it may draw the triangle or cull it,
+    /// so its fragments are alternatives, never sure coverage.
+    pub culling_in_doubt: bool,
+    /// This model culls the triangle (back-facing, or of zero area) but another implementation
+    /// may draw it: its fragments are alternatives only.
+    pub culled_here: bool,
 }
 
 /// One fragment of a triangle at a pixel.
@@ -106,7 +113,7 @@ impl Raster {
         edge_epsilon: f64,
     ) -> Self {
         let screen = screen_vertices(vertices, width, height, sub_pixel_bits);
-        let triangles = set_up_triangles(vertices, indices, &screen, cull_back);
+        let triangles = set_up_triangles(vertices, indices, &screen, cull_back, edge_epsilon);
         let pixels: Vec<PixelCoverage> = scan(&triangles, width, height, edge_epsilon)
             .into_iter()
             .map(|frags| resolve(&frags, edge_epsilon))
@@ -224,6 +231,7 @@ fn set_up_triangles(
     indices: &[u32],
     screen: &[ScreenVertex],
     cull_back: bool,
+    epsilon: f64,
 ) -> Vec<ScreenTriangle> {
     let mut triangles = Vec::new();
     for tri in indices.chunks_exact(3) {
@@ -241,7 +249,22 @@ fn set_up_triangles(
                     p[i][0] * p[j][1] - p[j][0] * p[i][1]
                 })
                 .sum::<f64>();
-        if a == 0.0 || (cull_back && a < 0.0) {
+        // Every vertex within `epsilon` of where this model snapped it moves twice the area
+        // by at most the opposite edge's length times epsilon each, plus the product terms:
+        // inside that the sign, and so the culling, is another implementation's call.
+        let perimeter: f64 = (0..3)
+            .map(|i| {
+                let j = (i + 1) % 3;
+                ((p[j][0] - p[i][0]).powi(2) + (p[j][1] - p[i][1]).powi(2)).sqrt()
+            })
+            .sum();
+        let in_doubt = (2.0 * a).abs() <= perimeter * epsilon + 3.0 * epsilon * epsilon;
+        let culled_here = a == 0.0 || (cull_back && a < 0.0);
+        if culled_here && !in_doubt {
+            continue;
+        }
+        if edge(p[0], p[1], p[2]) == 0.0 {
+            // No orientation, no interior: nothing to sample.
             continue;
         }
         let mut order = idx;
@@ -256,6 +279,8 @@ fn set_up_triangles(
             z: order.map(|i| screen[i].1),
             inv_w: order.map(|i| screen[i].2),
             area2: edge(p[0], p[1], p[2]),
+            culling_in_doubt: in_doubt,
+            culled_here,
         });
     }
     triangles
@@ -285,8 +310,16 @@ fn scan(
         let y1 = ((max_y - 0.5).ceil().max(0.0) as u32).min(height.saturating_sub(1));
         for y in y0..=y1 {
             for x in x0..=x1 {
-                if let Some(f) = tri.fragment_at(t, f64::from(x) + 0.5, f64::from(y) + 0.5) {
+                if let Some(mut f) = tri.fragment_at(t, f64::from(x) + 0.5, f64::from(y) + 0.5) {
                     if f.covered || f.edge_distance < edge_epsilon {
+                        // A triangle whose culling is in doubt covers nothing surely; one
+                        // this model culls is never its own choice.
+                        if tri.culling_in_doubt {
+                            f.edge_distance = 0.0;
+                        }
+                        if tri.culled_here {
+                            f.covered = false;
+                        }
                         raw[(y * width + x) as usize].push(f);
                     }
                 }
@@ -310,9 +343,12 @@ fn resolve(frags: &[Fragment], edge_epsilon: f64) -> PixelCoverage {
         .filter(|f| f.covered && f.edge_distance >= edge_epsilon)
         .map(|f| f.depth)
         .fold(f64::INFINITY, f64::min);
+    // Any fragment not behind a surely covering one may be the one another implementation
+    // keeps: the near-edge ones in front, and the sure one itself where the nearest covered
+    // fragment is only near an edge.
     let alternatives = frags
         .iter()
-        .filter(|f| f.edge_distance < edge_epsilon && f.depth <= sure_depth)
+        .filter(|f| f.depth <= sure_depth)
         .filter(|f| nominal.is_none_or(|n| n.triangle != f.triangle))
         .copied()
         .collect();

@@ -257,10 +257,32 @@ pub fn judge<'a>(
             COLOUR_STAGE,
             "the probe variant draws other colours than the plain program".to_string(),
         )
-    } else if let Some(v) = stage_verdict(&report, &frame_at, device, drawn) {
-        v
     } else {
-        combined(&report, &comparison, &frame_at, device, drawn, mipmapped)
+        match stage_verdict(&report, &frame_at, device, drawn) {
+            Some(v) if v.tier == Tier::Fail => v,
+            // The stages need a relaxed row: the later checks may take every relaxation, and
+            // the worse verdict stands.
+            Some(stages) => {
+                let later = combined(&report, &comparison, &frame_at, device, drawn, mipmapped);
+                match later.tier {
+                    Tier::Fail => later,
+                    Tier::QualityWarning => {
+                        Verdict::warning(format!("{}; {}", stages.detail, later.detail))
+                    }
+                    Tier::Pass => stages,
+                }
+            }
+            // Every stage in bounds at the device's precision, stage 0's fetch included: the
+            // later checks' retries keep stage 0 at its Pass bound.
+            None => combined(
+                &report,
+                &comparison,
+                &|p: Precision| frame_at(p.with_stage0_strict()),
+                device,
+                drawn,
+                mipmapped,
+            ),
+        }
     };
     Judgement {
         verdict,

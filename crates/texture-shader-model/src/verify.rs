@@ -170,23 +170,21 @@ impl<'a> ModelFrame<'a> {
         s: [f64; 2],
         t: [f64; 2],
     ) -> ([f64; 4], [f64; 4], bool) {
-        let bits = self.precision.sub_texel_bits;
+        let filter = self.textures.stage0_filter;
+        let mip = self.textures.levels.stage0_mip;
+        let (bits, slack) = self.precision.stage0_fetch(tex.format, filter, mip);
         let wrap = self.textures.stage0_wrap;
         // Whether the box stays in one bilinear cell, whatever the filter (a NEAREST box there
         // touches at most four texels, whose corners still bound R).
         let cell =
             sample::cell_axes(s, tex.width, bits).zip(sample::cell_axes(t, tex.height, bits));
         let one_quad = cell.is_some();
-        let filter = self.textures.stage0_filter;
         let (lo, hi) = match cell {
             Some((sa, ta)) if filter == Filter::Linear => {
                 sample::texture2d_cell_range(tex, wrap, sa, ta)
             }
             _ => sample::texture2d_range(tex, wrap, filter, s, t),
         };
-        let slack = self
-            .precision
-            .fetch_slack(tex.format, filter, self.textures.levels.stage0_mip);
         let (lo, hi) = crate::frame::widen_fetch((lo, hi), slack);
         (lo, hi, one_quad)
     }

@@ -3,7 +3,6 @@
 //! as it judges a driver's.
 
 use spec_adversary::{Adversary, Geometry, Hits, Limits, Seed, SeedKind};
-use texture_shader_model::bounds::STAGES;
 use texture_shader_model::freedoms::Tier;
 use texture_shader_model::program::{LodMode, Technique};
 use texture_shader_model::verdict::{judge, Drawn};
@@ -14,6 +13,18 @@ use super::meshes::Mesh;
 
 /// The clear colour, a grey no cube face has.
 pub const CLEAR: [f32; 4] = [0.25, 0.25, 0.25, 1.0];
+
+/// The stages whose tightness a run measures: the probed ones, the vertex stage, λ.
+pub const REACHED: [&str; 8] = [
+    "operand",
+    "dots",
+    "eye",
+    "lookup",
+    "face",
+    "vertex",
+    "stage-0 λ",
+    "dependent λ",
+];
 
 /// The frames' side.
 pub const SIZE: u32 = 32;
@@ -26,8 +37,9 @@ pub struct FrameTally {
     pub quality_warning: usize,
     pub fail: usize,
     pub spec_not_pass: usize,
-    /// The largest observed/allowed per probed stage (`STAGES`).
-    pub reach: [f64; 5],
+    /// The largest observed/allowed per probed stage (`STAGES`), then the vertex stage and
+    /// the two lookups' λ.
+    pub reach: [f64; 8],
     pub hits: Hits,
     pub first: Vec<String>,
 }
@@ -52,7 +64,7 @@ impl FrameTally {
             self.frames, self.pass, self.quality_warning, self.fail, self.spec_not_pass
         );
         out.push_str("tightness (max observed / allowed per probed stage, spec-only seeds):");
-        for (k, s) in STAGES.iter().enumerate() {
+        for (k, s) in REACHED.iter().enumerate() {
             out.push_str(&format!(" {s} {:.3}", self.reach[k]));
         }
         out.push_str("\nhits per row:\n");
@@ -76,8 +88,35 @@ pub fn one(
     let textures = scene.textures();
     let adversary = Adversary::new(seed);
     let draw = adversary.draw_of(scene.program, &textures, Limits::PROFILE);
+    // With the GPU set-up the fragment stages read what the adversary's vertex stage wrote,
+    // once the vertex stage is in bounds, as the application's `judge_vertices` does.
+    let technique = scene.program.technique;
+    let mut vertex_hits = Hits::default();
+    let (vertices, vertex) = match &mesh.setup {
+        Some((block, object)) => {
+            let (v, probe, hits) =
+                spec_adversary::vertex::set_up((seed, u64::MAX), block, object, (technique, false));
+            vertex_hits = hits;
+            let measures = texture_shader_model::vertex::vertex_measures(
+                block,
+                object,
+                technique,
+                false,
+                &probe,
+                (SIZE, SIZE),
+            );
+            let stage = texture_shader_model::vertex::vertex_stage(&measures);
+            let own = if stage.non_finite == 0 && stage.max_ratio <= 1.0 {
+                v
+            } else {
+                mesh.vertices.clone()
+            };
+            (own, Some(stage))
+        }
+        None => (mesh.vertices.clone(), None),
+    };
     let geometry = Geometry {
-        vertices: &mesh.vertices,
+        vertices: &vertices,
         indices: &mesh.indices,
         size: (SIZE, SIZE),
         cull_back: mesh.cull_back,
@@ -87,7 +126,7 @@ pub fn one(
     let frame_at = |precision: Precision| {
         ModelFrame::new(
             ModelGeometry {
-                vertices: &mesh.vertices,
+                vertices: &vertices,
                 indices: &mesh.indices,
                 width: SIZE,
                 height: SIZE,
@@ -105,43 +144,80 @@ pub fn one(
         probe_colours_differ: false,
     };
     let mipmapped = textures.levels.any();
-    let j = judge(frame_at, device, &drawn, None, mipmapped);
+    let j = judge(frame_at, device, &drawn, vertex, mipmapped);
     if std::env::var("ADVERSARY_ONLY_FRAME").is_ok() {
         println!("verdict {:?}\nlod {:?}", j.verdict, j.report.lod);
-        for (x, y) in [(19u32, 14u32), (18, 14), (19, 15), (18, 15)] {
+        if let Some(st) = j.report.stages.iter().find(|s| s.max_ratio > 1.0) {
+            let (x, y) = st.worst_pixel.unwrap();
             let at = (y * SIZE + x) as usize;
             let m = frame_at(device);
             println!(
-                "({x},{y}) adversary R/λ {:?} truth R {:?}",
-                frame.probes[3][at],
-                m.truth_at(x, y).map(|t| t.r)
+                "stage {} at ({x},{y}): adversary probes {:?}",
+                st.stage,
+                frame.probes.iter().map(|p| p[at]).collect::<Vec<_>>()
             );
-        }
-        for p in [device, device.relaxed()] {
-            let m = frame_at(p);
-            let at = (18 * SIZE + 11) as usize;
-            let inside = |v: f32| {
-                let mut lookup = frame.probes[3].clone();
-                lookup[at][3] = v;
-                let stats = m.check_lod_probes(&frame.probes[0], &lookup);
-                let base = m.check_lod_probes(&frame.probes[0], &frame.probes[3]);
-                stats[0].outside < base[0].outside
-                    || (stats[0].outside == base[0].outside && {
-                        let mut l2 = frame.probes[3].clone();
-                        l2[at][3] = 1e9;
-                        m.check_lod_probes(&frame.probes[0], &l2)[0].outside > stats[0].outside
-                    })
-            };
-            let vals: Vec<f32> = (-40..80)
-                .map(|k| k as f32 * 0.1)
-                .filter(|&v| inside(v))
-                .collect();
+            println!("truth {:?}", m.truth_at(x, y));
+            println!("stage boxes {:?}", m.stage_boxes(x, y).map(|b| b.0));
+            println!("coords {:?}", m.nominal_coordinates(x, y));
+            let r = texture_shader_model::raster::Raster::new(
+                &vertices,
+                &mesh.indices,
+                SIZE,
+                SIZE,
+                8,
+                mesh.cull_back,
+                2.0 / 256.0,
+            );
+            let cov = r.at(x, y);
+            for t in &r.triangles {
+                if t.vertices.contains(&31) && t.vertices.contains(&45) {
+                    println!(
+                        "model tri {:?} p {:?} area2 {} doubt {} culled {}",
+                        t.vertices, t.p, t.area2, t.culling_in_doubt, t.culled_here
+                    );
+                }
+            }
             println!(
-                "precision {:?}: λ accepted at (11,18) from {:?} to {:?}",
-                p.mipmap_bits,
-                vals.first(),
-                vals.last()
+                "model nominal {:?} alternatives {:?}",
+                cov.nominal
+                    .map(|f| (r.triangles[f.triangle].vertices, f.depth)),
+                cov.alternatives
+                    .iter()
+                    .map(|f| (r.triangles[f.triangle].vertices, f.depth))
+                    .collect::<Vec<_>>()
             );
+            let tris = spec_adversary::raster::set_up(
+                (seed, u64::MAX),
+                adversary.raster,
+                &vertices,
+                &mesh.indices,
+                (SIZE, SIZE),
+                (8, mesh.cull_back),
+            );
+            for t in &tris {
+                if t.v.contains(&31) && t.v.contains(&45) {
+                    println!("adversary tri {:?} snapped {:?}", t.v, t.snapped);
+                }
+                if t.covers(adversary.raster, x, y) {
+                    let mut ch = spec_adversary::Chooser::new(seed, 1);
+                    let (w, z) = t.weights(&mut spec_adversary::arith::Arith { ch: &mut ch }, x, y);
+                    println!("adversary covers: {:?} depth {z} weights {w:?}", t.v);
+                }
+            }
+        }
+        if let Some(l) = j.report.lod.iter().find(|l| l.outside > 0) {
+            let (x, y) = l.worst_pixel.unwrap();
+            let (x0, y0) = (x & !1, y & !1);
+            let m = frame_at(device);
+            for (qx, qy) in [(x0, y0), (x0 + 1, y0), (x0, y0 + 1), (x0 + 1, y0 + 1)] {
+                let at = (qy * SIZE + qx) as usize;
+                println!(
+                    "({qx},{qy}) adversary operand {:?} lookup {:?} truth {:?}",
+                    frame.probes[0][at],
+                    frame.probes[3][at],
+                    m.truth_at(qx, qy).map(|t| (t.n, t.st_prime))
+                );
+            }
         }
         let relaxed = frame_at(device.relaxed());
         let c = texture_shader_model::verdict::check(&relaxed, &frame.rgba);
@@ -159,13 +235,18 @@ pub fn one(
     }
     tally.frames += 1;
     tally.hits.add(&frame.hits);
+    tally.hits.add(&vertex_hits);
     if seed.kind == SeedKind::Spec {
         for s in &j.report.stages {
-            if let Some(k) = STAGES.iter().position(|n| *n == s.stage) {
+            if let Some(k) = REACHED.iter().position(|n| *n == s.stage) {
                 if s.max_ratio.is_finite() {
                     tally.reach[k] = tally.reach[k].max(s.max_ratio);
                 }
             }
+        }
+        for l in &j.report.lod {
+            let k = if l.lookup == "stage0" { 6 } else { 7 };
+            tally.reach[k] = tally.reach[k].max(l.max_reach);
         }
     }
     let what = |v: &texture_shader_model::verdict::Verdict| {

@@ -10,6 +10,7 @@ mod fixtures;
 mod fragments;
 mod frames;
 mod meshes;
+mod rows;
 
 use rayon::prelude::*;
 use spec_adversary::{Adversary, Hits, Limits, Seed, SeedKind};

@@ -5,7 +5,7 @@
 
 use glam::{DMat3, DMat4, DVec3};
 use texture_shader_model::program::Technique;
-use texture_shader_model::Vertex;
+use texture_shader_model::{ObjectVertex, SetupBlock, Vertex};
 
 /// A mesh ready to draw.
 pub struct Mesh {
@@ -13,6 +13,17 @@ pub struct Mesh {
     pub indices: Vec<u32>,
     pub cull_back: bool,
     pub label: String,
+    /// The GPU set-up's inputs (glsl/setup.vert), where the vertex stage draws this mesh.
+    pub setup: Option<(SetupBlock, Vec<ObjectVertex>)>,
+}
+
+fn columns4(m: DMat4) -> [[f32; 4]; 4] {
+    m.to_cols_array_2d().map(|c| c.map(|v| v as f32))
+}
+
+fn columns3(m: DMat3) -> [[f32; 4]; 3] {
+    m.to_cols_array_2d()
+        .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, 0.0])
 }
 
 /// A point of a surface with its frame and texture coordinates.
@@ -87,7 +98,11 @@ pub fn mesh(rng: &mut fastrand::Rng, technique: Technique, kind: usize) -> Mesh 
     let repeat = [0.5, 1.0, 3.0, 17.0][rng.usize(0..4)];
     let q = if rng.bool() { 1.0 } else { 0.5 + rng.f64() };
     let half = 0.5;
+    let gpu = rng.u32(0..4) == 0;
+    // The GPU set-up writes stage 0's (s, t, 0, 1) and no projective offset: q = 1 there.
+    let q = if gpu { 1.0 } else { q };
     let mut vertices = Vec::new();
+    let mut object = Vec::new();
     for j in 0..=segments[1] {
         for i in 0..=segments[0] {
             let (u, v) = (
@@ -139,6 +154,14 @@ pub fn mesh(rng: &mut fastrand::Rng, technique: Technique, kind: usize) -> Mesh 
                 clip: f32x4(clip.to_array()),
                 tc: tc.map(f32x4),
             });
+            let w = |v: DVec3, last: f64| f32x4([v.x, v.y, v.z, last]);
+            object.push(ObjectVertex {
+                position: w(s.p, 1.0),
+                st: f32x4(tc0),
+                tangent: w(s.t, 0.0),
+                binormal: w(s.b, 0.0),
+                normal: w(s.n, 0.0),
+            });
         }
     }
     let mut indices = Vec::new();
@@ -149,10 +172,24 @@ pub fn mesh(rng: &mut fastrand::Rng, technique: Technique, kind: usize) -> Mesh 
             indices.extend([a, a + 1, a + row + 1, a, a + row + 1, a + row]);
         }
     }
+    let setup = gpu.then(|| {
+        let block = SetupBlock {
+            env: [half as f32, 0.0, 0.0, 0.0],
+            modelview: columns4(model),
+            projection: columns4(projection),
+            normal_matrix: columns3(normal_matrix),
+            to_cube: columns3(DMat3::IDENTITY),
+            control: [[0.0; 4]; 16],
+        };
+        (block, object)
+    });
     Mesh {
         vertices,
         indices,
         cull_back: kind != 0,
-        label: format!("surface {kind} segments {segments:?} repeat {repeat} q {q}"),
+        label: format!(
+            "surface {kind} segments {segments:?} repeat {repeat} q {q} gpu set-up {gpu}"
+        ),
+        setup,
     }
 }
