@@ -251,6 +251,10 @@ pub fn render_with_probes(ctx: &vk::Context, p: &Prepared) -> Result<render::Fra
 }
 
 fn draw(ctx: &vk::Context, p: &Prepared, probes: bool) -> Result<render::Frame> {
+    if let Some(seed) = ctx.adversary {
+        check_size(p.scene.width, p.scene.height, &ctx.info)?;
+        return Ok(adversary_draw(p, seed, probes));
+    }
     let textures = bindings(p);
     let mut input = draw_input(ctx, p, &textures, probes, None)?;
     if let Some(setup) = input.setup.as_mut().filter(|_| probes) {
@@ -429,9 +433,47 @@ pub fn model_frame<'a>(p: &'a Prepared, info: &vk::DeviceInfo) -> ModelFrame<'a>
     model_frame_with(p, precision)
 }
 
+/// The prepared scene drawn by the spec's worst-case driver in software (`--device
+/// adversary:SEED`): the same program, textures and vertices the model reads, the GPU set-up
+/// through the adversary's own vertex stage, and what a probe draw reads back.
+pub fn adversary_draw(p: &Prepared, seed: spec_adversary::Seed, probes: bool) -> render::Frame {
+    let textures = model_textures(p);
+    let adversary = spec_adversary::Adversary::new(seed);
+    let draw = adversary.draw_of(p.params(), &textures, spec_adversary::Limits::PROFILE);
+    let (vertices, vertex_probe) = match &p.setup_block {
+        Some(block) => {
+            let (v, probe, _) = spec_adversary::vertex::set_up(
+                (seed, u64::MAX),
+                block,
+                &p.object_vertices,
+                (p.scene.technique, p.scene.setup_is_patch()),
+            );
+            (v, Some(probe))
+        }
+        None => (p.vertices.clone(), None),
+    };
+    let frame = adversary.draw(
+        &draw,
+        &spec_adversary::Geometry {
+            vertices: &vertices,
+            indices: &p.mesh.indices,
+            size: (p.scene.width, p.scene.height),
+            cull_back: p.scene.cull_back_faces(),
+            clear: CLEAR,
+        },
+    );
+    render::Frame {
+        width: frame.width,
+        height: frame.height,
+        rgba: frame.rgba,
+        probes: probes.then_some(frame.probes),
+        vertex_probe: vertex_probe.filter(|_| probes),
+        gpu_ms: 0.0,
+    }
+}
+
 /// Runs the CPU model with the given precision limits.
 pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
-    let sampling = &p.scene.sampling;
     ModelFrame::new(
         Geometry {
             vertices: &p.vertices,
@@ -441,35 +483,42 @@ pub fn model_frame_with(p: &Prepared, precision: Precision) -> ModelFrame<'_> {
             cull_back: p.scene.cull_back_faces(),
         },
         p.params(),
-        Textures {
-            stage0: p.stage0.as_ref(),
-            mag: p.mag.as_ref(),
-            cube: p.cube.as_ref(),
-            env: p.env.as_ref(),
-            stage0_filter: sampling.stage0_filter(p.scene.filter).texel(),
-            env_filter: sampling.env_filter(p.scene.filter).texel(),
-            cube_filter: sampling.cube_filter(p.scene.filter).texel(),
-            stage0_wrap: Wrap::of(sampling.stage0_address(), sampling.border),
-            env_wrap: Wrap::of(sampling.env_address(), sampling.border),
-            levels: Levels {
-                stage0: &p.chains.stage0,
-                mag: &p.chains.mag,
-                env: &p.chains.env,
-                cube: &p.chains.cube,
-                stage0_mip: sampling
-                    .stage0_filter(p.scene.filter)
-                    .mip_on(p.chains.stage0.len()),
-                env_mip: sampling
-                    .env_filter(p.scene.filter)
-                    .mip_on(p.chains.env.len()),
-                cube_mip: sampling
-                    .cube_filter(p.scene.filter)
-                    .mip_on(p.chains.cube.len()),
-            },
-        },
+        model_textures(p),
         precision,
         CLEAR.map(f64::from),
     )
+}
+
+/// The textures and sampler state of the prepared scene as the model (and the adversary)
+/// read them.
+fn model_textures(p: &Prepared) -> Textures<'_> {
+    let sampling = &p.scene.sampling;
+    Textures {
+        stage0: p.stage0.as_ref(),
+        mag: p.mag.as_ref(),
+        cube: p.cube.as_ref(),
+        env: p.env.as_ref(),
+        stage0_filter: sampling.stage0_filter(p.scene.filter).texel(),
+        env_filter: sampling.env_filter(p.scene.filter).texel(),
+        cube_filter: sampling.cube_filter(p.scene.filter).texel(),
+        stage0_wrap: Wrap::of(sampling.stage0_address(), sampling.border),
+        env_wrap: Wrap::of(sampling.env_address(), sampling.border),
+        levels: Levels {
+            stage0: &p.chains.stage0,
+            mag: &p.chains.mag,
+            env: &p.chains.env,
+            cube: &p.chains.cube,
+            stage0_mip: sampling
+                .stage0_filter(p.scene.filter)
+                .mip_on(p.chains.stage0.len()),
+            env_mip: sampling
+                .env_filter(p.scene.filter)
+                .mip_on(p.chains.env.len()),
+            cube_mip: sampling
+                .cube_filter(p.scene.filter)
+                .mip_on(p.chains.cube.len()),
+        },
+    }
 }
 
 /// Judges a GPU frame's colours against the model.

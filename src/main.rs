@@ -88,6 +88,12 @@ fn run(cli: &Cli) -> Result<u8> {
             cli.device.len()
         );
     }
+    let adversary = cli.device.iter().any(|d| d.starts_with("adversary:"));
+    if adversary && matches!(cli.command, Command::Bench(_) | Command::View(_)) {
+        anyhow::bail!(
+            "--device adversary:SEED draws in software without timestamps or a window;              `conform` and `render` take it, `bench` and `view` need a Vulkan device"
+        );
+    }
     match &cli.command {
         Command::Devices => cli::devices::run(),
         Command::Render(args) => cli::render::run(cli, args),

@@ -133,12 +133,15 @@ fn mip_mapped_cases_pass_and_brilinear_fails_at_the_lookup() {
         assert_eq!(c["failing_stage"], "lookup", "{c}");
         assert!(c["detail"].as_str().unwrap().contains("(LOD)"), "{c}");
     }
-    // The flat-bump reflection's 4 wrong pixels lie within the CTS's cube-λ tolerance (the
-    // neighbours' union), so a QualityWarning that names it.
+    // The flat-bump reflection's few wrong pixels lie within a CTS retry's tolerance (the
+    // first row that alone holds them is named), so a QualityWarning.
     let warned = with("QualityWarning");
     assert_eq!(warned.len(), 1, "{doc}");
     let detail = warned[0]["detail"].as_str().unwrap();
-    assert!(detail.contains("cube lookup's λ"), "{detail}");
+    assert!(
+        detail.contains("within the CTS's relaxed tolerance"),
+        "{detail}"
+    );
 }
 
 /// The LOD probe's comparator: lavapipe's own λ (textureQueryLod) lies in the spec's interval

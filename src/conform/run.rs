@@ -79,6 +79,19 @@ fn run_case_inner(
     rerun: &str,
     fault: Fault,
 ) -> Result<(CaseResult, Option<Images>)> {
+    let draws_its_own = match &case.kind {
+        CaseKind::Sweep(_) | CaseKind::CubeTies => true,
+        CaseKind::Hard(hard, form) => hard.scene(*form).is_none(),
+        _ => false,
+    };
+    if draws_its_own && ctx.adversary.is_some() {
+        // The sweeps, grids and ties draw with Vulkan renderers of their own; the adversary
+        // stands in for a device where a case draws a scene.
+        let detail = "the adversary device draws the scene cases; this case draws with Vulkan                       renderers of its own"
+            .to_string();
+        let r = CaseResult::without_figures(&case.name, Status::NotSupported, detail);
+        return Ok((r, None));
+    }
     let scene = match &case.kind {
         CaseKind::Scene(_) | CaseKind::SceneFile(_) => &case.scene().expect("a scene case"),
         CaseKind::Hard(hard, form) => match hard.scene(*form) {
@@ -160,10 +173,25 @@ fn run_scene_case(
     );
     let (strict, report, model) = (judged.comparison, judged.report, judged.model);
     let (status, failing_stage, detail) = verdict::parts(judged.verdict);
+    // Where the spec allows the frame's colour and the wanted one alike, the ported test's
+    // oracle chose between outcomes the spec leaves open: no Fail of a right driver there.
+    // A QualityWarning's frame is read at the relaxed tier it passed at.
+    let relaxed = (status == Status::QualityWarning && !scene.expect.is_empty())
+        .then(|| model_frame_with(&prepared, device.relaxed()));
+    let open_at = relaxed.as_ref().unwrap_or(&model);
+    let allowed = |x: u32, y: u32, colour: [u8; 4], tolerance: u8| {
+        let at = ((y * open_at.width + x) * 4) as usize;
+        let reference = &open_at.reference[at..at + 4];
+        let near = (0..4).all(|c| colour[c].abs_diff(reference[c]) <= 1 + tolerance);
+        near || open_at
+            .candidates(x, y)
+            .iter()
+            .any(|e| e.accepts(colour, model::OUTPUT_ROUNDING_STEPS + tolerance))
+    };
     let expectations: Vec<_> = scene
         .expect
         .iter()
-        .map(|e| e.check(&frame.rgba, frame.width))
+        .map(|e| e.check_with(&frame.rgba, frame.width, allowed))
         .collect();
     let (status, failing_stage, detail) =
         with_expectations((status, failing_stage, detail), &expectations);

@@ -26,6 +26,11 @@ pub struct ExpectOutcome {
     pub measured: [u8; 4],
     pub difference: u8,
     pub passed: bool,
+    /// Pixels that miss the wanted colour where the spec allows both the frame's colour and
+    /// the wanted one (a NEAREST texel boundary, a conversion step): the ported test's oracle
+    /// picked one of the outcomes the spec leaves open, so they do not fail the case.
+    #[serde(default)]
+    pub open: usize,
 }
 
 impl Expectation {
@@ -60,10 +65,23 @@ impl Expectation {
         Ok(())
     }
 
-    /// The expectation against an RGBA8 frame `width` pixels wide.
+    /// The expectation against an RGBA8 frame `width` pixels wide, without the model.
     pub fn check(&self, rgba: &[u8], width: u32) -> ExpectOutcome {
+        self.check_with(rgba, width, |_, _, _, _| false)
+    }
+
+    /// The expectation against an RGBA8 frame, a pixel that misses it excused where
+    /// `allowed(x, y, colour, tolerance)` holds for the frame's colour (tolerance 0) and for
+    /// the wanted one (the expectation's): the spec leaves both open there.
+    pub fn check_with(
+        &self,
+        rgba: &[u8],
+        width: u32,
+        allowed: impl Fn(u32, u32, [u8; 4], u8) -> bool,
+    ) -> ExpectOutcome {
         let [x0, y0, w, h] = self.rect();
         let mut worst = ([x0, y0], [0u8; 4], 0u8);
+        let (mut failing, mut open) = (0, 0);
         for y in y0..y0 + h {
             for x in x0..x0 + w {
                 let at = (y as usize * width as usize + x as usize) * 4;
@@ -72,6 +90,13 @@ impl Expectation {
                     .map(|c| px[c].abs_diff(self.rgba[c]))
                     .max()
                     .unwrap_or(0);
+                if d > self.tolerance {
+                    if allowed(x, y, px, 0) && allowed(x, y, self.rgba, self.tolerance) {
+                        open += 1;
+                    } else {
+                        failing += 1;
+                    }
+                }
                 if d > worst.2 || (x, y) == (x0, y0) {
                     worst = ([x, y], px, d.max(worst.2));
                 }
@@ -84,7 +109,8 @@ impl Expectation {
             worst_pixel: worst.0,
             measured: worst.1,
             difference: worst.2,
-            passed: worst.2 <= self.tolerance,
+            passed: failing == 0,
+            open,
         }
     }
 }
@@ -99,7 +125,11 @@ impl std::fmt::Display for ExpectOutcome {
             self.worst_pixel,
             self.wanted,
             self.tolerance,
-            if self.passed { "ok" } else { "FAILS" }
+            match (self.passed, self.open) {
+                (false, _) => "FAILS".to_string(),
+                (true, 0) => "ok".to_string(),
+                (true, n) => format!("ok: {n} pixels miss it where the spec allows both"),
+            }
         )
     }
 }

@@ -60,6 +60,41 @@ pub struct Context {
     pub entry: ash::Entry,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     messages: Arc<MessageCounter>,
+    /// `--device adversary:SEED`: the scene cases' draws come from the spec's worst-case
+    /// driver in software (`crate::adversary_draw`), not this device.
+    pub adversary: Option<spec_adversary::Seed>,
+}
+
+/// The seed of `--device adversary:SEED`, `None` for any other choice; a bad seed is named.
+pub(super) fn adversary_seed(device: Option<&str>) -> Result<Option<spec_adversary::Seed>> {
+    let Some(seed) = device.and_then(|d| d.strip_prefix("adversary:")) else {
+        return Ok(None);
+    };
+    spec_adversary::Seed::parse(seed)
+        .map(Some)
+        .map_err(|e| anyhow::anyhow!("--device adversary:{seed}: {e}"))
+}
+
+/// What the adversary advertises: the profile's limits and every feature it implements, on
+/// the Vulkan device beneath (named in the driver string).
+pub(super) fn adversary_info(seed: spec_adversary::Seed, vulkan: DeviceInfo) -> DeviceInfo {
+    let limits = spec_adversary::Limits::PROFILE;
+    DeviceInfo {
+        name: format!("spec-adversary {}", seed.name()),
+        device_type: vk::PhysicalDeviceType::CPU,
+        driver_info: format!(
+            "the spec's worst-case driver in software (crates/spec-adversary), seed {}; Vulkan objects on {}",
+            seed.name(),
+            vulkan.name
+        ),
+        sub_pixel_precision_bits: limits.sub_pixel_bits,
+        sub_texel_precision_bits: limits.sub_texel_bits,
+        mipmap_precision_bits: limits.mipmap_bits,
+        shader_float16: true,
+        pipeline_statistics: false,
+        vertex_stores: true,
+        ..vulkan
+    }
 }
 
 /// Outcomes a caller branches on; everything else is an `anyhow` error with context.
@@ -131,10 +166,19 @@ impl Context {
             partial.debug = Some((loader, messenger));
         }
 
-        let (physical_device, queue_family, mut info) = choose_device(&instance, options)?;
+        // `--device adversary:SEED` draws with the spec's worst-case driver in software
+        // (crates/spec-adversary); the default Vulkan device stays open for what the run
+        // creates besides the draws.
+        let adversary = adversary_seed(options.device.as_deref())?;
+        let vulkan_options = ContextOptions {
+            device: options.device.clone().filter(|_| adversary.is_none()),
+            ..options.clone()
+        };
+        let (physical_device, queue_family, mut info) = choose_device(&instance, &vulkan_options)?;
         if options.validation {
             info.validation_layer = Some(require_validation_layer(&entry)?);
         }
+        let vulkan_info = info.clone();
 
         let device = partial
             .device
@@ -142,10 +186,13 @@ impl Context {
                 &instance,
                 physical_device,
                 queue_family,
-                &info,
+                &vulkan_info,
                 options,
             )?)
             .clone();
+        if let Some(seed) = adversary {
+            info = adversary_info(seed, info);
+        }
         // SAFETY: a query of live handles; ash sizes the output.
         let queue = unsafe { device.get_device_queue(queue_family, 0) };
 
@@ -183,6 +230,7 @@ impl Context {
             entry,
             debug,
             messages,
+            adversary,
         })
     }
 

@@ -298,9 +298,17 @@ pub fn describe_device(options: &ContextOptions) -> Result<DeviceInfo> {
             true => Some(require_validation_layer(entry)?),
             false => None,
         };
-        let mut info = choose_device(instance, options)?.2;
+        let adversary = super::context::adversary_seed(options.device.as_deref())?;
+        let vulkan = ContextOptions {
+            device: options.device.clone().filter(|_| adversary.is_none()),
+            ..options.clone()
+        };
+        let mut info = choose_device(instance, &vulkan)?.2;
         info.validation_layer = layer;
-        Ok(info)
+        Ok(match adversary {
+            Some(seed) => super::context::adversary_info(seed, info),
+            None => info,
+        })
     })
 }
 

@@ -302,9 +302,41 @@ impl<'a> ModelFrame<'a> {
             ([[dx; 2]; 2], [[dy; 2]; 2])
         } else {
             let (dx, dy) = lod::quad_derivatives(&per_level);
+            let (dx, dy) = self.blend_steps(dx, dy, &own, &stage0);
             ([[dx; 2]; 2], [[dy; 2]; 2])
         };
         Dependent { dx, dy, own, faces }
+    }
+
+    /// A LINEAR mipmap's blend weight δ at two neighbouring pixels of a quad may differ by
+    /// 4 · 2^-mipmapPrecisionBits (each pixel's λ within 2^-bits, each δ quantised either way),
+    /// which moves the dependent coordinates' difference by that times the distance between
+    /// the levels' values (at most the pixels' hull over the levels): added to both
+    /// derivatives where stage 0 blends levels.
+    fn blend_steps(
+        &self,
+        dx: Iv3,
+        dy: Iv3,
+        own: &Quad<Iv3>,
+        stage0: &RangeInclusive<usize>,
+    ) -> (Iv3, Iv3) {
+        if self.textures.levels.stage0_mip != MipMode::Linear || stage0.start() == stage0.end() {
+            return (dx, dy);
+        }
+        let step = 4.0 * 2f64.powi(-(self.precision.mipmap_bits as i32));
+        let spread: [f64; 3] = std::array::from_fn(|k| {
+            own.iter()
+                .flatten()
+                .map(|b| b[k].hi - b[k].lo)
+                .fold(0.0, f64::max)
+        });
+        let widen = |d: Iv3| {
+            std::array::from_fn(|k| Iv {
+                lo: d[k].lo - step * spread[k],
+                hi: d[k].hi + step * spread[k],
+            })
+        };
+        (widen(dx), widen(dy))
     }
 
     /// The dependent lookup's coordinates at one quad pixel with stage 0 reading `level`: for

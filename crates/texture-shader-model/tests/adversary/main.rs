@@ -10,6 +10,7 @@ mod fixtures;
 mod fragments;
 mod frames;
 mod meshes;
+mod regressions;
 mod rows;
 
 use rayon::prelude::*;
