@@ -9,6 +9,7 @@
 mod common;
 mod plant;
 
+mod adversary;
 mod bench;
 mod bench_compare;
 mod cleanup;

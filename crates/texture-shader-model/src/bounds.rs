@@ -281,6 +281,9 @@ impl ModelFrame<'_> {
             return None;
         }
         let tri = &self.raster.triangles[f.triangle];
+        if tri.ill_conditioned(self.precision.sub_pixel_bits) {
+            return None;
+        }
         let tcs = self.jittered_coordinates(tri, &f, x, y);
         let truth = super::shade::<f64>(
             &self.params.truth(),

@@ -140,7 +140,7 @@ impl<'a> ModelFrame<'a> {
             }
             cache.entry(key).or_insert(made).clone()
         });
-        if quad.unbounded {
+        if quad.unbounded || tri.ill_conditioned(self.precision.sub_pixel_bits) {
             return self.any_level();
         }
         let mut spans = LevelSpans {
@@ -227,7 +227,7 @@ impl<'a> ModelFrame<'a> {
                 })
                 .collect();
             let (dx, dy) = lod::quad_derivatives(&st);
-            let k = snap_tilt(tri, self.precision.sub_pixel_bits);
+            let k = tri.snap_tilt(self.precision.sub_pixel_bits);
             let (dx, dy) = (dx.map(|d| tilted(d, k)), dy.map(|d| tilted(d, k)));
             let l = lod::lambda_2d(dx, dy, chain0[0].width, chain0[0].height, bits);
             stage0 = lod::levels(l, chain0.len(), levels.stage0_mip);
@@ -239,7 +239,7 @@ impl<'a> ModelFrame<'a> {
         };
         let dependent = reads.then(|| {
             let mut d = self.dependent_derivatives(&choices, stage0.clone());
-            let k = snap_tilt(tri, self.precision.sub_pixel_bits);
+            let k = tri.snap_tilt(self.precision.sub_pixel_bits);
             for q in [&mut d.dx, &mut d.dy] {
                 *q = q.map(|row| row.map(|v| v.map(|c| tilted(c, k))));
             }
@@ -388,25 +388,6 @@ impl<'a> ModelFrame<'a> {
     fn stage0_levels(&self) -> usize {
         self.textures.levels.stage0.len().max(1)
     }
-}
-
-/// How much a triangle's attribute gradients may tilt, relative, because its vertices may be
-/// snapped another way ("Rasterization" leaves the rule open: a vertex lies within one
-/// sub-pixel unit ε of its exact position either way). With E the triangle's two shorter
-/// edges as columns, the gradient g of an affine attribute solves Eᵀg = Δf, so to first order
-/// |Δg| <= |g| ‖E⁻¹‖ ‖ΔE‖ with ‖ΔE‖ <= 2√2 ε (each edge moves by 2ε at most) and
-/// ‖E⁻¹‖ = 1/σ_min <= √(|e1|² + |e2|²) / |det E|. A quad's differences take that tilt.
-fn snap_tilt(tri: &ScreenTriangle, sub_pixel_bits: u32) -> f64 {
-    let eps = 2f64.powi(-(sub_pixel_bits as i32));
-    let [a, b, c] = tri.p;
-    let len2 = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).powi(2) + (u[1] - v[1]).powi(2);
-    let mut edges = [len2(a, b), len2(b, c), len2(c, a)];
-    edges.sort_by(f64::total_cmp);
-    let det = tri.area2.abs();
-    if det == 0.0 {
-        return f64::INFINITY;
-    }
-    2.0 * std::f64::consts::SQRT_2 * eps * (edges[0] + edges[1]).sqrt() / det
 }
 
 /// A derivative's interval widened by `k` of its magnitude.

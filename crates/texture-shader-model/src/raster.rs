@@ -137,7 +137,38 @@ impl Raster {
     }
 }
 
+/// A triangle's tilt (`ScreenTriangle::snap_tilt`) beyond which its attribute planes, set up
+/// from vertices snapped another way, may differ by more than a quarter of their own slope:
+/// its barycentrics are ill-conditioned, and a pixel it covers may show any mix of its
+/// vertices' attributes.
+pub const ILL_CONDITIONED_TILT: f64 = 0.25;
+
 impl ScreenTriangle {
+    /// How much the triangle's attribute gradients may tilt, relative, because its vertices
+    /// may be snapped another way ("Rasterization" leaves the rule open: a vertex lies within
+    /// one sub-pixel unit ε of its exact position either way). With E the triangle's two
+    /// shorter edges as columns, the gradient g of an affine attribute solves Eᵀg = Δf, so to
+    /// first order |Δg| <= |g| ‖E⁻¹‖ ‖ΔE‖ with ‖ΔE‖ <= 2√2 ε (each edge moves by 2ε at most)
+    /// and ‖E⁻¹‖ = 1/σ_min <= √(|e1|² + |e2|²) / |det E|.
+    pub fn snap_tilt(&self, sub_pixel_bits: u32) -> f64 {
+        let eps = 2f64.powi(-(sub_pixel_bits as i32));
+        let [a, b, c] = self.p;
+        let len2 = |u: [f64; 2], v: [f64; 2]| (u[0] - v[0]).powi(2) + (u[1] - v[1]).powi(2);
+        let mut edges = [len2(a, b), len2(b, c), len2(c, a)];
+        edges.sort_by(f64::total_cmp);
+        let det = self.area2.abs();
+        if det == 0.0 {
+            return f64::INFINITY;
+        }
+        2.0 * std::f64::consts::SQRT_2 * eps * (edges[0] + edges[1]).sqrt() / det
+    }
+
+    /// Whether another snapping may move the triangle's attributes anywhere among its
+    /// vertices' (`ILL_CONDITIONED_TILT`).
+    pub fn ill_conditioned(&self, sub_pixel_bits: u32) -> bool {
+        self.snap_tilt(sub_pixel_bits) > ILL_CONDITIONED_TILT
+    }
+
     /// Perspective-correct barycentrics at (x, y) from the unsnapped positions.
     pub fn exact_bary(&self, x: f64, y: f64) -> Option<[f64; 3]> {
         let p = [x, y];
@@ -167,6 +198,20 @@ impl ScreenTriangle {
             covered &= inside;
             let len = ((to[0] - from[0]).powi(2) + (to[1] - from[1]).powi(2)).sqrt();
             distance = distance.min(e[k].abs() / len);
+        }
+        if self.area2 == 0.0 {
+            // Of zero area here, drawn elsewhere (culling in doubt): no interior, so never
+            // covered; as an alternative it may lie in front of anything it reaches, and its
+            // attributes are anything among its vertices' (`ill_conditioned`).
+            let depth = self.z.iter().copied().fold(f64::INFINITY, f64::min);
+            return Some(Fragment {
+                triangle: index,
+                bary: [1.0 / 3.0; 3],
+                lambda: [1.0 / 3.0; 3],
+                depth,
+                covered: false,
+                edge_distance: 0.0,
+            });
         }
         let lambda = e.map(|v| v / self.area2);
         let persp = [0, 1, 2].map(|i| lambda[i] * self.inv_w[i]);
@@ -261,10 +306,6 @@ fn set_up_triangles(
         let in_doubt = (2.0 * a).abs() <= perimeter * epsilon + 3.0 * epsilon * epsilon;
         let culled_here = a == 0.0 || (cull_back && a < 0.0);
         if culled_here && !in_doubt {
-            continue;
-        }
-        if edge(p[0], p[1], p[2]) == 0.0 {
-            // No orientation, no interior: nothing to sample.
             continue;
         }
         let mut order = idx;

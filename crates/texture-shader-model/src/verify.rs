@@ -191,6 +191,10 @@ impl<'a> ModelFrame<'a> {
 
     fn fragment_outcomes(&self, f: &Fragment, x: u32, y: u32) -> Vec<Expect> {
         let tri = &self.raster.triangles[f.triangle];
+        if tri.ill_conditioned(self.precision.sub_pixel_bits) {
+            // A sliver: another snapping may put its attributes anywhere among its vertices'.
+            return vec![Expect::Any];
+        }
         let tcs = self.jittered_coordinates(tri, f, x, y);
         let spans = self.level_spans(tri, f, x, y);
         self.outcomes_at(&tcs, &spans)

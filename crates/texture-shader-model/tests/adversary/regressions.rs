@@ -262,9 +262,13 @@ fn a_projective_quotient_on_a_weight_step_may_snap_either_way() {
             offset: false,
         };
         let q = log_uniform(&mut rng, 0.2, 5.0);
-        // s/q * 2 - 0.5 and t/q * 2 - 0.5 exactly on a 1/256 step of the weight.
+        // s/q * 2 - 0.5 and t/q * 2 - 0.5 a few ULP (more than the 4 of one interpolation,
+        // fewer than the 10.5 of two and a division) from a 1/256 step of the weight.
         let step = |rng: &mut fastrand::Rng| {
-            (f64::from(rng.u32(0..4)) + 0.5 + f64::from(rng.u32(1..256)) / 256.0) / 2.0
+            let exact = (f64::from(rng.u32(0..4)) + 0.5 + f64::from(rng.u32(1..256)) / 256.0) / 2.0;
+            let ulps = 5.0 + 5.0 * rng.f64();
+            let side = if rng.bool() { 1.0 } else { -1.0 };
+            exact + side * ulps * f64::from(f32::EPSILON) * exact.abs().max(1.0)
         };
         let (s0, t0) = (step(&mut rng), step(&mut rng));
         let row = |rng: &mut fastrand::Rng| [rng.f64() - 0.5, rng.f64() - 0.5, rng.f64(), 0.0];
@@ -370,6 +374,66 @@ fn frames_hold(
             probe_colours_differ: false,
         };
         let v = judge(frame_at, device(), &drawn, None, t.levels.any()).verdict;
+        if std::env::var("REGRESSION_DEBUG").is_ok() && v.tier == Tier::Fail {
+            let r = texture_shader_model::raster::Raster::new(
+                vertices,
+                indices,
+                size,
+                size,
+                8,
+                cull_back,
+                2.0 / 256.0,
+            );
+            for tr in &r.triangles {
+                println!(
+                    "model tri {:?} p {:?} area2 {} doubt {} culled {} tilt {}",
+                    tr.vertices,
+                    tr.p,
+                    tr.area2,
+                    tr.culling_in_doubt,
+                    tr.culled_here,
+                    tr.snap_tilt(8)
+                );
+            }
+            let c = r.at(7, 7);
+            println!(
+                "nominal {:?} alts {:?} bg {}",
+                c.nominal.map(|f| (f.triangle, f.edge_distance, f.covered)),
+                c.alternatives
+                    .iter()
+                    .map(|f| (f.triangle, f.edge_distance))
+                    .collect::<Vec<_>>(),
+                c.background_possible
+            );
+            let tris = spec_adversary::raster::set_up(
+                (seed, u64::MAX),
+                adversary.raster,
+                vertices,
+                indices,
+                (size, size),
+                (8, cull_back),
+            );
+            for tr in &tris {
+                println!(
+                    "adv tri {:?} snapped {:?} covers {}",
+                    tr.v,
+                    tr.snapped,
+                    tr.covers(adversary.raster, 7, 7)
+                );
+            }
+            let at = (7 * size + 7) as usize * 4;
+            println!(
+                "rgba {:?} probe {:?}",
+                &frame.rgba[at..at + 4],
+                frame.probes[3][at / 4]
+            );
+            let m = frame_at(device());
+            println!(
+                "candidates {:?} reference {:?}",
+                m.candidates(7, 7),
+                &m.reference[at..at + 4]
+            );
+        }
         let allowed = match seed.kind {
             SeedKind::Spec => v.tier == Tier::Pass,
             SeedKind::Cts => v.tier != Tier::Fail,
@@ -416,70 +480,140 @@ fn a_constant_coordinate_reports_an_infinite_lambda() {
     frames_hold(program, t, &v, &i, 16, false);
 }
 
-/// An edge-on triangle in front of another: its area's sign, and so its culling, is another
-/// implementation's call (`raster::set_up_triangles`), and where it is only near an edge the
-/// triangle behind it may show (`raster::resolve`).
+/// A frame family: `n` frames, each from `make(rng)`, every seed judged (`frames_hold`).
+fn frame_family(
+    n: u64,
+    size: u32,
+    make: impl Fn(&mut fastrand::Rng) -> (super::fixtures::Scene, super::meshes::Mesh),
+) {
+    for k in 0..n {
+        let mut rng = fastrand::Rng::with_seed(k);
+        let (scene, mesh) = make(&mut rng);
+        frames_hold(
+            scene.program,
+            scene.textures(),
+            &mesh.vertices,
+            &mesh.indices,
+            size,
+            mesh.cull_back,
+        );
+    }
+}
+
+/// Triangles of a pixel or two under a LINEAR mipmap: a truncating rasterizer's planes tilt
+/// the quad's derivatives by up to 2√2 ε L / |det E| (`quad::snap_tilt`).
 #[test]
-fn an_edge_on_triangle_may_be_culled_and_what_is_behind_it_shown() {
+fn small_triangles_tilt_the_derivatives() {
+    frame_family(6, 32, |rng| {
+        let mut scene = super::fixtures::mipmapped(rng, Technique::Reflect);
+        scene.mips = [MipMode::Linear; 3];
+        (scene, super::meshes::mesh(rng, Technique::Reflect, 2))
+    });
+}
+
+/// Stage 0 NEAREST with a NEAREST mipmap under the offset techniques: (s', t') moves where a
+/// quad pixel reads another level (`quad::dependent_derivatives`) or, on another rasterizer's
+/// planes, another texel (the quad's ten evaluation slots).
+#[test]
+fn a_quad_may_read_two_levels_and_two_texels_of_stage0() {
+    frame_family(24, 32, |rng| {
+        let technique = [Technique::Offset, Technique::OffsetScale][rng.usize(0..2)];
+        let mut scene = super::fixtures::mipmapped(rng, technique);
+        scene.filters[0] = Filter::Nearest;
+        scene.mips[0] = MipMode::Nearest;
+        scene.mips[1] = MipMode::Linear;
+        let kind = rng.usize(0..2);
+        (scene, super::meshes::mesh(rng, technique, kind))
+    });
+}
+
+/// Window position (x, y) in pixels of a `size` square framebuffer as a clip position at depth
+/// `z` (w = 1).
+fn at_pixel(x: f64, y: f64, z: f32, size: u32) -> [f32; 4] {
+    let n = f64::from(size);
+    [
+        (2.0 * x / n - 1.0) as f32,
+        (2.0 * y / n - 1.0) as f32,
+        z,
+        1.0,
+    ]
+}
+
+/// Per-vertex reflection over two triangles: a large one behind, and `front` (three window
+/// positions) in front, each vertex's direction its own.
+fn two_layers(front: [[f64; 2]; 3], size: u32) -> Vec<Vertex> {
+    let v = |p: [f32; 4], r: [f32; 3]| Vertex {
+        clip: p,
+        tc: [[r[0], r[1], r[2], 1.0], [0.0; 4], [0.0; 4], [0.0; 4]],
+    };
+    let n = f64::from(size);
+    vec![
+        v(at_pixel(-n, -n, 0.9, size), [1.0, 0.1, 0.2]),
+        v(at_pixel(3.0 * n, -n, 0.9, size), [0.2, 1.0, 0.1]),
+        v(at_pixel(-n, 3.0 * n, 0.9, size), [0.1, 0.2, -1.0]),
+        v(
+            at_pixel(front[0][0], front[0][1], 0.2, size),
+            [-1.0, 0.0, 0.3],
+        ),
+        v(
+            at_pixel(front[1][0], front[1][1], 0.2, size),
+            [0.0, -1.0, 0.3],
+        ),
+        v(
+            at_pixel(front[2][0], front[2][1], 0.2, size),
+            [0.3, 0.3, 1.0],
+        ),
+    ]
+}
+
+/// A front triangle whose edge runs a hair from a row of pixel centres: where it is only near
+/// an edge the triangle behind may show, an alternative beside the front one
+/// (`raster::resolve`).
+#[test]
+fn what_is_behind_a_near_edge_fragment_may_show() {
     let cube = CubeMap::procedural(8);
     let program = Params::new(Technique::PerVertex, NormalFormat::Rgb8);
     let t = textures(None, Some(&cube), None, Filter::Linear);
-    let v = |x: f32, y: f32, z: f32, r: [f32; 3]| Vertex {
-        clip: [x, y, z, 1.0],
-        tc: [[r[0], r[1], r[2], 1.0], [0.0; 4], [0.0; 4], [0.0; 4]],
-    };
-    let behind = [
-        v(-1.0, -1.0, 0.9, [1.0, 0.1, 0.2]),
-        v(1.0, -1.0, 0.9, [0.2, 1.0, 0.1]),
-        v(0.0, 1.0, 0.9, [0.1, 0.2, -1.0]),
-    ];
-    // A sliver: its apex a hair off the line through the other two.
-    let sliver = [
-        v(-1.0, -0.9, 0.2, [-1.0, 0.0, 0.3]),
-        v(1.0, 0.9, 0.2, [0.0, -1.0, 0.3]),
-        v(0.0, 0.0015, 0.2, [0.3, 0.3, 1.0]),
-    ];
-    let vertices: Vec<Vertex> = behind.into_iter().chain(sliver).collect();
-    frames_hold(program, t, &vertices, &[0, 1, 2, 3, 4, 5], 32, true);
+    for k in 0..40u64 {
+        let mut rng = fastrand::Rng::with_seed(k);
+        let y = 8.5 + (rng.f64() - 0.5) * 0.008;
+        let (x0, x1) = (1.0 + rng.f64(), 14.0 + rng.f64());
+        let apex = [rng.f64() * 16.0, y + 4.0 + rng.f64() * 3.0];
+        let vertices = two_layers([[x0, y], [x1, y + (rng.f64() - 0.5) * 0.004], apex], 16);
+        frames_hold(program, t, &vertices, &[0, 1, 2, 3, 4, 5], 16, false);
+    }
 }
 
-/// Fine derivatives give each pixel of a quad its own stage-0 λ: near a level boundary a
-/// NEAREST mipmap reads one level at a pixel and the next at its neighbour
-/// (`quad::dependent_derivatives`), and a truncating rasterizer's planes move a quad pixel's
-/// NEAREST texel across a boundary (the quad's ten evaluation slots).
+/// A sliver nearly edge-on in front of another triangle: the sign of its area, and so its
+/// culling, is another implementation's call (`raster::set_up_triangles`).
 #[test]
-fn a_quad_may_read_two_levels_and_two_texels() {
-    let mut rng = fastrand::Rng::with_seed(5);
-    let normals = super::fixtures::normals(&mut rng, 256);
-    let dsdt = texture_shader_model::texture::dsdt_map(16, &normals);
+fn an_edge_on_triangle_may_be_culled_or_drawn() {
     let cube = CubeMap::procedural(8);
-    let env = texture_shader_model::texture::sphere_map(&cube, 8);
-    let chains = texture_shader_model::texture::mip::Chains::build(
-        Some((&dsdt, texture_shader_model::texture::mip::MipRule::Average)),
-        None,
-        Some(&env),
-        None,
-    );
-    let program = Params::new(Technique::Offset, NormalFormat::Rgb8);
-    let mut t = textures(Some(&dsdt), None, Some(&env), Filter::Nearest);
-    t.env_filter = Filter::Linear;
-    t.levels = Levels {
-        stage0: &chains.stage0,
-        env: &chains.env,
-        stage0_mip: MipMode::Nearest,
-        env_mip: MipMode::Linear,
-        ..t.levels
-    };
-    // A flat quad: the offset stage's base is the same everywhere, so (s', t') moves only with
-    // the DSDT texels.
-    let model = DMat4::from_translation(DVec3::new(0.0, 0.0, -3.0)) * DMat4::from_rotation_x(1.1);
-    let (v, i) = quad(model, |u, w| {
-        [
-            [(u * 3.0) as f32, (w * 3.0) as f32, 0.0, 1.0],
-            [0.4, 0.6, 0.0, 1.0],
-            [0.0; 4],
-            [0.0; 4],
-        ]
+    let program = Params::new(Technique::PerVertex, NormalFormat::Rgb8);
+    let t = textures(None, Some(&cube), None, Filter::Linear);
+    for k in 0..40u64 {
+        let mut rng = fastrand::Rng::with_seed(k);
+        let (a, b) = (
+            [1.0 + rng.f64(), 2.0 + rng.f64()],
+            [14.0 + rng.f64(), 13.0 + rng.f64()],
+        );
+        // The apex a hair off the line through a and b, on either side.
+        let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+        let off = (rng.f64() - 0.5) * 0.004;
+        let vertices = two_layers([a, b, [m[0] - off, m[1] + off]], 16);
+        frames_hold(program, t, &vertices, &[0, 1, 2, 3, 4, 5], 16, true);
+    }
+}
+
+/// Bumpy normals under a LINEAR mipmap at 64 x 64: each pixel's blend weight may step by
+/// 4 · 2^-mipmapPrecisionBits from its neighbour's, which moves R's differences by that times
+/// the levels' distance (`quad::blend_steps`).
+#[test]
+fn a_blend_weight_steps_between_neighbours() {
+    frame_family(4, 64, |rng| {
+        let mut scene = super::fixtures::mipmapped(rng, Technique::Reflect);
+        scene.mips = [MipMode::Linear; 3];
+        scene.filters = [Filter::Linear; 3];
+        (scene, super::meshes::mesh(rng, Technique::Reflect, 0))
     });
-    frames_hold(program, t, &v, &i, 32, false);
 }
