@@ -42,8 +42,9 @@ impl LevelSpans {
 }
 
 /// `jitter_slots`' slots: the pixel centre and the corners of the one-unit square, each on the
-/// snapped and on the exact planes.
+/// snapped and on the exact planes; the first two are the centre's.
 const SLOTS: usize = 10;
+const CENTRE_SLOTS: usize = 2;
 
 /// How many quads' LOD work a frame keeps: three passes read it (the probe check, the LOD
 /// probes, the candidates of the pixels off the reference), and a mip-mapped case spent half
@@ -194,11 +195,18 @@ impl<'a> ModelFrame<'a> {
         let slots = lod::quad_of(x0, y0)
             .map(|row| row.map(|(qx, qy)| self.jitter_slots(tri, triangle, qx, qy)));
         // The choices every pixel of the quad has a value for (a helper may sit where w = 0):
-        // the centre and the four corners of the one-unit square, on the snapped and on the
-        // exact planes, each the same at the four pixels. Another snapping rule moves the
-        // planes by up to a unit (which texel a NEAREST lookup at a quad pixel reads may
-        // change with it), and tilts them (`snap_tilt`, applied to the differences).
-        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..SLOTS)
+        // the centre on the snapped and on the exact planes and, where stage 0 reads NEAREST,
+        // the four corners of the one-unit square too, each the same at the four pixels.
+        // Another snapping rule moves the planes by up to a unit: which texel a NEAREST lookup
+        // at a quad pixel reads may change with it, where a LINEAR one moves continuously and
+        // its differences change only to second order. It also tilts them (`snap_tilt`,
+        // applied to the differences).
+        let taken = if self.textures.stage0_filter == crate::Filter::Nearest {
+            SLOTS
+        } else {
+            CENTRE_SLOTS
+        };
+        let choices: Vec<Quad<[[f64; 4]; 4]>> = (0..taken)
             .filter_map(|k| {
                 let [[a, b], [c, d]] = slots.each(|p| p[k]);
                 Some([[a?, b?], [c?, d?]])
