@@ -65,3 +65,25 @@ fn the_adversary_device_is_named_and_a_bad_seed_is_refused() {
         "{stderr}"
     );
 }
+
+/// The whole tree at 64 x 64 on a spec-only seed: every scene case passes (a QualityWarning
+/// would be the suite's relaxed tier needed by a conformant implementation; a Fail, the worst
+/// bug the suite can have).
+#[test]
+fn every_scene_case_passes_on_a_spec_only_seed() {
+    let dir = tempdir("adversary-tree");
+    let out = binary()
+        .args(["--device", "adversary:spec:11", "conform", "--size=64x64"])
+        .arg(format!("--out={}", dir.display()))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    let got = results(&dir);
+    assert!(got.len() > 200, "{stdout}");
+    let other: Vec<_> = got
+        .iter()
+        .filter(|(_, s)| s != "Pass" && s != "Skip")
+        .collect();
+    assert!(other.is_empty(), "{other:?}");
+}

@@ -61,6 +61,9 @@ pub(crate) fn unorm8(ch: &mut Chooser, v: f32) -> u8 {
     }) as u8
 }
 
+/// One step of the program at one invocation of a quad, at (row, column).
+type Step<'s> = dyn FnMut(&mut Arith, &mut Invocation, (usize, usize)) + 's;
+
 /// The adversary's draws of one seed.
 pub struct Adversary {
     /// The seed.
@@ -191,7 +194,8 @@ impl Adversary {
                     continue;
                 }
                 let at = (y * w + x) as usize;
-                if !(depths[r][c] < depth[at]) {
+                // LESS: an equal depth keeps the earlier fragment, and NaN never passes.
+                if depths[r][c].is_nan() || depths[r][c] >= depth[at] {
                     continue;
                 }
                 depth[at] = depths[r][c];
@@ -225,22 +229,19 @@ impl Adversary {
         invs: &mut Quad<Invocation>,
     ) {
         let p = draw.program;
-        let each =
-            |choosers: &mut Quad<Chooser>,
-             invs: &mut Quad<Invocation>,
-             f: &mut dyn FnMut(&mut Arith, &mut Invocation, (usize, usize))| {
-                for r in 0..2 {
-                    for c in 0..2 {
-                        f(
-                            &mut Arith {
-                                ch: &mut choosers[r][c],
-                            },
-                            &mut invs[r][c],
-                            (r, c),
-                        );
-                    }
+        let each = |choosers: &mut Quad<Chooser>, invs: &mut Quad<Invocation>, f: &mut Step| {
+            for r in 0..2 {
+                for c in 0..2 {
+                    f(
+                        &mut Arith {
+                            ch: &mut choosers[r][c],
+                        },
+                        &mut invs[r][c],
+                        (r, c),
+                    );
                 }
-            };
+            }
+        };
         let reads_stage0 = p.technique != Technique::PerVertex;
         each(choosers, invs, &mut |a, inv, _| {
             inv.st0 = stage0_coords(a, inv.tc[0], p.projective.stage0);

@@ -166,7 +166,7 @@ impl Triangle {
         let last = |v: f64, n: u32| ((v - 0.5).floor()).min(f64::from(n) - 1.0);
         let (x0, x1) = (first(lo(0)), last(hi(0), size.0));
         let (y0, y1) = (first(lo(1)), last(hi(1), size.1));
-        (x0 <= x1 && y0 <= y1).then(|| ([x0 as u32, y0 as u32], [x1 as u32, y1 as u32]))
+        (x0 <= x1 && y0 <= y1).then_some(([x0 as u32, y0 as u32], [x1 as u32, y1 as u32]))
     }
 
     /// The perspective-correct barycentric weights at the centre of (x, y), in fp32, and the

@@ -209,7 +209,7 @@ pub const FREEDOMS: &[Freedom] = &[
             function: "computeTextureLookupDiff",
             threshold: "a pixel within 1/2^4 px of the diagonal may belong to either triangle",
         },
-        pass: "an edge may move 2 sub-pixel units at the device's bits: a pixel that close may show either triangle or the clear colour",
+        pass: "an edge may move 2 sub-pixel units at the device's bits: a pixel that close may show either triangle, what is behind, or the clear colour; a triangle whose area's sign that can flip may be drawn or culled; a sliver (snap tilt over 1/4) any mix of its vertices",
         relaxed: Some("a pixel within 1/16 px of an edge may show either triangle (the CTS's posEps, MIN_SUBPIXEL_BITS 4); attributes still at the device's bits"),
     },
     Freedom {
@@ -223,7 +223,7 @@ pub const FREEDOMS: &[Freedom] = &[
             function: "calcTriangleInterpolationWeights",
             threshold: "the sample anywhere in a square of 2/2^subPixelBits; weights with a few ULP of fp32 each",
         },
-        pass: "the attributes at the centre and the corners of a one-unit square, on the snapped and exact planes, plus 4 ULP",
+        pass: "the attributes at the centre and the corners of a one-unit square, on the snapped and exact planes, plus 4 ULP (s/q: 2 x 4 + 2.5); a quad's differences tilted by 2√2 ε L / |det E|",
         relaxed: None,
     },
     Freedom {
@@ -371,7 +371,7 @@ pub const FREEDOMS: &[Freedom] = &[
             function: "verifyTextureResult (lodBits 5, retry 4); vktTextureMipmapTests.cpp lodBits 8 (2D), 6 (cube), no retry",
             threshold: "lodBits 5; the retry's 4",
         },
-        pass: "2^-mipmapPrecisionBits either way",
+        pass: "2^-mipmapPrecisionBits either way; a LINEAR mipmap's δ may step 4 x 2^-bits between a quad's pixels",
         relaxed: Some("2^-4 (the spec's minimum mipmapPrecisionBits and the CTS's retry)"),
     },
     Freedom {

@@ -297,6 +297,7 @@ impl<'a> ModelFrame<'a> {
     /// - z = sqrt(1 - x^2 - y^2) has ‖∇²z‖ <= 1/z^3: over a texel box of half-width h the
     ///   surface lies within h^2/z^3 of the corners' bilinear patch, which moves N' by
     ///   ‖M‖ h^2/z^3 and R by 4|E|/|N'| times that.
+    ///
     /// `None` where the box is not small against its distance from 0 (ρ > |N'|/4, a border
     /// texel, a vanishing normal, HILO at the rim), where its corners bound nothing.
     fn curvature(&self, tcs: &[[[f64; 4]; 4]], lo: [f64; 4], hi: [f64; 4]) -> Option<f64> {
@@ -320,14 +321,15 @@ impl<'a> ModelFrame<'a> {
             .map(|m| m * m)
             .sum::<f64>()
             .sqrt();
-        if !(rho <= nearest / CORNER_BOX_SIZE) {
+        // NaN (an unbounded box) is no small box either.
+        if rho.is_nan() || rho > nearest / CORNER_BOX_SIZE {
             return None;
         }
         let delta = rho / nearest;
         let mut extra = 16.0 * delta * delta;
         if matches!(format, NormalFormat::Hilo8 | NormalFormat::Hilo16) {
             let z = n[2].lo;
-            if !(z > 0.0) {
+            if z.is_nan() || z <= 0.0 {
                 return None;
             }
             let h = (0..2).map(|k| 0.5 * (hi[k] - lo[k])).fold(0.0, f64::max);
