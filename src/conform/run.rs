@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context as _, Result};
 
 use super::fault::{self, Fault};
-use super::verdict::{self, LOOKUP_STAGE};
+use super::verdict::{self, EXPECT_STAGE, LOOKUP_STAGE};
 use super::{synthetic, Case, CaseKind, CaseResult, Status};
 use crate::render::Frame;
 use crate::vk::context::SetupError;
@@ -266,10 +266,6 @@ fn failing_pixel(
     };
     probed.or_else(lod).or_else(|| strict.deepest_failure())
 }
-
-/// The stage the scene's own expectations are charged to when the model is satisfied and an
-/// expectation is not: the test's oracle and this model disagree about the picture.
-pub const EXPECT_STAGE: &str = "expect";
 
 /// The model's verdict with the scene's `[[expect]]` outcomes: each one reported in the
 /// detail, and a failing one fails a case the model passed.

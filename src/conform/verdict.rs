@@ -9,6 +9,10 @@ use super::Status;
 
 pub use model::verdict::{COLOUR_STAGE, LOD_STAGE, LOOKUP_STAGE};
 
+/// The stage the scene's own expectations are charged to when the model is satisfied and an
+/// expectation is not: the test's oracle and this model disagree about the picture.
+pub const EXPECT_STAGE: &str = "expect";
+
 /// Every stage a `Fail` can name, in program order: the GPU set-up's vertex program, the
 /// probed fragment stages, the LOD diagnosis (reported as `lookup`, "(LOD)" in the detail),
 /// the colour, and a scene file's own expected colours (docs/conformance.md's stage table).
@@ -21,7 +25,7 @@ pub const FAILING_STAGES: [&str; 9] = [
     LOD_STAGE,
     model::bounds::STAGES[4],
     COLOUR_STAGE,
-    super::run::EXPECT_STAGE,
+    EXPECT_STAGE,
 ];
 
 /// The spec's minimum precision limits (subPixelPrecisionBits, subTexelPrecisionBits and

@@ -6,6 +6,7 @@
 //! the report (per-row hit counts, per-stage tightness) goes to stdout and to
 //! target/adversary/<test>.txt.
 
+mod directions;
 mod fixtures;
 mod fragments;
 mod frames;
