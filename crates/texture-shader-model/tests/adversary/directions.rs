@@ -142,6 +142,7 @@ fn the_grids_check_of_r_holds_the_adversary_and_flags_a_wrong_r() {
             }
         }
     }
+    println!("directions: {judged} lanes within; the wrong R beyond twice the bound at {wrong}, flagged at {flagged}");
     assert_eq!(
         flagged, wrong,
         "every R beyond the bound by the test's angle is flagged"

@@ -1,0 +1,110 @@
+//! The verdict code shown failing on known-bad input: the comparator's figures and failing
+//! pixel on an image with planted errors, and λ's interval tight enough to exclude a level off.
+//! The adversary (tests/adversary) shows the bounds hold a conformant driver; these show the
+//! figures a driver engineer reads are the ones the image has.
+
+use texture_shader_model::compare::{compare, Comparison, Tolerance};
+use texture_shader_model::interval::Iv;
+use texture_shader_model::lod;
+use texture_shader_model::Expect;
+
+const TOL: Tolerance = Tolerance {
+    lsb: 1,
+    reason: "the test's own: one step either way",
+};
+
+const W: u32 = 16;
+const H: u32 = 12;
+
+/// A grey W x H reference and a copy with `errors` (x, y, steps) added to its red channel.
+fn images(errors: &[(u32, u32, u8)]) -> (Vec<u8>, Vec<u8>) {
+    let reference: Vec<u8> = (0..W * H).flat_map(|_| [100, 100, 100, 255]).collect();
+    let mut result = reference.clone();
+    for &(x, y, steps) in errors {
+        result[((y * W + x) * 4) as usize] += steps;
+    }
+    (result, reference)
+}
+
+fn mask_at(c: &Comparison, x: u32, y: u32) -> [u8; 4] {
+    let at = ((y * W + x) * 4) as usize;
+    c.mask[at..at + 4].try_into().unwrap()
+}
+
+#[test]
+fn a_matching_image_passes_with_zero_figures() {
+    let (result, reference) = images(&[(3, 4, 1)]);
+    let c = compare(&result, &reference, W, H, TOL, |_, _| Vec::new());
+    assert!(c.passed());
+    assert_eq!((c.max_error, c.failed, c.candidate_accepted), (1, 0, 0));
+    assert_eq!(c.mean_error, 1.0 / f64::from(W * H));
+    assert_eq!((c.first_failure, c.deepest_failure()), (None, None));
+    assert_eq!(mask_at(&c, 3, 4), [0, 255, 0, 255]);
+}
+
+#[test]
+fn planted_errors_give_their_count_mean_first_and_deepest_pixel() {
+    // A lone failure at (1, 0), first in row order; a 3 x 3 block around (9, 6), whose centre
+    // has the most failing neighbours; one pixel a candidate accepts and one left open.
+    let mut errors = vec![(1, 0, 5)];
+    errors.extend((8..11).flat_map(|x| (5..8).map(move |y| (x, y, 7))));
+    errors.extend([(14, 2, 20), (2, 10, 30)]);
+    let (result, reference) = images(&errors);
+    let candidates = |x, y| match (x, y) {
+        (14, 2) => vec![Expect::Range {
+            lo: [0.45, 0.38, 0.38, 1.0],
+            hi: [0.48, 0.40, 0.40, 1.0],
+        }],
+        (2, 10) => vec![Expect::Any],
+        _ => vec![Expect::Range {
+            lo: [0.39; 4],
+            hi: [0.39, 0.39, 0.39, 1.0],
+        }],
+    };
+    let c = compare(&result, &reference, W, H, TOL, candidates);
+    assert!(!c.passed());
+    assert_eq!((c.failed, c.candidate_accepted, c.any_accepted), (10, 2, 1));
+    assert_eq!(c.max_error, 30);
+    let sum = 5 + 9 * 7 + 20 + 30;
+    assert_eq!(c.mean_error, f64::from(sum) / f64::from(W * H));
+    assert_eq!(c.first_failure, Some((1, 0)));
+    assert_eq!(c.deepest_failure(), Some((9, 6)));
+    assert_eq!(mask_at(&c, 1, 0), [255, 0, 0, 255]);
+    assert_eq!(mask_at(&c, 14, 2), [255, 255, 0, 255]);
+    assert_eq!(mask_at(&c, 2, 10), [0, 0, 255, 255]);
+}
+
+/// λ at a uniform scale of 2^k texels per pixel along both axes, every other component zero.
+fn lambda_at(k: i32, bits: u32) -> Iv {
+    let d = Iv::point(2f64.powi(k) / 256.0);
+    let zero = Iv::point(0.0);
+    lod::lambda_2d([d, zero], [zero, d], 256, 256, bits)
+}
+
+#[test]
+fn lambda_holds_log2_rho_within_the_scale_factor_freedom_and_no_more() {
+    for k in [-3, 0, 2, 5] {
+        let l = lambda_at(k, 4);
+        let slack = 2f64.powi(-4);
+        // "Scale Factor Operation": max(|mux|, |mvx|) <= ρx <= √2 (|mux| + |mvx|): here
+        // 2^k <= ρ <= √2 2^k, so λ in [k, k + 1/2], widened by 2^-mipmapPrecisionBits.
+        let (lo, hi) = (f64::from(k) - slack, f64::from(k) + 0.5 + slack);
+        assert!(
+            (l.lo - lo).abs() < 1e-6 && (l.hi - hi).abs() < 1e-6,
+            "2^{k}: λ {l:?}, the spec's [{lo}, {hi}]"
+        );
+        // A driver a level off (a LOD bias of ±1) is outside.
+        assert!(!l.contains(f64::from(k) + 1.0) && !l.contains(f64::from(k) - 1.0));
+    }
+}
+
+#[test]
+fn lambda_of_zero_derivatives_is_minus_infinity_and_of_unbounded_ones_reaches_infinity() {
+    let zero = Iv::point(0.0);
+    let l = lod::lambda_2d([zero; 2], [zero; 2], 64, 64, 6);
+    // 0 x 64 rounded outward in fp32 reaches the denormals (a driver may keep one): λ far
+    // below any level, magnification either way.
+    assert!(l.lo == f64::NEG_INFINITY && l.hi < -100.0, "{l:?}");
+    let l = lod::lambda_2d([Iv::EVERYTHING, zero], [zero; 2], 64, 64, 6);
+    assert_eq!((l.lo, l.hi), (f64::NEG_INFINITY, f64::INFINITY));
+}
