@@ -11,6 +11,7 @@ mod fixtures;
 mod fragments;
 mod frames;
 mod meshes;
+mod power;
 mod regressions;
 mod rows;
 
