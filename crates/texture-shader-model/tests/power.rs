@@ -108,3 +108,35 @@ fn lambda_of_zero_derivatives_is_minus_infinity_and_of_unbounded_ones_reaches_in
     let l = lod::lambda_2d([Iv::EVERYTHING, zero], [zero; 2], 64, 64, 6);
     assert_eq!((l.lo, l.hi), (f64::NEG_INFINITY, f64::INFINITY));
 }
+
+/// The model's guard is the programs' (glsl/include/texture_shader.glsl): a zero or non-finite
+/// R becomes -E, and -Z where E is zero too, in every formulation.
+#[test]
+fn the_guard_gives_minus_e_then_minus_z() {
+    use texture_shader_model::program::ReflectForm;
+    use texture_shader_model::stages::reflect_by_form;
+    let e = [0.25f32, -0.5, 1.0];
+    for form in [
+        ReflectForm::Division,
+        ReflectForm::Normalize,
+        ReflectForm::DivisionFree,
+        ReflectForm::Fp16,
+    ] {
+        assert_eq!(
+            reflect_by_form(form, [0.0; 3], e),
+            [-0.25, 0.5, -1.0],
+            "{form:?}"
+        );
+        assert_eq!(
+            reflect_by_form(form, [0.0; 3], [0.0; 3]),
+            [0.0, 0.0, -1.0],
+            "{form:?}"
+        );
+        let n = [0.0, 0.0, 1.0];
+        assert_eq!(
+            reflect_by_form(form, n, [0.0; 3]),
+            [0.0, 0.0, -1.0],
+            "{form:?}"
+        );
+    }
+}

@@ -69,7 +69,8 @@ fn planted(frame: &Frame, bug: Bug, operand_error: f32) -> (Vec<u8>, [Vec<[f32; 
     (rgba, probes)
 }
 
-fn verdict(scene: &Scene, mesh: &Mesh, rgba: &[u8], probes: &[Vec<[f32; 4]>; 4]) -> Verdict {
+/// The verdict, and the comparison's mean error against the reference (in 8-bit steps).
+fn verdict(scene: &Scene, mesh: &Mesh, rgba: &[u8], probes: &[Vec<[f32; 4]>; 4]) -> (Verdict, f64) {
     let textures = scene.textures();
     let frame_at = |precision| {
         ModelFrame::new(
@@ -91,14 +92,14 @@ fn verdict(scene: &Scene, mesh: &Mesh, rgba: &[u8], probes: &[Vec<[f32; 4]>; 4])
         probes,
         probe_colours_differ: false,
     };
-    judge(
+    let j = judge(
         frame_at,
         super::device(),
         &drawn,
         None,
         textures.levels.any(),
-    )
-    .verdict
+    );
+    (j.verdict, j.comparison.mean_error)
 }
 
 /// The fetched normal's error the bug adds: twice the CTS's relaxed LINEAR tolerance for the
@@ -162,14 +163,29 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
             clear: CLEAR,
         };
         let frame = adversary.draw(&draw, &geometry);
-        let own = verdict(&scene, &mesh, &frame.rgba, &frame.probes);
+        let (own, _) = verdict(&scene, &mesh, &frame.rgba, &frame.probes);
         assert_eq!(own.tier, Tier::Pass, "{}: {}", scene.label, own.detail);
+        let nominal = Adversary::with_rows(seed, 0);
+        let plain = nominal.draw(
+            &nominal.draw_of(scene.program, &textures, Limits::PROFILE),
+            &geometry,
+        );
+        let (_, nominal_mean) = verdict(&scene, &mesh, &plain.rgba, &plain.probes);
+        // The reference is the nominal image: the adversary with every row nominal (RTE, no
+        // fusing, exact weights) differs from it by fp32 rounding and the output code's tie,
+        // a step at few pixels (mean 0.33 steps at most, measured); a model that filters or
+        // fetches wrongly moves its reference at every pixel a lookup reads.
+        assert!(
+            nominal_mean < 1.0,
+            "{}: the nominal frame is {nominal_mean} steps from the reference on average",
+            scene.label
+        );
         for (b, &(bug, stage)) in BUGS.iter().enumerate() {
             if bug == Bug::LambdaOff && !textures.levels.any() {
                 continue;
             }
             let (rgba, probes) = planted(&frame, bug, operand_error(&scene));
-            let v = verdict(&scene, &mesh, &rgba, &probes);
+            let (v, _) = verdict(&scene, &mesh, &rgba, &probes);
             judged[b] += 1;
             if v.tier == Tier::Fail {
                 failed[b] += 1;
