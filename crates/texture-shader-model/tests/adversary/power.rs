@@ -27,14 +27,17 @@ enum Bug {
     ColourOff,
     /// The cube lookup's λ a level high (mip-mapped scenes).
     LambdaOff,
+    /// Both: the λ's Fail stands before the colours' (`verdict::combined`).
+    LambdaAndColourOff,
 }
 
-const BUGS: [(Bug, &str); 5] = [
+const BUGS: [(Bug, &str); 6] = [
     (Bug::NoFactor2, "lookup"),
     (Bug::EyeNegated, "eye"),
     (Bug::OperandOff, "operand"),
     (Bug::ColourOff, "colour"),
     (Bug::LambdaOff, LOD_STAGE),
+    (Bug::LambdaAndColourOff, LOD_STAGE),
 ];
 
 fn dot(a: [f32; 4], b: [f32; 4]) -> f32 {
@@ -64,6 +67,10 @@ fn planted(frame: &Frame, bug: Bug, operand_error: f32) -> (Vec<u8>, [Vec<[f32; 
             Bug::OperandOff => probes[0][p][0] += operand_error,
             Bug::ColourOff => rgba[4 * p] = rgba[4 * p].wrapping_add(40),
             Bug::LambdaOff => probes[3][p][3] += 1.0,
+            Bug::LambdaAndColourOff => {
+                probes[3][p][3] += 1.0;
+                rgba[4 * p] = rgba[4 * p].wrapping_add(40);
+            }
         }
     }
     (rgba, probes)
@@ -180,8 +187,15 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
             "{}: the nominal frame is {nominal_mean} steps from the reference on average",
             scene.label
         );
+        let mut lambda_failed = false;
         for (b, &(bug, stage)) in BUGS.iter().enumerate() {
-            if bug == Bug::LambdaOff && !textures.levels.any() {
+            // Both bugs at once name the λ where the λ alone fails, else the colour.
+            let stage = match bug {
+                Bug::LambdaAndColourOff if !lambda_failed => "colour",
+                _ => stage,
+            };
+            let lambda = matches!(bug, Bug::LambdaOff | Bug::LambdaAndColourOff);
+            if lambda && !textures.levels.any() {
                 continue;
             }
             let (rgba, probes) = planted(&frame, bug, operand_error(&scene));
@@ -189,6 +203,7 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
             judged[b] += 1;
             if v.tier == Tier::Fail {
                 failed[b] += 1;
+                lambda_failed |= bug == Bug::LambdaOff;
                 if !v.stage.starts_with(stage) && !v.detail.contains(stage) {
                     wrong_stage.push(format!("{bug:?} failed at {}: {}", v.stage, v.detail));
                 }
@@ -204,12 +219,13 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
     // λ a level high fails wherever the spec's interval is narrower than a level; where the
     // quad's neighbours reach it, it is the CTS's QualityWarning, and where every λ of the
     // frame stays below level 0 (magnification), the lookup is the same and it may pass.
-    let lambda = BUGS.len() - 1;
+    let lambda = BUGS.len() - 2;
     assert_eq!(
         failed[..lambda],
         judged[..lambda],
         "every planted frame fails: {table:?}"
     );
     assert!(failed[lambda] * 3 >= judged[lambda] * 2, "{table:?}");
+    assert_eq!(failed[lambda + 1], judged[lambda + 1], "{table:?}");
     assert!(wrong_stage.is_empty(), "{wrong_stage:#?}");
 }
