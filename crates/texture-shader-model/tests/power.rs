@@ -140,3 +140,36 @@ fn the_guard_gives_minus_e_then_minus_z() {
         );
     }
 }
+
+/// A cube footprint's colour range is its texels' least and greatest byte, no wider, and only
+/// a footprint that reaches a corner is unconstrained ("Cube Map Edge Handling").
+#[test]
+fn a_cube_footprint_range_is_its_texels_and_a_corner_only_at_a_corner() {
+    use texture_shader_model::sample::cube_range;
+    use texture_shader_model::texture::CubeMap;
+    use texture_shader_model::Filter;
+    let cube = CubeMap::procedural(16);
+    // NEAREST over s in [0.3, 0.45], t in [0.5, 0.6] on +Y: texels 4..=7 x 8..=9.
+    let (lo, hi, corner) = cube_range(&cube, 2, [0.3, 0.45], [0.5, 0.6], Filter::Nearest);
+    let mut want = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    for j in 8..=9 {
+        for texel in cube.row(2, j, 4..8).chunks_exact(4) {
+            for c in 0..4 {
+                let v = f64::from(texel[c]) / 255.0;
+                want.0[c] = want.0[c].min(v);
+                want.1[c] = want.1[c].max(v);
+            }
+        }
+    }
+    assert_eq!((lo, hi, corner), (want.0, want.1, false));
+    assert!(
+        (0..3).any(|c| hi[c] > lo[c]),
+        "a footprint of one colour tests nothing"
+    );
+    // LINEAR at the face's corner reads past two edges at once: the corner texel.
+    let (_, _, corner) = cube_range(&cube, 2, [0.0, 0.01], [0.0, 0.01], Filter::Linear);
+    assert!(corner);
+    // LINEAR across one edge only reads the neighbouring face, no corner.
+    let (_, _, corner) = cube_range(&cube, 2, [0.0, 0.01], [0.5, 0.6], Filter::Linear);
+    assert!(!corner);
+}
