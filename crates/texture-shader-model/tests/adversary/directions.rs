@@ -38,6 +38,15 @@ fn unit(rng: &mut fastrand::Rng) -> [f32; 3] {
     v.map(|c| c / n)
 }
 
+/// The exact R of the division form by the test's own arithmetic: N' = (T1.n, T2.n, T3.n),
+/// R = 2 (N'.E)/(N'.N') N' - E, in f64.
+fn exact_r(n: [f64; 3], rows: [[f64; 3]; 3], e: [f64; 3]) -> [f64; 3] {
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let np = rows.map(|r| dot(r, n));
+    let k = 2.0 * dot(np, e) / dot(np, np);
+    [0, 1, 2].map(|c| k * np[c] - e[c])
+}
+
 /// R as the adversary computes it from an exact stage-0 texel, through the guard.
 fn adversary_r(
     draw: &Draw,
@@ -115,6 +124,12 @@ fn the_grids_check_of_r_holds_the_adversary_and_flags_a_wrong_r() {
                 .enumerate()
             {
                 judged += 1;
+                let n = texture_shader_model::decode_normal::<f64>(format, model_texels[l]);
+                let (truth, own) = (check.truth_at(model_texels[l]), exact_r(n, rows64, e64));
+                assert!(
+                    angle(truth, own) < 1e-9,
+                    "the check's truth {truth:?} is not R {own:?}"
+                );
                 assert!(
                     observed <= allowed,
                     "{} under {}: texel {:?} rows {rows:?} e {e:?}: R {:?} is {observed} from the truth, {allowed} allowed",
