@@ -147,8 +147,34 @@ fn stage_verdict<'a>(
         .flatten();
     Some(match within {
         Some(row) => Verdict::warning(format!("{what}; {row}")),
+        None if relaxable => beyond_relaxed(stage, what, frame_at, device, drawn),
         None => Verdict::fail(&stage.stage, what),
     })
+}
+
+/// A Fail names the first stage beyond even the CTS's relaxed tolerances: an earlier stage
+/// beyond only its Pass bound (a QualityWarning alone) is not the stage the bug is in.
+fn beyond_relaxed<'a>(
+    first: &StageStat,
+    what: String,
+    frame_at: &impl Fn(Precision) -> ModelFrame<'a>,
+    device: Precision,
+    drawn: &Drawn,
+) -> Verdict {
+    let relaxed = frame_at(device.relaxed()).check_probes(drawn.probes);
+    match relaxed.first_failing_stage() {
+        Some(s) if s.stage != first.stage => Verdict::fail(
+            &s.stage,
+            format!(
+                "stage {} out of bounds at the CTS's relaxed tolerances: observed/allowed {:.3} \
+                 at {:?}; before it, {what}, within them",
+                s.stage,
+                s.max_ratio,
+                s.worst_pixel.unwrap_or_default()
+            ),
+        ),
+        _ => Verdict::fail(&first.stage, what),
+    }
 }
 
 /// The LOD probes' verdict: a λ outside the interval the device's mipmapPrecisionBits allow

@@ -29,15 +29,23 @@ enum Bug {
     LambdaOff,
     /// Both: the λ's Fail stands before the colours' (`verdict::combined`).
     LambdaAndColourOff,
+    /// The fetched normal three steps high in x: beyond the Pass bound, within the relaxed
+    /// one for SNORM8, R16G16_SNORM and half floats.
+    OperandSlightlyOff,
+    /// That and R's factor 2 dropped: the Fail names `lookup`, where the normal alone is a
+    /// QualityWarning.
+    OperandSlightlyOffAndNoFactor2,
 }
 
-const BUGS: [(Bug, &str); 6] = [
+const BUGS: [(Bug, &str); 8] = [
     (Bug::NoFactor2, "lookup"),
     (Bug::EyeNegated, "eye"),
     (Bug::OperandOff, "operand"),
     (Bug::ColourOff, "colour"),
     (Bug::LambdaOff, LOD_STAGE),
     (Bug::LambdaAndColourOff, LOD_STAGE),
+    (Bug::OperandSlightlyOff, "operand"),
+    (Bug::OperandSlightlyOffAndNoFactor2, "lookup"),
 ];
 
 fn dot(a: [f32; 4], b: [f32; 4]) -> f32 {
@@ -45,7 +53,11 @@ fn dot(a: [f32; 4], b: [f32; 4]) -> f32 {
 }
 
 /// The frame with `bug` in it.
-fn planted(frame: &Frame, bug: Bug, operand_error: f32) -> (Vec<u8>, [Vec<[f32; 4]>; 4]) {
+fn planted(
+    frame: &Frame,
+    bug: Bug,
+    (operand_error, step): (f32, f32),
+) -> (Vec<u8>, [Vec<[f32; 4]>; 4]) {
     let mut rgba = frame.rgba.clone();
     let mut probes = frame.probes.clone();
     for p in 0..probes[0].len() {
@@ -54,7 +66,12 @@ fn planted(frame: &Frame, bug: Bug, operand_error: f32) -> (Vec<u8>, [Vec<[f32; 
         let guarded = dot(n_prime, n_prime) == 0.0;
         match bug {
             Bug::NoFactor2 | Bug::EyeNegated if guarded => {}
-            Bug::NoFactor2 => {
+            Bug::OperandSlightlyOffAndNoFactor2 if guarded => {}
+            Bug::OperandSlightlyOff => probes[0][p][0] += 3.0 * step,
+            Bug::NoFactor2 | Bug::OperandSlightlyOffAndNoFactor2 => {
+                if bug == Bug::OperandSlightlyOffAndNoFactor2 {
+                    probes[0][p][0] += 3.0 * step;
+                }
                 let k = dot(n_prime, e) / dot(n_prime, n_prime);
                 let r = &mut probes[3][p];
                 (0..3).for_each(|c| r[c] = k * n_prime[c] - e[c]);
@@ -112,12 +129,14 @@ fn verdict(scene: &Scene, mesh: &Mesh, rgba: &[u8], probes: &[Vec<[f32; 4]>; 4])
 /// The fetched normal's error the bug adds: twice the CTS's relaxed LINEAR tolerance for the
 /// format (the freedoms table's FilterArithmetic row: SNORM8 four steps, R16G16_SNORM and half
 /// floats 2^-7), four steps of UNORM8, which has none; a bug within it is a QualityWarning.
-fn operand_error(scene: &Scene) -> f32 {
+/// And one step of the format.
+fn operand_error(scene: &Scene) -> (f32, f32) {
     use texture_shader_model::texture::NormalFormat;
     match scene.program.normal_format {
-        NormalFormat::Rgb8 => 4.0 * 2.0 / 255.0,
-        NormalFormat::Hilo8 => 8.0 / 127.0,
-        NormalFormat::Hilo16 | NormalFormat::Rgba16f => 2f32.powi(-6),
+        NormalFormat::Rgb8 => (4.0 * 2.0 / 255.0, 2.0 / 255.0),
+        NormalFormat::Hilo8 => (8.0 / 127.0, 1.0 / 127.0),
+        NormalFormat::Hilo16 => (2f32.powi(-6), 1.0 / 32767.0),
+        NormalFormat::Rgba16f => (2f32.powi(-6), 2f32.powi(-11)),
     }
 }
 
@@ -187,11 +206,12 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
             "{}: the nominal frame is {nominal_mean} steps from the reference on average",
             scene.label
         );
-        let mut lambda_failed = false;
+        let (mut lambda_failed, mut slightly) = (false, Tier::Pass);
         for (b, &(bug, stage)) in BUGS.iter().enumerate() {
             // Both bugs at once name the λ where the λ alone fails, else the colour.
             let stage = match bug {
                 Bug::LambdaAndColourOff if !lambda_failed => "colour",
+                Bug::OperandSlightlyOffAndNoFactor2 if slightly == Tier::Fail => "operand",
                 _ => stage,
             };
             let lambda = matches!(bug, Bug::LambdaOff | Bug::LambdaAndColourOff);
@@ -201,6 +221,9 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
             let (rgba, probes) = planted(&frame, bug, operand_error(&scene));
             let (v, _) = verdict(&scene, &mesh, &rgba, &probes);
             judged[b] += 1;
+            if bug == Bug::OperandSlightlyOff {
+                slightly = v.tier;
+            }
             if v.tier == Tier::Fail {
                 failed[b] += 1;
                 lambda_failed |= bug == Bug::LambdaOff;
@@ -219,13 +242,18 @@ fn a_wrong_driver_fails_at_the_stage_of_its_bug() {
     // λ a level high fails wherever the spec's interval is narrower than a level; where the
     // quad's neighbours reach it, it is the CTS's QualityWarning, and where every λ of the
     // frame stays below level 0 (magnification), the lookup is the same and it may pass.
-    let lambda = BUGS.len() - 2;
+    let (lambda, both, slightly, slightly_and_r) = (4, 5, 6, 7);
     assert_eq!(
         failed[..lambda],
         judged[..lambda],
         "every planted frame fails: {table:?}"
     );
     assert!(failed[lambda] * 3 >= judged[lambda] * 2, "{table:?}");
-    assert_eq!(failed[lambda + 1], judged[lambda + 1], "{table:?}");
+    // Three steps of a format the CTS relaxes may be a QualityWarning alone, but not with R
+    // wrong too, which must be named.
+    assert!(failed[slightly] < judged[slightly], "{table:?}");
+    for k in [both, slightly_and_r] {
+        assert_eq!(failed[k], judged[k], "{table:?}");
+    }
     assert!(wrong_stage.is_empty(), "{wrong_stage:#?}");
 }
