@@ -154,8 +154,8 @@ fn a_cube_footprint_range_is_its_texels_and_a_corner_only_at_a_corner() {
     let mut want = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
     for j in 8..=9 {
         for texel in cube.row(2, j, 4..8).chunks_exact(4) {
-            for c in 0..4 {
-                let v = f64::from(texel[c]) / 255.0;
+            for (c, &byte) in texel.iter().enumerate() {
+                let v = f64::from(byte) / 255.0;
                 want.0[c] = want.0[c].min(v);
                 want.1[c] = want.1[c].max(v);
             }
