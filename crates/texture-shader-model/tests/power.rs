@@ -107,6 +107,20 @@ fn lambda_of_zero_derivatives_is_minus_infinity_and_of_unbounded_ones_reaches_in
     assert!(l.lo == f64::NEG_INFINITY && l.hi < -100.0, "{l:?}");
     let l = lod::lambda_2d([Iv::EVERYTHING, zero], [zero; 2], 64, 64, 6);
     assert_eq!((l.lo, l.hi), (f64::NEG_INFINITY, f64::INFINITY));
+    // A texel-space derivative with an unknown end (NaN) bounds nothing, whichever end.
+    for d in [
+        Iv {
+            lo: f64::NAN,
+            hi: 0.5,
+        },
+        Iv {
+            lo: 0.25,
+            hi: f64::NAN,
+        },
+    ] {
+        let l = lod::lambda([d, zero], [zero, d], 6);
+        assert_eq!((l.lo, l.hi), (f64::NEG_INFINITY, f64::INFINITY), "{d:?}");
+    }
 }
 
 /// The model's guard is the programs' (glsl/include/texture_shader.glsl): a zero or non-finite
