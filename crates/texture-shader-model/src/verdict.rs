@@ -101,19 +101,21 @@ pub fn relaxed_detail(row: FreedomId) -> String {
 /// The first row whose relaxed tolerance alone makes `holds` true, else every relaxable row
 /// at once; `None` where not even all of them do.
 fn relaxed_row(device: Precision, holds: impl Fn(Precision) -> bool) -> Option<String> {
-    if !holds(device.relaxed()) {
-        return None;
-    }
+    holds(device.relaxed()).then(|| single_relaxed_row(device, holds))
+}
+
+/// `relaxed_row` where every row at once is known to hold.
+fn single_relaxed_row(device: Precision, holds: impl Fn(Precision) -> bool) -> String {
     let one = RELAXABLE
         .iter()
         .find(|&&row| holds(device.relaxed_row(row)));
-    Some(match one {
+    match one {
         Some(&row) => relaxed_detail(row),
         None => format!(
             "only with every row at the CTS's relaxed tolerance ({})",
             RELAXABLE.map(|r| format!("{r:?}")).join(", ")
         ),
-    })
+    }
 }
 
 /// The probed stages' verdict: NaN or Inf is a Fail at the first stage that has one; a stage
@@ -141,27 +143,23 @@ fn stage_verdict<'a>(
         stage.worst_pixel.unwrap_or_default()
     );
     // The vertex stage has no relaxed tolerance (its rows are the SPIR-V arithmetic's).
-    let relaxable = stage.stage != crate::vertex::VERTEX_STAGE;
-    let within = relaxable
-        .then(|| relaxed_row(device, |p| frame_at(p).check_probes(drawn.probes).passed()))
-        .flatten();
-    Some(match within {
-        Some(row) => Verdict::warning(format!("{what}; {row}")),
-        None if relaxable => beyond_relaxed(stage, what, frame_at, device, drawn),
-        None => Verdict::fail(&stage.stage, what),
+    if stage.stage == crate::vertex::VERTEX_STAGE {
+        return Some(Verdict::fail(&stage.stage, what));
+    }
+    // One relaxed frame decides the tier and, for a Fail, the stage it names.
+    let relaxed = frame_at(device.relaxed()).check_probes(drawn.probes);
+    Some(if relaxed.passed() {
+        let row = single_relaxed_row(device, |p| frame_at(p).check_probes(drawn.probes).passed());
+        Verdict::warning(format!("{what}; {row}"))
+    } else {
+        beyond_relaxed(stage, what, &relaxed)
     })
 }
 
-/// A Fail names the first stage beyond even the CTS's relaxed tolerances: an earlier stage
-/// beyond only its Pass bound (a QualityWarning alone) is not the stage the bug is in.
-fn beyond_relaxed<'a>(
-    first: &StageStat,
-    what: String,
-    frame_at: &impl Fn(Precision) -> ModelFrame<'a>,
-    device: Precision,
-    drawn: &Drawn,
-) -> Verdict {
-    let relaxed = frame_at(device.relaxed()).check_probes(drawn.probes);
+/// A Fail names the first stage beyond even the CTS's relaxed tolerances (`relaxed`): an
+/// earlier stage beyond only its Pass bound (a QualityWarning alone) is not the stage the bug
+/// is in.
+fn beyond_relaxed(first: &StageStat, what: String, relaxed: &ProbeReport) -> Verdict {
     match relaxed.first_failing_stage() {
         Some(s) if s.stage != first.stage => Verdict::fail(
             &s.stage,
