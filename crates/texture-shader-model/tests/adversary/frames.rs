@@ -6,7 +6,7 @@ use spec_adversary::{Adversary, Geometry, Hits, Limits, Seed, SeedKind};
 use texture_shader_model::freedoms::Tier;
 use texture_shader_model::program::{LodMode, Technique};
 use texture_shader_model::verdict::{judge, Drawn};
-use texture_shader_model::{Geometry as ModelGeometry, ModelFrame, Precision};
+use texture_shader_model::{Geometry as ModelGeometry, ModelFrame, Precision, Vertex};
 
 use super::fixtures::Scene;
 use super::meshes::Mesh;
@@ -76,6 +76,29 @@ impl FrameTally {
     }
 }
 
+/// The model's frame of `scene` drawn over `mesh`'s indices with `vertices` (the mesh's own,
+/// or what the GPU set-up wrote), at `precision`.
+pub fn model_frame<'a>(
+    scene: &'a Scene,
+    vertices: &'a [Vertex],
+    mesh: &'a Mesh,
+    precision: Precision,
+) -> ModelFrame<'a> {
+    ModelFrame::new(
+        ModelGeometry {
+            vertices,
+            indices: &mesh.indices,
+            width: SIZE,
+            height: SIZE,
+            cull_back: mesh.cull_back,
+        },
+        scene.program,
+        scene.textures(),
+        precision,
+        CLEAR.map(f64::from),
+    )
+}
+
 /// One frame drawn by `seed` and judged.
 pub fn one(
     i: usize,
@@ -123,21 +146,7 @@ pub fn one(
         clear: CLEAR,
     };
     let frame = adversary.draw(&draw, &geometry);
-    let frame_at = |precision: Precision| {
-        ModelFrame::new(
-            ModelGeometry {
-                vertices: &vertices,
-                indices: &mesh.indices,
-                width: SIZE,
-                height: SIZE,
-                cull_back: mesh.cull_back,
-            },
-            scene.program,
-            textures,
-            precision,
-            CLEAR.map(f64::from),
-        )
-    };
+    let frame_at = |precision: Precision| model_frame(scene, &vertices, mesh, precision);
     let drawn = Drawn {
         rgba: &frame.rgba,
         probes: &frame.probes,

@@ -8,10 +8,9 @@ use spec_adversary::{Adversary, Frame, Geometry, Limits, Seed, SeedKind};
 use texture_shader_model::freedoms::Tier;
 use texture_shader_model::program::Technique;
 use texture_shader_model::verdict::{judge, Drawn, Verdict, LOD_STAGE};
-use texture_shader_model::{Geometry as ModelGeometry, ModelFrame};
 
 use super::fixtures::{self, Scene};
-use super::frames::{CLEAR, SIZE};
+use super::frames::{model_frame, CLEAR, SIZE};
 use super::meshes::{self, Mesh};
 
 /// A bug, made after the fact on a conformant frame.
@@ -96,21 +95,7 @@ fn planted(
 /// The verdict, and the comparison's mean error against the reference (in 8-bit steps).
 fn verdict(scene: &Scene, mesh: &Mesh, rgba: &[u8], probes: &[Vec<[f32; 4]>; 4]) -> (Verdict, f64) {
     let textures = scene.textures();
-    let frame_at = |precision| {
-        ModelFrame::new(
-            ModelGeometry {
-                vertices: &mesh.vertices,
-                indices: &mesh.indices,
-                width: SIZE,
-                height: SIZE,
-                cull_back: mesh.cull_back,
-            },
-            scene.program,
-            textures,
-            precision,
-            CLEAR.map(f64::from),
-        )
-    };
+    let frame_at = |precision| model_frame(scene, &mesh.vertices, mesh, precision);
     let drawn = Drawn {
         rgba,
         probes,
