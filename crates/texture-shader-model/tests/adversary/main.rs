@@ -13,6 +13,7 @@ mod frames;
 mod meshes;
 mod power;
 mod regressions;
+mod regressions_frames;
 mod rows;
 
 use rayon::prelude::*;
