@@ -89,6 +89,8 @@ fn lambda_holds_log2_rho_within_the_scale_factor_freedom_and_no_more() {
         // "Scale Factor Operation": max(|mux|, |mvx|) <= ρx <= √2 (|mux| + |mvx|): here
         // 2^k <= ρ <= √2 2^k, so λ in [k, k + 1/2], widened by 2^-mipmapPrecisionBits.
         let (lo, hi) = (f64::from(k) - slack, f64::from(k) + 0.5 + slack);
+        // 1e-6: the derivatives' fp32 outward rounding (2^-24 relative) moves log2 by some
+        // 1e-7; a scale-factor bound mis-stated moves it by 1/2 or more.
         assert!(
             (l.lo - lo).abs() < 1e-6 && (l.hi - hi).abs() < 1e-6,
             "2^{k}: λ {l:?}, the spec's [{lo}, {hi}]"

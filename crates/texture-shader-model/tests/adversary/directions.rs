@@ -126,6 +126,8 @@ fn the_grids_check_of_r_holds_the_adversary_and_flags_a_wrong_r() {
                 judged += 1;
                 let n = texture_shader_model::decode_normal::<f64>(format, model_texels[l]);
                 let (truth, own) = (check.truth_at(model_texels[l]), exact_r(n, rows64, e64));
+                // Both f64 by the same formula, summed perhaps in another order: a few ULP
+                // (about 1e-15 rad); a wrong sum or row is off by far more than 1e-9.
                 assert!(
                     angle(truth, own) < 1e-9,
                     "the check's truth {truth:?} is not R {own:?}"
@@ -150,6 +152,7 @@ fn the_grids_check_of_r_holds_the_adversary_and_flags_a_wrong_r() {
                 .enumerate()
             {
                 let truth = check.truth_at(model_texels[l]);
+                // 1e-9 rad: the f64 rounding of the two angles, far below any bound.
                 if angle(bad[l], truth) > 2.0 * allowed + 1e-9 {
                     wrong += 1;
                     flagged += usize::from(observed > allowed);
@@ -181,7 +184,8 @@ fn the_inputs_that_fix_r_are_held_to_the_defined_direction() {
     assert_eq!(check.check(texel, form, [0.0, 0.0, -1.0]), (0.0, 0.0));
     let (observed, allowed) = check.check(texel, form, [0.0, 0.001, -1.0]);
     assert!(observed > allowed, "{observed} {allowed}");
-    // Zero rows: N' = 0, so R = -E, within E's own interpolation.
+    // Zero rows: N' = 0, so R = -E, within E's own interpolation (fp32 rounding of E, some
+    // 1e-7 rad, under 1e-6).
     let e = [0.25, -0.5, 1.0];
     let check = DirectionCheck::new(format, [[0.0; 3]; 3], e, Conversion::Strict);
     let (observed, allowed) = check.check(texel, form, [-0.25, 0.5, -1.0]);
