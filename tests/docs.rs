@@ -126,29 +126,34 @@ fn the_optional_features_are_the_same_everywhere() {
     }
 }
 
-/// docs/walkthrough.md's step table names functions that exist: each of the example's in
-/// examples/hello_reflect.rs, each library one in the file named before it.
+/// docs/walkthrough.md's two step tables name functions that exist: the example's in
+/// crates/hello-reflect/src/hello_reflect.rs, each library one in the file named before it.
 #[test]
 fn the_walkthrough_names_functions_that_exist() {
     let text = doc("docs/walkthrough.md");
-    let example = doc("examples/hello_reflect.rs");
+    let example = doc("crates/hello-reflect/src/hello_reflect.rs");
     let defines = |source: &str, name: &str| {
         let name = name.rsplit("::").next().unwrap();
         source.contains(&format!("fn {name}("))
             || source.contains(&format!("fn {name}<"))
             || source.contains(&format!("struct {name}"))
     };
-    let rows = common::table_rows(&text, "| step |");
-    assert_eq!(rows.len(), 13, "one row per step");
     let mut checked = 0;
-    for row in rows {
+    let steps = common::table_rows(&text, "| step | function |");
+    assert_eq!(steps.len(), 13, "one row per step");
+    for row in steps {
         let cells: Vec<&str> = row.split('|').collect();
         for name in cells[2].split('`').skip(1).step_by(2) {
             assert!(defines(&example, name), "hello_reflect.rs has no {name}");
             checked += 1;
         }
+    }
+    let library = common::table_rows(&text, "| step | library |");
+    assert_eq!(library.len(), 13, "one row per step");
+    for row in library {
+        let cells: Vec<&str> = row.split('|').collect();
         // "src/a.rs `f`, `g`; src/b.rs `h`": each name in the file before it.
-        for part in cells[3].split(';') {
+        for part in cells[2].split(';') {
             let part = part.trim();
             let Some(path) = part.split_whitespace().find(|w| w.ends_with(".rs")) else {
                 continue;
@@ -163,7 +168,72 @@ fn the_walkthrough_names_functions_that_exist() {
             }
         }
     }
-    assert!(checked > 40, "{checked} names checked");
+    assert!(checked > 50, "{checked} names checked");
+}
+
+/// docs/technique.md's worked example, recomputed by the model: the block must be what the
+/// model's exact stage values and the cube table give, digit for digit.
+#[test]
+fn technique_worked_example() {
+    use model::program::Technique;
+    use model::texture::{face_coords, select_face, CubeMap, NormalFormat, TexelFormat, Texture2d};
+    use model::{fragment, FragmentInputs, Params, Precision, Textures};
+
+    let texel = [128u8, 218, 218];
+    let normal_map = Texture2d {
+        width: 1,
+        height: 1,
+        format: TexelFormat::Rgba8Unorm,
+        bytes: vec![texel[0], texel[1], texel[2], 255],
+    };
+    let cube = CubeMap::procedural(8);
+    let answer = fragment(&FragmentInputs {
+        program: Params::new(Technique::Reflect, NormalFormat::Rgb8),
+        textures: Textures::reflect(&normal_map, &cube),
+        coordinates: [
+            [0.5, 0.5, 0.0, 1.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 2.0],
+        ],
+        precision: Precision::for_device(8, 8),
+    });
+    let x = &answer.exact;
+    let v = |a: [f64; 3]| format!("({:.5}, {:.5}, {:.5})", a[0], a[1], a[2]);
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let length = |a: [f64; 3]| dot(a, a).sqrt();
+    let face = select_face(x.r);
+    assert_eq!(face, 2, "+Y");
+    let [s, t] = face_coords(face, x.r);
+    let block = format!(
+        "c  = ({}, {}, {})                       the texel, RGB8
+n  = 2c/255 - 1                            = {}
+A  = I                                     the quad: C = I, M = I, S = [T B N] = I
+N' = A n                                   = {}
+E  = -p = (0, 0, 2)                        p = (0, 0, -2), the screen centre
+N'.E = {:.5}, N'.N' = {:.5}
+R  = 2 (N'.E)/(N'.N') N' - E               = {}, |R| = {:.5} = |E|
+face +Y: (s, t) = ((Rx/|Ry| + 1)/2, (Rz/|Ry| + 1)/2) = ({s:.5}, {t:.5})",
+        texel[0],
+        texel[1],
+        texel[2],
+        v(x.n),
+        v(x.n_prime),
+        dot(x.n_prime, x.e),
+        dot(x.n_prime, x.n_prime),
+        v(x.r),
+        length(x.r),
+    );
+    assert_eq!(x.e, [0.0, 0.0, 2.0]);
+    assert!(
+        (length(x.r) - 2.0).abs() < 1e-12,
+        "a reflection keeps E's length"
+    );
+    let page = doc("docs/technique.md");
+    assert!(
+        page.contains(&block),
+        "docs/technique.md's worked example should read:\n{block}"
+    );
 }
 
 /// docs/conformance.md's tolerance table is the model's table of the spec's freedoms, and its

@@ -1,28 +1,15 @@
-//! examples/hello_reflect.rs, the one-file raw-ash version, draws the library's picture: the
-//! test writes the library's `quad` scene as raw inputs, runs the example on them under its own
-//! validation layer (any message fails it), and compares its PNG with the library's render of
-//! the same scene.
+//! crates/hello-reflect, the one-file raw-ash example, against the library:
+//! - given the library's `quad` scene as raw inputs, it draws the library's picture, pixel for
+//!   pixel, and its validation layer says nothing;
+//! - its own scene's texture coordinates are the library's set-up of the same geometry: the
+//!   library's quad at the identity modelview (translated 2 units away), with C = I.
 
 use crate::common;
 
-use std::path::PathBuf;
-
+use glam::{DMat3, DVec3};
 use model::program::Technique;
 use model::texture::{NormalFormat, TexelFormat};
-use reflectbump::scene::{Scene, SceneKind};
-
-fn example() -> PathBuf {
-    // Tests run from target/<profile>/deps; cargo test builds the examples beside them.
-    let deps = std::env::current_exe().unwrap();
-    let exe = deps
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples/hello_reflect");
-    assert!(exe.is_file(), "{} is built by cargo test", exe.display());
-    exe
-}
+use reflectbump::scene::{reflect_coordinates, Mesh, Scene, SceneKind};
 
 #[test]
 fn the_one_file_example_draws_the_librarys_picture() {
@@ -35,54 +22,39 @@ fn the_one_file_example_draws_the_librarys_picture() {
     )
     .unwrap();
     let p = reflectbump::Prepared::new(&scene).unwrap();
-    let dir = common::tempdir("hello-reflect");
     let normal = p.stage0.as_ref().unwrap();
     assert_eq!(normal.format, TexelFormat::Rgba8Unorm);
     let cube = p.cube.as_ref().unwrap();
-    let meta = format!(
-        "{} {} {} {} {}\n",
-        scene.width, scene.height, normal.width, normal.height, cube.size
+    // The same inputs the example's `read_scene` takes from files.
+    let inputs = hello_reflect::Scene {
+        width: scene.width,
+        height: scene.height,
+        vertices: bytemuck::pod_collect_to_vec(bytemuck::cast_slice::<_, u8>(&p.vertices)),
+        indices: p.mesh.indices.clone(),
+        normal_size: (normal.width, normal.height),
+        normal: normal.bytes.clone(),
+        cube_size: cube.size,
+        cube: cube.faces.concat(),
+    };
+    // The example turns on the validation layer with synchronization validation itself.
+    let theirs = hello_reflect::run(&inputs, &[]).unwrap();
+    assert_eq!(
+        theirs.messages,
+        Vec::<String>::new(),
+        "the example's validation"
     );
-    std::fs::write(dir.join("meta.txt"), meta).unwrap();
-    std::fs::write(
-        dir.join("vertices.bin"),
-        bytemuck::cast_slice::<_, u8>(&p.vertices),
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("indices.bin"),
-        bytemuck::cast_slice::<_, u8>(&p.mesh.indices),
-    )
-    .unwrap();
-    std::fs::write(dir.join("normal.rgba"), &normal.bytes).unwrap();
-    std::fs::write(dir.join("cube.rgba"), cube.faces.concat()).unwrap();
-
-    let png = dir.join("hello.png");
-    // The example turns on the validation layer with synchronization validation itself and
-    // exits 1 on any message; its last line says how many it heard.
-    let run = std::process::Command::new(example())
-        .arg(&*dir)
-        .arg(&png)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&run.stdout);
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "{stdout}\n{stderr}");
-    assert!(
-        stdout.lines().any(|l| l == "0 validation messages"),
-        "the example reports its validation: {stdout}"
-    );
-    let theirs = image::open(&png).unwrap().to_rgba8().into_raw();
 
     let ctx = common::context();
     let ours = reflectbump::render(&ctx, &p).unwrap().rgba;
-    assert_eq!(theirs.len(), ours.len());
+    assert_eq!(theirs.rgba.len(), ours.len());
     let differing = theirs
+        .rgba
         .chunks_exact(4)
         .zip(ours.chunks_exact(4))
         .filter(|(a, b)| a != b)
         .count();
     let worst = theirs
+        .rgba
         .iter()
         .zip(&ours)
         .map(|(a, b)| a.abs_diff(*b))
@@ -94,4 +66,36 @@ fn the_one_file_example_draws_the_librarys_picture() {
         "the example and the library draw the same program ({worst} steps at most)"
     );
     assert_eq!(ctx.message_count(), 0);
+}
+
+#[test]
+fn the_examples_rows_and_eye_vector_are_the_librarys_set_up() {
+    let own = hello_reflect::scene::own_scene(&[]);
+    let quad = Mesh::quad(2.0);
+    for v in &own.vertices {
+        // The example's clip (x, y) is eye-space (x, -y): Vulkan's clip y points down.
+        let p_eye = DVec3::new(f64::from(v.position[0]), -f64::from(v.position[1]), -2.0);
+        let (s, t) = (f64::from(v.normal_st[0]), f64::from(v.normal_st[1]));
+        let mesh_vertex = quad
+            .vertices
+            .iter()
+            .find(|m| m.uv.x == s && m.uv.y == t)
+            .unwrap_or_else(|| panic!("the library's quad has a corner at (s, t) = ({s}, {t})"));
+        assert_eq!(
+            mesh_vertex.position.truncate(),
+            p_eye.truncate(),
+            "same corner"
+        );
+        let library = reflect_coordinates(DMat3::IDENTITY, DMat3::IDENTITY, p_eye, mesh_vertex);
+        assert_eq!(v.rows, library, "rows and E at (s, t) = ({s}, {t})");
+    }
+    // And the check can fail: the sign slip the example once had in row 2.
+    let mut slipped = own.vertices[0];
+    slipped.rows[1][1] = -slipped.rows[1][1];
+    let m = &quad.vertices[0];
+    let p_eye = DVec3::new(-1.0, -1.0, -2.0);
+    assert_ne!(
+        slipped.rows,
+        reflect_coordinates(DMat3::IDENTITY, DMat3::IDENTITY, p_eye, m)
+    );
 }

@@ -1,4 +1,4 @@
-// Interface numbers shared by every program. src/render/mod.rs mirrors them as Rust constants
+// Interface numbers shared by every program. src/render/interface.rs mirrors them as Rust constants
 // and a test (tests/unit.rs, bindings_match_glsl) checks that the two agree.
 #ifndef BINDINGS_GLSL
 #define BINDINGS_GLSL

@@ -225,8 +225,8 @@ impl Renderer {
     }
 
     /// Every target (or only target `only`) copied into the read-back buffer at its offset,
-    /// then made visible to the host. Every target still goes to TRANSFER_SRC_OPTIMAL, the
-    /// layout the next frame's transitions start from.
+    /// then made visible to the host. Every target, copied or not, goes to
+    /// TRANSFER_SRC_OPTIMAL; the next frame's transitions start from UNDEFINED, discarding it.
     fn record_copies(&self, ctx: &Context, cmd: vk::CommandBuffer, only: Option<usize>) {
         let device = &ctx.device;
         // Colour attachment writes -> copy reads (read-after-write on every target).

@@ -19,11 +19,12 @@ use serde::{Deserialize, Serialize};
 
 pub use expect::{ExpectOutcome, Expectation};
 pub use gpu_setup::Setup;
-pub use mesh::Mesh;
+pub use mesh::{Mesh, MeshVertex};
 use model::program::{LodMode, ReflectForm, Technique};
 use model::texture::NormalFormat;
 use model::TextureFilter;
 pub use sampling::{CubeSampling, Sampling, StageSampling};
+pub use setup::reflect_coordinates;
 pub use sources::TextureSources;
 
 /// Which matrix carries normals into cube-map (eye) space. Only `InverseTranspose` is right

@@ -2,10 +2,11 @@
 //! NV_vertex_program: each technique's texture coordinates from the mesh, the placement and
 //! the camera.
 
-use glam::{DMat3, DMat4};
+use glam::{DMat3, DMat4, DVec3};
 
 use model::Vertex;
 
+use super::mesh::MeshVertex;
 use super::{Mesh, MeshSpec, NormalTransform, Scene};
 use model::program::Technique;
 
@@ -58,15 +59,9 @@ impl Scene {
                 let n_eye = normal_matrix * v.normal;
                 let tc = match self.technique {
                     Technique::Reflect => {
-                        let e = to_cube * -eye.truncate();
-                        let texel_matrix = to_cube
-                            * normal_matrix
-                            * DMat3::from_cols(v.tangent, v.binormal, v.normal);
-                        let row = |i: usize| {
-                            let r = texel_matrix.row(i);
-                            [r.x as f32, r.y as f32, r.z as f32, e[i] as f32]
-                        };
-                        [st, row(0), row(1), row(2)]
+                        let [r0, r1, r2] =
+                            reflect_coordinates(to_cube, normal_matrix, eye.truncate(), v);
+                        [st, r0, r1, r2]
                     }
                     Technique::PerVertex => {
                         let u = eye.truncate().normalize();
@@ -110,4 +105,22 @@ impl Scene {
             })
             .collect()
     }
+}
+
+/// Stages 1 to 3's texture coordinates at one vertex: row i of the texel matrix
+/// C·M⁻ᵀ·S in (s, t, r), with S = [T B N] the vertex's frame as columns, and component i of
+/// the unnormalized eye vector E = -C p_eye in q. `normal_matrix` is M⁻ᵀ (or, for the negative
+/// test, M), `to_cube` is C and `eye_position` is p_eye, the vertex in eye space.
+pub fn reflect_coordinates(
+    to_cube: DMat3,
+    normal_matrix: DMat3,
+    eye_position: DVec3,
+    v: &MeshVertex,
+) -> [[f32; 4]; 3] {
+    let e = to_cube * -eye_position;
+    let texel_matrix = to_cube * normal_matrix * DMat3::from_cols(v.tangent, v.binormal, v.normal);
+    [0, 1, 2].map(|i| {
+        let r = texel_matrix.row(i);
+        [r.x as f32, r.y as f32, r.z as f32, e[i] as f32]
+    })
 }

@@ -232,7 +232,10 @@ unsafe fn device_lacks(
     api_version: u32,
 ) -> Result<u32, String> {
     if api_version < vk::API_VERSION_1_3 {
-        let (major, minor) = (vk::api_version_major(api_version), vk::api_version_minor(api_version));
+        let (major, minor) = (
+            vk::api_version_major(api_version),
+            vk::api_version_minor(api_version),
+        );
         return Err(format!("Vulkan {major}.{minor}, not 1.3"));
     }
     let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
@@ -345,7 +348,11 @@ struct Descriptors {
 
 /// Step 6. Descriptors ("Resource Descriptors"): binding 0 the normal map, 1 the cube, both
 /// combined image samplers read by the fragment stage; one pool, one set.
-unsafe fn create_descriptors(gpu: &Gpu, res: &Resources, samplers: &[vk::Sampler; 2]) -> Descriptors {
+unsafe fn create_descriptors(
+    gpu: &Gpu,
+    res: &Resources,
+    samplers: &[vk::Sampler; 2],
+) -> Descriptors {
     let device = &gpu.device;
     let bindings = [0, 1].map(|b| {
         vk::DescriptorSetLayoutBinding::default()
@@ -369,7 +376,10 @@ unsafe fn create_descriptors(gpu: &Gpu, res: &Resources, samplers: &[vk::Sampler
     let alloc = vk::DescriptorSetAllocateInfo::default()
         .descriptor_pool(pool)
         .set_layouts(&layouts);
-    let set = gpu.named(c"textures", device.allocate_descriptor_sets(&alloc).unwrap()[0]);
+    let set = gpu.named(
+        c"textures",
+        device.allocate_descriptor_sets(&alloc).unwrap()[0],
+    );
     let views = [res.normal.view, res.cube.view];
     let image_infos = [0, 1].map(|b| {
         [vk::DescriptorImageInfo::default()
@@ -544,7 +554,10 @@ unsafe fn begin_commands(gpu: &Gpu, family: u32) -> (vk::CommandPool, vk::Comman
     let alloc = vk::CommandBufferAllocateInfo::default()
         .command_pool(pool)
         .command_buffer_count(1);
-    let cmd = gpu.named(c"frame", device.allocate_command_buffers(&alloc).unwrap()[0]);
+    let cmd = gpu.named(
+        c"frame",
+        device.allocate_command_buffers(&alloc).unwrap()[0],
+    );
     device
         .begin_command_buffer(cmd, &vk::CommandBufferBeginInfo::default())
         .unwrap();

@@ -41,7 +41,11 @@ fn draw() -> Result<usize, String> {
     for e in &exercises {
         println!("exercise {}: {}", e.name(), e.prediction());
     }
-    println!("{}\n{} validation messages", out.display(), frame.messages.len());
+    println!(
+        "{}\n{} validation messages",
+        out.display(),
+        frame.messages.len()
+    );
     Ok(frame.messages.len())
 }
 
@@ -56,7 +60,10 @@ fn parse(args: impl Iterator<Item = String>) -> Result<(Vec<Exercise>, Vec<PathB
                     .iter()
                     .map(|e| format!("  {:18} {}", e.name(), e.prediction()))
                     .collect();
-                println!("{USAGE}\n\nexercises (docs/walkthrough.md):\n{}", list.join("\n"));
+                println!(
+                    "{USAGE}\n\nexercises (docs/walkthrough.md):\n{}",
+                    list.join("\n")
+                );
                 std::process::exit(0);
             }
             "--exercise" => {
@@ -65,9 +72,7 @@ fn parse(args: impl Iterator<Item = String>) -> Result<(Vec<Exercise>, Vec<PathB
                     .ok_or_else(|| format!("--exercise needs a name\n{USAGE}"))?;
                 exercises.push(Exercise::parse(&name)?);
             }
-            flag if flag.starts_with('-') => {
-                return Err(format!("unknown option {flag}\n{USAGE}"))
-            }
+            flag if flag.starts_with('-') => return Err(format!("unknown option {flag}\n{USAGE}")),
             path => paths.push(PathBuf::from(path)),
         }
     }

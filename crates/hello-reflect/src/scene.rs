@@ -79,7 +79,10 @@ pub fn own_scene(exercises: &[Exercise]) -> Scene {
 /// eye: a right-handed frame, the one the normal map's own convention (below) assumes.
 pub fn tangent_frame() -> Mat3 {
     let p = |i: usize| Vec3::from(CORNERS[i].0);
-    let (ds, dt) = (CORNERS[1].1[0] - CORNERS[0].1[0], CORNERS[3].1[1] - CORNERS[0].1[1]);
+    let (ds, dt) = (
+        CORNERS[1].1[0] - CORNERS[0].1[0],
+        CORNERS[3].1[1] - CORNERS[0].1[1],
+    );
     let tangent = (p(1) - p(0)) / ds;
     let binormal = (p(3) - p(0)) / dt;
     let normal = tangent.cross(binormal);
@@ -190,9 +193,12 @@ pub fn face_shown(pixel: &[u8]) -> Option<usize> {
     let p = [0, 1, 2].map(|i| f32::from(pixel[i]));
     let off_line = |c: [u8; 3]| {
         let c = c.map(f32::from);
-        let along = (p[0] * c[0] + p[1] * c[1] + p[2] * c[2]) / (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        let along =
+            (p[0] * c[0] + p[1] * c[1] + p[2] * c[2]) / (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
         let along = along.clamp(LETTER_SHADE, 1.0);
-        (0..3).map(|i| (p[i] - along * c[i]).abs()).fold(0.0, f32::max)
+        (0..3)
+            .map(|i| (p[i] - along * c[i]).abs())
+            .fold(0.0, f32::max)
     };
     let (face, off) = FACE_COLOURS
         .iter()
@@ -211,7 +217,10 @@ pub fn read_scene(dir: &std::path::Path) -> Result<Scene, String> {
     let meta = String::from_utf8_lossy(&read("meta.txt")?).into_owned();
     let m: Vec<u32> = meta
         .split_whitespace()
-        .map(|v| v.parse().map_err(|_| format!("meta.txt: {v:?} is not a number")))
+        .map(|v| {
+            v.parse()
+                .map_err(|_| format!("meta.txt: {v:?} is not a number"))
+        })
         .collect::<Result<_, _>>()?;
     let [width, height, nw, nh, cube_size] = m[..] else {
         return Err(format!(

@@ -94,7 +94,10 @@ fn flat_normals_show_the_plus_z_face_everywhere() {
     // A flat normal (0, 0, 1) reflects E = (-x, -y, 2) to R = (x, y, 2): |z| is the largest
     // component at every pixel, so the lookup is on +Z (face 4).
     assert_eq!(count(&flat, 4), flat.len(), "every pixel on +Z");
-    assert!(count(&unchanged, 4) < unchanged.len() * 9 / 10, "the bumps show other faces");
+    assert!(
+        count(&unchanged, 4) < unchanged.len() * 9 / 10,
+        "the bumps show other faces"
+    );
 }
 
 #[test]
@@ -104,7 +107,10 @@ fn swapped_rows_turn_the_stripes_by_a_quarter_turn() {
     // N'y follow s, so each turns by 90°. Measured 2.2 each way on lavapipe; 1.5 leaves room
     // for the face edges a driver's filtering moves by a pixel.
     let (x, y) = stripe_turns(&faces(&clean(&[])));
-    assert!(x > 1.5 && y > 1.5, "unchanged: X down {x:.2}x, Y across {y:.2}x");
+    assert!(
+        x > 1.5 && y > 1.5,
+        "unchanged: X down {x:.2}x, Y across {y:.2}x"
+    );
     let (x, y) = stripe_turns(&faces(&clean(&["swap-rows"])));
     assert!(
         x < 1.0 / 1.5 && y < 1.0 / 1.5,
@@ -122,7 +128,10 @@ fn no_expansion_leans_every_normal_to_plus_x_plus_y() {
         assert_eq!(count(&raw, face), 0, "no pixel on {name}");
     }
     assert!(count(&unchanged, 1) > 0 && count(&unchanged, 3) > 0);
-    assert!(count(&raw, 0) + count(&raw, 2) > raw.len() / 2, "mostly +X and +Y");
+    assert!(
+        count(&raw, 0) + count(&raw, 2) > raw.len() / 2,
+        "mostly +X and +Y"
+    );
 }
 
 #[test]

@@ -19,7 +19,11 @@ fn draw(args: &[&str]) -> (Vec<u8>, Option<String>) {
         .arg(&png)
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let rgba = image::open(&png).unwrap().to_rgba8().into_raw();
     std::fs::remove_file(&png).unwrap();
     (rgba, device_line(&String::from_utf8_lossy(&run.stdout)))
@@ -67,12 +71,17 @@ fn the_committed_picture_is_what_the_example_draws() {
     // A pixel whose R lies on a face edge may take either face: at most 1 in 200.
     let allowed = total / 200;
     let differ = differing(&drawn, &expected, same_device);
-    println!("{differ} of {total} pixels differ from the committed picture (same device: {same_device})");
+    println!(
+        "{differ} of {total} pixels differ from the committed picture (same device: {same_device})"
+    );
     assert!(differ <= allowed, "{differ} pixels differ; {REGENERATE}");
     // The comparison fails on a picture that is not the committed one.
     let (swapped, _) = draw(&["--exercise", "swap-rows"]);
     for same in [true, false] {
         let wrong = differing(&swapped, &expected, same);
-        assert!(wrong > allowed, "swap-rows passes as the picture ({wrong} differ)");
+        assert!(
+            wrong > allowed,
+            "swap-rows passes as the picture ({wrong} differ)"
+        );
     }
 }

@@ -67,14 +67,22 @@ fn main() {
         .stages
         .lookup
         .expect("the reflect program has a direction");
-    println!("R's interval at f32: {:?}", lookup.map(|iv| [iv.lo, iv.hi]));
-
-    let exact = answer.exact_rgba8();
+    // The box is mostly the normal texel's tolerance (a conformant filter may return a value
+    // one step off, "Texel Filtering"), carried through the dots and the reflection; f32
+    // rounding adds far less.
     println!(
-        "exact colour {exact:?}; {} allowed range(s)",
+        "R's allowed box (the texel one step either way, then f32): {:?}",
+        lookup.map(|iv| [iv.lo, iv.hi])
+    );
+
+    // The exact colour rounded to the nearest UNORM8 step: a conformant implementation may
+    // return any colour of the allowed ranges, this one included.
+    let nearest = answer.exact_rgba8();
+    println!(
+        "the exact colour, nearest UNORM8 {nearest:?}; {} allowed range(s)",
         answer.allowed.len()
     );
-    assert!(answer.accepts(exact), "the exact colour is allowed");
+    assert!(answer.accepts(nearest), "the nearest encoding is allowed");
 
     // A shader that forgot the _bx2 reads n = c/255 = (0.63, 0.50, 0.94): its colour is the
     // exact one of the texel that encodes that normal with 2c - 1, (208, 192, 248).
