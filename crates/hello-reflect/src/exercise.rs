@@ -44,7 +44,7 @@ impl Exercise {
             Exercise::SwapRows => {
                 "the X faces' stripes turn from vertical to horizontal, the Y faces' the other way"
             }
-            Exercise::NoExpand => "every normal leans to +x +y: only the +X and +Y faces show",
+            Exercise::NoExpand => "every normal leans to +x +y: no pixel shows -X, -Y or -Z",
             Exercise::ConstantEye => {
                 "with flat-normals too, the whole mirror is one colour: E made the picture"
             }

@@ -192,12 +192,13 @@ unsafe extern "system" fn on_message(
     vk::FALSE
 }
 
-/// Step 2. Physical device and queue family ("Devices and Queues"): the first device with
-/// what the later steps use, Vulkan 1.3 with dynamicRendering and synchronization2 and a
-/// graphics queue (which also does transfers). Each device gets one line: taken or why not.
+/// Step 2. Physical device and queue family ("Devices and Queues"): of the devices with what
+/// the later steps use, Vulkan 1.3 with dynamicRendering and synchronization2 and a graphics
+/// queue (which also does transfers), a GPU before a CPU one. Each device gets one line.
 unsafe fn pick_physical_device(
     instance: &ash::Instance,
 ) -> Result<(vk::PhysicalDevice, u32, String), String> {
+    let mut usable = Vec::new();
     let mut reasons = Vec::new();
     for pd in instance.enumerate_physical_devices().unwrap() {
         let props = instance.get_physical_device_properties(pd);
@@ -207,22 +208,32 @@ unsafe fn pick_physical_device(
             .to_string_lossy()
             .into_owned();
         match device_lacks(instance, pd, props.api_version) {
-            Ok(family) => {
-                println!("device: {name}");
-                return Ok((pd, family, name));
+            Ok(family) => usable.push((pd, family, name, props.device_type)),
+            Err(lack) => {
+                println!("left: {name}: {lack}");
+                reasons.push(format!("{name}: {lack}"));
             }
-            Err(lack) => reasons.push(format!("{name}: {lack}")),
         }
     }
-    Err(format!(
-        "no Vulkan device has what hello-reflect needs ({}); lavapipe has it: \
-         apt-get install mesa-vulkan-drivers",
-        if reasons.is_empty() {
-            "there are no devices".to_string()
-        } else {
-            reasons.join("; ")
-        }
-    ))
+    let gpu_first = |t: vk::PhysicalDeviceType| match t {
+        vk::PhysicalDeviceType::DISCRETE_GPU => 0,
+        vk::PhysicalDeviceType::INTEGRATED_GPU => 1,
+        vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+        _ => 3,
+    };
+    let Some((pd, family, name, _)) = usable.into_iter().min_by_key(|u| gpu_first(u.3)) else {
+        return Err(format!(
+            "no Vulkan device has what hello-reflect needs ({}); lavapipe has it: \
+             apt-get install mesa-vulkan-drivers",
+            if reasons.is_empty() {
+                "there are no devices".to_string()
+            } else {
+                reasons.join("; ")
+            }
+        ));
+    };
+    println!("device: {name}");
+    Ok((pd, family, name))
 }
 
 /// The graphics queue family of `pd`, or what `pd` lacks.
