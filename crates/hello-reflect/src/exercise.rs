@@ -40,7 +40,7 @@ impl Exercise {
     /// What a learner should see, as docs/walkthrough.md predicts it.
     pub fn prediction(self) -> &'static str {
         match self {
-            Exercise::FlatNormals => "every pixel shows the +Z face (blue), mirrored",
+            Exercise::FlatNormals => "every pixel shows the +Z face (blue)",
             Exercise::SwapRows => {
                 "the X faces' stripes turn from vertical to horizontal, the Y faces' the other way"
             }

@@ -69,7 +69,9 @@ unsafe fn steps(
     exercises: &[Exercise],
     messages: &Mutex<Vec<String>>,
 ) -> Result<(Vec<u8>, String), String> {
+    // 1. Instance, with validation.
     let (instance, debug) = create_instance(entry, messages)?;
+    // 2. Physical device.
     let (pd, family, device_name) = match pick_physical_device(&instance) {
         Ok(found) => found,
         Err(e) => {
@@ -78,22 +80,25 @@ unsafe fn steps(
             return Err(e);
         }
     };
+    // 3. Device and queue.
     let (device, queue) = create_device(&instance, pd, family);
     let gpu = Gpu {
         memory: instance.get_physical_device_memory_properties(pd),
         names: ash::ext::debug_utils::Device::new(&instance, &device),
         device: device.clone(),
     };
-    let res = create_resources(&gpu, scene);
-    let samplers = create_samplers(&gpu);
-    let descriptors = create_descriptors(&gpu, &res, &samplers);
-    let pipeline = create_pipeline(&gpu, descriptors.layout, exercises);
-    let (cmd_pool, cmd) = begin_commands(&gpu, family);
+    let res = create_resources(&gpu, scene); // 4. Resources.
+    let samplers = create_samplers(&gpu); // 5. Samplers.
+    let descriptors = create_descriptors(&gpu, &res, &samplers); // 6. Descriptors.
+    let pipeline = create_pipeline(&gpu, descriptors.layout, exercises); // 7. Pipeline.
+    let (cmd_pool, cmd) = begin_commands(&gpu, family); // 8. Command buffer.
     let skip_barrier = exercises.contains(&Exercise::NoUploadBarrier);
-    record_upload(&device, cmd, &res, scene, skip_barrier);
-    record_draw(&device, cmd, &res, &descriptors, &pipeline, scene);
-    record_read_back(&device, cmd, &res, scene);
-    let rgba = submit_and_wait(&device, queue, cmd, &res);
+    record_upload(&device, cmd, &res, scene, skip_barrier); // 9. Upload.
+    record_draw(&device, cmd, &res, &descriptors, &pipeline, scene); // 10. Draw.
+    record_read_back(&device, cmd, &res, scene); // 11. Read-back.
+    let rgba = submit_and_wait(&device, queue, cmd, &res); // 12. Submit and wait.
+
+    // 13. Tear down, children before parents.
     device.destroy_command_pool(cmd_pool, None);
     device.destroy_pipeline(pipeline.pipeline, None);
     device.destroy_pipeline_layout(pipeline.layout, None);
