@@ -1,5 +1,5 @@
-//! True reflective bump mapping in one file of raw ash, read top to bottom: `run` lists the
-//! thirteen steps, and each step below is one function, in the order `run` calls them.
+//! True reflective bump mapping in one file of raw ash, read top to bottom: `run`, and `steps`
+//! just below it, list the thirteen steps; each step after them is one function, in order.
 //!
 //! ```text
 //! cargo run --release -p hello-reflect -- [--exercise NAME] [INPUT_DIR] [OUT.png]
