@@ -15,15 +15,18 @@ pub enum Exercise {
     ConstantEye,
     /// The barrier between the normal map's upload and its sampling is left out.
     NoUploadBarrier,
+    /// That barrier keeps its layout change but waits for nothing: its first scope is empty.
+    NoUploadWait,
 }
 
 impl Exercise {
-    pub const ALL: [Exercise; 5] = [
+    pub const ALL: [Exercise; 6] = [
         Exercise::FlatNormals,
         Exercise::SwapRows,
         Exercise::NoExpand,
         Exercise::ConstantEye,
         Exercise::NoUploadBarrier,
+        Exercise::NoUploadWait,
     ];
 
     /// The name `--exercise` takes.
@@ -34,6 +37,7 @@ impl Exercise {
             Exercise::NoExpand => "no-expand",
             Exercise::ConstantEye => "constant-eye",
             Exercise::NoUploadBarrier => "no-upload-barrier",
+            Exercise::NoUploadWait => "no-upload-wait",
         }
     }
 
@@ -49,7 +53,10 @@ impl Exercise {
                 "with flat-normals too, the whole mirror is one colour: E made the picture"
             }
             Exercise::NoUploadBarrier => {
-                "exit status 1 and a validation message naming the \"normal map\" image"
+                "exit status 1: the \"normal map\" is sampled in the wrong layout"
+            }
+            Exercise::NoUploadWait => {
+                "exit status 1: synchronization validation's write-after-write on the \"normal map\""
             }
         }
     }

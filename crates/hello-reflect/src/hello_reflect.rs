@@ -92,8 +92,7 @@ unsafe fn steps(
     let descriptors = create_descriptors(&gpu, &res, &samplers); // 6. Descriptors.
     let pipeline = create_pipeline(&gpu, descriptors.layout, exercises); // 7. Pipeline.
     let (cmd_pool, cmd) = begin_commands(&gpu, family); // 8. Command buffer.
-    let skip_barrier = exercises.contains(&Exercise::NoUploadBarrier);
-    record_upload(&device, cmd, &res, scene, skip_barrier); // 9. Upload.
+    record_upload(&device, cmd, &res, scene, exercises); // 9. Upload.
     record_draw(&device, cmd, &res, &descriptors, &pipeline, scene); // 10. Draw.
     record_read_back(&device, cmd, &res, scene); // 11. Read-back.
     let rgba = submit_and_wait(&device, queue, cmd, &res); // 12. Submit and wait.
@@ -185,13 +184,21 @@ unsafe extern "system" fn on_message(
 ) -> vk::Bool32 {
     // SAFETY: the layer passes callback data that is valid for the duration of the call, and
     // `user` is the `Mutex` given to `messenger_info`, which outlives the instance.
-    let (message, messages) = unsafe {
+    let (id, text, messages) = unsafe {
+        let id = (*data).message_id_name_as_c_str().unwrap_or(c"");
         let text = (*data).message_as_c_str().unwrap_or(c"(no message)");
-        (text.to_string_lossy(), &*user.cast::<Mutex<Vec<String>>>())
+        (
+            id.to_string_lossy(),
+            text.to_string_lossy(),
+            &*user.cast::<Mutex<Vec<String>>>(),
+        )
     };
+    // The message's name (a VUID, or SYNC-HAZARD-...) first: newer layers leave it out of
+    // the text.
+    let message = format!("[{id}] {text}");
     eprintln!("validation {severity:?}: {message}");
     if let Ok(mut list) = messages.lock() {
-        list.push(message.into_owned());
+        list.push(message);
     }
     // VK_FALSE: the call that caused the message goes on (the layer's required answer).
     vk::FALSE
@@ -582,13 +589,14 @@ unsafe fn begin_commands(gpu: &Gpu, family: u32) -> (vk::CommandPool, vk::Comman
 
 /// Step 9. Upload ("Copy Commands"): the images to TRANSFER_DST, the copies, then the copies'
 /// writes before the fragment shader's reads. The cube's six layers are +X -X +Y -Y +Z -Z.
-/// `skip_barrier` is the exercise that leaves out the normal map's second barrier.
+/// Two exercises change the normal map's second barrier: one leaves it out, one empties its
+/// first scope.
 unsafe fn record_upload(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
     res: &Resources,
     scene: &Scene,
-    skip_barrier: bool,
+    exercises: &[Exercise],
 ) {
     let (normal, cube) = (res.normal.image, res.cube.image);
     // The first scope is empty (UNUSED): nothing earlier touched the images. The copies,
@@ -617,7 +625,11 @@ unsafe fn record_upload(
         barrier(cube, 6, COPY_DST, SAMPLED),
         barrier(res.target.image, 1, UNUSED, ATTACHMENT),
     ];
-    if !skip_barrier {
+    if exercises.contains(&Exercise::NoUploadWait) {
+        // The layout change kept, the wait for the copies left out.
+        let no_wait = (S::NONE, A::NONE, L::TRANSFER_DST_OPTIMAL);
+        after.push(barrier(normal, 1, no_wait, SAMPLED));
+    } else if !exercises.contains(&Exercise::NoUploadBarrier) {
         after.push(barrier(normal, 1, COPY_DST, SAMPLED));
     }
     image_barriers(device, cmd, &after);

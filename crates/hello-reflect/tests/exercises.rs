@@ -149,16 +149,48 @@ fn a_constant_eye_vector_makes_a_flat_mirror_one_colour() {
     assert!(!within(&flat, 1), "E makes the flat mirror's picture");
 }
 
-#[test]
-fn a_removed_barrier_is_named_by_synchronization_validation() {
-    let run = hello(&["no-upload-barrier"]);
-    let err = stderr(&run);
-    assert_eq!(run.output.status.code(), Some(1), "{err}");
-    // Synchronization validation's hazard, with the object named by step 4.
-    assert!(
-        err.lines()
-            .any(|l| l.contains("SYNC-HAZARD-READ-AFTER-WRITE") && l.contains("[normal map")),
-        "{err}"
-    );
+/// The run's exit status and the validation messages it printed, one a line.
+fn messages(exercises: &[&str]) -> (Option<i32>, Vec<String>) {
+    let run = hello(exercises);
     assert!(!stdout(&run).contains("\n0 validation messages"));
+    let lines = stderr(&run)
+        .lines()
+        .filter(|l| l.starts_with("validation "))
+        .map(str::to_owned)
+        .collect();
+    (run.output.status.code(), lines)
+}
+
+#[test]
+fn a_removed_barrier_leaves_the_normal_map_in_the_wrong_layout() {
+    let (status, lines) = messages(&["no-upload-barrier"]);
+    assert_eq!(status, Some(1), "{lines:#?}");
+    // Without the barrier the image never leaves TRANSFER_DST_OPTIMAL, and the draw samples
+    // it as SHADER_READ_ONLY_OPTIMAL. The layer of Debian 12 names it in the descriptor's
+    // VUID, the current one in the draw's; the former adds synchronization validation's
+    // SYNC-HAZARD-READ-AFTER-WRITE, the latter stops at the first error of a command.
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains("imageLayout-00344]") && l.contains("[normal map]")),
+        "{lines:#?}"
+    );
+}
+
+#[test]
+fn a_barrier_that_waits_for_nothing_is_a_hazard_only_synchronization_validation_sees() {
+    let (status, lines) = messages(&["no-upload-wait"]);
+    assert_eq!(status, Some(1), "{lines:#?}");
+    // The layouts are all right, so core validation is silent: the layout change, a write,
+    // is not ordered after the copy's write.
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.contains("[SYNC-HAZARD-WRITE-AFTER-WRITE]")),
+        "only the hazard: {lines:#?}"
+    );
+    assert!(
+        lines.iter().any(|l| l.contains("[normal map]")),
+        "{lines:#?}"
+    );
 }
