@@ -34,8 +34,6 @@ pub use scene::{Scene, Vertex};
 pub struct Frame {
     /// The picture, RGBA8, row by row from the top.
     pub rgba: Vec<u8>,
-    /// The device it was drawn on.
-    pub device: String,
     /// Every message the validation layer sent: none, unless something is wrong.
     pub messages: Vec<String>,
 }
@@ -53,26 +51,22 @@ pub fn run(scene: &Scene, exercises: &[Exercise]) -> Result<Frame, String> {
     // passes create infos that outlive each call, waits for its one submission before reading
     // or destroying anything, destroys each object once, children before parents, and
     // destroys the instance (and with it the messenger's use of `messages`) before it returns.
-    let (rgba, device) = unsafe { steps(&entry, scene, exercises, &messages)? };
+    let rgba = unsafe { steps(&entry, scene, exercises, &messages)? };
     let messages = messages.into_inner().unwrap_or_else(|e| e.into_inner());
-    Ok(Frame {
-        rgba,
-        device,
-        messages,
-    })
+    Ok(Frame { rgba, messages })
 }
 
-/// The thirteen steps in order; returns the frame as RGBA8 and the device's name.
+/// The thirteen steps in order; returns the frame as RGBA8.
 unsafe fn steps(
     entry: &ash::Entry,
     scene: &Scene,
     exercises: &[Exercise],
     messages: &Mutex<Vec<String>>,
-) -> Result<(Vec<u8>, String), String> {
+) -> Result<Vec<u8>, String> {
     // 1. Instance, with validation.
     let (instance, debug) = create_instance(entry, messages)?;
     // 2. Physical device.
-    let (pd, family, device_name) = match pick_physical_device(&instance) {
+    let (pd, family) = match pick_physical_device(&instance) {
         Ok(found) => found,
         Err(e) => {
             debug.0.destroy_debug_utils_messenger(debug.1, None);
@@ -105,7 +99,7 @@ unsafe fn steps(
     device.destroy_device(None);
     debug.0.destroy_debug_utils_messenger(debug.1, None);
     instance.destroy_instance(None);
-    Ok((rgba, device_name))
+    Ok(rgba)
 }
 
 const COLOUR_FORMAT: vk::Format = vk::Format::R8G8B8A8_UNORM;
@@ -209,7 +203,7 @@ unsafe extern "system" fn on_message(
 /// queue (which also does transfers), a GPU before a CPU one. Each device gets one line.
 unsafe fn pick_physical_device(
     instance: &ash::Instance,
-) -> Result<(vk::PhysicalDevice, u32, String), String> {
+) -> Result<(vk::PhysicalDevice, u32), String> {
     let mut usable = Vec::new();
     let mut reasons = Vec::new();
     for pd in instance.enumerate_physical_devices().unwrap() {
@@ -245,7 +239,7 @@ unsafe fn pick_physical_device(
         ));
     };
     println!("device: {name}");
-    Ok((pd, family, name))
+    Ok((pd, family))
 }
 
 /// The graphics queue family of `pd`, or what `pd` lacks.

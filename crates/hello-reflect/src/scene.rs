@@ -77,7 +77,7 @@ pub fn own_scene(exercises: &[Exercise]) -> Scene {
 /// The surface frame from the (s, t) mapping: T = dp/ds and B = dp/dt along the quad's edges,
 /// N = T x B. s grows to the right and t up the screen, so T = +x, B = +y, N = +z, towards the
 /// eye: a right-handed frame, the one the normal map's own convention (below) assumes.
-pub fn tangent_frame() -> Mat3 {
+fn tangent_frame() -> Mat3 {
     let p = |i: usize| Vec3::from(CORNERS[i].0);
     let (ds, dt) = (
         CORNERS[1].1[0] - CORNERS[0].1[0],
